@@ -1,0 +1,249 @@
+"""The run folder: config, metrics log, and an orbax CheckpointManager holding elites and the resume state.
+
+    RUN/run.json        format, version, seed, genome size
+    RUN/config.json     the Config the run was made with
+    RUN/metrics.jsonl   one line of metrics per generation (pandas.read_json(path, lines=True))
+    RUN/steps/<N>/      one orbax step after N generations: the populations to resume from, plus the elites,
+                        fitness and metrics of every generation since the previous step
+
+Steps fall every `checkpoint_every` generations (and where a run was stopped), so every generation's elites are
+kept while the file count stays small. A crash loses at most the generations since the last step, which a
+resume recomputes identically; metrics.jsonl is rewritten from the steps whenever it disagrees with them.
+"""
+
+from __future__ import annotations
+
+import bisect
+import fcntl
+import json
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.config import Config, ConfigError
+
+FORMAT = "tt-jax-run"
+VERSION = 1
+STEPS = "steps"
+METRICS = "metrics.jsonl"
+
+logging.getLogger("absl").setLevel(logging.ERROR)  # orbax logs every save at INFO through absl
+
+
+class ArchiveError(Exception):
+    """A run folder that cannot be used as asked; the message says what is wrong and how to fix it."""
+
+
+def _ocp():
+    import orbax.checkpoint as ocp  # imported late: it is slow to import and only the archive needs it
+
+    return ocp
+
+
+def is_run(path) -> bool:
+    return (Path(path) / "run.json").exists()
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _manager(path: Path, read_only: bool):
+    ocp = _ocp()
+    options = ocp.CheckpointManagerOptions(
+        max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False
+    )
+    return ocp.CheckpointManager(path / STEPS, options=options)
+
+
+def read_manifest(path: Path) -> dict:
+    try:
+        manifest = json.loads((path / "run.json").read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise ArchiveError(f"{path} is not a readable tt-jax run ({err}); pass a folder made by scripts/evolve.py")
+    if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
+        raise ArchiveError(
+            f"{path} holds a run of format {manifest.get('format')!r} version {manifest.get('version')!r}; "
+            f"this tt-jax reads {FORMAT!r} version {VERSION}"
+        )
+    return manifest
+
+
+def read_config(path: Path) -> Config:
+    try:
+        return Config.load(path / "config.json")
+    except ConfigError as err:
+        raise ArchiveError(f"{path}/config.json: {err}")
+
+
+class RunLock:
+    """An exclusive lock on a run folder while a process writes it. flock is released by the kernel when the
+    holder dies, so a killed run never leaves the folder locked."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path) / ".lock"
+        self._handle = None
+
+    def acquire(self) -> "RunLock":
+        handle = open(self.path, "a")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            raise ArchiveError(f"{self.path.parent} is being written by another process; wait for it or use another --out")
+        self._handle = handle
+        return self
+
+    def release(self) -> None:
+        if self._handle is not None:
+            fcntl.flock(self._handle, fcntl.LOCK_UN)
+            self._handle.close()
+            self._handle = None
+
+
+def probe_lock(path: Path) -> None:
+    """Raise ArchiveError if another process holds the run's lock; create nothing."""
+    lock = Path(path) / ".lock"
+    if not lock.exists():
+        return
+    with open(lock) as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ArchiveError(f"{path} is being written by another process; wait for it or use another --out")
+        fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+class Writer:
+    """Appends generations to a run folder. Construct with `create` (new run) or `resume` (existing run)."""
+
+    def __init__(self, path: Path, config: Config, seed: int):
+        self.path, self.config, self.seed = Path(path), config, seed
+        self._manager = _manager(self.path, read_only=False)
+
+    @classmethod
+    def create(cls, path: Path, config: Config, seed: int, genome_size: int) -> "Writer":
+        path.mkdir(parents=True, exist_ok=True)
+        _write_atomic(path / "config.json", config.to_json() + "\n")
+        manifest = dict(format=FORMAT, version=VERSION, seed=seed, genome_size=genome_size)
+        _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
+        return cls(path, config, seed)
+
+    def latest_step(self) -> int | None:
+        return self._manager.latest_step()
+
+    def restore(self, step: int) -> dict:
+        return _restore(self._manager, step, self.path)
+
+    def save(self, step: int, resume: dict, chunk: dict) -> None:
+        """Write step `step` (generations completed) and then its metrics lines."""
+        ocp = _ocp()
+        self._manager.save(step, args=ocp.args.StandardSave(dict(resume=resume, chunk=chunk)))
+        self._manager.wait_until_finished()
+        with open(self.path / METRICS, "a") as handle:
+            handle.write(_metrics_lines(chunk))
+
+    def sync_metrics(self) -> None:
+        """Make metrics.jsonl hold exactly one line per archived generation, rebuilding it from the steps if a
+        crash left it short (lines past the last step are dropped: the resume recomputes them identically)."""
+        steps = self._manager.all_steps()
+        count = steps[-1] if steps else 0
+        path = self.path / METRICS
+        lines = path.read_text().splitlines(keepends=True) if path.exists() else []
+        if len(lines) == count and path.exists():
+            return
+        if len(lines) > count:
+            text = "".join(lines[:count])
+        else:
+            text = "".join(_metrics_lines(_restore(self._manager, s, self.path)["chunk"]) for s in steps)
+        _write_atomic(path, text)
+
+    def update_config(self, config: Config) -> None:
+        """Record run-control changes on resume (generations, checkpoint_every); the model is unchanged."""
+        _write_atomic(self.path / "config.json", config.to_json() + "\n")
+        self.config = config
+
+    def close(self) -> None:
+        self._manager.close()
+
+
+def _restore(manager, step: int, path: Path) -> dict:
+    ocp = _ocp()
+    try:
+        return manager.restore(step, args=ocp.args.StandardRestore())
+    except Exception as err:  # orbax raises many types for a damaged step; all mean the same to the user
+        raise ArchiveError(f"step {step} of {path} is unreadable ({type(err).__name__}); the checkpoint is corrupt")
+
+
+def _metrics_lines(chunk: dict) -> str:
+    names = sorted(chunk["metrics"])
+    rows = []
+    for i, generation in enumerate(np.asarray(chunk["generation"]).tolist()):
+        row = {"generation": int(generation)}
+        row.update({name: float(np.asarray(chunk["metrics"][name])[i]) for name in names})
+        rows.append(json.dumps(row) + "\n")
+    return "".join(rows)
+
+
+class Run:
+    """A run folder opened for analysis. Use `open_run(path)`."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        if not self.path.is_dir():
+            raise ArchiveError(f"run folder {self.path} does not exist; pass the --out folder of scripts/evolve.py")
+        if not is_run(self.path):
+            raise ArchiveError(f"{self.path} holds no tt-jax run (no run.json); pass the --out folder of scripts/evolve.py")
+        manifest = read_manifest(self.path)
+        self.seed = int(manifest["seed"])
+        self.config = read_config(self.path)
+        self._manager = _manager(self.path, read_only=True)
+        self.steps = list(self._manager.all_steps())
+        self.generations = np.arange(self.steps[-1] if self.steps else 0)
+        self._cache: tuple[int, dict] | None = None
+
+    def _chunk(self, generation: int) -> tuple[dict, int]:
+        generation = int(generation)
+        if not 0 <= generation < len(self.generations):
+            raise ArchiveError(
+                f"generation {generation} is not archived in {self.path}; archived generations are "
+                f"0..{len(self.generations) - 1}" if len(self.generations) else f"{self.path} has no archived generation yet"
+            )
+        step = self.steps[bisect.bisect_right(self.steps, generation)]
+        if self._cache is None or self._cache[0] != step:
+            self._cache = (step, _restore(self._manager, step, self.path)["chunk"])
+        chunk = self._cache[1]
+        return chunk, generation - int(np.asarray(chunk["generation"])[0])
+
+    def elites(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
+        """The E best genomes of populations A and B at `generation`, best first: ([E, D], [E, D])."""
+        chunk, i = self._chunk(generation)
+        return np.asarray(chunk["elites_a"][i]), np.asarray(chunk["elites_b"][i])
+
+    def fitness(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
+        """Fitness of all P agents of A and of B at `generation`, best first (the first E are the elites')."""
+        chunk, i = self._chunk(generation)
+        return np.asarray(chunk["fitness_a"][i]), np.asarray(chunk["fitness_b"][i])
+
+    def history(self) -> dict[str, np.ndarray]:
+        """Per-generation metrics as arrays, one entry per archived generation."""
+        rows = [json.loads(line) for line in (self.path / METRICS).read_text().splitlines()]
+        rows = rows[: len(self.generations)]
+        names = rows[0].keys() if rows else ["generation"]
+        return {name: np.array([row[name] for row in rows]) for name in names}
+
+    def population(self) -> tuple[np.ndarray, np.ndarray]:
+        """The populations the run would evaluate next (its resume state)."""
+        if not self.steps:
+            raise ArchiveError(f"{self.path} has no archived generation yet")
+        resume = _restore(self._manager, self.steps[-1], self.path)["resume"]
+        return np.asarray(resume["pop_a"]), np.asarray(resume["pop_b"])
+
+
+def open_run(path) -> Run:
+    """Open a run folder written by scripts/evolve.py (see `Run`)."""
+    return Run(Path(path))

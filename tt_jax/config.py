@@ -1,0 +1,224 @@
+"""Every number of the model, in one frozen dataclass tree.
+
+Defaults are the paper's settings where it gives them (Iizuka & Ikegami 2004, sections 2-4) and a documented
+choice where it does not; `docs/model.md` keeps the table (symbol, value, what the paper says, why).
+A run saves its `Config` as JSON beside its archive, and `Config.from_json` refuses anything it does not know,
+so a config file can never silently mean something other than what it says.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import typing
+from dataclasses import dataclass, field
+
+
+class ConfigError(ValueError):
+    """An impossible or malformed configuration; the message says what is wrong and how to fix it."""
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Paper eqs. (1)-(2): M v' + D1 v + f1 + f2 = 0 and I theta'' + D2 theta' + tau(f1, f2) = 0."""
+
+    radius: float = 5.0  # R, body radius; also the torque arm: tau = R (f1 - f2)
+    mass: float = 1.0  # M
+    inertia: float = 12.5  # I = M R^2 / 2, a uniform disc
+    drag_linear: float = 1.0  # D1
+    drag_angular: float = 50.0  # D2
+    dt: float = 0.01  # Delta T_1, the Runge-Kutta step
+    substeps: int = 100  # Delta T_2 = substeps * Delta T_1, one neural (game) step
+    force_max: float = 5.0  # motor output z in (0, 1) maps to f = force_max (2 z - 1)
+    integrator: str = "rk4"
+
+
+@dataclass(frozen=True)
+class NetworkParams:
+    """Paper eqs. (3)-(6); the input and output sizes (I=3, K=5) are fixed by the sensors and motors."""
+
+    hidden: int = 10  # J
+    context: int = 3  # L
+    context_init: float = 0.5  # c_l(-1): the sigmoid's midpoint, so no unit starts saturated
+    distance_scale: float = 100.0  # d0 in the distance input y_2 = d / (d + d0)
+    init_scale: float = 1.0  # initial weights ~ N(0, init_scale^2)
+
+
+@dataclass(frozen=True)
+class GameParams:
+    """The turn-taking game: rear scope, start placement, episode lengths and sensor noise."""
+
+    rear_scope_r: float = 50.0  # r: how far behind the partner the rear scope reaches
+    rear_scope_phi: float = math.pi / 4  # phi: half-angle of the rear scope about the partner's back
+    require_facing: bool = True  # the agent having its turn must face its partner (makes turns exclusive)
+    start_a: tuple[float, float] = (550.0, 300.0)
+    start_b: tuple[float, float] = (650.0, 300.0)
+    heading_a: float = math.pi / 2
+    heading_b: float = math.pi / 2
+    episode_lengths: tuple[int, ...] = (500, 1000, 1500)  # T
+    sensor_noise: float = 0.1  # uniform noise amplitude on each input neuron during evolution
+    min_turn_hold: int = 5  # steps a turn must be held before it counts as a role switch
+
+
+@dataclass(frozen=True)
+class FitnessParams:
+    """Paper eqs. (7)-(11)."""
+
+    s1: float = 1.0  # weight of F_turn
+    s2: float = 1.0  # weight of F_predict
+    normalize_per_length: bool = True  # divide F_turn by (T/2)^2 and F_predict by T^2 so each T weighs equally
+
+
+@dataclass(frozen=True)
+class GAParams:
+    """The elitist GA over two populations."""
+
+    population: int = 15  # P
+    elites: int = 4  # E
+    mutation_rate: float = 0.1  # probability that a gene of an offspring is perturbed
+    mutation_sigma: float = 0.3  # standard deviation of the Gaussian perturbation
+    mutation_schedule: str = "constant"  # optax schedule of mutation_sigma: "constant" or "linear"
+    mutation_sigma_end: float = 0.3  # the linear schedule's end value
+    mutation_schedule_steps: int = 10000  # generations over which the linear schedule runs
+    generations: int = 10000  # default run length
+    checkpoint_every: int = 100  # generations per orbax step
+
+
+@dataclass(frozen=True)
+class Config:
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    network: NetworkParams = field(default_factory=NetworkParams)
+    game: GameParams = field(default_factory=GameParams)
+    fitness: FitnessParams = field(default_factory=FitnessParams)
+    ga: GAParams = field(default_factory=GAParams)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Config":
+        config = _build(cls, data, "config")
+        validate(config)
+        return config
+
+    @classmethod
+    def from_json(cls, text: str) -> "Config":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ConfigError(f"config is not valid JSON ({err.msg} at line {err.lineno}); fix the file") from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def load(cls, path) -> "Config":
+        try:
+            with open(path) as handle:
+                text = handle.read()
+        except OSError as err:
+            raise ConfigError(f"cannot read config file {path}: {err.strerror}") from None
+        return cls.from_json(text)
+
+    def replace(self, **sections) -> "Config":
+        """`config.replace(ga={"population": 6})`: a copy with some fields of some sections changed."""
+        data = self.to_dict()
+        for name, changes in sections.items():
+            if name not in data:
+                raise ConfigError(f"unknown config section {name!r}; known: {', '.join(data)}")
+            data[name] = {**data[name], **changes}
+        return Config.from_dict(data)
+
+
+def _build(cls, data, where: str):
+    """Build dataclass `cls` from JSON data, refusing unknown keys and wrong types."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where} must be a JSON object, got {type(data).__name__}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ConfigError(f"unknown key {where}.{unknown[0]}; known keys: {', '.join(fields)}")
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for name, value in data.items():
+        values[name] = _coerce(hints[name], value, f"{where}.{name}")
+    return cls(**values)
+
+
+def _coerce(hint, value, where: str):
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value, where)
+    origin = typing.get_origin(hint)
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{where} must be a list, got {value!r}")
+        args = typing.get_args(hint)
+        items = args[:1] * len(value) if args[-1] is Ellipsis else args
+        if len(items) != len(value):
+            raise ConfigError(f"{where} must have {len(items)} entries, got {len(value)}")
+        return tuple(_coerce(h, v, f"{where}[{i}]") for i, (h, v) in enumerate(zip(items, value)))
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} must be true or false, got {value!r}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer, got {value!r}")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where} must be a number, got {value!r}")
+        return float(value)
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string, got {value!r}")
+        return value
+    raise TypeError(f"no JSON coercion for {hint}")  # a programming error, not bad input
+
+
+def validate(config: Config) -> None:
+    """Raise ConfigError for a config the model cannot run."""
+    v, n, g, f, ga = config.vehicle, config.network, config.game, config.fitness, config.ga
+
+    def need(ok: bool, message: str):
+        if not ok:
+            raise ConfigError(message)
+
+    # Zero drag would let speed grow without bound under a constant force.
+    for name in ("radius", "mass", "inertia", "drag_linear", "drag_angular", "dt", "force_max"):
+        need(getattr(v, name) > 0, f"vehicle.{name} must be > 0, got {getattr(v, name)}")
+    need(v.substeps >= 1, f"vehicle.substeps must be >= 1, got {v.substeps}")
+    need(v.integrator in ("rk4",), f"vehicle.integrator must be 'rk4', got {v.integrator!r}")
+    need(n.hidden >= 1, f"network.hidden must be >= 1, got {n.hidden}")
+    need(n.context >= 0, f"network.context must be >= 0, got {n.context}")
+    need(n.distance_scale > 0, f"network.distance_scale must be > 0, got {n.distance_scale}")
+    need(n.init_scale >= 0, f"network.init_scale must be >= 0, got {n.init_scale}")
+    need(g.rear_scope_r > 0, f"game.rear_scope_r must be > 0, got {g.rear_scope_r}")
+    need(
+        0 < g.rear_scope_phi < math.pi / 2 or (not g.require_facing and 0 < g.rear_scope_phi <= math.pi),
+        f"game.rear_scope_phi must be in (0, pi/2) so that two agents cannot be behind each other at once,"
+        f" got {g.rear_scope_phi}",
+    )
+    need(len(g.episode_lengths) >= 1, "game.episode_lengths must list at least one episode length")
+    need(all(t >= 1 for t in g.episode_lengths), f"game.episode_lengths must all be >= 1, got {g.episode_lengths}")
+    need(g.sensor_noise >= 0, f"game.sensor_noise must be >= 0, got {g.sensor_noise}")
+    need(g.min_turn_hold >= 1, f"game.min_turn_hold must be >= 1, got {g.min_turn_hold}")
+    need(all(math.isfinite(x) for x in (*g.start_a, *g.start_b, g.heading_a, g.heading_b)),
+         "game start positions and headings must be finite numbers")
+    need(f.s1 >= 0 and f.s2 >= 0, f"fitness.s1 and fitness.s2 must be >= 0, got {f.s1}, {f.s2}")
+    need(ga.population >= 2, f"ga.population (P) must be >= 2, got {ga.population}")
+    need(1 <= ga.elites <= ga.population,
+         f"ga.elites (E) must be between 1 and ga.population ({ga.population}), got {ga.elites}")
+    need(0 <= ga.mutation_rate <= 1, f"ga.mutation_rate must be in [0, 1], got {ga.mutation_rate}")
+    need(ga.mutation_sigma >= 0 and ga.mutation_sigma_end >= 0, "ga.mutation_sigma values must be >= 0")
+    need(ga.mutation_schedule in ("constant", "linear"),
+         f"ga.mutation_schedule must be 'constant' or 'linear', got {ga.mutation_schedule!r}")
+    need(ga.mutation_schedule_steps >= 1, "ga.mutation_schedule_steps must be >= 1")
+    need(ga.generations >= 1, f"ga.generations must be >= 1, got {ga.generations}")
+    need(ga.checkpoint_every >= 1, f"ga.checkpoint_every must be >= 1, got {ga.checkpoint_every}")
+    for name, value in (("vehicle", v), ("network", n), ("game", g), ("fitness", f), ("ga", ga)):
+        for key, x in dataclasses.asdict(value).items():
+            if isinstance(x, float):
+                need(math.isfinite(x), f"{name}.{key} must be finite, got {x}")

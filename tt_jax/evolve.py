@@ -1,0 +1,289 @@
+"""The host-side GA loop, its progress reporter and its command line (`scripts/evolve.py`).
+
+Randomness: one key per run. Generation g uses fold_in(evolution_key, g), split into the evaluation's noise
+and the two populations' mutations, so a resumed run draws exactly what an uninterrupted one would have.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from tt_jax import archive, fitness, ga, network
+from tt_jax.archive import ArchiveError
+from tt_jax.config import Config, ConfigError
+from tt_jax.evaluate import Evaluation, Evaluator
+
+# Run control: may change when a run is resumed, since they do not change what a generation computes.
+RUN_CONTROL = ("generations", "checkpoint_every")
+
+
+class EvolutionError(RuntimeError):
+    """The run cannot go on (e.g. a non-finite fitness); nothing of the failing generation is archived."""
+
+
+class EvolutionResult(NamedTuple):
+    path: Path
+    generations: int  # generations archived
+    interrupted: bool
+    evaluator_traces: int  # how often the evaluation was traced by JAX in this process (1 when all is well)
+
+
+def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
+    """(key for the initial populations, key that generation g folds its number into)."""
+    root = jax.random.PRNGKey(seed)
+    return jax.random.fold_in(root, 0), jax.random.fold_in(root, 1)
+
+
+def initial_populations(seed: int, config: Config) -> tuple[jax.Array, jax.Array]:
+    key_a, key_b = jax.random.split(run_keys(seed)[0])
+    P = config.ga.population
+    return network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
+
+
+@functools.partial(jax.jit, static_argnames="n_elites")
+def _breed(pop, fit, key, sigma, rate, n_elites: int):
+    """(elites best first, fitness best first, next population)."""
+    order = ga.rank(fit)
+    elites = pop[order][:n_elites]
+    return elites, fit[order], ga.reproduce(key, elites, pop.shape[0], rate, sigma)
+
+
+def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
+    """The per-generation line of metrics.jsonl (deterministic: no wall-clock figures)."""
+    fa, fb = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
+    ia, ib = int(ga.rank(ev.fitness_a)[0]), int(ga.rank(ev.fitness_b)[0])
+    tp = np.asarray(ev.turn_performance)
+    pair = jax.tree.map(lambda x: np.asarray(x)[ia, ib], ev.games)
+    return dict(
+        best_fitness_a=fa[ia], best_fitness_b=fb[ib],
+        mean_fitness_a=fa.mean(), mean_fitness_b=fb.mean(),
+        turn_performance_a=tp[ia].mean(),  # the best A against all of B
+        turn_performance_b=tp[:, ib].mean(),
+        pair_turn_performance=tp[ia, ib],  # best A against best B, mean over episode lengths
+        pair_switches=pair.switches.mean(),
+        pair_mean_hold=np.mean(fitness.mean_hold(pair)),
+        pair_turn_share_a=np.mean(fitness.turn_share_a(pair)),
+        mutation_sigma=sigma,
+    )
+
+
+class _StopRequest:
+    """Turns SIGINT/SIGTERM into a request that the loop honours between generations, so a save is never
+    cut in half. A second signal stops at once (losing only the generations since the last step)."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = {}
+
+    def __enter__(self):
+        if sys.platform != "win32" and _in_main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+def _model_part(config: Config) -> dict:
+    data = config.to_dict()
+    for name in RUN_CONTROL:
+        data["ga"].pop(name)
+    return data
+
+
+def open_for_writing(out: Path, config: Config | None, seed: int | None, resume: bool, overrides: dict):
+    """Check the request against the folder before touching anything; returns (config, seed).
+
+    Raises ArchiveError or ConfigError with a one-line message for every bad combination."""
+    if resume:
+        if not archive.is_run(out):
+            raise ArchiveError(f"--resume: {out} holds no run to resume; start one without --resume")
+        manifest = archive.read_manifest(out)
+        saved = archive.read_config(out)
+        if config is not None and _model_part(config) != _model_part(saved):
+            raise ConfigError(f"--config differs from the config of the run in {out}; resume without --config "
+                              "or start a new run in another --out")
+        if seed is not None and seed != manifest["seed"]:
+            raise ArchiveError(f"--seed {seed} differs from the run's seed {manifest['seed']} in {out}")
+        config, seed = saved, int(manifest["seed"])
+    else:
+        if archive.is_run(out):
+            raise ArchiveError(f"{out} already holds a run; pass --resume to continue it, or choose another --out")
+        if out.exists() and (not out.is_dir() or any(out.iterdir())):
+            raise ArchiveError(f"{out} exists and is not an empty folder; choose another --out")
+        config, seed = config or Config(), 0 if seed is None else seed
+    if overrides:
+        config = config.replace(ga=overrides)
+    archive.probe_lock(out)
+    return config, seed
+
+
+def evolve(out, config: Config | None = None, seed: int | None = None, resume: bool = False,
+           generations: int | None = None, checkpoint_every: int | None = None,
+           progress: bool = True) -> EvolutionResult:
+    """Evolve (or continue) the run in folder `out` up to `generations` generations."""
+    out = Path(out)
+    overrides = {k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None}
+    config, seed = open_for_writing(out, config, seed, resume, overrides)
+    D = network.genome_size(config.network)
+    out.mkdir(parents=True, exist_ok=True)
+    lock = archive.RunLock(out).acquire()
+    try:
+        if resume:
+            writer = archive.Writer(out, config, seed)
+            writer.update_config(config)
+        else:
+            writer = archive.Writer.create(out, config, seed, D)
+        try:
+            return _loop(writer, config, seed, progress)
+        finally:
+            writer.close()
+    finally:
+        lock.release()
+
+
+def _loop(writer: archive.Writer, config: Config, seed: int, progress: bool) -> EvolutionResult:
+    writer.sync_metrics()
+    start = writer.latest_step() or 0
+    if start:
+        resume = writer.restore(start)["resume"]
+        pop_a, pop_b = jnp.asarray(resume["pop_a"]), jnp.asarray(resume["pop_b"])
+    else:
+        pop_a, pop_b = initial_populations(seed, config)
+    total, every, E = config.ga.generations, config.ga.checkpoint_every, config.ga.elites
+    evaluator = Evaluator(config)
+    schedule = ga.mutation_schedule(config.ga)
+    evolution_key = run_keys(seed)[1]
+    chunk: list[dict] = []
+
+    def save(step):
+        stacked = {k: np.stack([c[k] for c in chunk]) for k in chunk[0] if k != "metrics"}
+        stacked["metrics"] = {k: np.array([c["metrics"][k] for c in chunk]) for k in chunk[0]["metrics"]}
+        writer.save(step, dict(pop_a=np.asarray(pop_a), pop_b=np.asarray(pop_b)), stacked)
+        chunk.clear()
+
+    bar = _progress_bar(start, total, progress)
+    interrupted = False
+    with _StopRequest() as stop:
+        g = start
+        while g < total:
+            key_eval, key_a, key_b = jax.random.split(jax.random.fold_in(evolution_key, g), 3)
+            sigma = float(schedule(g))
+            ev = evaluator(pop_a, pop_b, key_eval)
+            if not (np.all(np.isfinite(ev.fitness_a)) and np.all(np.isfinite(ev.fitness_b))):
+                raise EvolutionError(f"non-finite fitness at generation {g}; nothing of it was archived "
+                                     f"(the run can be resumed from generation {writer.latest_step() or 0})")
+            rate = config.ga.mutation_rate
+            elites_a, fit_a, pop_a = _breed(pop_a, ev.fitness_a, key_a, sigma, rate, E)
+            elites_b, fit_b, pop_b = _breed(pop_b, ev.fitness_b, key_b, sigma, rate, E)
+            metrics = generation_metrics(ev, sigma)
+            chunk.append(dict(generation=np.int64(g), elites_a=np.asarray(elites_a), elites_b=np.asarray(elites_b),
+                              fitness_a=np.asarray(fit_a), fitness_b=np.asarray(fit_b), metrics=metrics))
+            g += 1
+            if g % every == 0 or g == total or stop.requested:
+                save(g)
+            bar.update(1)
+            bar.set_postfix(fA=f"{metrics['best_fitness_a']:.3f}", fB=f"{metrics['best_fitness_b']:.3f}",
+                            tpA=f"{metrics['turn_performance_a']:.3f}", tpB=f"{metrics['turn_performance_b']:.3f}",
+                            refresh=False)
+            if stop.requested and g < total:
+                interrupted = True
+                break
+    bar.close()
+    return EvolutionResult(writer.path, g, interrupted, evaluator.traces)
+
+
+def _progress_bar(start: int, total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=start, unit="gen", disable=not enabled, file=sys.stderr, dynamic_ncols=True,
+                desc="evolve")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line and exit code 2, as for every other bad input
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    value = _non_negative_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    defaults = Config().ga
+    p = _Parser(prog="evolve.py", description="Co-evolve two populations of turn-taking agents "
+                "(Iizuka & Ikegami 2004) and archive every generation's elites.")
+    p.add_argument("--seed", type=_non_negative_int, default=None, help="run seed (default 0)")
+    p.add_argument("--generations", type=_positive_int, default=None,
+                   help=f"total generations of the run (default: the config's, {defaults.generations})")
+    p.add_argument("--out", type=Path, default=None, help="run folder (default checkpoints/seed<SEED>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out where it stopped")
+    p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run)")
+    p.add_argument("--checkpoint-every", type=_positive_int, default=None,
+                   help=f"generations per archive step (default {defaults.checkpoint_every})")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        config = Config.load(args.config) if args.config is not None else None
+        out = args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"
+        result = evolve(out, config, args.seed, args.resume, args.generations, args.checkpoint_every,
+                        progress=not args.no_progress)
+    except (ConfigError, ArchiveError) as err:
+        print(f"evolve.py: error: {err}", file=sys.stderr)
+        return 2
+    except EvolutionError as err:
+        print(f"evolve.py: error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"\nevolve.py: stopped at once; resume with --resume (work since the last step is recomputed)",
+              file=sys.stderr)
+        return 130
+    if result.interrupted:
+        print(f"interrupted after {result.generations} generations; results in {result.path} "
+              f"(continue with: python scripts/evolve.py --resume --out {result.path})")
+        return 130
+    print(f"{result.generations} generations; results in {result.path} "
+          f"(load with tt_jax.archive.open_run({str(result.path)!r}))")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

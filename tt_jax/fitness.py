@@ -1,0 +1,105 @@
+"""Fitness (paper eqs. 7-11) and the turn statistics reported beside it.
+
+Everything here works on one game's per-step flags and errors, masked to the game's length T, so that games
+of different lengths can share one vmapped scan of max(T) steps.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from tt_jax.config import FitnessParams
+
+
+class GameSummary(NamedTuple):
+    """One game of length T, reduced."""
+
+    turn_a: jax.Array  # sum_t g_a(t): steps a had its turn
+    turn_b: jax.Array
+    prediction_error_a: jax.Array  # sum_t P_a(t)
+    prediction_error_b: jax.Array
+    switches: jax.Array  # role switches: the turn passed from one agent to the other and was held
+    turn_runs: jax.Array  # how many separate stretches of turn (of either agent) the game had
+    length: jax.Array  # T
+
+
+def summarize(turn_a, turn_b, prediction_error_a, prediction_error_b, length, min_hold: int) -> GameSummary:
+    """Reduce per-step records [steps] to the first `length` steps (length may be traced)."""
+    mask = jnp.arange(turn_a.shape[0]) < length
+    ga, gb = turn_a & mask, turn_b & mask
+    switches, runs = role_switches(ga, gb, min_hold)
+    return GameSummary(
+        turn_a=jnp.sum(ga, dtype=jnp.float32),
+        turn_b=jnp.sum(gb, dtype=jnp.float32),
+        prediction_error_a=jnp.sum(jnp.where(mask, prediction_error_a, 0.0)),
+        prediction_error_b=jnp.sum(jnp.where(mask, prediction_error_b, 0.0)),
+        switches=switches,
+        turn_runs=runs,
+        length=jnp.asarray(length, jnp.float32),
+    )
+
+
+def role_switches(turn_a, turn_b, min_hold: int):
+    """Count exchanges of the turn, ignoring flicker.
+
+    An agent *holds* the turn once it has been in its partner's rear scope for `min_hold` consecutive steps.
+    A switch is counted when the holder changes from one agent to the other; steps when no-one has the turn
+    are ignored, so a -> nobody -> a is no switch, and a turn that flickers at the scope's edge for a step or
+    two is never held. Also returns the number of turn runs (stretches of consecutive g = 1), so that
+    (sum g_a + sum g_b) / runs is the mean holding time.
+    """
+
+    def step(carry, flags):
+        run_a, run_b, holder, switches, runs = carry
+        ga, gb = flags
+        runs = runs + (ga & (run_a == 0)) + (gb & (run_b == 0))
+        run_a = jnp.where(ga, run_a + 1, 0)
+        run_b = jnp.where(gb, run_b + 1, 0)
+        new_holder = jnp.where(run_a >= min_hold, 0, jnp.where(run_b >= min_hold, 1, holder))
+        switches = switches + ((holder >= 0) & (new_holder != holder))
+        return (run_a, run_b, new_holder, switches, runs), None
+
+    zero = jnp.int32(0)
+    (_, _, _, switches, runs), _ = jax.lax.scan(step, (zero, zero, jnp.int32(-1), zero, zero), (turn_a, turn_b))
+    return switches.astype(jnp.float32), runs.astype(jnp.float32)
+
+
+def turn_fitness(summary: GameSummary):
+    """F_turn = sum_t g_a(t) x sum_t g_b(t), eq. (8)."""
+    return summary.turn_a * summary.turn_b
+
+
+def predict_fitness(summary: GameSummary):
+    """F_predict = -sum_t P_a(t) x sum_t P_b(t), eq. (10)."""
+    return -summary.prediction_error_a * summary.prediction_error_b
+
+
+def turn_performance(summary: GameSummary):
+    """F_turn normalised to [0, 1] by its maximum (T/2)^2, reached when each agent has the turn half the time."""
+    return turn_fitness(summary) / (summary.length / 2) ** 2
+
+
+def game_score(summary: GameSummary, params: FitnessParams):
+    """s1 F_turn + s2 F_predict for one game: the summand of eq. (7). It is symmetric in a and b.
+
+    With `normalize_per_length`, F_turn is divided by (T/2)^2 and F_predict by T^2, so that the games of
+    T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T.
+    """
+    turn, predict = turn_fitness(summary), predict_fitness(summary)
+    if params.normalize_per_length:
+        turn, predict = turn / (summary.length / 2) ** 2, predict / summary.length**2
+    return params.s1 * turn + params.s2 * predict
+
+
+def turn_share_a(summary: GameSummary):
+    """Fraction of all turn time that a held: 0.5 is an even exchange, 0 or 1 a one-sided pair."""
+    total = summary.turn_a + summary.turn_b
+    return jnp.where(total > 0, summary.turn_a / jnp.maximum(total, 1.0), 0.5)
+
+
+def mean_hold(summary: GameSummary):
+    """Mean length of a stretch of turn, in steps (0 where no-one ever had the turn)."""
+    return (summary.turn_a + summary.turn_b) / jnp.maximum(summary.turn_runs, 1.0)

@@ -1,0 +1,78 @@
+"""One turn-taking game: two agents, one from each population, as a `lax.scan` over neural steps.
+
+Each neural step t:
+  1. each agent senses its partner, y(t), plus uniform sensor noise in [-noise_amplitude, noise_amplitude];
+  2. its network (eqs. 3-6) gives two motor forces, a prediction of y(t+1) and new context units;
+  3. both vehicles advance one neural step (eqs. 1-2, `substeps` Runge-Kutta steps);
+  4. from the new positions: the turn flags g_a(t), g_b(t) (eq. 9) and the prediction errors
+     P_a(t) = |y_a(t+1) - prediction_a(t)|^2 (eq. 11), measured against the noise-free inputs.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import NamedTuple, Optional
+
+import jax
+import jax.numpy as jnp
+
+from tt_jax import network, sensors, vehicle
+from tt_jax.config import Config
+
+
+class Trace(NamedTuple):
+    """Per-step record of a game, each field [steps] (or, for the vehicle states, fields of [steps])."""
+
+    turn_a: jax.Array  # g_a(t): a is in b's rear scope, i.e. a has its turn
+    turn_b: jax.Array
+    prediction_error_a: jax.Array  # P_a(t)
+    prediction_error_b: jax.Array
+    a: Optional[vehicle.VehicleState] = None  # positions and headings after each step, when recorded
+    b: Optional[vehicle.VehicleState] = None
+
+
+def start_states(config: Config) -> tuple[vehicle.VehicleState, vehicle.VehicleState]:
+    g = config.game
+    return vehicle.initial_state(*g.start_a, g.heading_a), vehicle.initial_state(*g.start_b, g.heading_b)
+
+
+def sensor_noise(key: jax.Array, steps: int, amplitude) -> jax.Array:
+    """Uniform noise in [-amplitude, amplitude] for each agent's three input neurons at every step: [steps, 2, 3]."""
+    return amplitude * jax.random.uniform(key, (steps, 2, network.N_INPUT), minval=-1.0, maxval=1.0)
+
+
+def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool = False) -> Trace:
+    """The game driven by a given noise sequence [steps, 2, 3]; the number of steps is noise's length."""
+    net, veh, game = config.network, config.vehicle, config.game
+    weights_a, weights_b = network.unflatten(genome_a, net), network.unflatten(genome_b, net)
+    a0, b0 = start_states(config)
+    context0 = network.initial_context(net)
+
+    def step(carry, noise_t):
+        a, b, inputs_a, inputs_b, context_a, context_b = carry
+        out_a = network.step(weights_a, inputs_a + noise_t[0], context_a, net, veh)
+        out_b = network.step(weights_b, inputs_b + noise_t[1], context_b, net, veh)
+        a = vehicle.advance(a, out_a.f1, out_a.f2, veh)
+        b = vehicle.advance(b, out_b.f1, out_b.f2, veh)
+        inputs_a, inputs_b = sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net)
+        record_t = Trace(
+            turn_a=sensors.has_turn(a, b, game),
+            turn_b=sensors.has_turn(b, a, game),
+            # P(t), eq. (11): each prediction of the partner's next relative position against the noise-free y(t+1)
+            prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
+            prediction_error_b=jnp.sum((out_b.prediction - inputs_b) ** 2),
+            a=a if record else None,
+            b=b if record else None,
+        )
+        return (a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
+
+    start = (a0, b0, sensors.sensor_inputs(a0, b0, net), sensors.sensor_inputs(b0, a0, net), context0, context0)
+    _, trace = jax.lax.scan(step, start, noise)
+    return trace
+
+
+@functools.partial(jax.jit, static_argnames=("params", "steps", "record"))
+def play(genome_a, genome_b, key, params: Config, steps: int, noise_amplitude=0.0, record: bool = True) -> Trace:
+    """Play one game of `steps` neural steps. Noise is off unless `noise_amplitude` is given (analyses are
+    noise-free by default; evolution uses `params.game.sensor_noise`)."""
+    return rollout(genome_a, genome_b, sensor_noise(key, steps, noise_amplitude), params, record)
