@@ -1,0 +1,115 @@
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from tt_jax import archive, network
+from tt_jax.archive import ArchiveError
+from tt_jax.evolve import evolve
+
+from conftest import snapshot, tiny_config
+
+
+def contents(path):
+    """Everything a run archives, as plain data: what 'the same archive' means."""
+    run = archive.open_run(path)
+    data = {"config": run.config.to_dict(), "seed": run.seed, "generations": run.generations.tolist()}
+    for g in run.generations:
+        data[f"elites{g}"] = [x.tolist() for x in run.elites(g)]
+        data[f"fitness{g}"] = [x.tolist() for x in run.fitness(g)]
+    data["population"] = [x.tolist() for x in run.population()]
+    data["metrics"] = (path / "metrics.jsonl").read_bytes()
+    return data
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted 10-generation run."""
+    path = tmp_path_factory.mktemp("ref") / "run"
+    result = evolve(path, tiny_config(generations=10), seed=3, progress=False)
+    assert result.generations == 10 and result.evaluator_traces == 1
+    return path
+
+
+def test_open_run_api(reference):
+    run = archive.open_run(reference)
+    config = tiny_config(generations=10)
+    assert run.config == config and run.seed == 3
+    assert run.generations.tolist() == list(range(10))
+    D = network.genome_size(config.network)
+    elites_a, elites_b = run.elites(7)
+    assert elites_a.shape == (2, D) and elites_b.shape == (2, D) and elites_a.dtype == np.float32
+    fit_a, fit_b = run.fitness(7)
+    assert fit_a.shape == (4,) and np.all(np.diff(fit_a) <= 0) and np.all(np.diff(fit_b) <= 0)
+    history = run.history()
+    assert history["generation"].tolist() == list(range(10))
+    np.testing.assert_allclose(history["best_fitness_a"], [run.fitness(g)[0][0] for g in range(10)], rtol=1e-6)
+    assert {"pair_turn_performance", "pair_switches", "turn_performance_a"} <= set(history)
+    lines = (reference / "metrics.jsonl").read_text().splitlines()
+    assert len(lines) == 10 and json.loads(lines[3])["generation"] == 3
+    assert run.steps == [4, 8, 10]
+
+
+def test_elites_survive_into_the_next_population(reference):
+    run = archive.open_run(reference)
+    pop_a, pop_b = run.population()  # the population generation 10 would evaluate
+    elites_a, elites_b = run.elites(9)
+    np.testing.assert_array_equal(pop_a[:2], elites_a)
+    np.testing.assert_array_equal(pop_b[:2], elites_b)
+
+
+def test_same_seed_same_archive(reference, tmp_path):
+    evolve(tmp_path / "again", tiny_config(generations=10), seed=3, progress=False)
+    assert contents(tmp_path / "again") == contents(reference)
+    evolve(tmp_path / "other", tiny_config(generations=10), seed=4, progress=False)
+    assert contents(tmp_path / "other")["elites9"] != contents(reference)["elites9"]
+
+
+def test_resume_after_a_clean_stop_gives_the_same_archive(reference, tmp_path):
+    path = tmp_path / "run"
+    evolve(path, tiny_config(generations=5), seed=3, progress=False)  # stops mid-chunk: steps 4, 5
+    result = evolve(path, resume=True, generations=10, progress=False)
+    assert result.generations == 10
+    assert contents(path) == contents(reference)
+
+
+def test_resume_after_a_crash_gives_the_same_archive(reference, tmp_path):
+    path = tmp_path / "run"
+    shutil.copytree(reference, path)
+    # a crash at generation 9: the last step (10) never landed, and nor did its metrics lines
+    shutil.rmtree(path / "steps" / "10")
+    lines = (path / "metrics.jsonl").read_text().splitlines(keepends=True)
+    (path / "metrics.jsonl").write_text("".join(lines[:6]))  # even fewer lines than step 8 covers
+    assert archive.open_run(path).generations.tolist() == list(range(8))
+    evolve(path, resume=True, progress=False)
+    assert contents(path) == contents(reference)
+
+
+def test_unarchived_generation_and_missing_folder(reference, tmp_path):
+    run = archive.open_run(reference)
+    with pytest.raises(ArchiveError, match="generation 10 is not archived"):
+        run.elites(10)
+    with pytest.raises(ArchiveError, match="does not exist"):
+        archive.open_run(tmp_path / "nothing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ArchiveError, match="holds no tt-jax run"):
+        archive.open_run(tmp_path / "empty")
+
+
+def test_corrupt_step_is_refused_with_a_clear_error(reference, tmp_path):
+    path = tmp_path / "run"
+    shutil.copytree(reference, path)
+    for f in (path / "steps" / "8").rglob("*"):
+        if f.is_file() and f.parent.name == "d":
+            f.write_bytes(b"garbage")
+    with pytest.raises(ArchiveError, match="step 8 .* unreadable"):
+        archive.open_run(path).elites(5)
+    assert archive.open_run(path).elites(9)[0].shape[0] == 2  # other steps still read
+
+
+def test_archive_is_compact(reference):
+    files = [p for p in reference.rglob("*") if p.is_file()]
+    # 3 steps here; the budget is 2,000 files per 10,000 generations at 100 generations per step
+    per_step = len(files) / 3
+    assert per_step * 100 < 2000

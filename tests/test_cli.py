@@ -1,0 +1,122 @@
+"""Every bad input of the command line: one line on stderr, exit code 2, nothing on disk changed."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tt_jax import archive
+from tt_jax.evolve import evolve, main
+
+from conftest import snapshot, tiny_config
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def existing_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("cli") / "run"
+    evolve(path, tiny_config(), seed=0, progress=False)
+    return path
+
+
+def write_config(tmp_path, data):
+    path = tmp_path / f"config{len(list(tmp_path.glob('config*.json')))}.json"
+    path.write_text(data if isinstance(data, str) else json.dumps(data))
+    return path
+
+
+def tiny_dict(**ga):
+    data = tiny_config().to_dict()
+    data["ga"].update(ga)
+    return data
+
+
+def bad_inputs(tmp_path, existing_run):
+    """(argv, watched folder, expected words) for every bad input."""
+    cases = {
+        "elites above population": (["--config", write_config(tmp_path, tiny_dict(elites=5))], "elites"),
+        "population below two": (["--config", write_config(tmp_path, tiny_dict(population=1, elites=1))], "population"),
+        "negative noise": (["--config", write_config(tmp_path, {"game": {"sensor_noise": -0.1}})], "sensor_noise"),
+        "zero steps": (["--config", write_config(tmp_path, {"game": {"episode_lengths": [0, 10]}})], "episode_lengths"),
+        "zero substeps": (["--config", write_config(tmp_path, {"vehicle": {"substeps": 0}})], "substeps"),
+        "unknown key": (["--config", write_config(tmp_path, {"ga": {"popsize": 5}})], "unknown key"),
+        "unknown section": (["--config", write_config(tmp_path, {"arena": {}})], "unknown key"),
+        "wrong type": (["--config", write_config(tmp_path, {"ga": {"population": "15"}})], "integer"),
+        "not json": (["--config", write_config(tmp_path, "{ga: 1")], "not valid JSON"),
+        "missing config": (["--config", tmp_path / "nope.json"], "cannot read"),
+        "phi too wide": (["--config", write_config(tmp_path, {"game": {"rear_scope_phi": 2.0}})], "rear_scope_phi"),
+        "run exists": ([], "already holds a run"),
+        "resume nothing": (["--resume", "--out", tmp_path / "empty"], "no run to resume"),
+        "resume other config": (["--resume", "--config", write_config(tmp_path, tiny_dict(population=5))],
+                                "differs"),
+        "resume other seed": (["--resume", "--seed", "9"], "differs"),
+        "zero generations": (["--generations", "0"], "generations"),
+        "negative seed": (["--seed", "-1"], "seed"),
+        "unknown option": (["--populaton", "3"], "unrecognized"),
+    }
+    for name, (argv, words) in cases.items():
+        argv = [str(a) for a in argv]
+        if "--out" not in argv:
+            argv += ["--out", str(existing_run)]
+        yield name, argv, words
+
+
+def test_every_bad_input_gives_one_line_and_exit_2(tmp_path, existing_run, capsys):
+    (tmp_path / "empty").mkdir()
+    for name, argv, words in bad_inputs(tmp_path, existing_run):
+        before = snapshot(tmp_path), snapshot(existing_run)
+        try:
+            code = main(argv)
+        except SystemExit as exit:
+            code = exit.code
+        err = capsys.readouterr().err
+        assert code == 2, name
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (name, err)
+        assert words in err, (name, err)
+        assert (snapshot(tmp_path), snapshot(existing_run)) == before, name
+
+
+def test_a_folder_being_written_is_refused(existing_run, capsys):
+    lock = archive.RunLock(existing_run).acquire()
+    try:
+        before = snapshot(existing_run)
+        assert main(["--resume", "--out", str(existing_run), "--generations", "8", "--no-progress"]) == 2
+        assert "another process" in capsys.readouterr().err
+        assert snapshot(existing_run) == before
+    finally:
+        lock.release()
+
+
+def run_script(*args, **kwargs):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, str(ROOT / "scripts" / "evolve.py"), *map(str, args)], cwd=ROOT,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_script_runs_with_progress_bar_and_ctrl_c_saves(tmp_path):
+    config = write_config(tmp_path, tiny_dict(generations=100_000, checkpoint_every=1000))
+    out = tmp_path / "run"
+    proc = run_script("--config", config, "--out", out, "--seed", 1)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (out / "run.json").exists():
+        time.sleep(0.2)
+    time.sleep(4)  # let it evolve some generations past compilation
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "gen/s" in stderr and "fA=" in stderr  # the progress bar
+    assert f"results in {out}" in stdout and "--resume" in stdout
+    run = archive.open_run(out)
+    assert 0 < len(run.generations) < 100_000  # the interrupted chunk was saved, not lost
+    done = len(run.generations)
+    proc = run_script("--resume", "--out", out, "--generations", done + 3, "--no-progress")
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert len(archive.open_run(out).generations) == done + 3
+    assert (out / "metrics.jsonl").read_text().count("\n") == done + 3

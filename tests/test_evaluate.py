@@ -1,0 +1,48 @@
+import jax
+import numpy as np
+import pytest
+
+from tt_jax import fitness, game, network
+from tt_jax.evaluate import Evaluator
+
+from conftest import tiny_config
+
+
+def test_evaluation_matches_single_games_and_the_fitness_formula():
+    config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]})
+    pop_a = network.random_genomes(jax.random.PRNGKey(0), 4, config.network)
+    pop_b = network.random_genomes(jax.random.PRNGKey(1), 4, config.network)
+    ev = Evaluator(config)(pop_a, pop_b, jax.random.PRNGKey(2))
+    assert ev.fitness_a.shape == (4,) and ev.games.turn_a.shape == (4, 4, 2)
+    scores = np.zeros((4, 4))
+    for i in range(4):
+        for j in range(4):
+            for k, T in enumerate((20, 30)):
+                trace = game.play(pop_a[i], pop_b[j], jax.random.PRNGKey(9), config, T, record=False)
+                s = fitness.summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a,
+                                      trace.prediction_error_b, T, config.game.min_turn_hold)
+                assert float(ev.games.turn_a[i, j, k]) == float(s.turn_a)
+                assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(float(s.prediction_error_b), rel=1e-5)
+                scores[i, j] += float(fitness.game_score(s, config.fitness)) / 2
+    np.testing.assert_allclose(np.array(ev.fitness_a), scores.mean(axis=1), rtol=1e-5)
+    np.testing.assert_allclose(np.array(ev.fitness_b), scores.mean(axis=0), rtol=1e-5)
+
+
+def test_compiled_once_across_generations():
+    config = tiny_config()
+    evaluator = Evaluator(config)
+    for g in range(4):
+        pops = network.random_genomes(jax.random.PRNGKey(g), 8, config.network)
+        jax.block_until_ready(evaluator(pops[:4], pops[4:], jax.random.PRNGKey(100 + g)))
+    assert evaluator.traces == 1
+
+
+def test_noise_gives_each_game_its_own_draw():
+    config = tiny_config()
+    pop = network.random_genomes(jax.random.PRNGKey(0), 4, config.network)
+    evaluator = Evaluator(config)
+    one = evaluator(pop, pop, jax.random.PRNGKey(0))
+    again = evaluator(pop, pop, jax.random.PRNGKey(0))
+    other = evaluator(pop, pop, jax.random.PRNGKey(1))
+    np.testing.assert_array_equal(np.array(one.fitness_a), np.array(again.fitness_a))
+    assert not np.array_equal(np.array(one.fitness_a), np.array(other.fitness_a))
