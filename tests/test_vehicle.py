@@ -73,3 +73,26 @@ def test_max_step_distance_is_reachable_but_not_exceeded():
     state = vehicle.advance(state, -params.force_max, -params.force_max, params)
     moved = np.hypot(float(state.x) - before[0], float(state.y) - before[1])
     assert moved == pytest.approx(vehicle.max_step_distance(params), rel=1e-3)
+
+
+def test_exact_integrator_agrees_with_rk4_over_the_reachable_range():
+    """Over one neural step, across forces of +-force_max, speeds up to the terminal speed and turn rates up to
+    the top rate, the closed form agrees with the paper's RK4 to better than 1e-5 relative."""
+    exact = VehicleParams(integrator="exact")
+    n = 20_000
+    with jax.enable_x64(True):
+        k = jax.random.split(jax.random.PRNGKey(0), 5)
+        u = lambda key, lim: jax.random.uniform(key, (n,), jnp.float64, -lim, lim)
+        v_top = 2 * P.force_max / P.drag_linear
+        w_top = 2 * P.radius * P.force_max / P.drag_angular
+        start = vehicle.VehicleState(jnp.zeros(n), jnp.zeros(n), u(k[0], np.pi), u(k[1], v_top), u(k[2], w_top))
+        f1, f2 = u(k[3], P.force_max), u(k[4], P.force_max)
+        rk4 = jax.jit(lambda s, a, b: vehicle.advance(s, a, b, P))(start, f1, f2)
+        closed = jax.jit(lambda s, a, b: vehicle.advance(s, a, b, exact))(start, f1, f2)
+        displacement = np.hypot(np.array(rk4.x), np.array(rk4.y))
+        error = np.hypot(np.array(closed.x - rk4.x), np.array(closed.y - rk4.y))
+        assert displacement.max() > 5  # the sample reaches fast motion
+        assert np.max(error / np.maximum(displacement, 1e-3)) < 1e-5
+        for field in ("theta", "v", "omega"):
+            a, b = np.array(getattr(closed, field)), np.array(getattr(rk4, field))
+            assert np.max(np.abs(a - b) / np.maximum(np.abs(b), 1.0)) < 1e-5, field

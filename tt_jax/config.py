@@ -31,7 +31,9 @@ class VehicleParams:
     dt: float = 0.01  # Delta T_1, the Runge-Kutta step
     substeps: int = 100  # Delta T_2 = substeps * Delta T_1, one neural (game) step
     force_max: float = 5.0  # motor output z in (0, 1) maps to f = force_max (2 z - 1)
-    integrator: str = "rk4"
+    integrator: str = "rk4"  # "rk4" (the paper's) or "exact" (closed form, see vehicle.exact_advance)
+    exact_intervals: int = 2  # the exact integrator's Gauss-Legendre sub-intervals per neural step
+    exact_nodes: int = 5  # and nodes per sub-interval (2 x 5 agrees with RK4 to ~1e-6 relative)
 
 
 @dataclass(frozen=True)
@@ -190,7 +192,8 @@ def validate(config: Config) -> None:
     for name in ("radius", "mass", "inertia", "drag_linear", "drag_angular", "dt", "force_max"):
         need(getattr(v, name) > 0, f"vehicle.{name} must be > 0, got {getattr(v, name)}")
     need(v.substeps >= 1, f"vehicle.substeps must be >= 1, got {v.substeps}")
-    need(v.integrator in ("rk4",), f"vehicle.integrator must be 'rk4', got {v.integrator!r}")
+    need(v.integrator in ("rk4", "exact"), f"vehicle.integrator must be 'rk4' or 'exact', got {v.integrator!r}")
+    need(v.exact_intervals >= 1 and v.exact_nodes >= 1, "vehicle.exact_intervals and exact_nodes must be >= 1")
     need(n.hidden >= 1, f"network.hidden must be >= 1, got {n.hidden}")
     need(n.context >= 0, f"network.context must be >= 0, got {n.context}")
     need(n.distance_scale > 0, f"network.distance_scale must be > 0, got {n.distance_scale}")

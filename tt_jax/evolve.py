@@ -115,36 +115,41 @@ def _model_part(config: Config) -> dict:
 def open_for_writing(out: Path, config: Config | None, seed: int | None, resume: bool, overrides: dict):
     """Check the request against the folder before touching anything; returns (config, seed).
 
-    Raises ArchiveError or ConfigError with a one-line message for every bad combination."""
+    `overrides` maps config sections to changed fields (from command-line options). Raises ArchiveError or
+    ConfigError with a one-line message for every bad combination."""
     if resume:
         if not archive.is_run(out):
             raise ArchiveError(f"--resume: {out} holds no run to resume; start one without --resume")
         manifest = archive.read_manifest(out)
         saved = archive.read_config(out)
-        if config is not None and _model_part(config) != _model_part(saved):
-            raise ConfigError(f"--config differs from the config of the run in {out}; resume without --config "
-                              "or start a new run in another --out")
+        requested = (config or saved).replace(**overrides)
+        if _model_part(requested) != _model_part(saved):
+            raise ConfigError(f"the requested config differs from the config of the run in {out}; resume without "
+                              "--config or --integrator, or start a new run in another --out")
         if seed is not None and seed != manifest["seed"]:
             raise ArchiveError(f"--seed {seed} differs from the run's seed {manifest['seed']} in {out}")
-        config, seed = saved, int(manifest["seed"])
+        config, seed = requested, int(manifest["seed"])
     else:
         if archive.is_run(out):
             raise ArchiveError(f"{out} already holds a run; pass --resume to continue it, or choose another --out")
         if out.exists() and (not out.is_dir() or any(out.iterdir())):
             raise ArchiveError(f"{out} exists and is not an empty folder; choose another --out")
-        config, seed = config or Config(), 0 if seed is None else seed
-    if overrides:
-        config = config.replace(ga=overrides)
+        config, seed = (config or Config()).replace(**overrides), 0 if seed is None else seed
     archive.probe_lock(out)
     return config, seed
 
 
 def evolve(out, config: Config | None = None, seed: int | None = None, resume: bool = False,
-           generations: int | None = None, checkpoint_every: int | None = None,
+           generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
            progress: bool = True) -> EvolutionResult:
     """Evolve (or continue) the run in folder `out` up to `generations` generations."""
     out = Path(out)
-    overrides = {k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None}
+    overrides = {}
+    run_control = {k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None}
+    if run_control:
+        overrides["ga"] = run_control
+    if integrator is not None:
+        overrides["vehicle"] = {"integrator": integrator}
     config, seed = open_for_writing(out, config, seed, resume, overrides)
     D = network.genome_size(config.network)
     out.mkdir(parents=True, exist_ok=True)
@@ -255,6 +260,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run)")
     p.add_argument("--checkpoint-every", type=_positive_int, default=None,
                    help=f"generations per archive step (default {defaults.checkpoint_every})")
+    p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
+                   help="vehicle integrator: the paper's RK4 (default) or the closed form")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -265,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
         config = Config.load(args.config) if args.config is not None else None
         out = args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"
         result = evolve(out, config, args.seed, args.resume, args.generations, args.checkpoint_every,
-                        progress=not args.no_progress)
+                        args.integrator, progress=not args.no_progress)
     except (ConfigError, ArchiveError) as err:
         print(f"evolve.py: error: {err}", file=sys.stderr)
         return 2

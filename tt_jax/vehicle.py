@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from tt_jax.config import VehicleParams
 
@@ -60,9 +61,52 @@ def rk4_step(state: VehicleState, f1, f2, params: VehicleParams, dt) -> VehicleS
 def advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
     """The state one neural step (Delta T_2 = substeps * dt) later, forces held constant.
 
-    The sub-steps run as a rolled loop: unrolling 100 Runge-Kutta steps makes XLA's compile time explode.
+    `integrator = "rk4"` is the paper's method: `substeps` classical Runge-Kutta steps, as a rolled loop
+    (unrolling 100 steps makes XLA's compile time explode). `"exact"` uses the closed form below.
     """
+    if params.integrator == "exact":
+        return exact_advance(state, f1, f2, params)
     return jax.lax.fori_loop(0, params.substeps, lambda _, s: rk4_step(s, f1, f2, params, params.dt), state)
+
+
+def exact_advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
+    """Eqs. (1)-(2) solved in closed form over one neural step of length T = substeps * dt.
+
+    With the forces constant, v and omega relax exponentially to their terminal values and theta integrates
+    omega exactly:
+        v(t)     = v_inf + (v0 - v_inf) e^(-t/tau_v),        v_inf = -(f1 + f2) / D1,   tau_v = M / D1
+        omega(t) = w_inf + (w0 - w_inf) e^(-t/tau_w),        w_inf = -tau(f1, f2) / D2, tau_w = I / D2
+        theta(t) = theta0 + w_inf t + (w0 - w_inf) tau_w (1 - e^(-t/tau_w))
+    Only x(T) = x0 + int_0^T v cos(theta) dt and y(T) need a quadrature: Gauss-Legendre with `exact_nodes`
+    nodes on each of `exact_intervals` equal sub-intervals.
+    """
+    T = params.substeps * params.dt
+    tau_v = params.mass / params.drag_linear
+    tau_w = params.inertia / params.drag_angular
+    v_inf = -(f1 + f2) / params.drag_linear
+    w_inf = -torque(f1, f2, params) / params.drag_angular
+
+    def speed(v0, v_inf, t):
+        return v_inf + (v0 - v_inf) * jnp.exp(-t / tau_v)
+
+    def heading(theta0, w0, w_inf, t):
+        return theta0 + w_inf * t - (w0 - w_inf) * tau_w * jnp.expm1(-t / tau_w)
+
+    # quadrature points of the step on a trailing axis
+    nodes, weights = np.polynomial.legendre.leggauss(params.exact_nodes)
+    h = T / params.exact_intervals
+    t = np.concatenate([(i + (nodes + 1) / 2) * h for i in range(params.exact_intervals)])
+    w = np.tile(weights * h / 2, params.exact_intervals)
+    last = lambda a: jnp.expand_dims(jnp.asarray(a), -1)
+    v_t = speed(last(state.v), last(v_inf), t)
+    theta_t = heading(last(state.theta), last(state.omega), last(w_inf), t)
+    return VehicleState(
+        x=state.x + jnp.sum(w * v_t * jnp.cos(theta_t), axis=-1),
+        y=state.y + jnp.sum(w * v_t * jnp.sin(theta_t), axis=-1),
+        theta=heading(state.theta, state.omega, w_inf, T),
+        v=speed(state.v, v_inf, T),
+        omega=w_inf + (state.omega - w_inf) * jnp.exp(-T / tau_w),
+    )
 
 
 def initial_state(x, y, theta) -> VehicleState:
