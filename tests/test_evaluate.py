@@ -46,3 +46,23 @@ def test_noise_gives_each_game_its_own_draw():
     other = evaluator(pop, pop, jax.random.PRNGKey(1))
     np.testing.assert_array_equal(np.array(one.fitness_a), np.array(again.fitness_a))
     assert not np.array_equal(np.array(one.fitness_a), np.array(other.fitness_a))
+
+
+def test_staged_games_equal_whole_games_with_the_same_noise():
+    """Games of several lengths (unsorted, one repeated) run in stages give what each game run alone gives."""
+    from tt_jax.evaluate import play_games
+
+    config = tiny_config().replace(game={"episode_lengths": [30, 10, 20, 20]}, ga={"population": 3, "elites": 1})
+    pop_a = network.random_genomes(jax.random.PRNGKey(0), 3, config.network)
+    pop_b = network.random_genomes(jax.random.PRNGKey(1), 3, config.network)
+    key = jax.random.PRNGKey(5)
+    staged = play_games(pop_a, pop_b, key, config)
+    keys = jax.random.split(key, 4 * 3)  # game (length i, pair p) draws from keys[i * 3 + p]
+    for i, T in enumerate(config.game.episode_lengths):
+        for p in range(3):
+            noise = game.sensor_noise(keys[i * 3 + p], 30, config.game.sensor_noise)[:T]
+            trace = game.rollout(pop_a[p], pop_b[p], noise, config)
+            alone = fitness.summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b,
+                                      T, config.game.min_turn_hold)
+            for name in alone._fields:
+                assert float(getattr(staged, name)[i, p]) == pytest.approx(float(getattr(alone, name)), rel=1e-5), name

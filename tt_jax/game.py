@@ -41,19 +41,34 @@ def sensor_noise(key: jax.Array, steps: int, amplitude) -> jax.Array:
     return amplitude * jax.random.uniform(key, (steps, 2, network.N_INPUT), minval=-1.0, maxval=1.0)
 
 
-def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool = False) -> Trace:
-    """The game driven by a given noise sequence [steps, 2, 3]; the number of steps is noise's length."""
+class GameState(NamedTuple):
+    """What carries over from one neural step to the next."""
+
+    a: vehicle.VehicleState
+    b: vehicle.VehicleState
+    inputs_a: jax.Array  # y_a(t), noise-free: a's view of b
+    inputs_b: jax.Array
+    context_a: jax.Array  # c_a(t - 1)
+    context_b: jax.Array
+
+
+def initial_game_state(config: Config) -> GameState:
+    a, b = start_states(config)
+    context = network.initial_context(config.network)
+    net = config.network
+    return GameState(a, b, sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net), context, context)
+
+
+def run(genome_a, genome_b, state: GameState, noise: jax.Array, config: Config, record: bool = False):
+    """Continue a game from `state` for len(noise) steps; returns (final state, Trace of those steps)."""
     net, veh, game = config.network, config.vehicle, config.game
     weights_a, weights_b = network.unflatten(genome_a, net), network.unflatten(genome_b, net)
-    a0, b0 = start_states(config)
-    context0 = network.initial_context(net)
 
-    def step(carry, noise_t):
-        a, b, inputs_a, inputs_b, context_a, context_b = carry
-        out_a = network.step(weights_a, inputs_a + noise_t[0], context_a, net, veh)
-        out_b = network.step(weights_b, inputs_b + noise_t[1], context_b, net, veh)
-        a = vehicle.advance(a, out_a.f1, out_a.f2, veh)
-        b = vehicle.advance(b, out_b.f1, out_b.f2, veh)
+    def step(s: GameState, noise_t):
+        out_a = network.step(weights_a, s.inputs_a + noise_t[0], s.context_a, net, veh)
+        out_b = network.step(weights_b, s.inputs_b + noise_t[1], s.context_b, net, veh)
+        a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
+        b = vehicle.advance(s.b, out_b.f1, out_b.f2, veh)
         inputs_a, inputs_b = sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net)
         record_t = Trace(
             turn_a=sensors.has_turn(a, b, game),
@@ -64,11 +79,14 @@ def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool =
             a=a if record else None,
             b=b if record else None,
         )
-        return (a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
+        return GameState(a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
 
-    start = (a0, b0, sensors.sensor_inputs(a0, b0, net), sensors.sensor_inputs(b0, a0, net), context0, context0)
-    _, trace = jax.lax.scan(step, start, noise)
-    return trace
+    return jax.lax.scan(step, state, noise)
+
+
+def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool = False) -> Trace:
+    """A whole game driven by a given noise sequence [steps, 2, 3]; the number of steps is noise's length."""
+    return run(genome_a, genome_b, initial_game_state(config), noise, config, record)[1]
 
 
 @functools.partial(jax.jit, static_argnames=("params", "steps", "record"))
