@@ -31,6 +31,7 @@ class VehicleParams:
     dt: float = 0.01  # Delta T_1, the Runge-Kutta step
     substeps: int = 100  # Delta T_2 = substeps * Delta T_1, one neural (game) step
     force_max: float = 5.0  # motor output z in (0, 1) maps to f = force_max (2 z - 1)
+    unroll: int = 10  # Runge-Kutta sub-steps per loop iteration: speed only, results are unchanged
     integrator: str = "rk4"  # "rk4" (the paper's) or "exact" (closed form, see vehicle.exact_advance)
     exact_intervals: int = 2  # the exact integrator's Gauss-Legendre sub-intervals per neural step
     exact_nodes: int = 5  # and nodes per sub-interval (2 x 5 agrees with RK4 to ~1e-6 relative)
@@ -192,6 +193,10 @@ def validate(config: Config) -> None:
     for name in ("radius", "mass", "inertia", "drag_linear", "drag_angular", "dt", "force_max"):
         need(getattr(v, name) > 0, f"vehicle.{name} must be > 0, got {getattr(v, name)}")
     need(v.substeps >= 1, f"vehicle.substeps must be >= 1, got {v.substeps}")
+    need(1 <= v.unroll <= 25, f"vehicle.unroll must be between 1 and 25, got {v.unroll}")
+    top_turn_per_step = v.dt * 2 * v.radius * v.force_max / v.drag_angular
+    need(top_turn_per_step <= 0.5, f"vehicle.dt is too coarse for the top turn rate ({top_turn_per_step:.2f} rad per "
+         "Runge-Kutta step, at most 0.5): lower dt or force_max, or raise drag_angular")
     need(v.integrator in ("rk4", "exact"), f"vehicle.integrator must be 'rk4' or 'exact', got {v.integrator!r}")
     need(v.exact_intervals >= 1 and v.exact_nodes >= 1, "vehicle.exact_intervals and exact_nodes must be >= 1")
     need(n.hidden >= 1, f"network.hidden must be >= 1, got {n.hidden}")

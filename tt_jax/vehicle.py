@@ -18,6 +18,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from tt_jax import fastmath
 from tt_jax.config import VehicleParams
 
 
@@ -34,11 +35,12 @@ def torque(f1, f2, params: VehicleParams):
     return params.radius * (f1 - f2)
 
 
-def derivative(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
-    """The right-hand side of eqs. (1)-(2) as a first-order system."""
+def derivative(state: VehicleState, f1, f2, params: VehicleParams, sin_cos=None) -> VehicleState:
+    """The right-hand side of eqs. (1)-(2) as a first-order system. `sin_cos` may pass in (sin theta, cos theta)."""
+    sin_theta, cos_theta = fastmath.sincos(state.theta) if sin_cos is None else sin_cos
     return VehicleState(
-        x=state.v * jnp.cos(state.theta),
-        y=state.v * jnp.sin(state.theta),
+        x=state.v * cos_theta,
+        y=state.v * sin_theta,
         theta=state.omega,
         v=-(params.drag_linear * state.v + f1 + f2) / params.mass,  # eq. (1)
         omega=-(params.drag_angular * state.omega + torque(f1, f2, params)) / params.inertia,  # eq. (2)
@@ -46,27 +48,39 @@ def derivative(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleSta
 
 
 def rk4_step(state: VehicleState, f1, f2, params: VehicleParams, dt) -> VehicleState:
-    """One classical Runge-Kutta step of size dt (Delta T_1)."""
+    """One classical Runge-Kutta step of size dt (Delta T_1).
 
-    def shifted(k, h):
-        return VehicleState(*(s + h * d for s, d in zip(state, k)))
+    The stage headings theta + h k_theta differ from theta by at most dt times the top turn rate (0.01 rad
+    at the defaults), so their sin and cos come from those of theta by angle addition: the same RK4, with one
+    sin/cos evaluation per step instead of four (the cost that dominates on XLA:CPU).
+    """
+    sin_cos = fastmath.sincos(state.theta)
 
-    k1 = derivative(state, f1, f2, params)
-    k2 = derivative(shifted(k1, dt / 2), f1, f2, params)
-    k3 = derivative(shifted(k2, dt / 2), f1, f2, params)
-    k4 = derivative(shifted(k3, dt), f1, f2, params)
+    def stage(k, h):
+        shifted = VehicleState(*(s + h * d for s, d in zip(state, k)))
+        return derivative(shifted, f1, f2, params, fastmath.rotate(sin_cos, h * k.theta))
+
+    k1 = derivative(state, f1, f2, params, sin_cos)
+    k2 = stage(k1, dt / 2)
+    k3 = stage(k2, dt / 2)
+    k4 = stage(k3, dt)
     return VehicleState(*(s + dt / 6 * (a + 2 * b + 2 * c + d) for s, a, b, c, d in zip(state, k1, k2, k3, k4)))
 
 
 def advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
     """The state one neural step (Delta T_2 = substeps * dt) later, forces held constant.
 
-    `integrator = "rk4"` is the paper's method: `substeps` classical Runge-Kutta steps, as a rolled loop
-    (unrolling 100 steps makes XLA's compile time explode). `"exact"` uses the closed form below.
+    `integrator = "rk4"` is the paper's method: `substeps` classical Runge-Kutta steps, in a loop unrolled
+    `unroll` times (fully unrolling 100 steps makes XLA's compile time explode, and 50 was 80x slower than 10
+    on XLA:CPU). `"exact"` uses the closed form below.
     """
     if params.integrator == "exact":
-        return exact_advance(state, f1, f2, params)
-    return jax.lax.fori_loop(0, params.substeps, lambda _, s: rk4_step(s, f1, f2, params, params.dt), state)
+        state = exact_advance(state, f1, f2, params)
+    else:
+        state = jax.lax.fori_loop(0, params.substeps, lambda _, s: rk4_step(s, f1, f2, params, params.dt), state,
+                                  unroll=params.unroll)
+    # theta is kept in [-pi, pi): an unbounded float32 heading loses the precision that 0.01-sized steps need
+    return state._replace(theta=(state.theta + jnp.pi) % (2 * jnp.pi) - jnp.pi)
 
 
 def exact_advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
@@ -100,9 +114,10 @@ def exact_advance(state: VehicleState, f1, f2, params: VehicleParams) -> Vehicle
     last = lambda a: jnp.expand_dims(jnp.asarray(a), -1)
     v_t = speed(last(state.v), last(v_inf), t)
     theta_t = heading(last(state.theta), last(state.omega), last(w_inf), t)
+    sin_t, cos_t = fastmath.sincos(theta_t)
     return VehicleState(
-        x=state.x + jnp.sum(w * v_t * jnp.cos(theta_t), axis=-1),
-        y=state.y + jnp.sum(w * v_t * jnp.sin(theta_t), axis=-1),
+        x=state.x + jnp.sum(w * v_t * cos_t, axis=-1),
+        y=state.y + jnp.sum(w * v_t * sin_t, axis=-1),
         theta=heading(state.theta, state.omega, w_inf, T),
         v=speed(state.v, v_inf, T),
         omega=w_inf + (state.omega - w_inf) * jnp.exp(-T / tau_w),
