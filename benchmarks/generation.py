@@ -3,9 +3,9 @@
     python benchmarks/generation.py [--repeats 5] [--population 15] [--out benchmarks/results/generation.json]
 
 Prints and writes: compile time (first call, including tracing), the median and spread of the wall time of
-later calls (each a fresh generation: new populations and noise key), and the throughput in agent-RK4-steps/s,
-counted as the work the paper defines (P^2 pairings x sum(T) neural steps x substeps x 2 agents); the work
-the engine actually executes (a masked scan of max(T) steps per game) is reported beside it.
+later calls (each a fresh generation: new populations and noise key), and the throughput in agent-RK4-steps/s:
+the work the paper defines (P^2 pairings x sum(T) neural steps x substeps x 2 agents) over the median time.
+For the exact integrator that figure is the RK4-equivalent rate (the same simulated time, fewer operations).
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ import statistics
 import time
 from pathlib import Path
 
-import jax
+from tt_jax import network  # before jax: tt_jax picks the number of CPU devices
 
-from tt_jax import network
+import jax
 from tt_jax.config import Config
 from tt_jax.evaluate import Evaluator
 
@@ -29,10 +29,13 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--population", type=int, default=15)
-    p.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "generation.json")
+    p.add_argument("--integrator", choices=("rk4", "exact"), default="rk4")
+    p.add_argument("--out", type=Path, default=None,
+                   help="JSON file (default benchmarks/results/generation_<integrator>_<devices>dev.json)")
     args = p.parse_args()
 
-    config = Config().replace(ga={"population": args.population, "elites": min(4, args.population)})
+    config = Config().replace(ga={"population": args.population, "elites": min(4, args.population)},
+                              vehicle={"integrator": args.integrator})
     P, lengths, substeps = config.ga.population, config.game.episode_lengths, config.vehicle.substeps
     evaluator = Evaluator(config)
 
@@ -46,7 +49,6 @@ def main() -> None:
     times = [generation(i + 1) for i in range(args.repeats)]
     median = statistics.median(times)
     paper_work = P * P * sum(lengths) * substeps * 2
-    executed_work = P * P * len(lengths) * max(lengths) * substeps * 2
     result = dict(
         benchmark="generation",
         machine=f"{platform.machine()} {platform.processor() or ''}".strip(),
@@ -64,13 +66,13 @@ def main() -> None:
         repeats=args.repeats,
         agent_rk4_steps_per_generation=paper_work,
         agent_rk4_steps_per_s=paper_work / median,
-        executed_agent_rk4_steps_per_generation=executed_work,
-        executed_agent_rk4_steps_per_s=executed_work / median,
         traces=evaluator.traces,
         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     )
     for key, value in result.items():
         print(f"{key:42s} {value:.4g}" if isinstance(value, float) else f"{key:42s} {value}")
+    if args.out is None:
+        args.out = Path(__file__).parent / "results" / f"generation_{args.integrator}_{len(jax.devices())}dev.json"
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {args.out}")

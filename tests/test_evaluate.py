@@ -56,11 +56,11 @@ def test_staged_games_equal_whole_games_with_the_same_noise():
     pop_a = network.random_genomes(jax.random.PRNGKey(0), 3, config.network)
     pop_b = network.random_genomes(jax.random.PRNGKey(1), 3, config.network)
     key = jax.random.PRNGKey(5)
-    staged = play_games(pop_a, pop_b, key, config)
     keys = jax.random.split(key, 4 * 3)  # game (length i, pair p) draws from keys[i * 3 + p]
+    staged = play_games(pop_a, pop_b, keys.reshape(4, 3, -1), config)
     for i, T in enumerate(config.game.episode_lengths):
         for p in range(3):
-            noise = game.sensor_noise(keys[i * 3 + p], 30, config.game.sensor_noise)[:T]
+            noise = game.sensor_noise(keys[i * 3 + p], T, config.game.sensor_noise)
             trace = game.rollout(pop_a[p], pop_b[p], noise, config)
             alone = fitness.summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b,
                                       T, config.game.min_turn_hold)

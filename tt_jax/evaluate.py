@@ -1,9 +1,13 @@
-"""One generation's games in one compiled call: all P x P pairings x the episode lengths, vmapped.
+"""One generation's games in one compiled call: all P x P pairings x the episode lengths (x seeds), vmapped
+and split over `jax.devices()`.
 
 The games of the three lengths (500, 1000, 1500) are independent, each with its own noise. They run as one
 batch in stages, so that no step is computed past a game's end: all games play steps 0-499, the games of
 T >= 1000 go on to step 999, and those of T = 1500 to step 1499. That is exactly sum(T) steps per pairing,
 where one masked scan of max(T) steps would cost len(T) x max(T) (4,500 against 3,000).
+
+Pairings are split over the devices (padded to a multiple of their number); every game runs on one device
+from start to end, so devices never talk, and a game's result does not depend on how many devices there are.
 """
 
 from __future__ import annotations
@@ -12,32 +16,34 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, PartitionSpec
 
 from tt_jax import fitness, game
 from tt_jax.config import Config
 
 
 class Evaluation(NamedTuple):
-    fitness_a: jax.Array  # F_a of eq. (7) for each agent of population A [P]
-    fitness_b: jax.Array  # [P]
-    games: fitness.GameSummary  # each field [P_a, P_b, lengths], lengths in config order
+    fitness_a: jax.Array  # F_a of eq. (7) for each agent of population A [..., P]
+    fitness_b: jax.Array  # [..., P]
+    games: fitness.GameSummary  # each field [..., P_a, P_b, lengths], lengths in config order
 
     @property
     def turn_performance(self):
-        """Normalised turn performance of every pairing, averaged over the episode lengths [P_a, P_b]."""
+        """Normalised turn performance of every pairing, averaged over the episode lengths [..., P_a, P_b]."""
         return jnp.mean(fitness.turn_performance(self.games), axis=-1)
 
 
-def play_games(genomes_a, genomes_b, key, config: Config) -> fitness.GameSummary:
-    """Every row pair of genomes_a [N, D] and genomes_b [N, D], at every episode length, with sensor noise.
-
-    Returns summaries whose fields are [lengths, N], lengths in config order."""
+def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummary:
+    """Every row pair of genomes_a [N, D] and genomes_b [N, D] at every episode length, with sensor noise;
+    keys [lengths, N] give each game its noise. Returns summaries with fields [lengths, N], in config order."""
     lengths = config.game.episode_lengths
     n, n_len = genomes_a.shape[0], len(lengths)
     order = sorted(range(n_len), key=lambda i: -lengths[i])  # longest first: the games still running are a prefix
     T = [lengths[i] for i in order]
-    keys = jax.random.split(key, n_len * n).reshape(n_len, n, -1)[jnp.array(order)].reshape(n_len * n, -1)
-    noise = jax.vmap(lambda k: game.sensor_noise(k, T[0], config.game.sensor_noise))(keys)
+    # each game's own noise, exactly T steps of it
+    noise = [jax.vmap(lambda k: game.sensor_noise(k, T[j], config.game.sensor_noise))(keys[i])
+             for j, i in enumerate(order)]
     ga, gb = jnp.tile(genomes_a, (n_len, 1)), jnp.tile(genomes_b, (n_len, 1))
     state = jax.tree.map(lambda x: jnp.broadcast_to(x, (n_len * n, *jnp.shape(x))), game.initial_game_state(config))
     play = jax.vmap(lambda a, b, s, z: game.run(a, b, s, z, config))
@@ -45,9 +51,10 @@ def play_games(genomes_a, genomes_b, key, config: Config) -> fitness.GameSummary
     ends = sorted(set(T))
     segments, start = [], 0
     for end in ends:
-        active = n * sum(t >= end for t in T)  # the games of length >= end: a prefix of the batch
-        state, trace = play(ga[:active], gb[:active], jax.tree.map(lambda x: x[:active], state),
-                            noise[:active, start:end])
+        running = [j for j, t in enumerate(T) if t >= end]  # the games of length >= end: a prefix of the batch
+        active = n * len(running)
+        segment_noise = jnp.concatenate([noise[j][:, start:end] for j in running])
+        state, trace = play(ga[:active], gb[:active], jax.tree.map(lambda x: x[:active], state), segment_noise)
         segments.append(trace)
         start = end
 
@@ -62,27 +69,70 @@ def play_games(genomes_a, genomes_b, key, config: Config) -> fitness.GameSummary
     return jax.tree.map(lambda *xs: jnp.stack([xs[i] for i in inverse]), *summaries)
 
 
-def evaluate(pop_a, pop_b, key, config: Config) -> Evaluation:
-    """Every agent of A against every agent of B, at every episode length; F_a = (1/P) sum_b mean_T score."""
-    n_a, n_b = pop_a.shape[0], pop_b.shape[0]
-    ia, ib = (x.ravel() for x in jnp.meshgrid(jnp.arange(n_a), jnp.arange(n_b), indexing="ij"))
-    summary = play_games(pop_a[ia], pop_b[ib], key, config)
-    games = jax.tree.map(lambda x: jnp.moveaxis(x, 0, -1).reshape(n_a, n_b, -1), summary)
-    score = jnp.mean(fitness.game_score(games, config.fitness), axis=-1)  # [P_a, P_b], mean over lengths
-    return Evaluation(fitness_a=jnp.mean(score, axis=1), fitness_b=jnp.mean(score, axis=0), games=games)
+def game_keys(key, n_pairs: int, n_lengths: int):
+    """Noise keys of one population pair's games: [lengths, pairings]."""
+    return jax.random.split(key, n_lengths * n_pairs).reshape(n_lengths, n_pairs, -1)
+
+
+def evaluate_seeds(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = None) -> Evaluation:
+    """Independent runs side by side: pops [S, P, D] and one key per run [S]. Fields of the result lead with S."""
+    S, P = pops_a.shape[0], pops_a.shape[1]
+    n_len = len(config.game.episode_lengths)
+    ia, ib = (x.ravel() for x in jnp.meshgrid(jnp.arange(P), jnp.arange(P), indexing="ij"))
+    genomes_a = pops_a[:, ia].reshape(S * P * P, -1)  # [S * P^2, D], seed-major
+    genomes_b = pops_b[:, ib].reshape(S * P * P, -1)
+    game_key = jnp.moveaxis(jax.vmap(lambda k: game_keys(k, P * P, n_len))(keys), 0, 1)  # [L, S, P^2, 2]
+    game_key = game_key.reshape(n_len, S * P * P, -1)
+    summary = _sharded_games(genomes_a, genomes_b, game_key, config, mesh)
+    games = jax.tree.map(lambda x: jnp.moveaxis(x, 0, -1).reshape(S, P, P, n_len), summary)
+    score = jnp.mean(fitness.game_score(games, config.fitness), axis=-1)  # [S, P_a, P_b], mean over lengths
+    return Evaluation(fitness_a=jnp.mean(score, axis=-1), fitness_b=jnp.mean(score, axis=-2), games=games)
+
+
+def evaluate(pop_a, pop_b, key, config: Config, mesh: Mesh | None = None) -> Evaluation:
+    """Every agent of A [P, D] against every agent of B, at every episode length; F_a = (1/P) sum_b mean_T score."""
+    ev = evaluate_seeds(pop_a[None], pop_b[None], key[None], config, mesh)
+    return jax.tree.map(lambda x: x[0], ev)
+
+
+def _sharded_games(genomes_a, genomes_b, keys, config: Config, mesh: Mesh | None):
+    if mesh is None or mesh.size == 1:
+        return play_games(genomes_a, genomes_b, keys, config)
+    n = genomes_a.shape[0]
+    pad = -n % mesh.size  # dummy pairings (copies of the first) so that every device gets as many
+    if pad:
+        genomes_a, genomes_b = (jnp.concatenate([g, jnp.repeat(g[:1], pad, 0)]) for g in (genomes_a, genomes_b))
+        keys = jnp.concatenate([keys, jnp.repeat(keys[:, :1], pad, 1)], axis=1)
+    spec = PartitionSpec("games")
+    sharded = jax.shard_map(
+        lambda a, b, k: play_games(a, b, k, config), mesh=mesh,
+        in_specs=(spec, spec, PartitionSpec(None, "games")), out_specs=PartitionSpec(None, "games"),
+        check_vma=False,  # the games' common start state is a constant, not a per-device value
+    )
+    return jax.tree.map(lambda x: x[:, :n], sharded(genomes_a, genomes_b, keys))
+
+
+def default_mesh() -> Mesh:
+    """All devices of the default backend on one axis, "games"."""
+    return Mesh(np.array(jax.devices()), ("games",))
 
 
 class Evaluator:
-    """`evaluate` compiled once for a config; `traces` counts how often JAX had to trace it (should stay 1)."""
+    """The evaluation compiled once for a config, over `jax.devices()`; `traces` counts how often JAX had to
+    trace it (it stays 1 while the shapes stay the same). Call with (pop_a [P, D], pop_b, key), or with
+    (pops_a [S, P, D], pops_b, keys [S]) for S runs at once."""
 
-    def __init__(self, config: Config):
+    def __init__(self, config: Config, mesh: Mesh | None = None):
         self.config = config
+        self.mesh = default_mesh() if mesh is None else mesh
         self.traces = 0
         self._compiled = jax.jit(self._traced)
 
-    def _traced(self, pop_a, pop_b, key):
+    def _traced(self, pops_a, pops_b, keys):
         self.traces += 1  # runs only while JAX traces, never on a cached call
-        return evaluate(pop_a, pop_b, key, self.config)
+        if pops_a.ndim == 2:
+            return evaluate(pops_a, pops_b, keys, self.config, self.mesh)
+        return evaluate_seeds(pops_a, pops_b, keys, self.config, self.mesh)
 
-    def __call__(self, pop_a, pop_b, key) -> Evaluation:
-        return self._compiled(pop_a, pop_b, key)
+    def __call__(self, pops_a, pops_b, keys) -> Evaluation:
+        return self._compiled(pops_a, pops_b, keys)
