@@ -1,6 +1,6 @@
 """Time one generation's evaluation at the paper's settings.
 
-    python benchmarks/generation.py [--repeats 5] [--population 15] [--out benchmarks/results/generation.json]
+    python benchmarks/generation.py [--repeats 5] [--population 15] [--integrator rk4|exact] [--seeds S]
 
 Prints and writes: compile time (first call, including tracing), the median and spread of the wall time of
 later calls (each a fresh generation: new populations and noise key), and the throughput in agent-RK4-steps/s:
@@ -30,6 +30,7 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--population", type=int, default=15)
     p.add_argument("--integrator", choices=("rk4", "exact"), default="rk4")
+    p.add_argument("--seeds", type=int, default=1, help="independent runs batched in one call")
     p.add_argument("--out", type=Path, default=None,
                    help="JSON file (default benchmarks/results/generation_<integrator>_<devices>dev.json)")
     args = p.parse_args()
@@ -39,16 +40,19 @@ def main() -> None:
     P, lengths, substeps = config.ga.population, config.game.episode_lengths, config.vehicle.substeps
     evaluator = Evaluator(config)
 
+    S = args.seeds
+
     def generation(i):
-        pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P, config.network)
+        pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P * S, config.network).reshape(S, 2 * P, -1)
+        keys = jax.random.split(jax.random.PRNGKey(1000 + i), S)
         start = time.perf_counter()
-        jax.block_until_ready(evaluator(pops[:P], pops[P:], jax.random.PRNGKey(1000 + i)))
+        jax.block_until_ready(evaluator(pops[:, :P], pops[:, P:], keys))
         return time.perf_counter() - start
 
     compile_s = generation(0)
     times = [generation(i + 1) for i in range(args.repeats)]
     median = statistics.median(times)
-    paper_work = P * P * sum(lengths) * substeps * 2
+    paper_work = S * P * P * sum(lengths) * substeps * 2
     result = dict(
         benchmark="generation",
         machine=f"{platform.machine()} {platform.processor() or ''}".strip(),
@@ -60,7 +64,9 @@ def main() -> None:
         substeps=substeps,
         integrator=config.vehicle.integrator,
         compile_plus_first_run_s=compile_s,
+        seeds=S,
         seconds_per_generation_median=median,
+        seconds_per_seed_generation=median / S,
         seconds_per_generation_min=min(times),
         seconds_per_generation_max=max(times),
         repeats=args.repeats,
@@ -72,7 +78,7 @@ def main() -> None:
     for key, value in result.items():
         print(f"{key:42s} {value:.4g}" if isinstance(value, float) else f"{key:42s} {value}")
     if args.out is None:
-        args.out = Path(__file__).parent / "results" / f"generation_{args.integrator}_{len(jax.devices())}dev.json"
+        args.out = Path(__file__).parent / "results" / f"generation_{args.integrator}_{len(jax.devices())}dev_{S}seeds.json"
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {args.out}")

@@ -113,3 +113,14 @@ def test_archive_is_compact(reference):
     # 3 steps here; the budget is 2,000 files per 10,000 generations at 100 generations per step
     per_step = len(files) / 3
     assert per_step * 100 < 2000
+
+
+def test_seeds_batched_in_one_program_write_the_single_seed_archives(reference, tmp_path):
+    from tt_jax.evolve import evolve_many
+
+    results = evolve_many([tmp_path / "s3", tmp_path / "s5"], tiny_config(generations=10), seeds=[3, 5],
+                          progress=False)
+    assert [r.generations for r in results] == [10, 10] and results[0].evaluator_traces == 1
+    assert contents(tmp_path / "s3") == contents(reference)
+    evolve(tmp_path / "single5", tiny_config(generations=10), seed=5, progress=False)
+    assert contents(tmp_path / "s5") == contents(tmp_path / "single5")

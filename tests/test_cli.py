@@ -62,6 +62,9 @@ def bad_inputs(tmp_path, existing_run):
         "zero generations": (["--generations", "0"], "generations"),
         "negative seed": (["--seed", "-1"], "seed"),
         "unknown option": (["--populaton", "3"], "unrecognized"),
+        "bad seed list": (["--seeds", "3-1"], "seeds like"),
+        "seed and seeds": (["--seed", "1", "--seeds", "0-1"], "not allowed"),
+        "resume seeds without runs": (["--resume", "--seeds", "0-1", "--out", tmp_path / "empty"], "no run to resume"),
     }
     for name, (argv, words) in cases.items():
         argv = [str(a) for a in argv]

@@ -85,8 +85,18 @@ def evaluate_seeds(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = Non
     game_key = game_key.reshape(n_len, S * P * P, -1)
     summary = _sharded_games(genomes_a, genomes_b, game_key, config, mesh)
     games = jax.tree.map(lambda x: jnp.moveaxis(x, 0, -1).reshape(S, P, P, n_len), summary)
-    score = jnp.mean(fitness.game_score(games, config.fitness), axis=-1)  # [S, P_a, P_b], mean over lengths
-    return Evaluation(fitness_a=jnp.mean(score, axis=-1), fitness_b=jnp.mean(score, axis=-2), games=games)
+    score = _mean(fitness.game_score(games, config.fitness), axis=-1)  # [S, P_a, P_b], mean over lengths
+    return Evaluation(fitness_a=_mean(score, axis=-1), fitness_b=_mean(score, axis=-2), games=games)
+
+
+def _mean(x, axis: int):
+    """Mean over a short axis, summed in index order: unlike jnp.mean, whose summation order XLA may choose by
+    the shape of the whole array, this gives each run bitwise the same fitness however many runs share a call."""
+    parts = jnp.moveaxis(x, axis, 0)
+    total = parts[0]
+    for part in parts[1:]:
+        total = total + part
+    return total / parts.shape[0]
 
 
 def evaluate(pop_a, pop_b, key, config: Config, mesh: Mesh | None = None) -> Evaluation:

@@ -50,14 +50,6 @@ def initial_populations(seed: int, config: Config) -> tuple[jax.Array, jax.Array
     return network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
 
 
-@functools.partial(jax.jit, static_argnames="n_elites")
-def _breed(pop, fit, key, sigma, rate, n_elites: int):
-    """(elites best first, fitness best first, next population)."""
-    order = ga.rank(fit)
-    elites = pop[order][:n_elites]
-    return elites, fit[order], ga.reproduce(key, elites, pop.shape[0], rate, sigma)
-
-
 def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
     """The per-generation line of metrics.jsonl (deterministic: no wall-clock figures)."""
     fa, fb = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
@@ -143,80 +135,121 @@ def evolve(out, config: Config | None = None, seed: int | None = None, resume: b
            generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
            progress: bool = True) -> EvolutionResult:
     """Evolve (or continue) the run in folder `out` up to `generations` generations."""
-    out = Path(out)
+    return evolve_many([out], config, [seed], resume, generations, checkpoint_every, integrator, progress)[0]
+
+
+def evolve_many(outs, config: Config | None = None, seeds=None, resume: bool = False,
+                generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
+                progress: bool = True) -> list[EvolutionResult]:
+    """Evolve several independent runs (one folder and seed each) in the same compiled calls: their populations
+    are stacked on a leading axis, and each folder ends up as a single-seed run with that seed writes it."""
+    outs = [Path(o) for o in outs]
+    seeds = list(seeds) if seeds is not None else [None] * len(outs)
+    if len(set(outs)) != len(outs):
+        raise ArchiveError("two runs of one call share a folder; give each seed its own --out")
     overrides = {}
     run_control = {k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None}
     if run_control:
         overrides["ga"] = run_control
     if integrator is not None:
         overrides["vehicle"] = {"integrator": integrator}
-    config, seed = open_for_writing(out, config, seed, resume, overrides)
+    opened = [open_for_writing(out, config, seed, resume, overrides) for out, seed in zip(outs, seeds)]
+    configs = [c for c, _ in opened]
+    if any(c != configs[0] for c in configs[1:]):
+        raise ConfigError("runs resumed together must have the same config; resume them one at a time")
+    config, seeds = configs[0], [s for _, s in opened]
     D = network.genome_size(config.network)
-    out.mkdir(parents=True, exist_ok=True)
-    lock = archive.RunLock(out).acquire()
+    locks, writers = [], []
     try:
-        if resume:
-            writer = archive.Writer(out, config, seed)
-            writer.update_config(config)
-        else:
-            writer = archive.Writer.create(out, config, seed, D)
-        try:
-            return _loop(writer, config, seed, progress)
-        finally:
-            writer.close()
+        for out, seed in zip(outs, seeds):
+            out.mkdir(parents=True, exist_ok=True)
+            locks.append(archive.RunLock(out).acquire())
+            if resume:
+                writers.append(archive.Writer(out, config, seed))
+                writers[-1].update_config(config)
+            else:
+                writers.append(archive.Writer.create(out, config, seed, D))
+        return _loop(writers, config, seeds, progress)
     finally:
-        lock.release()
+        for writer in writers:
+            writer.close()
+        for lock in locks:
+            lock.release()
 
 
-def _loop(writer: archive.Writer, config: Config, seed: int, progress: bool) -> EvolutionResult:
-    writer.sync_metrics()
-    start = writer.latest_step() or 0
+@functools.partial(jax.jit, static_argnames="n_elites")
+def _next_generation(pops, fit, key, sigma, rate, n_elites: int):
+    """(elites best first, fitness best first, next population), for every run: leading axis S."""
+    return jax.vmap(lambda p, f, k: _breed(p, f, k, sigma, rate, n_elites))(pops, fit, key)
+
+
+def _breed(pop, fit, key, sigma, rate, n_elites: int):
+    order = ga.rank(fit)
+    elites = pop[order][:n_elites]
+    return elites, fit[order], ga.reproduce(key, elites, pop.shape[0], rate, sigma)
+
+
+def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progress: bool) -> list[EvolutionResult]:
+    for writer in writers:
+        writer.sync_metrics()
+    starts = [writer.latest_step() or 0 for writer in writers]
+    if len(set(starts)) > 1:
+        raise ArchiveError(f"the runs stopped at different generations ({', '.join(map(str, starts))}); "
+                           "resume them one at a time")
+    start = starts[0]
     if start:
-        resume = writer.restore(start)["resume"]
-        pop_a, pop_b = jnp.asarray(resume["pop_a"]), jnp.asarray(resume["pop_b"])
+        resumed = [writer.restore(start)["resume"] for writer in writers]
+        pops_a = np.stack([np.asarray(r["pop_a"]) for r in resumed])
+        pops_b = np.stack([np.asarray(r["pop_b"]) for r in resumed])
     else:
-        pop_a, pop_b = initial_populations(seed, config)
+        initial = [initial_populations(seed, config) for seed in seeds]
+        pops_a, pops_b = (np.stack([np.asarray(pops[i]) for pops in initial]) for i in (0, 1))
     total, every, E = config.ga.generations, config.ga.checkpoint_every, config.ga.elites
     evaluator = Evaluator(config)
     schedule = ga.mutation_schedule(config.ga)
-    evolution_key = run_keys(seed)[1]
-    chunk: list[dict] = []
+    evolution_keys = [run_keys(seed)[1] for seed in seeds]
+    chunks: list[list[dict]] = [[] for _ in writers]
 
     def save(step):
-        stacked = {k: np.stack([c[k] for c in chunk]) for k in chunk[0] if k != "metrics"}
-        stacked["metrics"] = {k: np.array([c["metrics"][k] for c in chunk]) for k in chunk[0]["metrics"]}
-        writer.save(step, dict(pop_a=np.asarray(pop_a), pop_b=np.asarray(pop_b)), stacked)
-        chunk.clear()
+        for i, (writer, chunk) in enumerate(zip(writers, chunks)):
+            stacked = {k: np.stack([c[k] for c in chunk]) for k in chunk[0] if k != "metrics"}
+            stacked["metrics"] = {k: np.array([c["metrics"][k] for c in chunk]) for k in chunk[0]["metrics"]}
+            writer.save(step, dict(pop_a=pops_a[i], pop_b=pops_b[i]), stacked)
+            chunk.clear()
 
     bar = _progress_bar(start, total, progress)
     interrupted = False
     with _StopRequest() as stop:
         g = start
         while g < total:
-            key_eval, key_a, key_b = jax.random.split(jax.random.fold_in(evolution_key, g), 3)
+            keys = np.stack([np.asarray(jax.random.split(jax.random.fold_in(k, g), 3)) for k in evolution_keys])
             sigma = float(schedule(g))
-            ev = evaluator(pop_a, pop_b, key_eval)
-            if not (np.all(np.isfinite(ev.fitness_a)) and np.all(np.isfinite(ev.fitness_b))):
+            ev = evaluator(pops_a, pops_b, keys[:, 0])
+            fit_a, fit_b = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
+            if not (np.all(np.isfinite(fit_a)) and np.all(np.isfinite(fit_b))):
                 raise EvolutionError(f"non-finite fitness at generation {g}; nothing of it was archived "
-                                     f"(the run can be resumed from generation {writer.latest_step() or 0})")
+                                     f"(the run can be resumed from generation {start})")
             rate = config.ga.mutation_rate
-            elites_a, fit_a, pop_a = _breed(pop_a, ev.fitness_a, key_a, sigma, rate, E)
-            elites_b, fit_b, pop_b = _breed(pop_b, ev.fitness_b, key_b, sigma, rate, E)
-            metrics = generation_metrics(ev, sigma)
-            chunk.append(dict(generation=np.int64(g), elites_a=np.asarray(elites_a), elites_b=np.asarray(elites_b),
-                              fitness_a=np.asarray(fit_a), fitness_b=np.asarray(fit_b), metrics=metrics))
+            elites_a, fit_a, pops_a = map(np.asarray, _next_generation(pops_a, fit_a, keys[:, 1], sigma, rate, E))
+            elites_b, fit_b, pops_b = map(np.asarray, _next_generation(pops_b, fit_b, keys[:, 2], sigma, rate, E))
+            metrics = []
+            for i, chunk in enumerate(chunks):
+                metrics.append(generation_metrics(jax.tree.map(lambda x: np.asarray(x)[i], ev), sigma))
+                chunk.append(dict(generation=np.int64(g), elites_a=elites_a[i], elites_b=elites_b[i],
+                                  fitness_a=fit_a[i], fitness_b=fit_b[i], metrics=metrics[-1]))
             g += 1
             if g % every == 0 or g == total or stop.requested:
                 save(g)
             bar.update(1)
-            bar.set_postfix(fA=f"{metrics['best_fitness_a']:.3f}", fB=f"{metrics['best_fitness_b']:.3f}",
-                            tpA=f"{metrics['turn_performance_a']:.3f}", tpB=f"{metrics['turn_performance_b']:.3f}",
+            mean = lambda name: np.mean([m[name] for m in metrics])  # over the runs of this call
+            bar.set_postfix(fA=f"{mean('best_fitness_a'):.3f}", fB=f"{mean('best_fitness_b'):.3f}",
+                            tpA=f"{mean('turn_performance_a'):.3f}", tpB=f"{mean('turn_performance_b'):.3f}",
                             refresh=False)
             if stop.requested and g < total:
                 interrupted = True
                 break
     bar.close()
-    return EvolutionResult(writer.path, g, interrupted, evaluator.traces)
+    return [EvolutionResult(writer.path, g, interrupted, evaluator.traces) for writer in writers]
 
 
 def _progress_bar(start: int, total: int, enabled: bool):
@@ -248,14 +281,35 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _seed_list(text: str) -> list[int]:
+    seeds = []
+    for part in text.split(","):
+        low, _, high = part.partition("-")
+        try:
+            first, last = int(low), int(high or low)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
+        if first < 0 or last < first:
+            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
+        seeds.extend(range(first, last + 1))
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"seed listed twice in {text!r}")
+    return seeds
+
+
 def parser() -> argparse.ArgumentParser:
     defaults = Config().ga
     p = _Parser(prog="evolve.py", description="Co-evolve two populations of turn-taking agents "
                 "(Iizuka & Ikegami 2004) and archive every generation's elites.")
-    p.add_argument("--seed", type=_non_negative_int, default=None, help="run seed (default 0)")
+    seed = p.add_mutually_exclusive_group()
+    seed.add_argument("--seed", type=_non_negative_int, default=None, help="run seed (default 0)")
+    seed.add_argument("--seeds", type=_seed_list, default=None,
+                      help="several independent runs in one program, e.g. 0-7 or 0,3,5: each writes "
+                           "OUT/seed<N> (OUT defaults to checkpoints), exactly as a single-seed run would")
     p.add_argument("--generations", type=_positive_int, default=None,
                    help=f"total generations of the run (default: the config's, {defaults.generations})")
-    p.add_argument("--out", type=Path, default=None, help="run folder (default checkpoints/seed<SEED>)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="run folder (default checkpoints/seed<SEED>); with --seeds, the folder of the runs' folders")
     p.add_argument("--resume", action="store_true", help="continue the run in --out where it stopped")
     p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run)")
     p.add_argument("--checkpoint-every", type=_positive_int, default=None,
@@ -270,9 +324,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         config = Config.load(args.config) if args.config is not None else None
-        out = args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"
-        result = evolve(out, config, args.seed, args.resume, args.generations, args.checkpoint_every,
-                        args.integrator, progress=not args.no_progress)
+        if args.seeds is not None:
+            seeds = args.seeds
+            outs = [(args.out or Path("checkpoints")) / f"seed{s}" for s in seeds]
+        else:
+            seeds = [args.seed]
+            outs = [args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"]
+        results = evolve_many(outs, config, seeds, args.resume, args.generations, args.checkpoint_every,
+                              args.integrator, progress=not args.no_progress)
     except (ConfigError, ArchiveError) as err:
         print(f"evolve.py: error: {err}", file=sys.stderr)
         return 2
@@ -283,12 +342,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nevolve.py: stopped at once; resume with --resume (work since the last step is recomputed)",
               file=sys.stderr)
         return 130
-    if result.interrupted:
-        print(f"interrupted after {result.generations} generations; results in {result.path} "
-              f"(continue with: python scripts/evolve.py --resume --out {result.path})")
+    where = ", ".join(str(r.path) for r in results)
+    again = f"--seeds {','.join(map(str, seeds))}" + (f" --out {args.out}" if args.out else "") \
+        if args.seeds is not None else f"--out {results[0].path}"
+    if results[0].interrupted:
+        print(f"interrupted after {results[0].generations} generations; results in {where} "
+              f"(continue with: python scripts/evolve.py --resume {again})")
         return 130
-    print(f"{result.generations} generations; results in {result.path} "
-          f"(load with tt_jax.archive.open_run({str(result.path)!r}))")
+    print(f"{results[0].generations} generations; results in {where} "
+          f"(load with tt_jax.archive.open_run({str(results[0].path)!r}))")
     return 0
 
 
