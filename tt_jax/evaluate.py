@@ -12,6 +12,7 @@ from start to end, so devices never talk, and a game's result does not depend on
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
@@ -74,8 +75,8 @@ def game_keys(key, n_pairs: int, n_lengths: int):
     return jax.random.split(key, n_lengths * n_pairs).reshape(n_lengths, n_pairs, -1)
 
 
-def evaluate_seeds(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = None) -> Evaluation:
-    """Independent runs side by side: pops [S, P, D] and one key per run [S]. Fields of the result lead with S."""
+def play_generation(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = None) -> fitness.GameSummary:
+    """All games of S independent runs: pops [S, P, D], one key per run [S]. Fields [S, P_a, P_b, lengths]."""
     S, P = pops_a.shape[0], pops_a.shape[1]
     n_len = len(config.game.episode_lengths)
     ia, ib = (x.ravel() for x in jnp.meshgrid(jnp.arange(P), jnp.arange(P), indexing="ij"))
@@ -84,25 +85,28 @@ def evaluate_seeds(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = Non
     game_key = jnp.moveaxis(jax.vmap(lambda k: game_keys(k, P * P, n_len))(keys), 0, 1)  # [L, S, P^2, 2]
     game_key = game_key.reshape(n_len, S * P * P, -1)
     summary = _sharded_games(genomes_a, genomes_b, game_key, config, mesh)
-    games = jax.tree.map(lambda x: jnp.moveaxis(x, 0, -1).reshape(S, P, P, n_len), summary)
-    score = _mean(fitness.game_score(games, config.fitness), axis=-1)  # [S, P_a, P_b], mean over lengths
-    return Evaluation(fitness_a=_mean(score, axis=-1), fitness_b=_mean(score, axis=-2), games=games)
+    return jax.tree.map(lambda x: jnp.moveaxis(x, 0, -1).reshape(S, P, P, n_len), summary)
+
+
+def score(games: fitness.GameSummary, config: Config) -> Evaluation:
+    """Fitness from the games: F_a = (1/P) sum_b mean_T (s1 F_turn + s2 F_predict), eq. (7).
+
+    The Evaluator calls this outside the compiled games, op by op on host arrays: compiled together with them,
+    XLA fuses and simplifies the arithmetic differently for different batch sizes and device counts, and the
+    last bit of a fitness would then depend on how many runs or devices shared the call."""
+    per_game = fitness.game_score(games, config.fitness)
+    mean_over_lengths = _mean(per_game, axis=-1)  # [..., P_a, P_b]
+    return Evaluation(fitness_a=_mean(mean_over_lengths, axis=-1), fitness_b=_mean(mean_over_lengths, axis=-2),
+                      games=games)
 
 
 def _mean(x, axis: int):
-    """Mean over a short axis, summed in index order: unlike jnp.mean, whose summation order XLA may choose by
-    the shape of the whole array, this gives each run bitwise the same fitness however many runs share a call."""
+    """Mean over a short axis, summed in index order (jnp.mean may pick its order by the whole array's shape)."""
     parts = jnp.moveaxis(x, axis, 0)
     total = parts[0]
     for part in parts[1:]:
         total = total + part
     return total / parts.shape[0]
-
-
-def evaluate(pop_a, pop_b, key, config: Config, mesh: Mesh | None = None) -> Evaluation:
-    """Every agent of A [P, D] against every agent of B, at every episode length; F_a = (1/P) sum_b mean_T score."""
-    ev = evaluate_seeds(pop_a[None], pop_b[None], key[None], config, mesh)
-    return jax.tree.map(lambda x: x[0], ev)
 
 
 def _sharded_games(genomes_a, genomes_b, keys, config: Config, mesh: Mesh | None):
@@ -128,21 +132,35 @@ def default_mesh() -> Mesh:
 
 
 class Evaluator:
-    """The evaluation compiled once for a config, over `jax.devices()`; `traces` counts how often JAX had to
-    trace it (it stays 1 while the shapes stay the same). Call with (pop_a [P, D], pop_b, key), or with
-    (pops_a [S, P, D], pops_b, keys [S]) for S runs at once."""
+    """A generation's evaluation for one config, the games compiled once and split over `jax.devices()`.
+
+    Call with (pop_a [P, D], pop_b, key), or with (pops_a [S, P, D], pops_b, keys [S]) for S runs at once.
+    `traces` counts how often JAX had to trace the games (it stays 1 while the shapes stay the same)."""
 
     def __init__(self, config: Config, mesh: Mesh | None = None):
         self.config = config
         self.mesh = default_mesh() if mesh is None else mesh
         self.traces = 0
-        self._compiled = jax.jit(self._traced)
+        self._games = jax.jit(self._traced)
 
     def _traced(self, pops_a, pops_b, keys):
         self.traces += 1  # runs only while JAX traces, never on a cached call
-        if pops_a.ndim == 2:
-            return evaluate(pops_a, pops_b, keys, self.config, self.mesh)
-        return evaluate_seeds(pops_a, pops_b, keys, self.config, self.mesh)
+        return play_generation(pops_a, pops_b, keys, self.config, self.mesh)
 
     def __call__(self, pops_a, pops_b, keys) -> Evaluation:
-        return self._compiled(pops_a, pops_b, keys)
+        single = jnp.ndim(pops_a) == 2
+        if single:
+            pops_a, pops_b, keys = pops_a[None], pops_b[None], keys[None]
+        games = jax.tree.map(np.asarray, self._games(pops_a, pops_b, keys))
+        ev = score(games, self.config)
+        return jax.tree.map(lambda x: np.asarray(x[0]), ev) if single else jax.tree.map(np.asarray, ev)
+
+
+@functools.lru_cache(maxsize=4)
+def _evaluator(config: Config) -> Evaluator:
+    return Evaluator(config)
+
+
+def evaluate(pop_a, pop_b, key, config: Config) -> Evaluation:
+    """Every agent of A [P, D] against every agent of B, at every episode length (compiled once per config)."""
+    return _evaluator(config)(pop_a, pop_b, key)

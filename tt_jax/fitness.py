@@ -31,15 +31,24 @@ def summarize(turn_a, turn_b, prediction_error_a, prediction_error_b, length, mi
     mask = jnp.arange(turn_a.shape[0]) < length
     ga, gb = turn_a & mask, turn_b & mask
     switches, runs = role_switches(ga, gb, min_hold)
+    error_a, error_b = sum_in_order(jnp.where(mask, prediction_error_a, 0.0), jnp.where(mask, prediction_error_b, 0.0))
     return GameSummary(
-        turn_a=jnp.sum(ga, dtype=jnp.float32),
+        turn_a=jnp.sum(ga, dtype=jnp.float32),  # whole numbers: exact in any order
         turn_b=jnp.sum(gb, dtype=jnp.float32),
-        prediction_error_a=jnp.sum(jnp.where(mask, prediction_error_a, 0.0)),
-        prediction_error_b=jnp.sum(jnp.where(mask, prediction_error_b, 0.0)),
+        prediction_error_a=error_a,
+        prediction_error_b=error_b,
         switches=switches,
         turn_runs=runs,
         length=jnp.asarray(length, jnp.float32),
     )
+
+
+def sum_in_order(*series):
+    """Sums over time, added step by step. XLA may group a reduction's additions by the shape of the whole batch;
+    summing in order makes a game's result independent of how many games share its call or device."""
+    zeros = tuple(jnp.zeros((), x.dtype) for x in series)
+    totals, _ = jax.lax.scan(lambda acc, x: (tuple(a + b for a, b in zip(acc, x)), None), zeros, series)
+    return totals
 
 
 def role_switches(turn_a, turn_b, min_hold: int):
