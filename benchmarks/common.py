@@ -1,0 +1,46 @@
+"""Shared helpers of the benchmarks: timing, machine description, result files."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+RESULTS = Path(__file__).parent / "results"
+
+
+def machine() -> dict:
+    import jax
+
+    cpu = ""
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), devices=[str(d) for d in jax.devices()],
+                jax=jax.__version__, python=platform.python_version())
+
+
+def timed(fn, repeats: int) -> dict:
+    """Call fn() once to compile, then `repeats` times; fn must block until its result is ready."""
+    start = time.perf_counter()
+    fn()
+    first = time.perf_counter() - start
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return dict(first_call_s=first, median_s=statistics.median(times), min_s=min(times), max_s=max(times),
+                repeats=repeats)
+
+
+def write(name: str, result: dict) -> Path:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / f"{name}.json"
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"written to {path}")
+    return path
