@@ -124,3 +124,9 @@ def test_seeds_batched_in_one_program_write_the_single_seed_archives(reference, 
     assert contents(tmp_path / "s3") == contents(reference)
     evolve(tmp_path / "single5", tiny_config(generations=10), seed=5, progress=False)
     assert contents(tmp_path / "s5") == contents(tmp_path / "single5")
+
+
+def test_relative_run_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    evolve("checkpoints/seed0", tiny_config(generations=5), seed=0, progress=False)
+    assert archive.open_run("checkpoints/seed0").generations.tolist() == list(range(5))

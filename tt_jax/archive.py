@@ -57,7 +57,7 @@ def _manager(path: Path, read_only: bool):
     options = ocp.CheckpointManagerOptions(
         max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False
     )
-    return ocp.CheckpointManager(path / STEPS, options=options)
+    return ocp.CheckpointManager(path.absolute() / STEPS, options=options)  # orbax needs an absolute path
 
 
 def read_manifest(path: Path) -> dict:
