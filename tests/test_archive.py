@@ -130,3 +130,21 @@ def test_relative_run_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     evolve("checkpoints/seed0", tiny_config(generations=5), seed=0, progress=False)
     assert archive.open_run("checkpoints/seed0").generations.tolist() == list(range(5))
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncate", "delete"])
+def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsys, damage):
+    path = tmp_path / "run"
+    shutil.copytree(reference, path)
+    newest = path / "steps" / "10"
+    if damage == "delete":
+        shutil.rmtree(newest)
+    for f in newest.rglob("*"):
+        if f.is_file() and f.parent.name == "d":
+            f.write_bytes(b"garbage" if damage == "garbage" else f.read_bytes()[: len(f.read_bytes()) // 2])
+    evolve(path, resume=True, progress=False)
+    err = capsys.readouterr().err
+    if damage != "delete":
+        assert err.count("warning:") == 1 and "resuming from generation 8" in err
+        assert (path / "steps" / "10.unreadable").is_dir()  # set aside, not deleted
+    assert contents(path) == contents(reference)

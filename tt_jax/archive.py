@@ -136,6 +136,28 @@ class Writer:
     def latest_step(self) -> int | None:
         return self._manager.latest_step()
 
+    def drop_unreadable_steps(self, warn) -> None:
+        """Set aside newest steps that cannot be read (cut short or damaged by a crash), so the run resumes from
+        the newest intact one and recomputes the rest. Nothing is deleted: a bad step is renamed
+        `<N>.unreadable` (orbax then ignores it), and `warn` gets one line for each."""
+        steps = list(self._manager.all_steps())
+        while steps:
+            step = steps[-1]
+            previous = steps[-2] if len(steps) > 1 else 0
+            try:
+                item = _restore(self._manager, step, self.path)
+                _check_step(item, step, previous)
+                return
+            except ArchiveError as err:
+                target = self.path / STEPS / f"{step}.unreadable"
+                n = 1
+                while target.exists():
+                    target, n = self.path / STEPS / f"{step}.unreadable{n}", n + 1
+                os.replace(self.path / STEPS / str(step), target)
+                warn(f"warning: {err}; set aside as {target.name}, resuming from generation {previous}")
+                self._manager.reload()
+                steps.pop()
+
     def restore(self, step: int) -> dict:
         return _restore(self._manager, step, self.path)
 
@@ -154,7 +176,9 @@ class Writer:
         count = steps[-1] if steps else 0
         path = self.path / METRICS
         lines = path.read_text().splitlines(keepends=True) if path.exists() else []
-        if len(lines) == count and path.exists():
+        if lines and not lines[-1].endswith("\n"):
+            lines.pop()  # a line cut short by a crash
+        if len(lines) == count and path.exists() and path.read_text().count("\n") == count:
             return
         if len(lines) > count:
             text = "".join(lines[:count])
@@ -177,6 +201,14 @@ def _restore(manager, step: int, path: Path) -> dict:
         return manager.restore(step, args=ocp.args.StandardRestore())
     except Exception as err:  # orbax raises many types for a damaged step; all mean the same to the user
         raise ArchiveError(f"step {step} of {path} is unreadable ({type(err).__name__}); the checkpoint is corrupt")
+
+
+def _check_step(item: dict, step: int, previous: int) -> None:
+    """A restored step must hold the generations previous..step-1 in order."""
+    generations = np.asarray(item["chunk"]["generation"]).tolist()
+    if generations != list(range(previous, step)):
+        raise ArchiveError(f"step {step} holds generations {generations[:1]}..{generations[-1:]}, "
+                           f"not {previous}..{step - 1}; the checkpoint is corrupt")
 
 
 def _metrics_lines(chunk: dict) -> str:
@@ -213,9 +245,12 @@ class Run:
                 f"generation {generation} is not archived in {self.path}; archived generations are "
                 f"0..{len(self.generations) - 1}" if len(self.generations) else f"{self.path} has no archived generation yet"
             )
-        step = self.steps[bisect.bisect_right(self.steps, generation)]
+        index = bisect.bisect_right(self.steps, generation)
+        step = self.steps[index]
         if self._cache is None or self._cache[0] != step:
-            self._cache = (step, _restore(self._manager, step, self.path)["chunk"])
+            item = _restore(self._manager, step, self.path)
+            _check_step(item, step, self.steps[index - 1] if index else 0)
+            self._cache = (step, item["chunk"])
         chunk = self._cache[1]
         return chunk, generation - int(np.asarray(chunk["generation"])[0])
 

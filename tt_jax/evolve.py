@@ -191,6 +191,7 @@ def _breed(pop, fit, key, sigma, rate, n_elites: int):
 
 def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progress: bool) -> list[EvolutionResult]:
     for writer in writers:
+        writer.drop_unreadable_steps(warn=lambda line: print(f"evolve.py: {line}", file=sys.stderr))
         writer.sync_metrics()
     starts = [writer.latest_step() or 0 for writer in writers]
     if len(set(starts)) > 1:
