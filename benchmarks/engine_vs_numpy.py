@@ -18,7 +18,7 @@ import jax
 import numpy as np
 
 from common import machine, timed, write
-from tt_jax import game, network, reference
+from tt_jax import network, reference
 from tt_jax.config import Config
 from tt_jax.evaluate import Evaluator
 

@@ -8,7 +8,7 @@ from tt_jax import archive, network
 from tt_jax.archive import ArchiveError
 from tt_jax.evolve import evolve
 
-from conftest import snapshot, tiny_config
+from conftest import tiny_config
 
 
 def contents(path):

@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import NamedTuple
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from tt_jax import archive, fitness, ga, network
@@ -229,7 +228,7 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
             fit_a, fit_b = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
             if not (np.all(np.isfinite(fit_a)) and np.all(np.isfinite(fit_b))):
                 raise EvolutionError(f"non-finite fitness at generation {g}; nothing of it was archived "
-                                     f"(the run can be resumed from generation {start})")
+                                     f"(the run can be resumed from generation {writers[0].latest_step() or 0})")
             rate = config.ga.mutation_rate
             elites_a, fit_a, pops_a = map(np.asarray, _next_generation(pops_a, fit_a, keys[:, 1], sigma, rate, E))
             elites_b, fit_b, pops_b = map(np.asarray, _next_generation(pops_b, fit_b, keys[:, 2], sigma, rate, E))
@@ -340,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"evolve.py: error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"\nevolve.py: stopped at once; resume with --resume (work since the last step is recomputed)",
+        print("\nevolve.py: stopped at once; resume with --resume (work since the last step is recomputed)",
               file=sys.stderr)
         return 130
     where = ", ".join(str(r.path) for r in results)
