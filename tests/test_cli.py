@@ -37,6 +37,16 @@ def tiny_dict(**ga):
     return data
 
 
+def other_version(tmp_path, existing_run):
+    import shutil
+
+    path = tmp_path / "old"
+    shutil.copytree(existing_run, path)
+    manifest = json.loads((path / "run.json").read_text())
+    (path / "run.json").write_text(json.dumps({**manifest, "version": 0}))
+    return path
+
+
 def bad_inputs(tmp_path, existing_run):
     """(argv, watched folder, expected words) for every bad input."""
     cases = {
@@ -63,6 +73,11 @@ def bad_inputs(tmp_path, existing_run):
         "negative seed": (["--seed", "-1"], "seed"),
         "unknown option": (["--populaton", "3"], "unrecognized"),
         "bad seed list": (["--seeds", "3-1"], "seeds like"),
+        "config not an object": (["--config", write_config(tmp_path, [1, 2])], "JSON object"),
+        "section not an object": (["--config", write_config(tmp_path, {"game": 5})], "JSON object"),
+        "not a number": (["--config", write_config(tmp_path, '{"game": {"sensor_noise": NaN}}')], "finite"),
+        "tuple of wrong length": (["--config", write_config(tmp_path, {"game": {"start_a": [1.0]}})], "2 entries"),
+        "run of another version": (["--resume", "--out", other_version(tmp_path, existing_run)], "version"),
         "seed and seeds": (["--seed", "1", "--seeds", "0-1"], "not allowed"),
         "resume seeds without runs": (["--resume", "--seeds", "0-1", "--out", tmp_path / "empty"], "no run to resume"),
     }
@@ -75,7 +90,9 @@ def bad_inputs(tmp_path, existing_run):
 
 def test_every_bad_input_gives_one_line_and_exit_2(tmp_path, existing_run, capsys):
     (tmp_path / "empty").mkdir()
-    for name, argv, words in bad_inputs(tmp_path, existing_run):
+    cases = list(bad_inputs(tmp_path, existing_run))
+    assert len(cases) >= 25
+    for name, argv, words in cases:
         before = snapshot(tmp_path), snapshot(existing_run)
         try:
             code = main(argv)

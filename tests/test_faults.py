@@ -56,3 +56,31 @@ def test_random_sigkills_lose_nothing(tmp_path):
     evolve(tmp_path / "reference", config.replace(ga={"generations": total}), seed=2, progress=False)
     assert archive.open_run(out).steps == archive.open_run(tmp_path / "reference").steps
     assert contents(out) == contents(tmp_path / "reference")
+
+
+def test_non_finite_fitness_stops_the_run_without_archiving_it(tmp_path, monkeypatch, capsys):
+    import numpy as np
+
+    from tt_jax import evaluate
+    from tt_jax.evolve import main
+
+    real = evaluate.Evaluator.__call__
+    calls = []
+
+    def poisoned(self, pops_a, pops_b, keys):
+        ev = real(self, pops_a, pops_b, keys)
+        calls.append(1)
+        if len(calls) == 7:  # generation 6
+            return ev._replace(fitness_a=np.full_like(ev.fitness_a, np.nan))
+        return ev
+
+    monkeypatch.setattr(evaluate.Evaluator, "__call__", poisoned)
+    config = tmp_path / "config.json"
+    config.write_text(tiny_config(generations=10, checkpoint_every=4).to_json())
+    out = tmp_path / "run"
+    assert main(["--config", str(config), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "non-finite fitness at generation 6" in err[0] and "generation 4" in err[0]
+    run = archive.open_run(out)
+    assert run.generations.tolist() == [0, 1, 2, 3]  # nothing of generation 6, nor of 4-5 whose step never came
+    assert all(np.isfinite(run.fitness(g)[0]).all() for g in run.generations)

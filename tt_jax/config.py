@@ -189,6 +189,11 @@ def validate(config: Config) -> None:
         if not ok:
             raise ConfigError(message)
 
+    for name, value in (("vehicle", v), ("network", n), ("game", g), ("fitness", f), ("ga", ga)):
+        for key, field_value in dataclasses.asdict(value).items():
+            for x in field_value if isinstance(field_value, tuple) else (field_value,):
+                if isinstance(x, float):
+                    need(math.isfinite(x), f"{name}.{key} must be finite, got {x}")
     # Zero drag would let speed grow without bound under a constant force.
     for name in ("radius", "mass", "inertia", "drag_linear", "drag_angular", "dt", "force_max"):
         need(getattr(v, name) > 0, f"vehicle.{name} must be > 0, got {getattr(v, name)}")
@@ -213,8 +218,6 @@ def validate(config: Config) -> None:
     need(all(t >= 1 for t in g.episode_lengths), f"game.episode_lengths must all be >= 1, got {g.episode_lengths}")
     need(g.sensor_noise >= 0, f"game.sensor_noise must be >= 0, got {g.sensor_noise}")
     need(g.min_turn_hold >= 1, f"game.min_turn_hold must be >= 1, got {g.min_turn_hold}")
-    need(all(math.isfinite(x) for x in (*g.start_a, *g.start_b, g.heading_a, g.heading_b)),
-         "game start positions and headings must be finite numbers")
     need(f.s1 >= 0 and f.s2 >= 0, f"fitness.s1 and fitness.s2 must be >= 0, got {f.s1}, {f.s2}")
     need(ga.population >= 2, f"ga.population (P) must be >= 2, got {ga.population}")
     need(1 <= ga.elites <= ga.population,
@@ -226,7 +229,3 @@ def validate(config: Config) -> None:
     need(ga.mutation_schedule_steps >= 1, "ga.mutation_schedule_steps must be >= 1")
     need(ga.generations >= 1, f"ga.generations must be >= 1, got {ga.generations}")
     need(ga.checkpoint_every >= 1, f"ga.checkpoint_every must be >= 1, got {ga.checkpoint_every}")
-    for name, value in (("vehicle", v), ("network", n), ("game", g), ("fitness", f), ("ga", ga)):
-        for key, x in dataclasses.asdict(value).items():
-            if isinstance(x, float):
-                need(math.isfinite(x), f"{name}.{key} must be finite, got {x}")
