@@ -52,28 +52,35 @@ def sum_in_order(*series):
 
 
 def role_switches(turn_a, turn_b, min_hold: int):
-    """Count exchanges of the turn, ignoring flicker.
+    """Count exchanges of the turn, ignoring flicker (see `turn_holder`). Also returns the number of turn runs
+    (stretches of consecutive g = 1 of either agent), so that (sum g_a + sum g_b) / runs is the mean holding time."""
+    _, switched, run_started = turn_holder(turn_a, turn_b, min_hold)
+    return jnp.sum(switched, dtype=jnp.float32), jnp.sum(run_started, dtype=jnp.float32)
+
+
+def turn_holder(turn_a, turn_b, min_hold: int):
+    """Per step: who holds the turn (-1 nobody yet, 0 a, 1 b), whether the turn switched at this step, and how
+    many turn runs started at this step (0, 1 or 2).
 
     An agent *holds* the turn once it has been in its partner's rear scope for `min_hold` consecutive steps.
     A switch is counted when the holder changes from one agent to the other; steps when no-one has the turn
     are ignored, so a -> nobody -> a is no switch, and a turn that flickers at the scope's edge for a step or
-    two is never held. Also returns the number of turn runs (stretches of consecutive g = 1), so that
-    (sum g_a + sum g_b) / runs is the mean holding time.
+    two is never held.
     """
 
     def step(carry, flags):
-        run_a, run_b, holder, switches, runs = carry
+        run_a, run_b, holder = carry
         ga, gb = flags
-        runs = runs + (ga & (run_a == 0)) + (gb & (run_b == 0))
+        started = (ga & (run_a == 0)).astype(jnp.int32) + (gb & (run_b == 0)).astype(jnp.int32)
         run_a = jnp.where(ga, run_a + 1, 0)
         run_b = jnp.where(gb, run_b + 1, 0)
         new_holder = jnp.where(run_a >= min_hold, 0, jnp.where(run_b >= min_hold, 1, holder))
-        switches = switches + ((holder >= 0) & (new_holder != holder))
-        return (run_a, run_b, new_holder, switches, runs), None
+        switched = (holder >= 0) & (new_holder != holder)
+        return (run_a, run_b, new_holder), (new_holder, switched, started)
 
     zero = jnp.int32(0)
-    (_, _, _, switches, runs), _ = jax.lax.scan(step, (zero, zero, jnp.int32(-1), zero, zero), (turn_a, turn_b))
-    return switches.astype(jnp.float32), runs.astype(jnp.float32)
+    _, per_step = jax.lax.scan(step, (zero, zero, jnp.int32(-1)), (turn_a, turn_b))
+    return per_step
 
 
 def turn_fitness(summary: GameSummary):

@@ -59,29 +59,30 @@ def initial_game_state(config: Config) -> GameState:
     return GameState(a, b, sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net), context, context)
 
 
+def step(weights_a, weights_b, s: GameState, noise_t, config: Config, record: bool = False):
+    """One neural step of the game (steps 1-4 above): (next state, this step's Trace record)."""
+    net, veh, game = config.network, config.vehicle, config.game
+    out_a = network.step(weights_a, s.inputs_a + noise_t[0], s.context_a, net, veh)
+    out_b = network.step(weights_b, s.inputs_b + noise_t[1], s.context_b, net, veh)
+    a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
+    b = vehicle.advance(s.b, out_b.f1, out_b.f2, veh)
+    inputs_a, inputs_b = sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net)
+    record_t = Trace(
+        turn_a=sensors.has_turn(a, b, game),
+        turn_b=sensors.has_turn(b, a, game),
+        # P(t), eq. (11): each prediction of the partner's next relative position against the noise-free y(t+1)
+        prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
+        prediction_error_b=jnp.sum((out_b.prediction - inputs_b) ** 2),
+        a=a if record else None,
+        b=b if record else None,
+    )
+    return GameState(a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
+
+
 def run(genome_a, genome_b, state: GameState, noise: jax.Array, config: Config, record: bool = False):
     """Continue a game from `state` for len(noise) steps; returns (final state, Trace of those steps)."""
-    net, veh, game = config.network, config.vehicle, config.game
-    weights_a, weights_b = network.unflatten(genome_a, net), network.unflatten(genome_b, net)
-
-    def step(s: GameState, noise_t):
-        out_a = network.step(weights_a, s.inputs_a + noise_t[0], s.context_a, net, veh)
-        out_b = network.step(weights_b, s.inputs_b + noise_t[1], s.context_b, net, veh)
-        a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
-        b = vehicle.advance(s.b, out_b.f1, out_b.f2, veh)
-        inputs_a, inputs_b = sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net)
-        record_t = Trace(
-            turn_a=sensors.has_turn(a, b, game),
-            turn_b=sensors.has_turn(b, a, game),
-            # P(t), eq. (11): each prediction of the partner's next relative position against the noise-free y(t+1)
-            prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
-            prediction_error_b=jnp.sum((out_b.prediction - inputs_b) ** 2),
-            a=a if record else None,
-            b=b if record else None,
-        )
-        return GameState(a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
-
-    return jax.lax.scan(step, state, noise)
+    weights_a, weights_b = network.unflatten(genome_a, config.network), network.unflatten(genome_b, config.network)
+    return jax.lax.scan(lambda s, z: step(weights_a, weights_b, s, z, config, record), state, noise)
 
 
 def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool = False) -> Trace:

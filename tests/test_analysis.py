@@ -1,0 +1,217 @@
+"""The analyses of section 4 and the classifier: known answers, internal consistency, and every command line
+on a tiny archive (numbers and figure written; bad input one line and exit 2, nothing on disk changed)."""
+
+import json
+import shutil
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from tt_jax import archive, game, replay
+from tt_jax.analysis import cli, coupling, lyapunov, noise, prediction, trails, virtual
+from tt_jax.evolve import evolve
+
+from conftest import snapshot, tiny_config
+
+CONFIG = tiny_config(generations=8, checkpoint_every=4)
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    path = tmp_path_factory.mktemp("analysis") / "run"
+    evolve(path, CONFIG, seed=3, progress=False)
+    return path
+
+
+# --- the Lyapunov exponent on systems with known answers -------------------------------------------------
+
+KEY = jax.random.PRNGKey(0)
+
+
+def test_lyapunov_of_the_chaotic_logistic_map_is_ln2():
+    lam, _ = lyapunov.largest_lyapunov(lambda x: 4 * x * (1 - x), jnp.float32(0.3), 5000, KEY, transient=100)
+    assert abs(float(lam) - np.log(2)) < 0.02
+
+
+def test_lyapunov_of_the_henon_map():
+    henon = lambda s: (1 - 1.4 * s[0] ** 2 + s[1], 0.3 * s[0])
+    lam, _ = lyapunov.largest_lyapunov(henon, (jnp.float32(0.1), jnp.float32(0.1)), 20000, KEY, transient=100)
+    assert abs(float(lam) - 0.419) < 0.01  # the literature's value, 0.419
+
+
+def test_lyapunov_of_a_stable_period_two_orbit():
+    r = 3.2
+    x1, x2 = (((r + 1) + s * np.sqrt((r + 1) * (r - 3))) / (2 * r) for s in (1, -1))
+    exact = 0.5 * np.log(abs(r * (1 - 2 * x1) * r * (1 - 2 * x2)))  # -0.916: the orbit attracts
+    lam, _ = lyapunov.largest_lyapunov(lambda x: r * x * (1 - x), jnp.float32(0.3), 2000, KEY, transient=500)
+    assert abs(float(lam) - exact) < 1e-3
+
+
+def test_lyapunov_of_a_rotation_is_zero():
+    c, s = np.cos(0.1), np.sin(0.1)
+    lam, _ = lyapunov.largest_lyapunov(lambda p: (c * p[0] - s * p[1], s * p[0] + c * p[1]),
+                                       (jnp.float32(1.0), jnp.float32(0.0)), 2000, KEY)
+    assert abs(float(lam)) < 1e-5
+
+
+def test_trail_statistics():
+    assert lyapunov.interval_cv([10, 20, 30, 40]) == pytest.approx(0.0)
+    assert lyapunov.interval_cv([10, 20, 50]) == pytest.approx(0.5)
+    assert np.isnan(lyapunov.interval_cv([10, 20]))
+    points = np.array([[0.5, 0.5], [0.7, 0.2], [1.5, 0.5], [10.1, 3.0]])
+    assert lyapunov.covered_area(points, cell=1.0) == 3.0
+    assert lyapunov.label(1, 0.5, 2, 0.01) == "no turn-taking"
+    assert lyapunov.label(5, 0.5, 2, 0.01) == "chaotic"
+    assert lyapunov.label(5, 0.001, 2, 0.01) == "regular"
+
+
+# --- live against recorded partner ------------------------------------------------------------------------
+
+def test_a_recorded_partner_replays_the_live_game_exactly(run_folder):
+    run = archive.open_run(run_folder)
+    a, b = run.elites(7)
+    result = virtual.perturbation_study(a[0], b[0], run.config, steps=80, times=[30], strengths=[0.05], repeats=3)
+    assert result["virtual_replay_max_deviation"] == 0.0
+    for dev in (result["deviation_live"], result["deviation_virtual"]):
+        assert np.all(dev[:, :30] == 0.0)  # positions after steps 0..29: nothing differs before the kick at 30
+        assert np.all(dev[:, 30:].max(axis=1) > 0)  # and the kick is felt from the kicked step on
+    assert len(result["cases"]) == 3
+
+
+def test_against_recording_ignores_what_a_does_to_b():
+    config = CONFIG
+    key_a, key_b = jax.random.split(jax.random.PRNGKey(1))
+    from tt_jax import network
+
+    a, b = (network.random_genomes(k, 2, config.network) for k in (key_a, key_b))
+    live = game.rollout(a[0], b[0], jnp.zeros((40, 2, 3)), config, record=True)
+    # a different A against the same recording: B moves exactly as recorded
+    other = virtual.against_recording(a[1], live.b, jnp.zeros((40, 3)), config)
+    np.testing.assert_array_equal(np.asarray(other.b.x), np.asarray(live.b.x))
+    assert not np.array_equal(np.asarray(other.a.x), np.asarray(live.a.x))
+
+
+# --- prediction at switches, noise-induced turn-taking, coupling --------------------------------------------
+
+def test_switch_window_ratio_finds_error_peaks_at_switches():
+    rng = np.random.default_rng(0)
+    error = rng.uniform(0.0, 1.0, 500)
+    at = np.array([50, 150, 250, 350, 450])
+    peaked = error.copy()
+    for s in at:
+        peaked[s - 3: s + 4] += 3.0
+    row = prediction.switch_window_ratio(peaked, at, window=5, permutations=200, rng=rng)
+    assert row["ratio"] > 2 and row["p_value"] < 0.02
+    flat = prediction.switch_window_ratio(error, at, window=5, permutations=200, rng=rng)
+    assert 0.7 < flat["ratio"] < 1.3 and flat["p_value"] > 0.05
+    assert prediction.switch_window_ratio(error, np.array([], int), 5, 10, rng)["ratio"] is None
+
+
+def test_noise_induced_verdicts():
+    levels = [0.0, 0.1, 0.2]
+    # pair 0 takes turns only from noise 0.2; pair 1 always; pair 2 never
+    tp = np.array([[0.0, 0.02, 0.3], [0.4, 0.4, 0.35], [0.0, 0.0, 0.0]])[:, :, None].repeat(4, -1)
+    sw = np.array([[0, 1, 8], [10, 9, 9], [0, 0, 0]], float)[:, :, None].repeat(4, -1)
+    share = np.array([[1.0, 0.9, 0.5], [0.5, 0.5, 0.5], [0.5, 0.5, 0.5]])[:, :, None].repeat(4, -1)
+    v = noise.noise_induced(dict(turn_performance=tp, switches=sw, turn_share_a=share), levels, 0.1, 2)
+    assert v[0]["noise_induced"] and v[0]["critical_noise"] == 0.2 and v[0]["noise_free_one_sided"]
+    assert not v[1]["noise_induced"] and v[1]["noise_free_turn_taking"]
+    assert not v[2]["noise_induced"] and v[2]["critical_noise"] is None
+
+
+def test_noise_sweep_at_zero_noise_is_the_noise_free_game(run_folder):
+    run = archive.open_run(run_folder)
+    a, b = run.elites(7)
+    sweep = noise.noise_sweep(a[:2], b[:2], run.config, [0.0, 0.2], repeats=3, steps=60)
+    assert sweep["turn_performance"].shape == (2, 2, 3)
+    assert np.all(sweep["turn_performance"][:, 0] == sweep["turn_performance"][:, :1])  # no noise, no spread
+    free = replay.best_pair_statistics(a[0], b[0], run.config, steps=60)
+    assert sweep["turn_performance"][0, 0, 0] == pytest.approx(free.turn_performance[0])
+
+
+def test_coupling_matrix_in_batches_equals_one_batch(run_folder):
+    run = archive.open_run(run_folder)
+    gens = [0, 3, 7]
+    best_a = np.stack([run.elites(g)[0][0] for g in gens])
+    best_b = np.stack([run.elites(g)[1][0] for g in gens])
+    whole = coupling.coupling_matrix(best_a, best_b, run.config, 60, 0.0, 1)
+    parts = coupling.coupling_matrix(best_a, best_b, run.config, 60, 0.0, 1, batch=4)
+    np.testing.assert_allclose(parts["turn_performance"], whole["turn_performance"], atol=1e-6)
+    own = trails.trails(best_a, best_b, run.config, 60, 0.0)["noise_free"]["turn_performance"]
+    np.testing.assert_allclose(np.diag(whole["turn_performance"]), own, atol=1e-6)
+
+
+# --- the command lines --------------------------------------------------------------------------------------
+
+SMALL = {"trails": [], "noise": ["--levels", "0:0.2:3", "--repeats", "2"], "prediction": ["--permutations", "20"],
+         "virtual": ["--times", "20", "--strengths", "0.05", "--repeats", "2"], "coupling": ["--generations", "every:3"],
+         "classify": ["--generations", "all", "--transient", "5"], "evolution": ["--generations", "every:4"]}
+
+
+@pytest.mark.parametrize("name", list(SMALL))
+def test_every_analysis_writes_its_numbers_and_figure(name, run_folder, tmp_path, capsys):
+    assert cli.main(name, [str(run_folder), "--out", str(tmp_path), "--steps", "60", *SMALL[name]]) == 0
+    numbers = json.loads((tmp_path / f"{name}.json").read_text())
+    assert numbers["run"] == str(run_folder) and numbers["options"]["steps"] == 60
+    assert list(tmp_path.glob(f"{name}*.png"))
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_classify_labels_every_chosen_generation(run_folder, tmp_path):
+    assert cli.main("classify", [str(run_folder), "--out", str(tmp_path), "--steps", "60", "--generations", "all",
+                                 "--transient", "5"]) == 0
+    numbers = json.loads((tmp_path / "classify.json").read_text())
+    assert [p["generation"] for p in numbers["pairs"]] == list(range(8))
+    assert all(p["label"] in ("regular", "chaotic", "no turn-taking") for p in numbers["pairs"])
+    assert all(np.isfinite(p["lyapunov"]) for p in numbers["pairs"])  # the tangent dynamics of the real game
+    assert sum(numbers["counts"].values()) == 8
+
+
+def test_animation_is_written(run_folder, tmp_path):
+    out = tmp_path / "a.gif"
+    assert cli.animate_main([str(run_folder), "--generation", "5", "--steps", "20", "--every", "4", "--out", str(out)]) == 0
+    assert out.read_bytes()[:3] == b"GIF"
+
+
+def test_figures_renders_a_subset(run_folder, tmp_path, capsys):
+    assert cli.figures_main([str(run_folder), "--out", str(tmp_path), "--only", "trails,evolution"]) == 0
+    assert {p.name for p in tmp_path.glob("*.png")} >= {"trails.png", "evolution_1.png", "evolution_2.png"}
+
+
+def corrupt_copy(run_folder, tmp_path):
+    path = tmp_path / "corrupt"
+    shutil.copytree(run_folder, path)
+    for f in (path / "steps" / "8").rglob("*"):
+        if f.is_file() and f.parent.name == "d":
+            f.write_bytes(b"garbage")
+    return path
+
+
+def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, capsys):
+    corrupt = corrupt_copy(run_folder, tmp_path)
+    cases = [
+        (lambda a: cli.main("trails", a), [str(tmp_path / "missing")], "does not exist"),
+        (lambda a: cli.main("trails", a), [str(run_folder), "--generations", "99"], "not archived"),
+        (lambda a: cli.main("trails", a), [str(run_folder), "--generations", "x"], "expected"),
+        (lambda a: cli.main("trails", a), [str(corrupt), "--generations", "6"], "unreadable"),
+        (lambda a: cli.main("noise", a), [str(run_folder), "--levels", "0,-1"], ">= 0"),
+        (lambda a: cli.main("virtual", a), [str(run_folder), "--times", "5000"], "before the game's end"),
+        (lambda a: cli.main("virtual", a), [str(run_folder), "--generations", "0,1"], "one generation"),
+        (lambda a: cli.main("coupling", a), [str(run_folder), "--focus-a", "1", "--generations", "0,2"], "focus"),
+        (lambda a: cli.main("classify", a), [str(run_folder), "--steps", "0"], ">= 1"),
+        (lambda a: cli.animate_main(a), [str(run_folder), "--out", str(tmp_path / "a.txt")], ".gif or .mp4"),
+        (lambda a: cli.figures_main(a), [str(run_folder), "--out", str(tmp_path / "f"), "--only", "nope"], "unknown"),
+    ]
+    for main, argv, words in cases:
+        before = snapshot(tmp_path), snapshot(run_folder)
+        try:
+            code = main(argv)
+        except SystemExit as exit:
+            code = exit.code
+        err = capsys.readouterr().err
+        assert code == 2, argv
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (argv, err)
+        assert words in err, (argv, err)
+        assert (snapshot(tmp_path), snapshot(run_folder)) == before, argv

@@ -1,0 +1,328 @@
+"""The command lines of the analyses (`scripts/<name>.py RUN ...`). Each writes NAME.json (its numbers and the
+options that produced them) and NAME.png to --out (default RUN/analysis) and prints one summary line; bad input
+gets one line and exit code 2, as everywhere in tt-jax. Analysis options are command-line values, saved in the
+JSON beside the numbers; the model's own numbers always come from the run's config.json."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.analysis import common
+from tt_jax.archive import ArchiveError, open_run
+from tt_jax.config import ConfigError
+from tt_jax.evolve import _Parser, _non_negative_int, _positive_int
+
+
+def _floats(text: str) -> list[float]:
+    """'0.01,0.05' or 'A:B:N' (N evenly spaced values from A to B)."""
+    try:
+        if text.count(":") == 2:
+            low, high, n = text.split(":")
+            values = np.linspace(float(low), float(high), int(n)).tolist()
+        else:
+            values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers like 0.01,0.05 or 0:0.3:16, got {text!r}")
+    if not values or not all(np.isfinite(values)) or min(values) < 0:
+        raise argparse.ArgumentTypeError(f"expected finite numbers >= 0, got {text!r}")
+    return values
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        values = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected whole numbers like 100,340, got {text!r}")
+    if min(values) < 0:
+        raise argparse.ArgumentTypeError(f"expected numbers >= 0, got {text!r}")
+    return values
+
+
+def _probability(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}")
+    if not np.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
+def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
+    p = _Parser(prog=f"{name}.py", description=description)
+    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("--out", type=Path, default=None, help="folder for the results (default RUN/analysis)")
+    p.add_argument("--generations", default=generations_default,
+                   help=f"archived generations: last, all, every:K, A-B:S or a list (default {generations_default})")
+    p.add_argument("--steps", type=_positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="seed of the analysis's own randomness")
+    return p
+
+
+# --- the analyses: each takes (run, options) and returns (numbers, figure, summary line) ---------------------
+
+def trails(run, args):
+    from tt_jax.analysis import trails as t
+
+    gens = common.parse_generations(args.generations, run)
+    noise = run.config.game.sensor_noise if args.noise is None else args.noise
+    a, b = common.best_pairs(run, gens)
+    result = t.trails(a, b, run.config, args.steps, noise, args.seed)
+    numbers = dict(generations=gens, noise=noise, **{
+        k: {s: result[k][s] for s in ("turn_performance", "switches", "turn_share_a", "mean_hold", "switch_steps", "a", "b")}
+        for k in ("noise_free", "noisy")})
+    line = "; ".join(f"gen {g}: tp {result['noise_free']['turn_performance'][i]:.3f} noise-free "
+                     f"({result['noise_free']['switches'][i]:.0f} switches), "
+                     f"{result['noisy']['turn_performance'][i]:.3f} with noise {noise:g}" for i, g in enumerate(gens))
+    return numbers, t.plot(result, gens), line
+
+
+def noise(run, args):
+    from tt_jax.analysis import noise as n
+
+    gens = common.parse_generations(args.generations, run)
+    levels = sorted(set([0.0] + list(args.levels)))
+    a, b = common.best_pairs(run, gens)
+    sweep = n.noise_sweep(a, b, run.config, levels, args.repeats, args.steps, args.seed)
+    verdicts = n.noise_induced(sweep, levels, args.tp_threshold, args.min_switches)
+    numbers = dict(generations=gens, levels=levels, repeats=args.repeats, tp_threshold=args.tp_threshold,
+                   min_switches=args.min_switches, verdicts=verdicts,
+                   mean_turn_performance=sweep["turn_performance"].mean(-1), mean_switches=sweep["switches"].mean(-1),
+                   sd_turn_performance=sweep["turn_performance"].std(-1), games=int(sweep["switches"].size))
+    induced = [g for g, v in zip(gens, verdicts) if v["noise_induced"]]
+    line = (f"{sweep['switches'].size} games; noise-induced turn-taking at generations {induced} (critical noise "
+            f"{[v['critical_noise'] for v in verdicts if v['noise_induced']]})" if induced
+            else f"{sweep['switches'].size} games; no noise-induced turn-taking among generations {gens}")
+    return numbers, n.plot(sweep, levels, gens, verdicts, run.config.game.sensor_noise), line
+
+
+def prediction(run, args):
+    from tt_jax.analysis import prediction as p
+
+    gens = common.parse_generations(args.generations, run)
+    a, b = common.best_pairs(run, gens)
+    result = p.prediction_at_switches(a, b, run.config, args.steps, args.window, args.permutations, args.seed)
+    numbers = dict(generations=gens, window=args.window, permutations=args.permutations, per_pair=result["per_pair"],
+                   switch_steps=[s.tolist() for s in result["switch_steps"]])
+    rows = [r for r in result["per_pair"] if r["ratio"] is not None]
+    line = (f"error near switches / elsewhere: median ratio {np.median([r['ratio'] for r in rows]):.2f} over "
+            f"{len(rows)} pairs with switches; {sum(r['p_value'] < 0.05 for r in rows)} significant at p < 0.05"
+            if rows else "no pair switched the turn, nothing to compare")
+    return numbers, p.plot(result, gens[:6], args.window), line
+
+
+def virtual(run, args):
+    from tt_jax.analysis import virtual as v
+
+    gens = common.parse_generations(args.generations, run)
+    if len(gens) != 1:
+        raise ArchiveError("--generations: the live/virtual study takes one generation")
+    bad = [t for t in args.times if t >= args.steps]
+    if bad:
+        raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
+    a, b = common.best_pairs(run, gens)
+    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, args.strengths, args.repeats, args.seed)
+    s = v.summary(result)
+    numbers = dict(generation=gens[0], times=args.times, strengths=args.strengths, repeats=args.repeats, summary=s,
+                   cases=result["cases"])
+    line = (f"{s['cases']} kicks: turn-taking recovers in {100 * s['live_recovery_rate']:.0f}% with the live partner, "
+            f"{100 * s['virtual_recovery_rate']:.0f}% with the recorded one (replay matches live to "
+            f"{s['virtual_replay_max_deviation']:.1e})")
+    return numbers, v.plot(result, gens[0]), line
+
+
+def coupling(run, args):
+    from tt_jax.analysis import coupling as c
+
+    ga = common.parse_generations(args.generations, run)
+    gb = common.parse_generations(args.generations_b or args.generations, run)
+    focus_a = ga[-1] if args.focus_a is None else args.focus_a
+    focus_b = gb[-1] if args.focus_b is None else args.focus_b
+    if focus_a not in ga or focus_b not in gb:
+        raise ArchiveError(f"--focus-a/--focus-b must be among the chosen generations (A: {ga[0]}..{ga[-1]}, "
+                           f"B: {gb[0]}..{gb[-1]})")
+    best_a, _ = common.best_pairs(run, ga)
+    _, best_b = common.best_pairs(run, gb)
+    result = c.coupling_matrix(best_a, best_b, run.config, args.steps, args.noise, args.repeats, args.seed)
+    numbers = dict(generations_a=ga, generations_b=gb, noise=args.noise, repeats=args.repeats, **result)
+    diag = np.diag(result["turn_performance"]) if ga == gb else None
+    line = (f"{result['games']} games ({len(ga)} x {len(gb)} generations); mean tp {result['turn_performance'].mean():.3f}"
+            + (f", own pairs {diag.mean():.3f}" if diag is not None else ""))
+    return numbers, c.plot(result, ga, gb, focus_a, focus_b), line
+
+
+def classify(run, args):
+    from tt_jax.analysis import lyapunov as ly
+
+    gens = common.parse_generations(args.generations, run)
+    a, b = common.best_pairs(run, gens)
+    rows = ly.classify_pairs(a, b, run.config, args.steps, args.transient, args.min_switches, args.lambda_threshold,
+                             args.seed)
+    for g, r in zip(gens, rows):
+        r["generation"] = g
+    counts = {k: sum(r["label"] == k for r in rows) for k in ("regular", "chaotic", "no turn-taking")}
+    numbers = dict(generations=gens, transient=args.transient, min_switches=args.min_switches,
+                   lambda_threshold=args.lambda_threshold, counts=counts, pairs=rows)
+    line = f"{len(rows)} generations: " + ", ".join(f"{v} {k}" for k, v in counts.items())
+    return numbers, ly.plot(gens, rows, args.lambda_threshold), line
+
+
+def evolution(run, args):
+    from tt_jax.analysis import evolution as e
+    from tt_jax.analysis import trails as t
+
+    gens = common.parse_generations(args.generations, run)
+    a, b = common.best_pairs(run, gens)
+    result = t.trails(a, b, run.config, args.steps, 0.0)
+    numbers = dict(generations=gens, turn_performance=result["noise_free"]["turn_performance"],
+                   switches=result["noise_free"]["switches"])
+    return numbers, (e.plot_fitness(run.history()), e.plot_trail_grid(result, gens)), \
+        f"fitness of {len(run.generations)} generations; trails of generations {gens}"
+
+
+def _add_noise_options(p):
+    p.add_argument("--levels", type=_floats, default=_floats("0:0.3:16"),
+                   help="noise amplitudes, a list or A:B:N (default 0:0.3:16; 0 is always included)")
+    p.add_argument("--repeats", type=_positive_int, default=16, help="noise seeds per level (default 16)")
+    p.add_argument("--tp-threshold", type=_probability, default=0.1,
+                   help="mean turn performance that counts as turn-taking (default 0.1)")
+    p.add_argument("--min-switches", type=_probability, default=2.0,
+                   help="mean role switches that count as turn-taking (default 2)")
+
+
+ANALYSES = {
+    "trails": (trails, "Best pair's trails with and without sensor noise (paper 4.1).", "last",
+               lambda p: p.add_argument("--noise", type=_probability, default=None,
+                                        help="noise amplitude of the noisy trail (default: the run's sensor_noise)")),
+    "noise": (noise, "Turn performance against noise strength; noise-induced turn-taking (paper 4.1).", "last",
+              _add_noise_options),
+    "prediction": (prediction, "Prediction error around role switches (paper 4.2).", "last",
+                   lambda p: (p.add_argument("--window", type=_positive_int, default=10,
+                                             help="steps either side of a switch (default 10)"),
+                              p.add_argument("--permutations", type=_positive_int, default=1000,
+                                             help="random placements of the switches for the p-value (default 1000)"))),
+    "virtual": (virtual, "Live against recorded (virtual) partner under perturbation (paper 4.3).", "last",
+                lambda p: (p.add_argument("--times", type=_ints, default=[340], help="kick steps (default 340)"),
+                           p.add_argument("--strengths", type=_floats, default=[0.01, 0.03, 0.1],
+                                          help="kick sizes on A's inputs (default 0.01,0.03,0.1)"),
+                           p.add_argument("--repeats", type=_positive_int, default=16,
+                                          help="random kick directions per time and strength (default 16)"))),
+    "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",
+                 lambda p: (p.add_argument("--generations-b", default=None,
+                                           help="B's generations (default: as --generations)"),
+                            p.add_argument("--focus-a", type=_non_negative_int, default=None,
+                                           help="A generation whose row is plotted (default the last)"),
+                            p.add_argument("--focus-b", type=_non_negative_int, default=None,
+                                           help="B generation whose column is plotted (default the last)"),
+                            p.add_argument("--noise", type=_probability, default=0.0, help="sensor noise (default 0)"),
+                            p.add_argument("--repeats", type=_positive_int, default=1,
+                                           help="noise seeds per pairing (default 1)"))),
+    "classify": (classify, "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
+                 "of the coupled system, switch-interval CV, area covered).", "every:50",
+                 lambda p: (p.add_argument("--transient", type=_non_negative_int, default=200,
+                                           help="steps before the exponent is measured (default 200)"),
+                            p.add_argument("--min-switches", type=_probability, default=2.0,
+                                           help="fewer role switches than this: no turn-taking (default 2)"),
+                            p.add_argument("--lambda-threshold", type=_probability, default=0.01,
+                                           help="exponent per step above which a pair is chaotic (default 0.01)"))),
+    "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",
+                  "every:8", lambda p: None),
+}
+
+
+def parser(name: str) -> argparse.ArgumentParser:
+    analyse, description, default, add = ANALYSES[name]
+    p = _parser(name, description, default)
+    add(p)
+    return p
+
+
+def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
+    analyse = ANALYSES[name][0]
+    numbers, figures, line = analyse(run, args)
+    options = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
+    numbers = dict(run=str(run.path), seed=run.seed, options=options, **numbers)
+    if isinstance(figures, tuple):  # several figures: NAME.json, NAME_1.png, ...
+        paths = common.write_results(out, name, numbers)
+        for i, fig in enumerate(figures, 1):
+            paths += common.write_results(out, f"{name}_{i}", {}, fig)[1:]
+            (out / f"{name}_{i}.json").unlink()
+        return paths, line
+    return common.write_results(out, name, numbers, figures), line
+
+
+def main(name: str, argv=None) -> int:
+    args = parser(name).parse_args(argv)
+    try:
+        run = open_run(args.run)
+        out = args.out if args.out is not None else run.path / "analysis"
+        paths, line = run_analysis(name, run, args, out)
+    except (ArchiveError, ConfigError) as err:
+        print(f"{name}.py: error: {err}", file=sys.stderr)
+        return 2
+    print(line)
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+def animate_main(argv=None) -> int:
+    p = _Parser(prog="animate.py", description="Animate the best pair of one generation: both agents, their rear "
+                "scopes and trails (GIF with Pillow; MP4 needs ffmpeg).")
+    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("--generation", default="last", help="archived generation (default last)")
+    p.add_argument("--steps", type=_positive_int, default=500, help="steps of the game (default 500)")
+    p.add_argument("--every", type=_positive_int, default=5, help="steps per frame (default 5)")
+    p.add_argument("--noise", type=_probability, default=0.0, help="sensor noise amplitude (default 0)")
+    p.add_argument("--out", type=Path, default=None, help="output .gif or .mp4 (default RUN/analysis/animation_G.gif)")
+    args = p.parse_args(argv)
+    try:
+        from tt_jax.analysis import animate, trails
+
+        if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
+            raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
+        run = open_run(args.run)
+        (g,) = common.parse_generations(args.generation, run) if "," not in args.generation else [None]
+        if g is None:
+            raise ArchiveError("--generation: give one generation")
+        a, b = common.best_pairs(run, [g])
+        result = trails.trails(a, b, run.config, args.steps, args.noise)["noisy" if args.noise else "noise_free"]
+        one = {k: v[0] for k, v in result.items()}
+        out = args.out if args.out is not None else run.path / "analysis" / f"animation_{g}.gif"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        frames = animate.animate(one, run.config, out, every=args.every)
+    except (ArchiveError, ConfigError) as err:
+        print(f"animate.py: error: {err}", file=sys.stderr)
+        return 2
+    print(f"wrote {out} ({frames} frames of generation {g})")
+    return 0
+
+
+FIGURES = ("evolution", "trails", "noise", "prediction", "virtual", "coupling", "classify")
+
+
+def figures_main(argv=None) -> int:
+    p = _Parser(prog="figures.py", description="Every analysis of a run with its default options, numbers and "
+                "figures into one folder (" + ", ".join(FIGURES) + ").")
+    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("--out", type=Path, required=True, help="folder for every NAME.json and NAME.png")
+    p.add_argument("--only", default=None, help="comma-separated subset of: " + ", ".join(FIGURES))
+    args = p.parse_args(argv)
+    try:
+        names = args.only.split(",") if args.only else list(FIGURES)
+        unknown = [n for n in names if n not in FIGURES]
+        if unknown:
+            raise ConfigError(f"--only: unknown analysis {unknown[0]!r}; choose from {', '.join(FIGURES)}")
+        run = open_run(args.run)
+        for name in names:
+            options = parser(name).parse_args([str(args.run), "--out", str(args.out)])
+            paths, line = run_analysis(name, run, options, args.out)
+            print(f"{name}: {line}", flush=True)
+    except (ArchiveError, ConfigError) as err:
+        print(f"figures.py: error: {err}", file=sys.stderr)
+        return 2
+    print(f"figures in {args.out}")
+    return 0

@@ -1,0 +1,90 @@
+"""What every analysis shares: choosing archived generations, the best pair, and writing numbers and figures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.archive import ArchiveError, Run
+
+
+def parse_generations(text: str, run: Run) -> list[int]:
+    """Archived generations from 'last', 'all', '0,100,2000', 'every:K' (K evenly spaced, first and last
+    included) or 'A-B:S' (A to B in steps of S). Every one must be archived."""
+    n = len(run.generations)
+    if n == 0:
+        raise ArchiveError(f"{run.path} has no archived generation yet; let scripts/evolve.py run longer")
+    text = text.strip()
+    try:
+        if text == "last":
+            gens = [n - 1]
+        elif text == "all":
+            gens = list(range(n))
+        elif text.startswith("every:"):
+            k = int(text[len("every:"):])
+            if k < 1:
+                raise ValueError
+            gens = sorted(set(np.linspace(0, n - 1, min(k, n)).round().astype(int).tolist()))
+        elif "-" in text and ":" in text:
+            span, step = text.split(":")
+            low, high = (int(x) for x in span.split("-"))
+            if int(step) < 1 or high < low:
+                raise ValueError
+            gens = list(range(low, high + 1, int(step)))
+        else:
+            gens = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise ArchiveError(f"--generations: expected 'last', 'all', 'every:K', 'A-B:S' or a list like 0,100,2000; "
+                           f"got {text!r}") from None
+    for g in gens:
+        if not 0 <= g < n:
+            raise ArchiveError(f"generation {g} is not archived in {run.path}; archived generations are 0..{n - 1}")
+    return gens
+
+
+def best_pairs(run: Run, generations) -> tuple[np.ndarray, np.ndarray]:
+    """The best agent of A and of B at each generation: ([G, D], [G, D])."""
+    pairs = [run.elites(g) for g in generations]
+    return np.stack([a[0] for a, _ in pairs]), np.stack([b[0] for _, b in pairs])
+
+
+def to_jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return None if not np.isfinite(value) else float(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def write_results(out: Path, name: str, numbers: dict, figure=None) -> list[Path]:
+    """OUT/name.json (and OUT/name.png); returns the paths written."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / f"{name}.json"]
+    paths[0].write_text(json.dumps(to_jsonable(numbers), indent=1))
+    if figure is not None:
+        import matplotlib.pyplot as plt
+
+        paths.append(out / f"{name}.png")
+        figure.savefig(paths[-1], dpi=110, bbox_inches="tight")
+        plt.close(figure)
+    return paths
+
+
+def figure(*args, **kwargs):
+    """A matplotlib figure that never needs a screen."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(*args, **kwargs)

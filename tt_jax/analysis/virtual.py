@@ -1,0 +1,118 @@
+"""Paper section 4.3, live against recorded interaction. Play A against B live and record B's trail; replay A
+against the recording (a *virtual* B that moves as before but no longer reacts); then give A's senses a small
+kick at step t0 (a uniform random vector of the given size added to A's three inputs at that one step), once
+with the live B and once with the virtual B, and follow how far A's trail departs from the unperturbed one and
+whether the turn-taking goes on after the kick. Batched over kick times, strengths and random directions."""
+
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from tt_jax import fitness, game, network, sensors, vehicle
+from tt_jax.analysis.common import figure
+
+
+def against_recording(genome_a, recorded_b: vehicle.VehicleState, perturbation, config) -> game.Trace:
+    """A (live) against B's recorded states after each step [steps]; A's inputs get `perturbation` [steps, 3]."""
+    net, veh = config.network, config.vehicle
+    weights_a = network.unflatten(genome_a, net)
+
+    def step(s: game.GameState, xs):
+        b, kick = xs
+        out_a = network.step(weights_a, s.inputs_a + kick, s.context_a, net, veh)
+        a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
+        inputs_a = sensors.sensor_inputs(a, b, net)
+        record = game.Trace(
+            turn_a=sensors.has_turn(a, b, config.game), turn_b=sensors.has_turn(b, a, config.game),
+            prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
+            prediction_error_b=jnp.zeros(()), a=a, b=b)
+        return s._replace(a=a, b=b, inputs_a=inputs_a, context_a=out_a.context), record
+
+    return jax.lax.scan(step, game.initial_game_state(config), (recorded_b, perturbation))[1]
+
+
+@functools.partial(jax.jit, static_argnames=("config", "steps"))
+def _play(genome_a, genome_b, kicks, config, steps: int):
+    """Live games with each kick [N, steps, 3] on A's inputs, and A against B's unkicked recording with each kick.
+    The unkicked games are row 0 of the same batches, so that before a kick every game is bitwise the same."""
+    kicks = jnp.concatenate([jnp.zeros((1, steps, 3)), kicks])
+    noise = jnp.zeros((kicks.shape[0], steps, 2, 3)).at[:, :, 0].set(kicks)
+    live = jax.vmap(lambda z: game.rollout(genome_a, genome_b, z, config, record=True))(noise)
+    recorded_b = jax.tree.map(lambda x: x[0], live.b)
+    virtual = jax.vmap(lambda k: against_recording(genome_a, recorded_b, k, config))(kicks)
+    first, rest = (lambda t: jax.tree.map(lambda x: x[0], t)), (lambda t: jax.tree.map(lambda x: x[1:], t))
+    return first(live), rest(live), rest(virtual), first(virtual)
+
+
+def perturbation_study(genome_a, genome_b, config, steps: int, times, strengths, repeats: int, seed: int = 0) -> dict:
+    times, strengths = list(times), list(strengths)
+    n = len(times) * len(strengths) * repeats
+    directions = np.asarray(jax.random.uniform(jax.random.PRNGKey(seed), (n, 3), minval=-1.0, maxval=1.0))
+    idx = np.arange(n)
+    t_of, s_of = np.asarray(times)[idx // (len(strengths) * repeats)], np.asarray(strengths)[(idx // repeats) % len(strengths)]
+    kicks = np.zeros((n, steps, 3), np.float32)
+    kicks[idx, t_of] = directions * s_of[:, None]
+    live0, live, virtual, virtual0 = _play(genome_a, genome_b, jnp.asarray(kicks), config, steps)
+    pos = lambda s: np.stack([np.asarray(s.x), np.asarray(s.y)], -1)
+    ref = pos(live0.a)
+    dev_live = np.linalg.norm(pos(live.a) - ref, axis=-1)  # [n, steps]
+    dev_virtual = np.linalg.norm(pos(virtual.a) - ref, axis=-1)
+    base = _after(jax.tree.map(lambda x: np.broadcast_to(x, (n, *np.shape(x))), live0), t_of, config)
+    live_after, virtual_after = _after(live, t_of, config), _after(virtual, t_of, config)
+    recovered = lambda s: (s[1] >= 0.5 * base[1]) & (s[0] >= 0.5 * base[0])
+    live_ok, virtual_ok = recovered(live_after), recovered(virtual_after)
+    rows = [dict(time=int(t_of[k]), strength=float(s_of[k]),
+                 live_turn_performance=live_after[0][k], live_switches=live_after[1][k],
+                 virtual_turn_performance=virtual_after[0][k], virtual_switches=virtual_after[1][k],
+                 unperturbed_turn_performance=base[0][k], unperturbed_switches=base[1][k],
+                 live_recovers=bool(live_ok[k]), virtual_recovers=bool(virtual_ok[k]),
+                 live_final_deviation=float(dev_live[k, -1]), virtual_final_deviation=float(dev_virtual[k, -1]))
+            for k in range(n)]
+    return dict(cases=rows, deviation_live=dev_live, deviation_virtual=dev_virtual,
+                virtual_replay_max_deviation=float(np.max(np.linalg.norm(pos(virtual0.a) - ref, axis=-1))),
+                trail_live=ref, trail_b=pos(live0.b))
+
+
+def _after(trace, t0, config):
+    """(turn performance, role switches) of each game [N] counted over the steps after its kick at t0 [N]."""
+    steps = trace.turn_a.shape[-1]
+    later = np.arange(steps)[None, :] > np.asarray(t0)[:, None]
+    ta, tb = np.asarray(trace.turn_a) & later, np.asarray(trace.turn_b) & later
+    switches, _ = jax.vmap(lambda a, b: fitness.role_switches(a, b, config.game.min_turn_hold))(ta, tb)
+    remaining = later.sum(-1)
+    tp = ta.sum(-1) * tb.sum(-1) / np.maximum(remaining / 2, 1) ** 2
+    return tp.astype(float), np.asarray(switches, float)
+
+
+def summary(result: dict) -> dict:
+    cases = result["cases"]
+    rate = lambda key: float(np.mean([c[key] for c in cases])) if cases else None
+    return dict(cases=len(cases), live_recovery_rate=rate("live_recovers"), virtual_recovery_rate=rate("virtual_recovers"),
+                live_switches_after=rate("live_switches"), virtual_switches_after=rate("virtual_switches"),
+                unperturbed_switches_after=rate("unperturbed_switches"),
+                virtual_replay_max_deviation=result["virtual_replay_max_deviation"])
+
+
+def plot(result: dict, generation: int):
+    fig, axes = figure(1, 2, figsize=(11, 4))
+    t = np.arange(result["deviation_live"].shape[1])
+    for dev, colour, label in ((result["deviation_live"], "tab:green", "live B"),
+                               (result["deviation_virtual"], "tab:purple", "virtual (recorded) B")):
+        axes[0].plot(t, np.median(dev, 0), color=colour, label=f"{label}: median")
+        axes[0].fill_between(t, np.percentile(dev, 10, 0), np.percentile(dev, 90, 0), color=colour, alpha=0.2)
+    axes[0].set_yscale("symlog", linthresh=1e-3)
+    axes[0].set_xlabel("step")
+    axes[0].set_ylabel("distance of A from its unperturbed trail")
+    axes[0].legend(fontsize=7)
+    s = summary(result)
+    axes[0].set_title(f"gen {generation}: turn-taking recovers after the kick in {100 * s['live_recovery_rate']:.0f}% "
+                      f"(live) vs {100 * s['virtual_recovery_rate']:.0f}% (virtual) of {s['cases']} cases", fontsize=8)
+    axes[1].plot(*result["trail_live"].T, color="tab:red", lw=0.7, label="A (unperturbed)")
+    axes[1].plot(*result["trail_b"].T, color="tab:blue", lw=0.7, label="B (recorded)")
+    axes[1].set_aspect("equal", adjustable="datalim")
+    axes[1].legend(fontsize=7)
+    return fig

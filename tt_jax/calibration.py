@@ -1,0 +1,86 @@
+"""Calibration sweeps: short evolutions of config variants over a few seeds, each scored by the targets of
+the turn-taking issue (turn performance, role switches, turn share), so that open parameters are chosen by
+experiment. `scripts/calibrate.py` is its command line; `docs/calibration.md` reports the sweeps.
+
+A sweep file is JSON: {"base": {section: {field: value}}, "variants": {name: {section: {field: value}}}}.
+Every variant is the default config, then `base`, then its own changes. Runs go to OUT/<variant>/seed<N> and
+are resumed when the sweep is started again, so an interrupted sweep loses at most one archive step per run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax import archive, replay
+from tt_jax.config import Config, ConfigError
+from tt_jax.evolve import evolve_many
+
+
+def load_sweep(path) -> tuple[Config, dict[str, Config]]:
+    """(base config, {variant name: config}) from a sweep file."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as err:
+        raise ConfigError(f"cannot read sweep file {path}: {err.strerror}") from None
+    except json.JSONDecodeError as err:
+        raise ConfigError(f"sweep file {path} is not valid JSON ({err.msg} at line {err.lineno})") from None
+    if not isinstance(data, dict) or set(data) - {"base", "variants"} or not isinstance(data.get("variants"), dict):
+        raise ConfigError(f"sweep file {path} must be an object with 'variants' (and optionally 'base')")
+    base = Config().replace(**data.get("base", {}))
+    variants = {}
+    for name, changes in data["variants"].items():
+        if not name.replace("_", "").replace("-", "").replace(".", "").isalnum():
+            raise ConfigError(f"variant name {name!r} must be letters, digits, '_', '-' or '.' (it names a folder)")
+        variants[name] = base.replace(**changes)
+    return base, variants
+
+
+def score_run(path, window: int = 50, steps: int = 1000) -> dict:
+    """A finished run's outcome: the mean of the last `window` generations' best-pair metrics (noisy, as in
+    evolution) and the final best pair's noise-free game of `steps` steps."""
+    run = archive.open_run(path)
+    h = run.history()
+    last = slice(max(0, len(run.generations) - window), None)
+    a, b = run.elites(run.generations[-1])
+    free = replay.best_pair_statistics(a[0], b[0], run.config, steps=steps)
+    share = float(free.turn_share_a[0])
+    return dict(
+        seed=run.seed,
+        generations=int(len(run.generations)),
+        pair_turn_performance=float(np.mean(h["pair_turn_performance"][last])),
+        best_pair_turn_performance=float(np.max(h["pair_turn_performance"])),
+        pair_switches=float(np.mean(h["pair_switches"][last])),
+        pair_mean_hold=float(np.mean(h["pair_mean_hold"][last])),
+        noise_free_turn_performance=float(free.turn_performance[0]),
+        noise_free_switches=float(free.switches[0]),
+        noise_free_turn_share_a=share,
+        noise_free_mean_hold=float(free.mean_hold[0]),
+        # the issue's success test of a pair, on the noise-free game
+        turn_taking=bool(free.switches[0] >= 6 and max(share, 1 - share) <= 0.7),
+    )
+
+
+def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = False) -> list[dict]:
+    outs = [out / name / f"seed{s}" for s in seeds]
+    started = [archive.is_run(o) for o in outs]
+    if any(started) and not all(started):
+        raise ConfigError(f"some runs of variant {name} in {out} exist and some do not; delete {out / name}")
+    evolve_many(outs, config, list(seeds), resume=all(started), progress=progress)
+    return [score_run(o) for o in outs]
+
+
+def markdown_table(results: dict[str, list[dict]]) -> str:
+    """One row per variant and seed."""
+    head = ("| variant | seed | gens | tp (last 50, noisy) | max tp | switches (noisy) | hold | tp (noise-free 1000) "
+            "| switches | share A | turn-taking |")
+    lines = [head, "|" + "---|" * 11]
+    for name, rows in results.items():
+        for r in rows:
+            lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['pair_turn_performance']:.3f} | "
+                         f"{r['best_pair_turn_performance']:.3f} | {r['pair_switches']:.1f} | {r['pair_mean_hold']:.1f} | "
+                         f"{r['noise_free_turn_performance']:.3f} | {r['noise_free_switches']:.0f} | "
+                         f"{r['noise_free_turn_share_a']:.2f} | {'yes' if r['turn_taking'] else 'no'} |")
+    return "\n".join(lines)

@@ -1,0 +1,54 @@
+"""Replaying archived agents: many games in one vmapped, compiled call, for the analyses and the calibration.
+
+Evolution only keeps per-game summaries; an analysis replays the games it needs with full traces. Every game
+here starts from the config's start placement; noise is off unless an amplitude is given (paper section 4).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from tt_jax import fitness, game
+from tt_jax.config import Config
+
+
+@functools.partial(jax.jit, static_argnames=("config", "steps", "record"))
+def play_pairs(genomes_a, genomes_b, keys, noise_amplitude, config: Config, steps: int, record: bool = True):
+    """Games of the row pairs of genomes_a [N, D] and genomes_b [N, D], each with its own key [N] and noise
+    amplitude [N] (0 for a noise-free game). Returns a Trace with fields [N, steps]."""
+    noise = jax.vmap(lambda k, amp: game.sensor_noise(k, steps, amp))(keys, noise_amplitude)
+    return jax.vmap(lambda a, b, z: game.rollout(a, b, z, config, record))(genomes_a, genomes_b, noise)
+
+
+class PairStatistics(NamedTuple):
+    """What the targets of the turn-taking issue ask of a pair, per game."""
+
+    turn_performance: np.ndarray  # sum g_a x sum g_b / (T/2)^2
+    switches: np.ndarray  # role switches (held for min_turn_hold steps)
+    turn_share_a: np.ndarray  # a's share of all turn time (0.5: even)
+    mean_hold: np.ndarray  # mean length of a stretch of turn, in steps
+
+
+def pair_statistics(trace: game.Trace, config: Config) -> PairStatistics:
+    """Statistics of games traced over their whole length (fields [..., steps])."""
+    steps = trace.turn_a.shape[-1]
+    summarize = lambda ta, tb, pa, pb: fitness.summarize(ta, tb, pa, pb, steps, config.game.min_turn_hold)
+    for _ in range(trace.turn_a.ndim - 1):
+        summarize = jax.vmap(summarize)
+    s = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b)
+    return PairStatistics(*(np.asarray(x) for x in (fitness.turn_performance(s), s.switches,
+                                                    fitness.turn_share_a(s), fitness.mean_hold(s))))
+
+
+def best_pair_statistics(genome_a, genome_b, config: Config, steps: int = 1000, noise_amplitude: float = 0.0,
+                         repeats: int = 1, seed: int = 0) -> PairStatistics:
+    """One pair, `repeats` games (with different noise when noise_amplitude > 0)."""
+    keys = jax.random.split(jax.random.PRNGKey(seed), repeats)
+    a, b = (jnp.broadcast_to(jnp.asarray(g), (repeats, len(g))) for g in (genome_a, genome_b))
+    trace = play_pairs(a, b, keys, jnp.full(repeats, noise_amplitude, jnp.float32), config, steps, record=False)
+    return pair_statistics(trace, config)
