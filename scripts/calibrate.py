@@ -42,6 +42,10 @@ def main(argv=None) -> int:
     except (ConfigError, ArchiveError) as err:
         print(f"calibrate.py: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"calibrate.py: interrupted; run the same command again to resume (results so far in {table})",
+              file=sys.stderr)
+        return 130
     print(markdown_table(results))
     print(f"results in {table}")
     return 0

@@ -215,3 +215,14 @@ def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, caps
         assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (argv, err)
         assert words in err, (argv, err)
         assert (snapshot(tmp_path), snapshot(run_folder)) == before, argv
+
+
+def test_diversity_compares_structures(run_folder, tmp_path):
+    other = tmp_path / "one"
+    evolve(other, tiny_config(generations=8, checkpoint_every=4, structure="one_population"), seed=3, progress=False)
+    assert cli.diversity_main([str(run_folder), str(other), "--out", str(tmp_path / "d"), "--steps", "60",
+                               "--generations", "every:4"]) == 0
+    result = json.loads((tmp_path / "d" / "diversity.json").read_text())
+    assert set(result["by_structure"]) == {"two_populations", "one_population"}
+    assert all(r["behavioural_diversity"] >= 0 for r in result["runs"])
+    assert (tmp_path / "d" / "diversity.png").exists()

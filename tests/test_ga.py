@@ -3,8 +3,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax import ga
-from tt_jax.config import GAParams
+from tt_jax import archive, ga
+from tt_jax.config import Config, ConfigError, GAParams
+from tt_jax.evolve import evolve
+
+from conftest import tiny_config
 
 
 def test_rank_is_best_first_and_stable():
@@ -30,3 +33,35 @@ def test_mutation_schedules():
     linear = ga.mutation_schedule(GAParams(mutation_sigma=0.4, mutation_schedule="linear", mutation_sigma_end=0.1,
                                            mutation_schedule_steps=100))
     assert float(linear(50)) == pytest.approx(0.25) and float(linear(500)) == pytest.approx(0.1)
+
+
+def test_one_population_plays_itself(tmp_path):
+    evolve(tmp_path / "run", tiny_config(structure="one_population"), seed=0, progress=False)
+    run = archive.open_run(tmp_path / "run")
+    for g in run.generations:
+        a, b = run.elites(g)
+        np.testing.assert_array_equal(a, b)
+        fa, fb = run.fitness(g)
+        np.testing.assert_array_equal(fa, fb)
+    pop_a, pop_b = run.population()
+    np.testing.assert_array_equal(pop_a, pop_b)
+
+
+def test_same_genome_selects_both_halves_together(tmp_path):
+    config = tiny_config(structure="same_genome", population=6, elites=2)
+    evolve(tmp_path / "run", config, seed=0, progress=False)
+    run = archive.open_run(tmp_path / "run")
+    last = run.generations[-1]
+    fa, fb = run.fitness(last)
+    np.testing.assert_array_equal(fa, fb)  # a genome's fitness is its own pair's score
+    elites_a, elites_b = run.elites(last)
+    pop_a, pop_b = run.population()
+    for i in range(2, 6):  # every child's two halves come from the same parent genome
+        parent_a = np.argmin(np.abs(pop_a[i] - elites_a).sum(1))
+        parent_b = np.argmin(np.abs(pop_b[i] - elites_b).sum(1))
+        assert parent_a == parent_b == (i - 2) % 2
+
+
+def test_unknown_structure_is_refused():
+    with pytest.raises(ConfigError, match="ga.structure"):
+        Config().replace(ga={"structure": "three"})

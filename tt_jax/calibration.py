@@ -68,7 +68,9 @@ def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = Fa
     started = [archive.is_run(o) for o in outs]
     if any(started) and not all(started):
         raise ConfigError(f"some runs of variant {name} in {out} exist and some do not; delete {out / name}")
-    evolve_many(outs, config, list(seeds), resume=all(started), progress=progress)
+    results = evolve_many(outs, config, list(seeds), resume=all(started), progress=progress)
+    if results[0].interrupted:  # scored only when complete; started again, the sweep resumes these runs
+        raise KeyboardInterrupt
     return [score_run(o) for o in outs]
 
 

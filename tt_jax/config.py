@@ -73,11 +73,15 @@ class FitnessParams:
     normalize_per_length: bool = True  # divide F_turn by (T/2)^2 and F_predict by T^2 so each T weighs equally
 
 
+STRUCTURES = ("two_populations", "one_population", "same_genome")
+
+
 @dataclass(frozen=True)
 class GAParams:
     """The elitist GA over two populations."""
 
     population: int = 15  # P
+    structure: str = "two_populations"  # section 4.1: "two_populations", "one_population" or "same_genome"
     elites: int = 4  # E
     mutation_rate: float = 0.1  # probability that a gene of an offspring is perturbed
     mutation_sigma: float = 0.3  # standard deviation of the Gaussian perturbation
@@ -219,6 +223,7 @@ def validate(config: Config) -> None:
     need(g.sensor_noise >= 0, f"game.sensor_noise must be >= 0, got {g.sensor_noise}")
     need(g.min_turn_hold >= 1, f"game.min_turn_hold must be >= 1, got {g.min_turn_hold}")
     need(f.s1 >= 0 and f.s2 >= 0, f"fitness.s1 and fitness.s2 must be >= 0, got {f.s1}, {f.s2}")
+    need(ga.structure in STRUCTURES, f"ga.structure must be one of {', '.join(STRUCTURES)}, got {ga.structure!r}")
     need(ga.population >= 2, f"ga.population (P) must be >= 2, got {ga.population}")
     need(1 <= ga.elites <= ga.population,
          f"ga.elites (E) must be between 1 and ga.population ({ga.population}), got {ga.elites}")

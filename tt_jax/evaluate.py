@@ -94,10 +94,14 @@ def score(games: fitness.GameSummary, config: Config) -> Evaluation:
     The Evaluator calls this outside the compiled games, op by op on host arrays: compiled together with them,
     XLA fuses and simplifies the arithmetic differently for different batch sizes and device counts, and the
     last bit of a fitness would then depend on how many runs or devices shared the call."""
-    per_game = fitness.game_score(games, config.fitness)
-    mean_over_lengths = _mean(per_game, axis=-1)  # [..., P_a, P_b]
+    mean_over_lengths = pair_scores(games, config)  # [..., P_a, P_b]
     return Evaluation(fitness_a=_mean(mean_over_lengths, axis=-1), fitness_b=_mean(mean_over_lengths, axis=-2),
                       games=games)
+
+
+def pair_scores(games: fitness.GameSummary, config: Config):
+    """mean_T (s1 F_turn + s2 F_predict) of every pairing: [..., P_a, P_b]."""
+    return _mean(fitness.game_score(games, config.fitness), axis=-1)
 
 
 def _mean(x, axis: int):

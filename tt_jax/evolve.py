@@ -20,7 +20,7 @@ import numpy as np
 from tt_jax import archive, fitness, ga, network
 from tt_jax.archive import ArchiveError
 from tt_jax.config import Config, ConfigError
-from tt_jax.evaluate import Evaluation, Evaluator
+from tt_jax.evaluate import Evaluation, Evaluator, pair_scores
 
 # Run control: may change when a run is resumed, since they do not change what a generation computes.
 RUN_CONTROL = ("generations", "checkpoint_every")
@@ -46,7 +46,26 @@ def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
 def initial_populations(seed: int, config: Config) -> tuple[jax.Array, jax.Array]:
     key_a, key_b = jax.random.split(run_keys(seed)[0])
     P = config.ga.population
-    return network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
+    pop_a, pop_b = network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
+    return (pop_a, pop_a) if config.ga.structure == "one_population" else (pop_a, pop_b)
+
+
+def selection_fitness(ev: Evaluation, config: Config) -> tuple[np.ndarray, np.ndarray]:
+    """The fitness each population is ranked by, for the population structures of paper section 4.1:
+    - two_populations (the paper's): F_a of eq. (7) for A, and likewise for B;
+    - one_population: one population plays itself (A = B, self-play included); an agent's fitness is the
+      mean of its F as player a and as player b;
+    - same_genome: genome i carries both networks (A_i, B_i), which play only each other; its fitness is that
+      pair's score (averaged over the episode lengths), the same for both halves, so they are selected together.
+    """
+    structure = config.ga.structure
+    if structure == "one_population":
+        f = (np.asarray(ev.fitness_a) + np.asarray(ev.fitness_b)) / 2
+        return f, f
+    if structure == "same_genome":
+        f = np.diagonal(np.asarray(pair_scores(ev.games, config)), axis1=-2, axis2=-1)
+        return f, f
+    return np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
 
 
 def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
@@ -225,13 +244,17 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
             keys = np.stack([np.asarray(jax.random.split(jax.random.fold_in(k, g), 3)) for k in evolution_keys])
             sigma = float(schedule(g))
             ev = evaluator(pops_a, pops_b, keys[:, 0])
-            fit_a, fit_b = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
+            fit_a, fit_b = selection_fitness(ev, config)
+            ev = ev._replace(fitness_a=fit_a, fitness_b=fit_b)
             if not (np.all(np.isfinite(fit_a)) and np.all(np.isfinite(fit_b))):
                 raise EvolutionError(f"non-finite fitness at generation {g}; nothing of it was archived "
                                      f"(the run can be resumed from generation {writers[0].latest_step() or 0})")
             rate = config.ga.mutation_rate
             elites_a, fit_a, pops_a = map(np.asarray, _next_generation(pops_a, fit_a, keys[:, 1], sigma, rate, E))
-            elites_b, fit_b, pops_b = map(np.asarray, _next_generation(pops_b, fit_b, keys[:, 2], sigma, rate, E))
+            if config.ga.structure == "one_population":  # B is A: one population, bred once
+                elites_b, fit_b, pops_b = elites_a, fit_a, pops_a
+            else:  # same_genome: equal fitness ranks both halves alike, so a child's halves share their parent
+                elites_b, fit_b, pops_b = map(np.asarray, _next_generation(pops_b, fit_b, keys[:, 2], sigma, rate, E))
             metrics = []
             for i, chunk in enumerate(chunks):
                 metrics.append(generation_metrics(jax.tree.map(lambda x: np.asarray(x)[i], ev), sigma))

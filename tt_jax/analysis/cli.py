@@ -326,3 +326,28 @@ def figures_main(argv=None) -> int:
         return 2
     print(f"figures in {args.out}")
     return 0
+
+
+def diversity_main(argv=None) -> int:
+    p = _Parser(prog="diversity.py", description="Compare the behavioural diversity of runs, e.g. of the three "
+                "population structures (ga.structure), on one common scale.")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
+    p.add_argument("--out", type=Path, required=True, help="folder for diversity.json and diversity.png")
+    p.add_argument("--generations", default="every:20",
+                   help="generations of each run whose best pairs are described (default every:20)")
+    p.add_argument("--steps", type=_positive_int, default=1000, help="steps per game (default 1000)")
+    args = p.parse_args(argv)
+    try:
+        from tt_jax.analysis import diversity
+
+        runs = [open_run(path) for path in args.runs]
+        result = diversity.compare(runs, args.generations, args.steps)
+        result["options"] = {k: (str(v) if isinstance(v, Path) else [str(x) for x in v] if isinstance(v, list) else v)
+                             for k, v in vars(args).items()}
+        paths = common.write_results(args.out, "diversity", result, diversity.plot(result))
+    except (ArchiveError, ConfigError) as err:
+        print(f"diversity.py: error: {err}", file=sys.stderr)
+        return 2
+    print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
