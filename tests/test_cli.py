@@ -80,6 +80,11 @@ def bad_inputs(tmp_path, existing_run):
         "run of another version": (["--resume", "--out", other_version(tmp_path, existing_run)], "version"),
         "seed and seeds": (["--seed", "1", "--seeds", "0-1"], "not allowed"),
         "resume seeds without runs": (["--resume", "--seeds", "0-1", "--out", tmp_path / "empty"], "no run to resume"),
+        "coordinator alone": (["--coordinator", "127.0.0.1:12355"], "go together"),
+        "process id too high": (["--coordinator", "127.0.0.1:12355", "--num-processes", "2", "--process-id", "2"],
+                                "must be below"),
+        "coordinator without port": (["--coordinator", "localhost", "--num-processes", "1", "--process-id", "0"],
+                                     "HOST:PORT"),
     }
     for name, (argv, words) in cases.items():
         argv = [str(a) for a in argv]

@@ -20,6 +20,7 @@ import logging
 import os
 from pathlib import Path
 
+import jax
 import numpy as np
 
 from tt_jax.config import Config, ConfigError
@@ -54,8 +55,12 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def _manager(path: Path, read_only: bool):
     ocp = _ocp()
+    extra = {}
+    if jax.process_count() > 1:  # several processes share the run, but only this one reads or writes here
+        me = jax.process_index()
+        extra["multiprocessing_options"] = ocp.options.MultiprocessingOptions(primary_host=me, active_processes={me})
     options = ocp.CheckpointManagerOptions(
-        max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False
+        max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False, **extra
     )
     return ocp.CheckpointManager(path.absolute() / STEPS, options=options)  # orbax needs an absolute path
 

@@ -20,7 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
-from tt_jax import fitness, game
+from tt_jax import distributed, fitness, game
 from tt_jax.config import Config
 
 
@@ -155,7 +155,8 @@ class Evaluator:
         single = jnp.ndim(pops_a) == 2
         if single:
             pops_a, pops_b, keys = pops_a[None], pops_b[None], keys[None]
-        games = jax.tree.map(np.asarray, self._games(pops_a, pops_b, keys))
+        pops_a, pops_b, keys = (distributed.global_input(x, self.mesh) for x in (pops_a, pops_b, keys))
+        games = jax.tree.map(distributed.to_host, self._games(pops_a, pops_b, keys))
         ev = score(games, self.config)
         return jax.tree.map(lambda x: np.asarray(x[0]), ev) if single else jax.tree.map(np.asarray, ev)
 

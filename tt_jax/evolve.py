@@ -17,7 +17,7 @@ from typing import NamedTuple
 import jax
 import numpy as np
 
-from tt_jax import archive, fitness, ga, network
+from tt_jax import archive, distributed, fitness, ga, network
 from tt_jax.archive import ArchiveError
 from tt_jax.config import Config, ConfigError
 from tt_jax.evaluate import Evaluation, Evaluator, pair_scores
@@ -176,10 +176,11 @@ def evolve_many(outs, config: Config | None = None, seeds=None, resume: bool = F
     if any(c != configs[0] for c in configs[1:]):
         raise ConfigError("runs resumed together must have the same config; resume them one at a time")
     config, seeds = configs[0], [s for _, s in opened]
+    distributed.barrier("tt_jax: checked")  # every process checked the folders before process 0 writes
     D = network.genome_size(config.network)
     locks, writers = [], []
     try:
-        for out, seed in zip(outs, seeds):
+        for out, seed in zip(outs, seeds) if distributed.is_writer() else ():
             out.mkdir(parents=True, exist_ok=True)
             locks.append(archive.RunLock(out).acquire())
             if resume:
@@ -187,7 +188,7 @@ def evolve_many(outs, config: Config | None = None, seeds=None, resume: bool = F
                 writers[-1].update_config(config)
             else:
                 writers.append(archive.Writer.create(out, config, seed, D))
-        return _loop(writers, config, seeds, progress)
+        return _loop(writers, outs, config, seeds, progress)
     finally:
         for writer in writers:
             writer.close()
@@ -207,7 +208,9 @@ def _breed(pop, fit, key, sigma, rate, n_elites: int):
     return elites, fit[order], ga.reproduce(key, elites, pop.shape[0], rate, sigma)
 
 
-def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progress: bool) -> list[EvolutionResult]:
+def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds: list[int],
+          progress: bool) -> list[EvolutionResult]:
+    """The generations. `writers` is empty on every process but the writer (see tt_jax.distributed)."""
     for writer in writers:
         writer.drop_unreadable_steps(warn=lambda line: print(f"evolve.py: {line}", file=sys.stderr))
         writer.sync_metrics()
@@ -215,7 +218,7 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
     if len(set(starts)) > 1:
         raise ArchiveError(f"the runs stopped at different generations ({', '.join(map(str, starts))}); "
                            "resume them one at a time")
-    start = starts[0]
+    start = starts[0] if starts else 0
     if start:
         resumed = [writer.restore(start)["resume"] for writer in writers]
         pops_a = np.stack([np.asarray(r["pop_a"]) for r in resumed])
@@ -223,17 +226,21 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
     else:
         initial = [initial_populations(seed, config) for seed in seeds]
         pops_a, pops_b = (np.stack([np.asarray(pops[i]) for pops in initial]) for i in (0, 1))
+    start, pops_a, pops_b = distributed.from_writer((np.int64(start), pops_a, pops_b))  # the writer's state
+    start = int(start)
+    progress = progress and distributed.is_writer()
     total, every, E = config.ga.generations, config.ga.checkpoint_every, config.ga.elites
     evaluator = Evaluator(config)
     schedule = ga.mutation_schedule(config.ga)
     evolution_keys = [run_keys(seed)[1] for seed in seeds]
-    chunks: list[list[dict]] = [[] for _ in writers]
+    chunks: list[list[dict]] = [[] for _ in outs]
 
     def save(step):
-        for i, (writer, chunk) in enumerate(zip(writers, chunks)):
-            stacked = {k: np.stack([c[k] for c in chunk]) for k in chunk[0] if k != "metrics"}
-            stacked["metrics"] = {k: np.array([c["metrics"][k] for c in chunk]) for k in chunk[0]["metrics"]}
-            writer.save(step, dict(pop_a=pops_a[i], pop_b=pops_b[i]), stacked)
+        for i, chunk in enumerate(chunks):
+            if writers:  # only the writing process has writers
+                stacked = {k: np.stack([c[k] for c in chunk]) for k in chunk[0] if k != "metrics"}
+                stacked["metrics"] = {k: np.array([c["metrics"][k] for c in chunk]) for k in chunk[0]["metrics"]}
+                writers[i].save(step, dict(pop_a=pops_a[i], pop_b=pops_b[i]), stacked)
             chunk.clear()
 
     bar = _progress_bar(start, total, progress)
@@ -261,6 +268,7 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
                 chunk.append(dict(generation=np.int64(g), elites_a=elites_a[i], elites_b=elites_b[i],
                                   fitness_a=fit_a[i], fitness_b=fit_b[i], metrics=metrics[-1]))
             g += 1
+            stop.requested = distributed.stop_requested(stop.requested)
             if g % every == 0 or g == total or stop.requested:
                 save(g)
             bar.update(1)
@@ -272,7 +280,7 @@ def _loop(writers: list[archive.Writer], config: Config, seeds: list[int], progr
                 interrupted = True
                 break
     bar.close()
-    return [EvolutionResult(writer.path, g, interrupted, evaluator.traces) for writer in writers]
+    return [EvolutionResult(out, g, interrupted, evaluator.traces) for out in outs]
 
 
 def _progress_bar(start: int, total: int, enabled: bool):
@@ -340,12 +348,32 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
                    help="vehicle integrator: the paper's RK4 (default) or the closed form")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    multi = p.add_argument_group("several processes, one run (jax.distributed; see README)")
+    multi.add_argument("--coordinator", default=None, metavar="HOST:PORT",
+                       help="address of process 0's coordinator, e.g. 127.0.0.1:12355")
+    multi.add_argument("--num-processes", type=_positive_int, default=None, help="how many processes share the run")
+    multi.add_argument("--process-id", type=_non_negative_int, default=None, help="this process's index (0 writes)")
     return p
+
+
+def _start_distributed(args) -> None:
+    given = [x is not None for x in (args.coordinator, args.num_processes, args.process_id)]
+    if not any(given):
+        return
+    if not all(given):
+        raise ConfigError("--coordinator, --num-processes and --process-id go together; give all three")
+    if args.process_id >= args.num_processes:
+        raise ConfigError(f"--process-id {args.process_id} must be below --num-processes {args.num_processes}")
+    host, _, port = args.coordinator.rpartition(":")
+    if not host or not port.isdigit():
+        raise ConfigError(f"--coordinator must be HOST:PORT, got {args.coordinator!r}")
+    distributed.initialize(args.coordinator, args.num_processes, args.process_id)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
+        _start_distributed(args)
         config = Config.load(args.config) if args.config is not None else None
         if args.seeds is not None:
             seeds = args.seeds

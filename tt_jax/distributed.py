@@ -1,0 +1,73 @@
+"""Several processes, one run (jax.distributed): every process runs the same host loop on the same data and
+its share of each generation's games; only process 0 touches the run folder.
+
+On one machine: start N copies of the same command with `--coordinator 127.0.0.1:PORT --num-processes N
+--process-id I` (CPU collectives over gloo). On a cluster: one process per host, the coordinator's address
+reachable by all, the run folder on a filesystem process 0 can write (the others never read or write it:
+process 0 sends them the resume state). With one process every function here is the identity.
+"""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+
+
+def initialize(coordinator: str, num_processes: int, process_id: int) -> None:
+    """Join the run's processes; call before any JAX computation. CPU devices talk over gloo (accelerators
+    use their own collectives, whatever this setting says)."""
+    jax.config.update("jax_cpu_collectives_implementation", "gloo")
+    jax.distributed.initialize(coordinator, num_processes=num_processes, process_id=process_id)
+
+
+def multi() -> bool:
+    return jax.process_count() > 1
+
+
+def is_writer() -> bool:
+    """Whether this process writes the run folder (process 0)."""
+    return jax.process_index() == 0
+
+
+def barrier(name: str) -> None:
+    if multi():
+        from jax.experimental import multihost_utils
+
+        multihost_utils.sync_global_devices(name)
+
+
+def from_writer(tree):
+    """Process 0's value of `tree` (numpy arrays and numbers), on every process."""
+    if not multi():
+        return tree
+    from jax.experimental import multihost_utils
+
+    return jax.tree.map(np.asarray, multihost_utils.broadcast_one_to_all(tree))
+
+
+def global_input(x, mesh):
+    """A host array that every process holds alike, as a replicated global array on `mesh`."""
+    if not multi():
+        return x
+    from jax.sharding import NamedSharding, PartitionSpec
+
+    x = np.asarray(x)
+    return jax.make_array_from_callback(x.shape, NamedSharding(mesh, PartitionSpec()), lambda index: x[index])
+
+
+def to_host(x) -> np.ndarray:
+    """A (possibly sharded over processes) array as a numpy array, whole, on every process."""
+    if not multi() or getattr(x, "is_fully_addressable", True):
+        return np.asarray(x)
+    from jax.experimental import multihost_utils
+
+    return np.asarray(multihost_utils.process_allgather(x, tiled=True))
+
+
+def stop_requested(requested: bool) -> bool:
+    """True on every process when any process was asked to stop (Ctrl-C, SIGTERM), so all stop together."""
+    if not multi():
+        return requested
+    from jax.experimental import multihost_utils
+
+    return bool(np.any(multihost_utils.process_allgather(np.asarray(requested))))
