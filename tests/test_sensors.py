@@ -8,7 +8,7 @@ import pytest
 from tt_jax import sensors, vehicle
 from tt_jax.config import GameParams, NetworkParams
 
-G = GameParams()  # r = 50, phi = 45 degrees
+G = GameParams(rear_scope_r=50.0, rear_scope_phi=math.pi / 4)  # the points below are placed for these
 B = vehicle.initial_state(0.0, 0.0, 0.0)  # the partner, at the origin, facing +x
 
 

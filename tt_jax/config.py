@@ -52,7 +52,7 @@ class NetworkParams:
 class GameParams:
     """The turn-taking game: rear scope, start placement, episode lengths and sensor noise."""
 
-    rear_scope_r: float = 50.0  # r: how far behind the partner the rear scope reaches
+    rear_scope_r: float = 100.0  # r: how far behind the partner the rear scope reaches (docs/calibration.md)
     rear_scope_phi: float = math.pi / 4  # phi: half-angle of the rear scope about the partner's back
     require_facing: bool = True  # the agent having its turn must face its partner (makes turns exclusive)
     start_a: tuple[float, float] = (550.0, 300.0)
@@ -69,7 +69,7 @@ class FitnessParams:
     """Paper eqs. (7)-(11)."""
 
     s1: float = 1.0  # weight of F_turn
-    s2: float = 1.0  # weight of F_predict
+    s2: float = 0.1  # weight of F_predict (docs/calibration.md: 1.0 lets prediction crowd out turn-taking)
     normalize_per_length: bool = True  # divide F_turn by (T/2)^2 and F_predict by T^2 so each T weighs equally
 
 
