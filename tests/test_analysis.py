@@ -226,3 +226,17 @@ def test_diversity_compares_structures(run_folder, tmp_path):
     assert set(result["by_structure"]) == {"two_populations", "one_population"}
     assert all(r["behavioural_diversity"] >= 0 for r in result["runs"])
     assert (tmp_path / "d" / "diversity.png").exists()
+
+
+def test_targets_and_exported_pairs_replay(run_folder, tmp_path):
+    from tt_jax.analysis import targets
+
+    assert cli.targets_main([str(run_folder), "--out", str(tmp_path), "--export", "0,7"]) == 0
+    rows = json.loads((tmp_path / "targets.json").read_text())
+    assert rows[0]["generation"] == 7 and rows[0]["seed"] == 3
+    pairs = targets.load_pairs(tmp_path / "best_pairs_seed3.npz")
+    run = archive.open_run(run_folder)
+    assert pairs["config"] == run.config and pairs["generations"].tolist() == [0, 7]
+    np.testing.assert_array_equal(pairs["genomes_a"][1], run.elites(7)[0][0])
+    free = replay.best_pair_statistics(pairs["genomes_a"][1], pairs["genomes_b"][1], pairs["config"], steps=1000)
+    assert rows[0]["noise_free_switches"] == free.switches[0]

@@ -351,3 +351,35 @@ def diversity_main(argv=None) -> int:
     print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
     print("wrote " + ", ".join(map(str, paths)))
     return 0
+
+
+def targets_main(argv=None) -> int:
+    p = _Parser(prog="targets.py", description="Measure the turn-taking targets of runs at one generation and "
+                "export the best pairs of chosen generations (a small .npz per run).")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
+    p.add_argument("--generation", type=_non_negative_int, default=None,
+                   help="generation to measure (default each run's last)")
+    p.add_argument("--export", default="every:8", help="generations whose best pairs are exported (default every:8)")
+    p.add_argument("--out", type=Path, required=True, help="folder for targets.json and best_pairs_seed<N>.npz")
+    args = p.parse_args(argv)
+    try:
+        from tt_jax.analysis import targets
+
+        rows = []
+        for path in args.runs:
+            run = open_run(path)
+            g = len(run.generations) - 1 if args.generation is None else args.generation
+            common.parse_generations(str(g), run)  # refuses an unarchived generation
+            rows.append(dict(run=str(path), **targets.measure(run, g)))
+            args.out.mkdir(parents=True, exist_ok=True)
+            targets.export_pairs(run, common.parse_generations(args.export, run), args.out / f"best_pairs_seed{run.seed}.npz")
+        targets.write_summary(rows, args.out / "targets.json")
+    except (ArchiveError, ConfigError) as err:
+        print(f"targets.py: error: {err}", file=sys.stderr)
+        return 2
+    for r in rows:
+        print(f"seed {r['seed']} gen {r['generation']}: tp {r['turn_performance']:.3f} (0.5 first at "
+              f"{r['first_generation_tp_0_5']}), noise-free {r['noise_free_switches']:.0f} switches, "
+              f"share A {r['noise_free_turn_share_a']:.2f}")
+    print(f"wrote {args.out / 'targets.json'}")
+    return 0

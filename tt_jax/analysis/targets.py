@@ -1,0 +1,59 @@
+"""The turn-taking targets of a run, measured the same way for every seed, and the best pairs' genomes
+exported so that anyone can replay them without the archive.
+
+Targets (the calibration issue): the best pair's turn performance (noisy, as evolved, mean over the episode
+lengths) reaches 0.5 — reported as the first generation at which its running mean over `window` generations
+does — and the final best pair, in a noise-free game of 1,000 steps, switches roles at least 6 times with
+neither agent above 70 % of the turn time.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from tt_jax import replay
+from tt_jax.config import Config
+
+
+def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
+    h = run.history()
+    tp = h["pair_turn_performance"][: generation + 1]
+    running = np.convolve(tp, np.ones(window) / window, mode="valid") if len(tp) >= window else np.array([])
+    reached = np.flatnonzero(running >= 0.5)
+    a, b = run.elites(generation)
+    free = replay.best_pair_statistics(a[0], b[0], run.config, steps=steps)
+    share = float(free.turn_share_a[0])
+    return dict(
+        seed=run.seed, generation=generation,
+        turn_performance=float(np.mean(tp[-window:])),  # noisy, as evolved: mean of the last `window` generations
+        first_generation_tp_0_5=int(reached[0] + window - 1) if len(reached) else None,
+        noise_free_turn_performance=float(free.turn_performance[0]),
+        noise_free_switches=float(free.switches[0]),
+        noise_free_turn_share_a=share,
+        noise_free_mean_hold=float(free.mean_hold[0]),
+        tp_target=bool(len(reached)),
+        switch_target=bool(free.switches[0] >= 6),
+        share_target=bool(max(share, 1 - share) <= 0.7),
+    )
+
+
+def export_pairs(run, generations, path) -> None:
+    """The best pair of each generation, the config and the seed, in one small .npz (see load_pairs)."""
+    pairs = [run.elites(g) for g in generations]
+    np.savez_compressed(path, generations=np.asarray(generations), genomes_a=np.stack([a[0] for a, _ in pairs]),
+                        genomes_b=np.stack([b[0] for _, b in pairs]), config=np.asarray(run.config.to_json()),
+                        seed=np.asarray(run.seed))
+
+
+def load_pairs(path) -> dict:
+    """{'generations', 'genomes_a' [G, D], 'genomes_b' [G, D], 'config': Config, 'seed'} from export_pairs'
+    file: replay with tt_jax.game.play(d['genomes_a'][i], d['genomes_b'][i], key, d['config'], 1000)."""
+    with np.load(path) as f:
+        return dict(generations=f["generations"], genomes_a=f["genomes_a"], genomes_b=f["genomes_b"],
+                    config=Config.from_json(str(f["config"])), seed=int(f["seed"]))
+
+
+def write_summary(rows: list[dict], path) -> None:
+    path.write_text(json.dumps(rows, indent=1))
