@@ -248,9 +248,7 @@ def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
     numbers = dict(run=str(run.path), seed=run.seed, options=options, **numbers)
     if isinstance(figures, tuple):  # several figures: NAME.json, NAME_1.png, ...
         paths = common.write_results(out, name, numbers)
-        for i, fig in enumerate(figures, 1):
-            paths += common.write_results(out, f"{name}_{i}", {}, fig)[1:]
-            (out / f"{name}_{i}.json").unlink()
+        paths += [common.write_figure(out, f"{name}_{i}", fig) for i, fig in enumerate(figures, 1)]
         return paths, line
     return common.write_results(out, name, numbers, figures), line
 

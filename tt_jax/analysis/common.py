@@ -72,12 +72,18 @@ def write_results(out: Path, name: str, numbers: dict, figure=None) -> list[Path
     paths = [out / f"{name}.json"]
     paths[0].write_text(json.dumps(to_jsonable(numbers), indent=1))
     if figure is not None:
-        import matplotlib.pyplot as plt
-
-        paths.append(out / f"{name}.png")
-        figure.savefig(paths[-1], dpi=110, bbox_inches="tight")
-        plt.close(figure)
+        paths.append(write_figure(out, name, figure))
     return paths
+
+
+def write_figure(out: Path, name: str, figure) -> Path:
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{name}.png"
+    figure.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(figure)
+    return path
 
 
 def figure(*args, **kwargs):
