@@ -6,7 +6,7 @@ the coefficient of variation of the intervals between switches, log10 of the are
 A run's diversity is the mean pairwise distance between the descriptors of its best pairs at generations spread
 over the chosen span, with every descriptor scaled by its standard deviation over all the runs compared (so
 the structures are measured on one common scale). Genotypic diversity, the mean pairwise distance between the
-genomes of the final population, is reported beside it.
+genomes of the elites (both populations') at the last chosen generation, is reported beside it.
 """
 
 from __future__ import annotations
@@ -40,13 +40,14 @@ def mean_pairwise_distance(x: np.ndarray) -> float:
 
 def compare(runs, generations: str, steps: int) -> dict:
     """Per run: structure, behavioural and genotypic diversity; and per structure their means."""
-    described = [(run, descriptors(run, common.parse_generations(generations, run), steps)) for run in runs]
+    chosen = [common.parse_generations(generations, run) for run in runs]
+    described = [(run, descriptors(run, gens, steps)) for run, gens in zip(runs, chosen)]
     scale = np.concatenate([d for _, d in described]).std(0)
     scale[scale == 0] = 1.0
     per_run = []
-    for run, d in described:
-        pop_a, pop_b = run.population()
-        genomes = np.concatenate([pop_a, pop_b]) if run.config.ga.structure != "one_population" else pop_a
+    for (run, d), gens in zip(described, chosen):
+        elites_a, elites_b = run.elites(gens[-1])
+        genomes = elites_a if run.config.ga.structure == "one_population" else np.concatenate([elites_a, elites_b])
         per_run.append(dict(run=str(run.path), seed=run.seed, structure=run.config.ga.structure,
                             generations=int(len(run.generations)),
                             behavioural_diversity=mean_pairwise_distance(d / scale),
