@@ -65,6 +65,7 @@ def test_trail_statistics():
     assert lyapunov.label(1, 0.5, 2, 0.01) == "no turn-taking"
     assert lyapunov.label(5, 0.5, 2, 0.01) == "chaotic"
     assert lyapunov.label(5, 0.001, 2, 0.01) == "regular"
+    assert lyapunov.label(50, 0.001, 6, 0.01, share_a=0.9) == "no turn-taking"  # one-sided
 
 
 # --- live against recorded partner ------------------------------------------------------------------------
@@ -115,7 +116,7 @@ def test_noise_induced_verdicts():
     tp = np.array([[0.0, 0.02, 0.3], [0.4, 0.4, 0.35], [0.0, 0.0, 0.0]])[:, :, None].repeat(4, -1)
     sw = np.array([[0, 1, 8], [10, 9, 9], [0, 0, 0]], float)[:, :, None].repeat(4, -1)
     share = np.array([[1.0, 0.9, 0.5], [0.5, 0.5, 0.5], [0.5, 0.5, 0.5]])[:, :, None].repeat(4, -1)
-    v = noise.noise_induced(dict(turn_performance=tp, switches=sw, turn_share_a=share), levels, 0.1, 2)
+    v = noise.noise_induced(dict(turn_performance=tp, switches=sw, turn_share_a=share), levels, 0.1, 6)
     assert v[0]["noise_induced"] and v[0]["critical_noise"] == 0.2 and v[0]["noise_free_one_sided"]
     assert not v[1]["noise_induced"] and v[1]["noise_free_turn_taking"]
     assert not v[2]["noise_induced"] and v[2]["critical_noise"] is None

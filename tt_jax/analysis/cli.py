@@ -190,8 +190,8 @@ def _add_noise_options(p):
     p.add_argument("--repeats", type=_positive_int, default=16, help="noise seeds per level (default 16)")
     p.add_argument("--tp-threshold", type=_probability, default=0.1,
                    help="mean turn performance that counts as turn-taking (default 0.1)")
-    p.add_argument("--min-switches", type=_probability, default=2.0,
-                   help="mean role switches that count as turn-taking (default 2)")
+    p.add_argument("--min-switches", type=_probability, default=6.0,
+                   help="mean role switches that count as turn-taking (default 6, as the targets)")
 
 
 ANALYSES = {
@@ -225,8 +225,9 @@ ANALYSES = {
                  "of the coupled system, switch-interval CV, area covered).", "every:50",
                  lambda p: (p.add_argument("--transient", type=_non_negative_int, default=200,
                                            help="steps before the exponent is measured (default 200)"),
-                            p.add_argument("--min-switches", type=_probability, default=2.0,
-                                           help="fewer role switches than this: no turn-taking (default 2)"),
+                            p.add_argument("--min-switches", type=_probability, default=6.0,
+                                           help="fewer role switches than this, or one agent above 70 %% of "
+                                                "the turn time: no turn-taking (default 6)"),
                             p.add_argument("--lambda-threshold", type=_probability, default=0.01,
                                            help="exponent per step above which a pair is chaotic (default 0.01)"))),
     "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",

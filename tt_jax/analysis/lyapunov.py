@@ -75,8 +75,9 @@ def covered_area(positions, cell: float) -> float:
     return float(len(cells) * cell ** 2)
 
 
-def label(switches: float, lam: float, min_switches: float, lambda_threshold: float) -> str:
-    if switches < min_switches:
+def label(switches: float, lam: float, min_switches: float, lambda_threshold: float, share_a: float = 0.5) -> str:
+    """No turn-taking: fewer than min_switches role switches, or one agent above 70 % of the turn time."""
+    if switches < min_switches or max(share_a, 1 - share_a) > 0.7:
         return "no turn-taking"
     return "chaotic" if lam > lambda_threshold else "regular"
 
@@ -112,5 +113,6 @@ def classify_pairs(genomes_a, genomes_b, config, steps: int, transient: int, min
         rows.append(dict(lyapunov=float(lam[i]), switches=switches, interval_cv=interval_cv(t["switch_steps"][i]),
                          area=covered_area(np.stack([t["a"][i], t["b"][i]]), config.game.rear_scope_r),
                          turn_performance=float(t["turn_performance"][i]), turn_share_a=float(t["turn_share_a"][i]),
-                         label=label(switches, float(lam[i]), min_switches, lambda_threshold)))
+                         label=label(switches, float(lam[i]), min_switches, lambda_threshold,
+                                     float(t["turn_share_a"][i]))))
     return rows

@@ -29,12 +29,14 @@ def noise_sweep(genomes_a, genomes_b, config, levels, repeats: int, steps: int, 
 
 def noise_induced(sweep: dict, levels, tp_threshold: float, min_switches: float) -> list[dict]:
     """Per pair: does it take turns without noise, and if not, the smallest noise level at which it does
-    (mean turn performance >= tp_threshold and mean switches >= min_switches over the noise seeds)."""
+    (mean turn performance >= tp_threshold, mean switches >= min_switches and neither agent above 70 % of
+    the turn time, over the noise seeds)."""
     tp, sw, share = (np.mean(sweep[k], axis=-1) for k in ("turn_performance", "switches", "turn_share_a"))
     out = []
     for i in range(tp.shape[0]):
-        taking = (tp[i] >= tp_threshold) & (sw[i] >= min_switches)
-        one_sided = bool(max(share[i, 0], 1 - share[i, 0]) >= 0.9 or tp[i, 0] == 0)
+        balanced = np.maximum(share[i], 1 - share[i]) <= 0.7
+        taking = (tp[i] >= tp_threshold) & (sw[i] >= min_switches) & balanced
+        one_sided = bool(not balanced[0] or tp[i, 0] == 0)
         induced = (not taking[0]) and bool(taking[1:].any())
         critical = float(levels[1 + int(np.argmax(taking[1:]))]) if induced else None
         out.append(dict(noise_free_turn_taking=bool(taking[0]), noise_free_one_sided=one_sided,
