@@ -70,15 +70,19 @@ def test_trail_statistics():
 
 # --- live against recorded partner ------------------------------------------------------------------------
 
-def test_a_recorded_partner_replays_the_live_game_exactly(run_folder):
+@pytest.mark.parametrize("target, unchanged", [("senses", 30), ("trail", 31)])
+def test_a_recorded_partner_replays_the_live_game_exactly(run_folder, target, unchanged):
     run = archive.open_run(run_folder)
     a, b = run.elites(7)
-    result = virtual.perturbation_study(a[0], b[0], run.config, steps=80, times=[30], strengths=[0.05], repeats=3)
+    result = virtual.perturbation_study(a[0], b[0], run.config, steps=80, times=[30], strengths=[0.05, 2.0],
+                                        repeats=2, target=target)
     assert result["virtual_replay_max_deviation"] == 0.0
+    # a kick on the senses at step 30 moves A from that step's position on; B displaced after step 30 moves
+    # A from the next one: before, nothing differs, live or virtual
     for dev in (result["deviation_live"], result["deviation_virtual"]):
-        assert np.all(dev[:, :30] == 0.0)  # positions after steps 0..29: nothing differs before the kick at 30
-        assert np.all(dev[:, 30:].max(axis=1) > 0)  # and the kick is felt from the kicked step on
-    assert len(result["cases"]) == 3
+        assert np.all(dev[:, :unchanged] == 0.0)
+    assert np.all(result["deviation_live"][:, unchanged:].max(axis=1) > 0)  # and the live game feels it
+    assert len(result["cases"]) == 4
 
 
 def test_against_recording_ignores_what_a_does_to_b():
@@ -147,7 +151,7 @@ def test_coupling_matrix_in_batches_equals_one_batch(run_folder):
 # --- the command lines --------------------------------------------------------------------------------------
 
 SMALL = {"trails": [], "noise": ["--levels", "0:0.2:3", "--repeats", "2"], "prediction": ["--permutations", "20"],
-         "virtual": ["--times", "20", "--strengths", "0.05", "--repeats", "2"], "coupling": ["--generations", "every:3"],
+         "virtual": ["--times", "20", "--repeats", "2"], "coupling": ["--generations", "every:3"],
          "classify": ["--generations", "all", "--transient", "5"], "evolution": ["--generations", "every:4"]}
 
 

@@ -125,11 +125,14 @@ def virtual(run, args):
     if bad:
         raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
     a, b = common.best_pairs(run, gens)
-    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, args.strengths, args.repeats, args.seed)
+    strengths = args.strengths if args.strengths is not None else ([0.1, 1.0, 5.0] if args.target == "trail" else [0.01, 0.03, 0.1])
+    args.strengths = strengths
+    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, strengths, args.repeats, args.seed,
+                                  args.target)
     s = v.summary(result)
     numbers = dict(generation=gens[0], times=args.times, strengths=args.strengths, repeats=args.repeats, summary=s,
                    cases=result["cases"])
-    line = (f"{s['cases']} kicks: turn-taking recovers in {100 * s['live_recovery_rate']:.0f}% with the live partner, "
+    line = (f"{s['cases']} perturbations of the {args.target}: turn-taking recovers in {100 * s['live_recovery_rate']:.0f}% with the live partner, "
             f"{100 * s['virtual_recovery_rate']:.0f}% with the recorded one (replay matches live to "
             f"{s['virtual_replay_max_deviation']:.1e})")
     return numbers, v.plot(result, gens[0]), line
@@ -207,8 +210,12 @@ ANALYSES = {
                                              help="random placements of the switches for the p-value (default 1000)"))),
     "virtual": (virtual, "Live against recorded (virtual) partner under perturbation (paper 4.3).", "last",
                 lambda p: (p.add_argument("--times", type=_ints, default=[340], help="kick steps (default 340)"),
-                           p.add_argument("--strengths", type=_floats, default=[0.01, 0.03, 0.1],
-                                          help="kick sizes on A's inputs (default 0.01,0.03,0.1)"),
+                           p.add_argument("--target", choices=("trail", "senses"), default="trail",
+                                          help="displace B (live) / its recorded trail (virtual), the paper's; "
+                                               "or kick A's inputs (default trail)"),
+                           p.add_argument("--strengths", type=_floats, default=None,
+                                          help="displacements of B in distance units (default 0.1,1,5), or kick "
+                                               "sizes on A's inputs with --target senses (default 0.01,0.03,0.1)"),
                            p.add_argument("--repeats", type=_positive_int, default=16,
                                           help="random kick directions per time and strength (default 16)"))),
     "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",

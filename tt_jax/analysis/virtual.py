@@ -1,8 +1,11 @@
 """Paper section 4.3, live against recorded interaction. Play A against B live and record B's trail; replay A
-against the recording (a *virtual* B that moves as before but no longer reacts); then give A's senses a small
-kick at step t0 (a uniform random vector of the given size added to A's three inputs at that one step), once
+against the recording (a *virtual* B that moves as before but no longer reacts); then perturb at step t0, once
 with the live B and once with the virtual B, and follow how far A's trail departs from the unperturbed one and
-whether the turn-taking goes on after the kick. Batched over kick times, strengths and random directions."""
+whether the turn-taking goes on. Two perturbations (`target`):
+- "trail" (the paper's): B is displaced by a small random vector of the given length at t0 and goes on from
+  there: the live B reacts to its new place, the recorded trail is shifted by the same vector from t0 on;
+- "senses": a random vector of the given size is added to A's three inputs at t0 only.
+Batched over perturbation times, strengths and random directions."""
 
 from __future__ import annotations
 
@@ -36,27 +39,54 @@ def against_recording(genome_a, recorded_b: vehicle.VehicleState, perturbation, 
 
 
 @functools.partial(jax.jit, static_argnames=("config", "steps"))
-def _play(genome_a, genome_b, kicks, config, steps: int):
-    """Live games with each kick [N, steps, 3] on A's inputs, and A against B's unkicked recording with each kick.
-    The unkicked games are row 0 of the same batches, so that before a kick every game is bitwise the same."""
+def _play(genome_a, genome_b, kicks, shifts, config, steps: int):
+    """Live games with each kick [N, steps, 3] on A's inputs and shift [N, steps, 2] of B's position after a
+    step, and A against B's unperturbed recording with the same kicks and the recording shifted likewise. The
+    unperturbed games are row 0 of the same batches, so that before t0 every game is bitwise the same."""
     kicks = jnp.concatenate([jnp.zeros((1, steps, 3)), kicks])
-    noise = jnp.zeros((kicks.shape[0], steps, 2, 3)).at[:, :, 0].set(kicks)
-    live = jax.vmap(lambda z: game.rollout(genome_a, genome_b, z, config, record=True))(noise)
+    shifts = jnp.concatenate([jnp.zeros((1, steps, 2)), shifts])
+    wa, wb = network.unflatten(genome_a, config.network), network.unflatten(genome_b, config.network)
+
+    def live_game(kick, shift):
+        def step(s, xs):
+            k, d = xs
+            s, record = game.step(wa, wb, s, jnp.stack([k, jnp.zeros(3)]), config, record=True)
+            b = s.b._replace(x=s.b.x + d[0], y=s.b.y + d[1])  # B displaced after this step (d is 0 but at t0)
+            net = config.network
+            s = s._replace(b=b, inputs_a=sensors.sensor_inputs(s.a, b, net), inputs_b=sensors.sensor_inputs(b, s.a, net))
+            return s, record._replace(b=b)
+        return jax.lax.scan(step, game.initial_game_state(config), (kick, shift))[1]
+
+    live = jax.vmap(live_game)(kicks, shifts)
     recorded_b = jax.tree.map(lambda x: x[0], live.b)
-    virtual = jax.vmap(lambda k: against_recording(genome_a, recorded_b, k, config))(kicks)
+
+    def virtual_game(kick, shift):
+        offset = jnp.cumsum(shift, axis=0)  # the recording, shifted from t0 on
+        b = recorded_b._replace(x=recorded_b.x + offset[:, 0], y=recorded_b.y + offset[:, 1])
+        return against_recording(genome_a, b, kick, config)
+
+    virtual = jax.vmap(virtual_game)(kicks, shifts)
     first, rest = (lambda t: jax.tree.map(lambda x: x[0], t)), (lambda t: jax.tree.map(lambda x: x[1:], t))
     return first(live), rest(live), rest(virtual), first(virtual)
 
 
-def perturbation_study(genome_a, genome_b, config, steps: int, times, strengths, repeats: int, seed: int = 0) -> dict:
+def perturbation_study(genome_a, genome_b, config, steps: int, times, strengths, repeats: int, seed: int = 0,
+                       target: str = "trail") -> dict:
+    """strengths: distances B is displaced by (target "trail") or sizes of the kick on A's inputs ("senses")."""
+    if target not in ("trail", "senses"):
+        raise ValueError(f"target must be 'trail' or 'senses', got {target!r}")
     times, strengths = list(times), list(strengths)
     n = len(times) * len(strengths) * repeats
-    directions = np.asarray(jax.random.uniform(jax.random.PRNGKey(seed), (n, 3), minval=-1.0, maxval=1.0))
     idx = np.arange(n)
     t_of, s_of = np.asarray(times)[idx // (len(strengths) * repeats)], np.asarray(strengths)[(idx // repeats) % len(strengths)]
-    kicks = np.zeros((n, steps, 3), np.float32)
-    kicks[idx, t_of] = directions * s_of[:, None]
-    live0, live, virtual, virtual0 = _play(genome_a, genome_b, jnp.asarray(kicks), config, steps)
+    kicks, shifts = np.zeros((n, steps, 3), np.float32), np.zeros((n, steps, 2), np.float32)
+    key = jax.random.PRNGKey(seed)
+    if target == "senses":
+        kicks[idx, t_of] = np.asarray(jax.random.uniform(key, (n, 3), minval=-1.0, maxval=1.0)) * s_of[:, None]
+    else:
+        angle = np.asarray(jax.random.uniform(key, (n,), minval=-np.pi, maxval=np.pi))
+        shifts[idx, t_of] = np.stack([np.cos(angle), np.sin(angle)], -1) * s_of[:, None]
+    live0, live, virtual, virtual0 = _play(genome_a, genome_b, jnp.asarray(kicks), jnp.asarray(shifts), config, steps)
     pos = lambda s: np.stack([np.asarray(s.x), np.asarray(s.y)], -1)
     ref = pos(live0.a)
     dev_live = np.linalg.norm(pos(live.a) - ref, axis=-1)  # [n, steps]
@@ -72,7 +102,7 @@ def perturbation_study(genome_a, genome_b, config, steps: int, times, strengths,
                  live_recovers=bool(live_ok[k]), virtual_recovers=bool(virtual_ok[k]),
                  live_final_deviation=float(dev_live[k, -1]), virtual_final_deviation=float(dev_virtual[k, -1]))
             for k in range(n)]
-    return dict(cases=rows, deviation_live=dev_live, deviation_virtual=dev_virtual,
+    return dict(cases=rows, target=target, deviation_live=dev_live, deviation_virtual=dev_virtual,
                 virtual_replay_max_deviation=float(np.max(np.linalg.norm(pos(virtual0.a) - ref, axis=-1))),
                 trail_live=ref, trail_b=pos(live0.b))
 
