@@ -25,7 +25,7 @@ def animate(result: dict, config, path, every: int = 5, tail: int = 200, fps: in
     for who, colour in (("a", "tab:red"), ("b", "tab:blue")):
         artists[who] = dict(
             trail=ax.plot([], [], color=colour, lw=0.8)[0],
-            body=ax.add_patch(Circle((0, 0), config.vehicle.radius * 2, color=colour)),
+            body=ax.add_patch(Circle((0, 0), config.vehicle.radius * 2, color=colour)),  # twice R: visible
             heading=ax.plot([], [], color="k", lw=1)[0],
             scope=ax.add_patch(Wedge((0, 0), r, 0, 1, color=colour, alpha=0.12)),
         )
