@@ -58,8 +58,7 @@ def score_run(path, window: int = 50, steps: int = 1000) -> dict:
         noise_free_switches=float(free.switches[0]),
         noise_free_turn_share_a=share,
         noise_free_mean_hold=float(free.mean_hold[0]),
-        # the success test of a pair, on the noise-free game
-        turn_taking=bool(free.switches[0] >= 6 and max(share, 1 - share) <= 0.7),
+        turn_taking=bool(replay.takes_turns(free.switches[0], share)),
     )
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tt_jax import replay
 from tt_jax.analysis import common
 from tt_jax.archive import ArchiveError, open_run
 from tt_jax.config import ConfigError
@@ -193,7 +194,7 @@ def _add_noise_options(p):
     p.add_argument("--repeats", type=_positive_int, default=16, help="noise seeds per level (default 16)")
     p.add_argument("--tp-threshold", type=_probability, default=0.1,
                    help="mean turn performance that counts as turn-taking (default 0.1)")
-    p.add_argument("--min-switches", type=_probability, default=6.0,
+    p.add_argument("--min-switches", type=_probability, default=replay.MIN_SWITCHES,
                    help="mean role switches that count as turn-taking (default 6, as the targets)")
 
 
@@ -232,7 +233,7 @@ ANALYSES = {
                  "of the coupled system, switch-interval CV, area covered).", "every:50",
                  lambda p: (p.add_argument("--transient", type=_non_negative_int, default=200,
                                            help="steps before the exponent is measured (default 200)"),
-                            p.add_argument("--min-switches", type=_probability, default=6.0,
+                            p.add_argument("--min-switches", type=_probability, default=replay.MIN_SWITCHES,
                                            help="fewer role switches than this, or one agent above 70 %% of "
                                                 "the turn time: no turn-taking (default 6)"),
                             p.add_argument("--lambda-threshold", type=_probability, default=0.01,

@@ -17,8 +17,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import game, network
+from tt_jax import game, network, replay
 from tt_jax.analysis.common import figure
+from tt_jax.analysis.trails import trails
 
 
 def largest_lyapunov(step, state, steps: int, key, transient: int = 0):
@@ -77,7 +78,7 @@ def covered_area(positions, cell: float) -> float:
 
 def label(switches: float, lam: float, min_switches: float, lambda_threshold: float, share_a: float = 0.5) -> str:
     """No turn-taking: fewer than min_switches role switches, or one agent above 70 % of the turn time."""
-    if switches < min_switches or max(share_a, 1 - share_a) > 0.7:
+    if not replay.takes_turns(switches, share_a, min_switches):
         return "no turn-taking"
     return "chaotic" if lam > lambda_threshold else "regular"
 
@@ -103,8 +104,6 @@ def plot(generations, rows, lambda_threshold: float):
 def classify_pairs(genomes_a, genomes_b, config, steps: int, transient: int, min_switches: float,
                    lambda_threshold: float, seed: int = 0) -> list[dict]:
     """Label each pair [G, D] regular / chaotic / no turn-taking, with the numbers behind the label."""
-    from tt_jax.analysis.trails import trails
-
     lam = game_lyapunov(genomes_a, genomes_b, config, steps, transient, seed)
     t = trails(genomes_a, genomes_b, config, steps, 0.0)["noise_free"]
     rows = []

@@ -34,8 +34,8 @@ def noise_induced(sweep: dict, levels, tp_threshold: float, min_switches: float)
     tp, sw, share = (np.mean(sweep[k], axis=-1) for k in ("turn_performance", "switches", "turn_share_a"))
     out = []
     for i in range(tp.shape[0]):
-        balanced = np.maximum(share[i], 1 - share[i]) <= 0.7
-        taking = (tp[i] >= tp_threshold) & (sw[i] >= min_switches) & balanced
+        balanced = replay.balanced(share[i])
+        taking = (tp[i] >= tp_threshold) & replay.takes_turns(sw[i], share[i], min_switches)
         one_sided = bool(not balanced[0] or tp[i, 0] == 0)
         induced = (not taking[0]) and bool(taking[1:].any())
         critical = float(levels[1 + int(np.argmax(taking[1:]))]) if induced else None

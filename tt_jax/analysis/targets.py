@@ -34,8 +34,8 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
         noise_free_turn_share_a=share,
         noise_free_mean_hold=float(free.mean_hold[0]),
         tp_target=bool(len(reached)),
-        switch_target=bool(free.switches[0] >= 6),
-        share_target=bool(max(share, 1 - share) <= 0.7),
+        switch_target=bool(free.switches[0] >= replay.MIN_SWITCHES),
+        share_target=bool(replay.balanced(share)),
     )
 
 
