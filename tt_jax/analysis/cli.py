@@ -292,9 +292,10 @@ def animate_main(argv=None) -> int:
         if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
             raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
         run = open_run(args.run)
-        (g,) = common.parse_generations(args.generation, run) if "," not in args.generation else [None]
-        if g is None:
+        gens = common.parse_generations(args.generation, run)
+        if len(gens) != 1:
             raise ArchiveError("--generation: give one generation")
+        g = gens[0]
         a, b = common.best_pairs(run, [g])
         result = trails.trails(a, b, run.config, args.steps, args.noise)["noisy" if args.noise else "noise_free"]
         one = {k: v[0] for k, v in result.items()}
