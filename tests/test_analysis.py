@@ -13,7 +13,7 @@ from tt_jax import archive, game, replay
 from tt_jax.analysis import cli, coupling, lyapunov, noise, prediction, trails, virtual
 from tt_jax.evolve import evolve
 
-from conftest import snapshot, tiny_config
+from conftest import assert_refused, damage_step, tiny_config
 
 CONFIG = tiny_config(generations=8, checkpoint_every=4)
 
@@ -185,17 +185,10 @@ def test_figures_renders_a_subset(run_folder, tmp_path, capsys):
     assert {p.name for p in tmp_path.glob("*.png")} >= {"trails.png", "evolution_1.png", "evolution_2.png"}
 
 
-def corrupt_copy(run_folder, tmp_path):
-    path = tmp_path / "corrupt"
-    shutil.copytree(run_folder, path)
-    for f in (path / "steps" / "8").rglob("*"):
-        if f.is_file() and f.parent.name == "d":
-            f.write_bytes(b"garbage")
-    return path
-
-
 def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, capsys):
-    corrupt = corrupt_copy(run_folder, tmp_path)
+    corrupt = tmp_path / "corrupt"
+    shutil.copytree(run_folder, corrupt)
+    damage_step(corrupt, 8)
     cases = [
         (lambda a: cli.main("trails", a), [str(tmp_path / "missing")], "does not exist"),
         (lambda a: cli.main("trails", a), [str(run_folder), "--generations", "99"], "not archived"),
@@ -207,19 +200,11 @@ def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, caps
         (lambda a: cli.main("coupling", a), [str(run_folder), "--focus-a", "1", "--generations", "0,2"], "focus"),
         (lambda a: cli.main("classify", a), [str(run_folder), "--steps", "0"], ">= 1"),
         (lambda a: cli.animate_main(a), [str(run_folder), "--out", str(tmp_path / "a.txt")], ".gif or .mp4"),
+        (lambda a: cli.animate_main(a), [str(run_folder), "--generation", "every:3"], "one generation"),
         (lambda a: cli.figures_main(a), [str(run_folder), "--out", str(tmp_path / "f"), "--only", "nope"], "unknown"),
     ]
     for main, argv, words in cases:
-        before = snapshot(tmp_path), snapshot(run_folder)
-        try:
-            code = main(argv)
-        except SystemExit as exit:
-            code = exit.code
-        err = capsys.readouterr().err
-        assert code == 2, argv
-        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (argv, err)
-        assert words in err, (argv, err)
-        assert (snapshot(tmp_path), snapshot(run_folder)) == before, argv
+        assert_refused(main, argv, words, capsys, tmp_path, run_folder)
 
 
 def test_diversity_compares_structures(run_folder, tmp_path):

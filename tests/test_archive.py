@@ -8,7 +8,7 @@ from tt_jax import archive, network
 from tt_jax.archive import ArchiveError
 from tt_jax.evolve import evolve
 
-from conftest import tiny_config
+from conftest import damage_step, tiny_config
 
 
 def contents(path):
@@ -100,9 +100,7 @@ def test_unarchived_generation_and_missing_folder(reference, tmp_path):
 def test_corrupt_step_is_refused_with_a_clear_error(reference, tmp_path):
     path = tmp_path / "run"
     shutil.copytree(reference, path)
-    for f in (path / "steps" / "8").rglob("*"):
-        if f.is_file() and f.parent.name == "d":
-            f.write_bytes(b"garbage")
+    damage_step(path, 8)
     with pytest.raises(ArchiveError, match="step 8 .* unreadable"):
         archive.open_run(path).elites(5)
     assert archive.open_run(path).elites(9)[0].shape[0] == 2  # other steps still read
@@ -136,12 +134,7 @@ def test_relative_run_folder(tmp_path, monkeypatch):
 def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsys, damage):
     path = tmp_path / "run"
     shutil.copytree(reference, path)
-    newest = path / "steps" / "10"
-    if damage == "delete":
-        shutil.rmtree(newest)
-    for f in newest.rglob("*"):
-        if f.is_file() and f.parent.name == "d":
-            f.write_bytes(b"garbage" if damage == "garbage" else f.read_bytes()[: len(f.read_bytes()) // 2])
+    damage_step(path, 10, damage)
     evolve(path, resume=True, progress=False)
     err = capsys.readouterr().err
     if damage != "delete":

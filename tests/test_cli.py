@@ -13,7 +13,7 @@ import pytest
 from tt_jax import archive
 from tt_jax.evolve import evolve, main
 
-from conftest import snapshot, tiny_config
+from conftest import assert_refused, snapshot, tiny_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -98,16 +98,7 @@ def test_every_bad_input_gives_one_line_and_exit_2(tmp_path, existing_run, capsy
     cases = list(bad_inputs(tmp_path, existing_run))
     assert len(cases) >= 25
     for name, argv, words in cases:
-        before = snapshot(tmp_path), snapshot(existing_run)
-        try:
-            code = main(argv)
-        except SystemExit as exit:
-            code = exit.code
-        err = capsys.readouterr().err
-        assert code == 2, name
-        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (name, err)
-        assert words in err, (name, err)
-        assert (snapshot(tmp_path), snapshot(existing_run)) == before, name
+        assert_refused(main, argv, words, capsys, tmp_path, existing_run)
 
 
 def test_a_folder_being_written_is_refused(existing_run, capsys):
