@@ -20,8 +20,10 @@ def machine() -> dict:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), devices=[str(d) for d in jax.devices()],
-                jax=jax.__version__, python=platform.python_version())
+    device = jax.devices()[0]
+    return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), platform=device.platform,
+                device_kind=device.device_kind, devices=[str(d) for d in jax.devices()], jax=jax.__version__,
+                python=platform.python_version())
 
 
 def timed(fn, repeats: int) -> dict:
@@ -39,8 +41,12 @@ def timed(fn, repeats: int) -> dict:
 
 
 def write(name: str, result: dict) -> Path:
+    """results/NAME.json, or NAME_<platform>.json off the CPU (a GPU's figures never replace the CPU's)."""
+    import jax
+
+    backend = jax.default_backend()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / f"{name}.json"
+    path = RESULTS / (f"{name}.json" if backend == "cpu" else f"{name}_{backend}.json")
     path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {path}")
     return path

@@ -65,10 +65,12 @@ def main() -> None:
     right.loglog(ts, [by_t[1500]["median_s"] * T / 1500 for T in ts], "--", label="∝ T (through T = 1500)")
     right.set(xlabel="episode length T (one length)", ylabel="seconds per generation", title="P = 15")
     right.legend()
-    fig.suptitle(f"tt-jax generation time, RK4, {len(jax.devices())} CPU device(s)")
+    backend = jax.default_backend()
+    fig.suptitle(f"tt-jax generation time, RK4, {len(jax.devices())} {backend.upper()} device(s)")
     fig.tight_layout()
-    fig.savefig(RESULTS / "scaling.png", dpi=120)
-    print(f"written to {RESULTS / 'scaling.png'}")
+    figure = RESULTS / ("scaling.png" if backend == "cpu" else f"scaling_{backend}.png")
+    fig.savefig(figure, dpi=120)
+    print(f"written to {figure}")
 
 
 if __name__ == "__main__":

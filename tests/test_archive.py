@@ -141,3 +141,20 @@ def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsy
         assert err.count("warning:") == 1 and "resuming from generation 8" in err
         assert (path / "steps" / "10.unreadable").is_dir()  # set aside, not deleted
     assert contents(path) == contents(reference)
+
+
+def test_resume_on_another_machine_is_warned_and_recorded(reference, tmp_path, capsys):
+    path = tmp_path / "run"
+    evolve(path, tiny_config(generations=5), seed=3, progress=False)
+    manifest = json.loads((path / "run.json").read_text())
+    here = manifest["computed_on"]
+    assert here == [dict(from_generation=0, **archive.computed_on())]
+    evolve(path, resume=True, generations=8, progress=False)  # the same machine: nothing to say or record
+    assert json.loads((path / "run.json").read_text()) == manifest and "warning" not in capsys.readouterr().err
+    gpu = dict(from_generation=0, platform="gpu", device_kind="NVIDIA H100 80GB HBM3", jax="0.10.2")
+    (path / "run.json").write_text(json.dumps({**manifest, "computed_on": [gpu]}))  # as if begun on a GPU
+    evolve(path, resume=True, generations=10, progress=False)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "generations 0-7 were computed on gpu (NVIDIA H100" in err[0]
+    assert json.loads((path / "run.json").read_text())["computed_on"] == [gpu, {**here[0], "from_generation": 8}]
+    assert contents(path) == contents(reference)  # a warning, not a refusal: the run goes on as before

@@ -24,7 +24,8 @@ print(json.dumps({"devices": len(jax.devices()), "a": np.asarray(ev.fitness_a).t
 
 
 def run_on(devices: int) -> dict:
-    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}")
+    # on the CPU even where a GPU is present: this is about splitting games over XLA's host devices
+    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}", JAX_PLATFORMS="cpu")
     out = subprocess.run([sys.executable, "-c", SCRIPT], cwd=ROOT, env=env, capture_output=True, text=True,
                          timeout=300, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])

@@ -1,6 +1,6 @@
 """The run folder: config, metrics log, and an orbax CheckpointManager holding elites and the resume state.
 
-    RUN/run.json        format, version, seed, genome size
+    RUN/run.json        format, version, seed, genome size, and the machines that computed it (computed_on)
     RUN/config.json     the Config the run was made with
     RUN/metrics.jsonl   one line of metrics per generation (pandas.read_json(path, lines=True))
     RUN/steps/<N>/      one orbax step after N generations: the populations to resume from, plus the elites,
@@ -63,6 +63,18 @@ def _manager(path: Path, read_only: bool):
         max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False, **extra
     )
     return ocp.CheckpointManager(path.absolute() / STEPS, options=options)  # orbax needs an absolute path
+
+
+def computed_on() -> dict:
+    """What a resumed run must run on to stay bitwise equal to an uninterrupted one: XLA compiles the same
+    program to different arithmetic for another platform or device, and JAX versions change the compiled code.
+    (The number of devices and processes does not matter: see tt_jax.evaluate.)"""
+    device = jax.devices()[0]
+    return dict(platform=device.platform, device_kind=device.device_kind, jax=jax.__version__)
+
+
+def _describe(machine: dict) -> str:
+    return f"{machine.get('platform')} ({machine.get('device_kind')}, jax {machine.get('jax')})"
 
 
 def read_manifest(path: Path) -> dict:
@@ -134,9 +146,28 @@ class Writer:
     def create(cls, path: Path, config: Config, seed: int, genome_size: int) -> "Writer":
         path.mkdir(parents=True, exist_ok=True)
         _write_atomic(path / "config.json", config.to_json() + "\n")
-        manifest = dict(format=FORMAT, version=VERSION, seed=seed, genome_size=genome_size)
+        manifest = dict(format=FORMAT, version=VERSION, seed=seed, genome_size=genome_size,
+                        computed_on=[dict(from_generation=0, **computed_on())])
         _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
         return cls(path, config, seed)
+
+    def record_machine(self, start: int, warn) -> None:
+        """On resume at generation `start`: if this machine computes differently from the one before (another
+        platform, device kind or JAX version), say so in one line and record it in run.json's computed_on."""
+        manifest = read_manifest(self.path)
+        history = manifest.get("computed_on", [])  # absent in runs made before it was recorded
+        here = computed_on()
+        if history and {k: v for k, v in history[-1].items() if k != "from_generation"} == here:
+            return
+        if start == 0:  # nothing computed yet: the run is this machine's from the start
+            history = []
+        elif history:
+            before = history[-1]
+            warn(f"warning: generations 0-{start - 1} were computed on {_describe(before)}, the rest will be on "
+                 f"{_describe(here)}; their arithmetic differs in the last bits, so this run will not be bitwise "
+                 f"equal to one computed on a single machine (run.json's computed_on records the change)")
+        manifest["computed_on"] = history + [dict(from_generation=start, **here)]
+        _write_atomic(self.path / "run.json", json.dumps(manifest, indent=2) + "\n")
 
     def latest_step(self) -> int | None:
         return self._manager.latest_step()

@@ -211,14 +211,19 @@ def _breed(pop, fit, key, sigma, rate, n_elites: int):
 def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds: list[int],
           progress: bool) -> list[EvolutionResult]:
     """The generations. `writers` is empty on every process but the writer (see tt_jax.distributed)."""
+    def warn(line):
+        print(f"evolve.py: {line}", file=sys.stderr)
+
     for writer in writers:
-        writer.drop_unreadable_steps(warn=lambda line: print(f"evolve.py: {line}", file=sys.stderr))
+        writer.drop_unreadable_steps(warn)
         writer.sync_metrics()
     starts = [writer.latest_step() or 0 for writer in writers]
     if len(set(starts)) > 1:
         raise ArchiveError(f"the runs stopped at different generations ({', '.join(map(str, starts))}); "
                            "resume them one at a time")
     start = starts[0] if starts else 0
+    for writer in writers:
+        writer.record_machine(start, warn)
     if start:
         resumed = [writer.restore(start)["resume"] for writer in writers]
         pops_a = np.stack([np.asarray(r["pop_a"]) for r in resumed])

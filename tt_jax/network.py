@@ -61,11 +61,18 @@ def unflatten(genome: jax.Array, params: NetworkParams) -> Weights:
     return Weights(**parts)
 
 
+def _dot(x, w):
+    # Full float32 products on every platform: on GPUs, JAX's default precision lets XLA multiply float32 in
+    # TF32 (10-bit mantissa), which would make the agents' (chaotic) behaviour depend on the hardware. On CPU
+    # this is what XLA does anyway (the archives are bitwise unchanged by it).
+    return jnp.matmul(x, w, precision=jax.lax.Precision.HIGHEST)
+
+
 def step(weights: Weights, y: jax.Array, context: jax.Array, net: NetworkParams, vehicle: VehicleParams) -> NetOutput:
     """One neural step: inputs y(t) and c(t-1) to motor forces, predictions and c(t)."""
-    h = jax.nn.sigmoid(y @ weights.w + context @ weights.w_context + weights.b1)  # eq. (3)
-    z = jax.nn.sigmoid(h @ weights.u + weights.b2)  # eq. (4)
-    c = jax.nn.sigmoid(h @ weights.u_context + weights.b3)  # eq. (5)
+    h = jax.nn.sigmoid(_dot(y, weights.w) + _dot(context, weights.w_context) + weights.b1)  # eq. (3)
+    z = jax.nn.sigmoid(_dot(h, weights.u) + weights.b2)  # eq. (4)
+    c = jax.nn.sigmoid(_dot(h, weights.u_context) + weights.b3)  # eq. (5)
     force = vehicle.force_max * (2 * z[:N_MOTOR] - 1)  # motor outputs map symmetrically to +-force_max
     return NetOutput(f1=force[0], f2=force[1], prediction=z[N_MOTOR:], context=c)
 
