@@ -15,7 +15,7 @@ from conftest import tiny_config
 from test_archive import contents
 
 ROOT = Path(__file__).resolve().parents[1]
-KILLS = 20
+KILLS = int(os.environ.get("TT_JAX_KILLS", "20"))  # the suite's 20; a longer campaign: TT_JAX_KILLS=200 pytest -s -k sigkills
 
 
 def test_random_sigkills_lose_nothing(tmp_path):
