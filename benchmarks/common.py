@@ -40,13 +40,17 @@ def timed(fn, repeats: int) -> dict:
                 repeats=repeats)
 
 
-def write(name: str, result: dict) -> Path:
-    """results/NAME.json, or NAME_<platform>.json off the CPU (a GPU's figures never replace the CPU's)."""
+def result_path(name: str, suffix: str) -> Path:
+    """results/NAME.SUFFIX, or NAME_<platform>.SUFFIX off the CPU (a GPU's figures never replace the CPU's)."""
     import jax
 
     backend = jax.default_backend()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / (f"{name}.json" if backend == "cpu" else f"{name}_{backend}.json")
+    return RESULTS / (f"{name}.{suffix}" if backend == "cpu" else f"{name}_{backend}.{suffix}")
+
+
+def write(name: str, result: dict) -> Path:
+    path = result_path(name, "json")
     path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {path}")
     return path

@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from common import RESULTS, machine, timed, write
+from common import machine, result_path, timed, write
 from tt_jax import network
 from tt_jax.config import Config
 from tt_jax.evaluate import Evaluator
@@ -65,10 +65,9 @@ def main() -> None:
     right.loglog(ts, [by_t[1500]["median_s"] * T / 1500 for T in ts], "--", label="∝ T (through T = 1500)")
     right.set(xlabel="episode length T (one length)", ylabel="seconds per generation", title="P = 15")
     right.legend()
-    backend = jax.default_backend()
-    fig.suptitle(f"tt-jax generation time, RK4, {len(jax.devices())} {backend.upper()} device(s)")
+    fig.suptitle(f"tt-jax generation time, RK4, {len(jax.devices())} {jax.default_backend().upper()} device(s)")
     fig.tight_layout()
-    figure = RESULTS / ("scaling.png" if backend == "cpu" else f"scaling_{backend}.png")
+    figure = result_path("scaling", "png")
     fig.savefig(figure, dpi=120)
     print(f"written to {figure}")
 

@@ -77,6 +77,10 @@ def _describe(machine: dict) -> str:
     return f"{machine.get('platform')} ({machine.get('device_kind')}, jax {machine.get('jax')})"
 
 
+def _write_manifest(path: Path, manifest: dict) -> None:
+    _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
+
+
 def read_manifest(path: Path) -> dict:
     try:
         manifest = json.loads((path / "run.json").read_text())
@@ -148,7 +152,7 @@ class Writer:
         _write_atomic(path / "config.json", config.to_json() + "\n")
         manifest = dict(format=FORMAT, version=VERSION, seed=seed, genome_size=genome_size,
                         computed_on=[dict(from_generation=0, **computed_on())])
-        _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
+        _write_manifest(path, manifest)
         return cls(path, config, seed)
 
     def record_machine(self, start: int, warn) -> None:
@@ -167,7 +171,7 @@ class Writer:
                  f"{_describe(here)}; their arithmetic differs in the last bits, so this run will not be bitwise "
                  f"equal to one computed on a single machine (run.json's computed_on records the change)")
         manifest["computed_on"] = history + [dict(from_generation=start, **here)]
-        _write_atomic(self.path / "run.json", json.dumps(manifest, indent=2) + "\n")
+        _write_manifest(self.path, manifest)
 
     def latest_step(self) -> int | None:
         return self._manager.latest_step()
