@@ -18,6 +18,12 @@ ROOT = Path(__file__).resolve().parents[1]
 KILLS = int(os.environ.get("TT_JAX_KILLS", "20"))  # the suite's 20; a longer campaign: TT_JAX_KILLS=200 pytest -s -k sigkills
 
 
+def newest_step(out):
+    """The newest finished step (orbax renames `N.orbax-checkpoint-tmp` to `N` when a save completes)."""
+    steps = out / "steps"
+    return max((int(p.name) for p in steps.iterdir() if p.name.isdigit()), default=0) if steps.exists() else 0
+
+
 def test_random_sigkills_lose_nothing(tmp_path):
     # games long enough that a generation takes some milliseconds, and a save every 5 generations, so kills
     # land in start-up, in generations and in saves
@@ -27,17 +33,24 @@ def test_random_sigkills_lose_nothing(tmp_path):
     script = [sys.executable, str(ROOT / "scripts" / "evolve.py"), "--out", str(out), "--no-progress"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     rng = random.Random(0)
-    kills, landed, startup = 0, [], None
+    kills, landed, startup = 0, [], 0.0
     while kills < KILLS:
-        began = time.time()
+        began, before = time.time(), newest_step(out)
         args = ["--resume", "--generations", str(total)] if (out / "run.json").exists() else \
             ["--config", str(tmp_path / "config.json"), "--seed", "2"]
         proc = subprocess.Popen(script + args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        if startup is None:  # learn how long start-up and compilation take here: until the first step lands
-            while proc.poll() is None and not list((out / "steps").glob("[0-9]*")):
-                time.sleep(0.01)
-            startup = time.time() - began
-        deadline = began + rng.uniform(0.5 * startup, startup + 1.0)
+        # A quarter of the kills land in start-up (loading, restoring, compiling), timed from the longest
+        # start-up seen so far; the rest wait until this process has finished a step of its own, then land a
+        # random moment later, in a generation or a save. Waiting for progress, rather than guessing a delay,
+        # keeps the kills spread over the run on machines whose resume is slower than their fresh start.
+        if startup and rng.random() < 0.25:
+            deadline = began + rng.uniform(0.0, startup)
+        else:
+            while proc.poll() is None and newest_step(out) == before:
+                assert time.time() - began < 300, "no new step within 300 s of a (re)start"
+                time.sleep(0.005)
+            startup = max(startup, time.time() - began)
+            deadline = time.time() + rng.uniform(0.0, 0.3)
         while time.time() < deadline and proc.poll() is None:
             time.sleep(0.005)
         if proc.poll() is not None:  # the run reached its end before the kill: extend it and go on
