@@ -18,10 +18,18 @@ ROOT = Path(__file__).resolve().parents[1]
 KILLS = int(os.environ.get("TT_JAX_KILLS", "20"))  # the suite's 20; a longer campaign: TT_JAX_KILLS=200 pytest -s -k sigkills
 
 
-def newest_step(out):
-    """The newest finished step (orbax renames `N.orbax-checkpoint-tmp` to `N` when a save completes)."""
+def step_names(out):
     steps = out / "steps"
-    return max((int(p.name) for p in steps.iterdir() if p.name.isdigit()), default=0) if steps.exists() else 0
+    return [p.name for p in steps.iterdir()] if steps.exists() else []
+
+
+def newest_step(out):
+    """The newest finished step (orbax writes `N.orbax-checkpoint-tmp...` and renames it `N` when the save ends)."""
+    return max((int(name) for name in step_names(out) if name.isdigit()), default=0)
+
+
+def saves_in_progress(out):
+    return {name for name in step_names(out) if "tmp" in name}
 
 
 def test_random_sigkills_lose_nothing(tmp_path):
@@ -33,17 +41,19 @@ def test_random_sigkills_lose_nothing(tmp_path):
     script = [sys.executable, str(ROOT / "scripts" / "evolve.py"), "--out", str(out), "--no-progress"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     rng = random.Random(0)
-    kills, landed, startup = 0, [], 0.0
+    kills, landed, startup, in_save = 0, [], 0.0, 0
     while kills < KILLS:
-        began, before = time.time(), newest_step(out)
+        began, before, cut_short = time.time(), newest_step(out), saves_in_progress(out)
         args = ["--resume", "--generations", str(total)] if (out / "run.json").exists() else \
             ["--config", str(tmp_path / "config.json"), "--seed", "2"]
         proc = subprocess.Popen(script + args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         # A quarter of the kills land in start-up (loading, restoring, compiling), timed from the longest
         # start-up seen so far; the rest wait until this process has finished a step of its own, then land a
-        # random moment later, in a generation or a save. Waiting for progress, rather than guessing a delay,
-        # keeps the kills spread over the run on machines whose resume is slower than their fresh start.
-        if startup and rng.random() < 0.25:
+        # random moment later (in a generation or a save) or, one in four, as soon as the next save begins.
+        # Waiting for progress, rather than guessing a delay, keeps the kills spread over the run on machines
+        # whose resume is slower than their fresh start.
+        mode = rng.choice(["start-up", "save", "later", "later"]) if startup else "later"
+        if mode == "start-up":
             deadline = began + rng.uniform(0.0, startup)
         else:
             while proc.poll() is None and newest_step(out) == before:
@@ -51,8 +61,9 @@ def test_random_sigkills_lose_nothing(tmp_path):
                 time.sleep(0.005)
             startup = max(startup, time.time() - began)
             deadline = time.time() + rng.uniform(0.0, 0.3)
-        while time.time() < deadline and proc.poll() is None:
-            time.sleep(0.005)
+        due = (lambda: saves_in_progress(out) - cut_short) if mode == "save" else (lambda: time.time() >= deadline)
+        while proc.poll() is None and not due():
+            time.sleep(0.002)
         if proc.poll() is not None:  # the run reached its end before the kill: extend it and go on
             assert proc.returncode == 0, proc.stderr.read()
             total += 50
@@ -60,12 +71,14 @@ def test_random_sigkills_lose_nothing(tmp_path):
         proc.send_signal(signal.SIGKILL)
         proc.wait()
         kills += 1
+        in_save += bool(saves_in_progress(out) - cut_short)  # this kill cut a save short: its folder is left
         landed.append(len(archive.open_run(out).generations) if (out / "run.json").exists() else -1)
     done = subprocess.run(script + ["--resume", "--generations", str(total)], env=env, capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    print(f"{kills} kills, landed with these generations archived: {landed}")
+    print(f"{kills} kills, {in_save} during a save, landed with these generations archived: {landed}")
     assert len(set(landed)) >= 5, landed  # the kills landed at many points of the run
+    assert in_save >= 1
     evolve(tmp_path / "reference", config.replace(ga={"generations": total}), seed=2, progress=False)
     assert archive.open_run(out).steps == archive.open_run(tmp_path / "reference").steps
     assert contents(out) == contents(tmp_path / "reference")
