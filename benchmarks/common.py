@@ -20,10 +20,10 @@ def machine() -> dict:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    device = jax.devices()[0]
-    return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), platform=device.platform,
-                device_kind=device.device_kind, devices=[str(d) for d in jax.devices()], jax=jax.__version__,
-                python=platform.python_version())
+    from tt_jax.archive import computed_on  # platform, device kind, jax: what run.json records too
+
+    return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), **computed_on(),
+                devices=[str(d) for d in jax.devices()], python=platform.python_version())
 
 
 def timed(fn, repeats: int) -> dict:
