@@ -33,8 +33,8 @@ class VehicleParams:
     force_max: float = 5.0  # motor output z in (0, 1) maps to f = force_max (2 z - 1)
     unroll: int = 10  # Runge-Kutta sub-steps per loop iteration: speed only, results are unchanged
     integrator: str = "rk4"  # "rk4" (the paper's) or "exact" (closed form, see vehicle.exact_advance)
-    exact_intervals: int = 2  # the exact integrator's Gauss-Legendre sub-intervals per neural step
-    exact_nodes: int = 5  # and nodes per sub-interval (2 x 5 agrees with RK4 to ~1e-6 relative)
+    exact_intervals: int = 1  # the exact integrator's Gauss-Legendre sub-intervals per neural step
+    exact_nodes: int = 7  # and nodes per sub-interval (1 x 7 agrees with RK4 to 6e-7 relative, docs/model.md)
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
-from tt_jax import distributed, fitness, game
+from tt_jax import distributed, fitness, game, network, noise
 from tt_jax.config import Config
 
 
@@ -37,25 +37,41 @@ class Evaluation(NamedTuple):
 
 def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummary:
     """Every row pair of genomes_a [N, D] and genomes_b [N, D] at every episode length, with sensor noise;
-    keys [lengths, N] give each game its noise. Returns summaries with fields [lengths, N], in config order."""
+    keys [lengths, N] give each game its noise. Returns summaries with fields [lengths, N], in config order.
+
+    Inside, the games are a batch on the trailing axis of every array (`game.step` broadcasts over it): that
+    keeps each step's work elementwise over contiguous games, which XLA:CPU vectorises; a vmap would put the
+    batch first and turn the networks into a batch of tiny matrix products (3x slower)."""
     lengths = config.game.episode_lengths
     n, n_len = genomes_a.shape[0], len(lengths)
     order = sorted(range(n_len), key=lambda i: -lengths[i])  # longest first: the games still running are a prefix
     T = [lengths[i] for i in order]
-    # each game's own noise, exactly T steps of it
-    noise = [jax.vmap(lambda k: game.sensor_noise(k, T[j], config.game.sensor_noise))(keys[i])
-             for j, i in enumerate(order)]
-    ga, gb = jnp.tile(genomes_a, (n_len, 1)), jnp.tile(genomes_b, (n_len, 1))
-    state = jax.tree.map(lambda x: jnp.broadcast_to(x, (n_len * n, *jnp.shape(x))), game.initial_game_state(config))
-    play = jax.vmap(lambda a, b, s, z: game.run(a, b, s, z, config))
+    game_keys = jnp.concatenate([keys[i] for i in order])  # [n_len * N, 2], game j * N + pairing
+    weights = game.pair_weights(jnp.tile(genomes_a.T, (1, n_len)), jnp.tile(genomes_b.T, (1, n_len)), config)
+    state = jax.tree.map(lambda x: jnp.broadcast_to(x[..., None], (*jnp.shape(x), n_len * n)),
+                         game.initial_game_state(config))
+    amplitude = config.game.sensor_noise
+
+    def draw(keys, t):
+        return noise.at_step(keys, t, 2, network.N_INPUT, amplitude)
+
+    def play(weights, state, keys, start, end):
+        # Each step draws the next step's noise (tt_jax.noise) and carries it: XLA then writes it once, where
+        # drawn inside the step it was fused into, and recomputed by, each of the network's uses of an input.
+        def one_step(carry, t):
+            s, noise_t = carry
+            s, record = game.step(weights, s, noise_t, config)
+            return (s, draw(keys, t + 1)), record
+        (state, _), trace = jax.lax.scan(one_step, (state, draw(keys, start)),
+                                         jnp.arange(start, end, dtype=jnp.uint32))
+        return state, trace
 
     ends = sorted(set(T))
     segments, start = [], 0
     for end in ends:
-        running = [j for j, t in enumerate(T) if t >= end]  # the games of length >= end: a prefix of the batch
-        active = n * len(running)
-        segment_noise = jnp.concatenate([noise[j][:, start:end] for j in running])
-        state, trace = play(ga[:active], gb[:active], jax.tree.map(lambda x: x[:active], state), segment_noise)
+        active = n * sum(1 for t in T if t >= end)  # the games of length >= end: a prefix of the batch
+        prefix = lambda tree: jax.tree.map(lambda x: x[..., :active], tree)
+        state, trace = play(prefix(weights), prefix(state), game_keys[:active], start, end)
         segments.append(trace)
         start = end
 
@@ -63,9 +79,10 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
     for j, length in enumerate(T):
         rows = slice(j * n, (j + 1) * n)
         parts = [seg for seg, end in zip(segments, ends) if end <= length]
-        trace = jax.tree.map(lambda *xs: jnp.concatenate([x[rows] for x in xs], axis=1), *parts)
+        trace = jax.tree.map(lambda *xs: jnp.concatenate([x[:, rows] for x in xs]), *parts)  # [length, N]
         summaries.append(jax.vmap(lambda t: fitness.summarize(
-            t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold))(trace))
+            t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold),
+            in_axes=1)(trace))
     inverse = [order.index(i) for i in range(n_len)]
     return jax.tree.map(lambda *xs: jnp.stack([xs[i] for i in inverse]), *summaries)
 

@@ -41,3 +41,31 @@ def rotate(sin_cos, d):
     s, c = sin_cos
     sd, cd = sincos_small(d)
     return s * cd + c * sd, c * cd - s * sd
+
+
+def wrap(angle):
+    """An angle mapped into [-pi, pi] (-pi or pi at the seam, by rounding), by floor: XLA:CPU's float remainder
+    (`%`) is a scalar library call, 17x slower than this on the project's machine."""
+    return angle - (2 * np.pi) * jnp.floor((angle + np.pi) * (1 / (2 * np.pi)))
+
+
+# Cephes atanf: on [0, tan(pi/8)] a degree-9 odd minimax polynomial; above, atan t = pi/4 + atan((t-1)/(t+1))
+_ATAN = (8.05374449538e-2, -1.38776856032e-1, 1.99777106478e-1, -3.33329491539e-1)
+_TAN_PI_8 = 0.4142135623730950
+
+
+def atan2(y, x):
+    """arctan2(y, x) in float32, vectorised (XLA:CPU's is a scalar library call, about 24 ns per element here
+    against 1 for this): the quotient of the smaller by the larger of |x|, |y| in [0, 1], Cephes' atanf on it,
+    then the octant. Absolute error below 5e-7 rad (tests/test_fastmath.py); atan2(0, 0) = 0."""
+    ax, ay = jnp.abs(x), jnp.abs(y)
+    steep = ay > ax
+    t = jnp.where(steep, ax, ay) / jnp.maximum(jnp.where(steep, ay, ax), np.float32(1e-30))  # in [0, 1]
+    high = t > _TAN_PI_8
+    t = jnp.where(high, (t - 1) / (t + 1), t)
+    z = t * t
+    a, b, c, d = _ATAN
+    r = (((a * z + b) * z + c) * z + d) * z * t + t + jnp.where(high, np.float32(np.pi / 4), np.float32(0))
+    r = jnp.where(steep, np.float32(np.pi / 2) - r, r)
+    r = jnp.where(x < 0, np.float32(np.pi) - r, r)
+    return jnp.where(y < 0, -r, r)

@@ -1,7 +1,7 @@
 """One turn-taking game: two agents, one from each population, as a `lax.scan` over neural steps.
 
 Each neural step t:
-  1. each agent senses its partner, y(t), plus uniform sensor noise in [-noise_amplitude, noise_amplitude];
+  1. each agent senses its partner, y(t), plus uniform sensor noise in (-noise_amplitude, noise_amplitude);
   2. its network (eqs. 3-6) gives two motor forces, a prediction of y(t+1) and new context units;
   3. both vehicles advance one neural step (eqs. 1-2, `substeps` Runge-Kutta steps);
   4. from the new positions: the turn flags g_a(t), g_b(t) (eq. 9) and the prediction errors
@@ -16,7 +16,7 @@ from typing import NamedTuple, Optional
 import jax
 import jax.numpy as jnp
 
-from tt_jax import network, sensors, vehicle
+from tt_jax import network, noise, sensors, vehicle
 from tt_jax.config import Config
 
 
@@ -37,57 +37,78 @@ def start_states(config: Config) -> tuple[vehicle.VehicleState, vehicle.VehicleS
 
 
 def sensor_noise(key: jax.Array, steps: int, amplitude) -> jax.Array:
-    """Uniform noise in [-amplitude, amplitude] for each agent's three input neurons at every step: [steps, 2, 3]."""
-    return amplitude * jax.random.uniform(key, (steps, 2, network.N_INPUT), minval=-1.0, maxval=1.0)
+    """Uniform noise in (-amplitude, amplitude) for each agent's three input neurons at every step: [steps, 2, 3],
+    counter-based (`tt_jax.noise`): a pure function of the game's key, the step, the agent and the input."""
+    return noise.sensor_noise(key, steps, 2, network.N_INPUT, amplitude)
 
 
 class GameState(NamedTuple):
-    """What carries over from one neural step to the next."""
+    """What carries over from one neural step to the next. Agent a is index 0 of each agent axis, b index 1;
+    any batch of games sits on trailing axes."""
 
-    a: vehicle.VehicleState
-    b: vehicle.VehicleState
-    inputs_a: jax.Array  # y_a(t), noise-free: a's view of b
-    inputs_b: jax.Array
-    context_a: jax.Array  # c_a(t - 1)
-    context_b: jax.Array
+    agents: vehicle.VehicleState  # both vehicles, fields [2, ...]
+    inputs: jax.Array  # y(t) [3, 2, ...], noise-free: each agent's view of its partner
+    context: jax.Array  # c(t - 1) [L, 2, ...]
+
+
+def agent(agents: vehicle.VehicleState, i: int) -> vehicle.VehicleState:
+    """Agent i's vehicle (0: a, 1: b) from the pair's stacked state."""
+    return vehicle.VehicleState(*(x[i] for x in agents))
+
+
+def pair(a: vehicle.VehicleState, b: vehicle.VehicleState) -> vehicle.VehicleState:
+    """The pair's stacked state [2, ...] from the two vehicles."""
+    return vehicle.VehicleState(*(jnp.stack([x, y]) for x, y in zip(a, b)))
 
 
 def initial_game_state(config: Config) -> GameState:
-    a, b = start_states(config)
+    agents = pair(*start_states(config))
     context = network.initial_context(config.network)
-    net = config.network
-    return GameState(a, b, sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net), context, context)
+    return GameState(agents, sensors.observe(agents, config.network, config.game).inputs,
+                     jnp.stack([context, context], axis=-1))
 
 
-def step(weights_a, weights_b, s: GameState, noise_t, config: Config, record: bool = False):
-    """One neural step of the game (steps 1-4 above): (next state, this step's Trace record)."""
+def pair_weights(genome_a, genome_b, config: Config) -> network.Weights:
+    """Both agents' weights, the agent axis right before any batch: fields [*shape, 2, ...]."""
+    return network.unflatten(jnp.stack([genome_a, genome_b], axis=1), config.network)
+
+
+def prediction_error(prediction, inputs):
+    """P(t), eq. (11): the squared error of the three predictions of the partner's next relative position
+    against the noise-free y(t+1), [3, ...] -> [...], summed in a fixed order."""
+    squared = (prediction - inputs) ** 2
+    return squared[0] + squared[1] + squared[2]
+
+
+def step(weights: network.Weights, s: GameState, noise_t, config: Config, record: bool = False):
+    """One neural step of the game (steps 1-4 above), both agents at once: (next state, this step's Trace
+    record). `weights` from `pair_weights`; noise_t [2, 3, ...] (agent, input neuron)."""
     net, veh, game = config.network, config.vehicle, config.game
-    out_a = network.step(weights_a, s.inputs_a + noise_t[0], s.context_a, net, veh)
-    out_b = network.step(weights_b, s.inputs_b + noise_t[1], s.context_b, net, veh)
-    a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
-    b = vehicle.advance(s.b, out_b.f1, out_b.f2, veh)
-    inputs_a, inputs_b = sensors.sensor_inputs(a, b, net), sensors.sensor_inputs(b, a, net)
+    out = network.step(weights, s.inputs + jnp.swapaxes(noise_t, 0, 1), s.context, net, veh)
+    agents = vehicle.advance(s.agents, out.f1, out.f2, veh)
+    view = sensors.observe(agents, net, game)
+    error = prediction_error(out.prediction, view.inputs)
     record_t = Trace(
-        turn_a=sensors.has_turn(a, b, game),
-        turn_b=sensors.has_turn(b, a, game),
-        # P(t), eq. (11): each prediction of the partner's next relative position against the noise-free y(t+1)
-        prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
-        prediction_error_b=jnp.sum((out_b.prediction - inputs_b) ** 2),
-        a=a if record else None,
-        b=b if record else None,
+        turn_a=view.turn[0],
+        turn_b=view.turn[1],
+        prediction_error_a=error[0],
+        prediction_error_b=error[1],
+        a=agent(agents, 0) if record else None,
+        b=agent(agents, 1) if record else None,
     )
-    return GameState(a, b, inputs_a, inputs_b, out_a.context, out_b.context), record_t
+    return GameState(agents, view.inputs, out.context), record_t
 
 
-def run(genome_a, genome_b, state: GameState, noise: jax.Array, config: Config, record: bool = False):
-    """Continue a game from `state` for len(noise) steps; returns (final state, Trace of those steps)."""
-    weights_a, weights_b = network.unflatten(genome_a, config.network), network.unflatten(genome_b, config.network)
-    return jax.lax.scan(lambda s, z: step(weights_a, weights_b, s, z, config, record), state, noise)
+def run(genome_a, genome_b, state: GameState, noise_seq: jax.Array, config: Config, record: bool = False):
+    """Continue a game from `state` for len(noise_seq) steps (noise [steps, 2, 3, ...]); returns (final state,
+    Trace of those steps, fields [steps, ...])."""
+    weights = pair_weights(genome_a, genome_b, config)
+    return jax.lax.scan(lambda s, z: step(weights, s, z, config, record), state, noise_seq)
 
 
-def rollout(genome_a, genome_b, noise: jax.Array, config: Config, record: bool = False) -> Trace:
+def rollout(genome_a, genome_b, noise_seq: jax.Array, config: Config, record: bool = False) -> Trace:
     """A whole game driven by a given noise sequence [steps, 2, 3]; the number of steps is noise's length."""
-    return run(genome_a, genome_b, initial_game_state(config), noise, config, record)[1]
+    return run(genome_a, genome_b, initial_game_state(config), noise_seq, config, record)[1]
 
 
 @functools.partial(jax.jit, static_argnames=("params", "steps", "record"))

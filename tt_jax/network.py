@@ -38,8 +38,8 @@ class Weights(NamedTuple):
 class NetOutput(NamedTuple):
     f1: jax.Array
     f2: jax.Array
-    prediction: jax.Array  # [3], in (0, 1) like the encoded inputs
-    context: jax.Array  # c(t), fed back at t + 1
+    prediction: jax.Array  # [3, ...], in (0, 1) like the encoded inputs
+    context: jax.Array  # c(t) [L, ...], fed back at t + 1
 
 
 def shapes(params: NetworkParams) -> dict[str, tuple[int, ...]]:
@@ -53,26 +53,35 @@ def genome_size(params: NetworkParams) -> int:
 
 
 def unflatten(genome: jax.Array, params: NetworkParams) -> Weights:
+    """The weights of a genome [D], or of a batch of genomes on trailing axes [D, ...]: fields [*shape, ...]."""
     parts, start = {}, 0
+    batch = genome.shape[1:]
     for name, shape in shapes(params).items():
         size = math.prod(shape)
-        parts[name] = genome[start : start + size].reshape(shape)
+        parts[name] = genome[start : start + size].reshape(*shape, *batch)
         start += size
     return Weights(**parts)
 
 
-def _dot(x, w):
-    # Full float32 products on every platform: on GPUs, JAX's default precision lets XLA multiply float32 in
-    # TF32 (10-bit mantissa), which would make the agents' (chaotic) behaviour depend on the hardware. On CPU
-    # this is what XLA does anyway (the archives are bitwise unchanged by it).
-    return jnp.matmul(x, w, precision=jax.lax.Precision.HIGHEST)
+def affine(x, w, b):
+    """sum_i x_i w_ij + b_j for x [I, ...], w [I, J, ...], b [J, ...]: a chain of multiply-adds over i = 0, 1, ...
+
+    Every operand keeps the batch (games, agents) on its trailing axes, so each term is elementwise work over
+    the batch that XLA:CPU fuses with the sigmoid around it and vectorises. The same sums as a vmapped batch of
+    tiny [1, I] x [I, J] products were the largest cost of a generation (3x slower, measured in the speed issue).
+    Plain multiplies and adds in a fixed order also round the same way on every platform and for any batch.
+    """
+    out = b
+    for i in range(w.shape[0]):
+        out = out + x[i][None] * w[i]
+    return out
 
 
 def step(weights: Weights, y: jax.Array, context: jax.Array, net: NetworkParams, vehicle: VehicleParams) -> NetOutput:
-    """One neural step: inputs y(t) and c(t-1) to motor forces, predictions and c(t)."""
-    h = jax.nn.sigmoid(_dot(y, weights.w) + _dot(context, weights.w_context) + weights.b1)  # eq. (3)
-    z = jax.nn.sigmoid(_dot(h, weights.u) + weights.b2)  # eq. (4)
-    c = jax.nn.sigmoid(_dot(h, weights.u_context) + weights.b3)  # eq. (5)
+    """One neural step: inputs y(t) [3, ...] and c(t-1) [L, ...] to motor forces, predictions and c(t)."""
+    h = jax.nn.sigmoid(affine(context, weights.w_context, affine(y, weights.w, weights.b1)))  # eq. (3)
+    z = jax.nn.sigmoid(affine(h, weights.u, weights.b2))  # eq. (4)
+    c = jax.nn.sigmoid(affine(h, weights.u_context, weights.b3))  # eq. (5)
     force = vehicle.force_max * (2 * z[:N_MOTOR] - 1)  # motor outputs map symmetrically to +-force_max
     return NetOutput(f1=force[0], f2=force[1], prediction=z[N_MOTOR:], context=c)
 

@@ -80,7 +80,7 @@ def advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
         state = jax.lax.fori_loop(0, params.substeps, lambda _, s: rk4_step(s, f1, f2, params, params.dt), state,
                                   unroll=params.unroll)
     # theta is kept in [-pi, pi): an unbounded float32 heading loses the precision that 0.01-sized steps need
-    return state._replace(theta=(state.theta + jnp.pi) % (2 * jnp.pi) - jnp.pi)
+    return state._replace(theta=fastmath.wrap(state.theta))
 
 
 def exact_advance(state: VehicleState, f1, f2, params: VehicleParams) -> VehicleState:
@@ -100,27 +100,29 @@ def exact_advance(state: VehicleState, f1, f2, params: VehicleParams) -> Vehicle
     v_inf = -(f1 + f2) / params.drag_linear
     w_inf = -torque(f1, f2, params) / params.drag_angular
 
-    def speed(v0, v_inf, t):
-        return v_inf + (v0 - v_inf) * jnp.exp(-t / tau_v)
+    def speed(v0, v_inf, t):  # t is a Python number: the exponentials are constants
+        return v_inf + (v0 - v_inf) * float(np.exp(-t / tau_v))
 
     def heading(theta0, w0, w_inf, t):
-        return theta0 + w_inf * t - (w0 - w_inf) * tau_w * jnp.expm1(-t / tau_w)
+        return theta0 + w_inf * t - (w0 - w_inf) * float(tau_w * np.expm1(-t / tau_w))
 
-    # quadrature points of the step on a trailing axis
+    # Gauss-Legendre nodes and weights of the whole step, summed node by node in a fixed order (elementwise
+    # work for any batch shape, and the same rounding whatever the batch)
     nodes, weights = np.polynomial.legendre.leggauss(params.exact_nodes)
     h = T / params.exact_intervals
-    t = np.concatenate([(i + (nodes + 1) / 2) * h for i in range(params.exact_intervals)])
-    w = np.tile(weights * h / 2, params.exact_intervals)
-    last = lambda a: jnp.expand_dims(jnp.asarray(a), -1)
-    v_t = speed(last(state.v), last(v_inf), t)
-    theta_t = heading(last(state.theta), last(state.omega), last(w_inf), t)
-    sin_t, cos_t = fastmath.sincos(theta_t)
+    dx = dy = 0.0  # the displacement, accumulated apart from the (large) position to keep its precision
+    for i in range(params.exact_intervals):
+        for node, weight in zip(nodes, weights):
+            t = (i + (node + 1) / 2) * h
+            sin_t, cos_t = fastmath.sincos(heading(state.theta, state.omega, w_inf, t))
+            v_t = speed(state.v, v_inf, t)
+            dx, dy = dx + (weight * h / 2) * v_t * cos_t, dy + (weight * h / 2) * v_t * sin_t
     return VehicleState(
-        x=state.x + jnp.sum(w * v_t * cos_t, axis=-1),
-        y=state.y + jnp.sum(w * v_t * sin_t, axis=-1),
+        x=state.x + dx,
+        y=state.y + dy,
         theta=heading(state.theta, state.omega, w_inf, T),
         v=speed(state.v, v_inf, T),
-        omega=w_inf + (state.omega - w_inf) * jnp.exp(-T / tau_w),
+        omega=w_inf + (state.omega - w_inf) * float(np.exp(-T / tau_w)),
     )
 
 

@@ -57,8 +57,8 @@ def _game_lyapunov(genomes_a, genomes_b, keys, config, steps: int, transient: in
     zero = jnp.zeros((2, network.N_INPUT))
 
     def one(a, b, key):
-        wa, wb = network.unflatten(a, config.network), network.unflatten(b, config.network)
-        return largest_lyapunov(lambda s: game.step(wa, wb, s, zero, config)[0], game.initial_game_state(config),
+        weights = game.pair_weights(a, b, config)
+        return largest_lyapunov(lambda s: game.step(weights, s, zero, config)[0], game.initial_game_state(config),
                                 steps, key, transient)[0]
 
     return jax.vmap(one)(genomes_a, genomes_b, keys)

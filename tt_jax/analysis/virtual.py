@@ -26,14 +26,14 @@ def against_recording(genome_a, recorded_b: vehicle.VehicleState, perturbation, 
 
     def step(s: game.GameState, xs):
         b, kick = xs
-        out_a = network.step(weights_a, s.inputs_a + kick, s.context_a, net, veh)
-        a = vehicle.advance(s.a, out_a.f1, out_a.f2, veh)
-        inputs_a = sensors.sensor_inputs(a, b, net)
+        out_a = network.step(weights_a, s.inputs[:, 0] + kick, s.context[:, 0], net, veh)
+        agents = game.pair(vehicle.advance(game.agent(s.agents, 0), out_a.f1, out_a.f2, veh), b)
+        view = sensors.observe(agents, net, config.game)
         record = game.Trace(
-            turn_a=sensors.has_turn(a, b, config.game), turn_b=sensors.has_turn(b, a, config.game),
-            prediction_error_a=jnp.sum((out_a.prediction - inputs_a) ** 2),
-            prediction_error_b=jnp.zeros(()), a=a, b=b)
-        return s._replace(a=a, b=b, inputs_a=inputs_a, context_a=out_a.context), record
+            turn_a=view.turn[0], turn_b=view.turn[1],
+            prediction_error_a=game.prediction_error(out_a.prediction, view.inputs[:, 0]),
+            prediction_error_b=jnp.zeros(()), a=game.agent(agents, 0), b=b)
+        return game.GameState(agents, view.inputs, s.context.at[:, 0].set(out_a.context)), record
 
     return jax.lax.scan(step, game.initial_game_state(config), (recorded_b, perturbation))[1]
 
@@ -45,16 +45,16 @@ def _play(genome_a, genome_b, kicks, shifts, config, steps: int):
     unperturbed games are row 0 of the same batches, so that before t0 every game is bitwise the same."""
     kicks = jnp.concatenate([jnp.zeros((1, steps, 3)), kicks])
     shifts = jnp.concatenate([jnp.zeros((1, steps, 2)), shifts])
-    wa, wb = network.unflatten(genome_a, config.network), network.unflatten(genome_b, config.network)
+    weights = game.pair_weights(genome_a, genome_b, config)
 
     def live_game(kick, shift):
         def step(s, xs):
             k, d = xs
-            s, record = game.step(wa, wb, s, jnp.stack([k, jnp.zeros(3)]), config, record=True)
-            b = s.b._replace(x=s.b.x + d[0], y=s.b.y + d[1])  # B displaced after this step (d is 0 but at t0)
-            net = config.network
-            s = s._replace(b=b, inputs_a=sensors.sensor_inputs(s.a, b, net), inputs_b=sensors.sensor_inputs(b, s.a, net))
-            return s, record._replace(b=b)
+            s, record = game.step(weights, s, jnp.stack([k, jnp.zeros(3)]), config, record=True)
+            # B displaced after this step (d is 0 but at t0)
+            agents = s.agents._replace(x=s.agents.x.at[1].add(d[0]), y=s.agents.y.at[1].add(d[1]))
+            s = s._replace(agents=agents, inputs=sensors.observe(agents, config.network, config.game).inputs)
+            return s, record._replace(b=game.agent(agents, 1))
         return jax.lax.scan(step, game.initial_game_state(config), (kick, shift))[1]
 
     live = jax.vmap(live_game)(kicks, shifts)
