@@ -1,38 +1,50 @@
-"""Time one generation's evaluation at the paper's settings.
+"""Time one generation's evaluation at the paper's settings: both integrators side by side, and optionally the
+same measurement of an earlier revision in the same run.
 
-    python benchmarks/generation.py [--repeats 5] [--population 15] [--integrator rk4|exact] [--seeds S]
+    python benchmarks/generation.py [--repeats 5] [--population 15] [--seeds S] [--integrator both|exact|rk4]
+                                    [--baseline REV] [--rounds 1]
 
-Prints and writes (benchmarks/results/generation_<integrator>_<seeds>seeds.json): the first call (tracing and
-compilation included), the median and spread of later calls (each a fresh generation: new populations and
-noise), and the throughput in agent-RK4-steps/s: the work the paper defines (S x P^2 pairings x sum(T) neural
-steps x substeps x 2 agents) over the median time. For the exact integrator that figure is the RK4-equivalent
-rate (the same simulated time, far fewer operations).
+Every measurement runs in a fresh process: the first call (tracing, compilation and one generation), then the
+median and spread of `repeats` later calls, each a fresh generation (new populations and noise). With
+`--baseline REV` (a commit, a tag, HEAD~1), the same measurement is made of revision REV checked out in a
+temporary git worktree, alternating with this tree's, `rounds` times each: the shared machine's speed varies by
+2x from hour to hour, so only figures from one run compare. Throughput is in agent-RK4-steps/s: the work the
+paper defines (S x P^2 pairings x sum(T) neural steps x substeps x 2 agents) over the median time; for the exact
+integrator it is the RK4-equivalent rate (the same simulated time, far fewer operations).
+Writes benchmarks/results/generation_<S>seeds.json (`_<platform>` added off the CPU).
 """
 
 from __future__ import annotations
 
 import argparse
-import resource
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
-import tt_jax  # noqa: F401  (before jax: picks the number of CPU devices)
-
-import jax
-
-from common import machine, timed, write
-from tt_jax import network
-from tt_jax.config import Config
-from tt_jax.evaluate import Evaluator
+ROOT = Path(__file__).resolve().parents[1]
+TARGETS = {"exact": "0.05 s per generation, first call < 5 s", "rk4": ">= 2.5e8 agent-RK4-steps/s"}
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeats", type=int, default=5)
-    p.add_argument("--population", type=int, default=15)
-    p.add_argument("--integrator", choices=("rk4", "exact"), default="rk4")
-    p.add_argument("--seeds", type=int, default=1, help="independent runs batched in one call")
-    args = p.parse_args()
-    S, P = args.seeds, args.population
-    config = Config().replace(ga={"population": P, "elites": min(4, P)}, vehicle={"integrator": args.integrator})
+def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
+    """In this process: time the evaluation of the tt_jax found first on sys.path (this tree's or a baseline's)."""
+    import resource
+
+    import tt_jax  # noqa: F401  (before any JAX computation: picks the number of CPU devices)
+
+    import jax
+    from tt_jax import network
+    from tt_jax.config import Config
+    from tt_jax.evaluate import Evaluator
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from common import timed
+
+    S, P = seeds, population
+    config = Config().replace(ga={"population": P, "elites": min(4, P)}, vehicle={"integrator": integrator})
     evaluator = Evaluator(config)
     calls = iter(range(10_000))
 
@@ -41,18 +53,93 @@ def main() -> None:
         pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P * S, config.network).reshape(S, 2 * P, -1)
         evaluator(pops[:, :P], pops[:, P:], jax.random.split(jax.random.PRNGKey(1000 + i), S))
 
-    t = timed(generation, args.repeats)
+    t = timed(generation, repeats)
     work = S * P * P * sum(config.game.episode_lengths) * config.vehicle.substeps * 2
-    result = dict(benchmark="generation", machine=machine(), integrator=args.integrator, population=P, seeds=S,
-                  episode_lengths=list(config.game.episode_lengths), substeps=config.vehicle.substeps, **t,
-                  seconds_per_seed_generation=t["median_s"] / S, agent_rk4_steps_per_generation=work,
-                  agent_rk4_steps_per_s=work / t["median_s"], traces=evaluator.traces,
-                  peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
-    print(f"{args.integrator}, P={P}, {S} seed(s), {len(jax.devices())} device(s): "
-          f"{t['median_s']:.3f} s per generation (min {t['min_s']:.3f}, max {t['max_s']:.3f}, {args.repeats} runs), "
-          f"{t['median_s'] / S:.3f} s per seed, {work / t['median_s']:.3g} agent-RK4-steps/s; "
-          f"first call {t['first_call_s']:.2f} s; traced {evaluator.traces}x; peak RSS {result['peak_rss_mb']:.0f} MB")
-    write(f"generation_{args.integrator}_{S}seeds", result)
+    return dict(**t, seconds_per_seed_generation=t["median_s"] / S, agent_rk4_steps_per_generation=work,
+                agent_rk4_steps_per_s=work / t["median_s"], traces=evaluator.traces, devices=len(jax.devices()),
+                peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+
+
+def child(source: Path, integrator: str, args) -> dict:
+    """`measure` in a fresh process whose tt_jax is the one in `source`."""
+    env = dict(os.environ, PYTHONPATH=f"{source}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    cmd = [sys.executable, str(Path(__file__)), "--measure", "--integrator", integrator, "--population",
+           str(args.population), "--seeds", str(args.seeds), "--repeats", str(args.repeats)]
+    out = subprocess.run(cmd, env=env, cwd=source, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"generation.py: the measurement in {source} failed:\n{out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def git(*argv) -> str:
+    return subprocess.run(["git", *argv], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+
+
+def combine(runs: list[dict]) -> dict:
+    """Several rounds of one measurement: the median of the rounds' medians, every round kept."""
+    best = dict(runs[0])
+    for name in ("median_s", "first_call_s", "seconds_per_seed_generation", "agent_rk4_steps_per_s"):
+        best[name] = statistics.median(r[name] for r in runs)
+    best["min_s"], best["max_s"] = min(r["min_s"] for r in runs), max(r["max_s"] for r in runs)
+    best["rounds"] = [{k: r[k] for k in ("median_s", "min_s", "max_s", "first_call_s")} for r in runs]
+    return best
+
+
+def line(name: str, r: dict) -> str:
+    return (f"{name:>12}: {r['median_s']:.3f} s per generation (min {r['min_s']:.3f}, max {r['max_s']:.3f}), "
+            f"{r['seconds_per_seed_generation']:.3f} s per seed, {r['agent_rk4_steps_per_s']:.3g} agent-RK4-steps/s, "
+            f"first call {r['first_call_s']:.2f} s, traced {r['traces']}x, peak RSS {r['peak_rss_mb']:.0f} MB")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--population", type=int, default=15)
+    p.add_argument("--integrator", choices=("both", "rk4", "exact"), default="both")
+    p.add_argument("--seeds", type=int, default=1, help="independent runs batched in one call")
+    p.add_argument("--baseline", default=None, metavar="REV", help="also time git revision REV (e.g. HEAD~1)")
+    p.add_argument("--rounds", type=int, default=1, help="alternating measurements of each (with --baseline)")
+    p.add_argument("--measure", action="store_true", help=argparse.SUPPRESS)  # the child process
+    args = p.parse_args()
+    if args.measure:
+        print(json.dumps(measure(args.integrator, args.population, args.seeds, args.repeats)))
+        return
+    integrators = ("exact", "rk4") if args.integrator == "both" else (args.integrator,)
+    sources = {"this tree": ROOT}
+    worktree = None
+    if args.baseline:
+        commit = git("rev-parse", "--short", args.baseline)
+        worktree = Path(tempfile.mkdtemp()) / "baseline"
+        git("worktree", "add", "--detach", str(worktree), commit)
+        sources[f"{args.baseline} ({commit})"] = worktree
+    try:
+        results = {i: {name: [] for name in sources} for i in integrators}
+        for _ in range(args.rounds):
+            for integrator in integrators:
+                for name, source in sources.items():
+                    results[integrator][name].append(child(source, integrator, args))
+    finally:
+        if worktree is not None:
+            git("worktree", "remove", "--force", str(worktree))
+
+    sys.path.insert(0, str(ROOT))
+    import tt_jax  # noqa: F401
+
+    from common import machine, write
+
+    summary = {}
+    print(f"P={args.population}, {args.seeds} seed(s), {args.repeats} repeats x {args.rounds} round(s)")
+    for integrator, by_source in results.items():
+        summary[integrator] = {name: combine(runs) for name, runs in by_source.items()}
+        print(f"{integrator} (target: {TARGETS[integrator]})")
+        for name, r in summary[integrator].items():
+            print(line(name, r))
+        if len(sources) == 2:
+            new, old = summary[integrator].values()
+            print(f"{'speed-up':>12}: {old['median_s'] / new['median_s']:.2f}x")
+    write(f"generation_{args.seeds}seeds", dict(
+        benchmark="generation", machine=machine(), population=args.population, seeds=args.seeds,
+        repeats=args.repeats, rounds=args.rounds, baseline=args.baseline, targets=TARGETS, results=summary))
 
 
 if __name__ == "__main__":

@@ -37,14 +37,26 @@ def tiny_dict(**ga):
     return data
 
 
-def other_version(tmp_path, existing_run):
+def other_version(tmp_path, existing_run, name="old", **changes):
+    """A copy of the run whose run.json has `changes` (a None value removes the field)."""
     import shutil
 
-    path = tmp_path / "old"
+    path = tmp_path / name
     shutil.copytree(existing_run, path)
-    manifest = json.loads((path / "run.json").read_text())
-    (path / "run.json").write_text(json.dumps({**manifest, "version": 0}))
+    manifest = {**json.loads((path / "run.json").read_text()), "version": 0, **changes}
+    (path / "run.json").write_text(json.dumps({k: v for k, v in manifest.items() if v is not None}))
     return path
+
+
+def test_a_run_of_the_threefry_engine_opens_but_is_not_resumed(tmp_path, existing_run, capsys):
+    """Runs made before the counter-based noise (no `engine` in run.json) are analysed, never continued."""
+    from tt_jax.archive import open_run
+
+    old = other_version(tmp_path, existing_run, "engine1", version=1, engine=None)
+    run = open_run(old)
+    a, b = run.elites(run.generations[-1])
+    assert a.shape[0] == run.config.ga.elites
+    assert_refused(main, ["--resume", "--out", str(old)], "engine 1", capsys, old)
 
 
 def bad_inputs(tmp_path, existing_run):
@@ -66,7 +78,7 @@ def bad_inputs(tmp_path, existing_run):
         "resume other config": (["--resume", "--config", write_config(tmp_path, tiny_dict(population=5))],
                                 "differs"),
         "resume other seed": (["--resume", "--seed", "9"], "differs"),
-        "resume other integrator": (["--resume", "--integrator", "exact"], "differs"),
+        "resume other integrator": (["--resume", "--integrator", "rk4"], "differs"),
         "unknown integrator": (["--integrator", "euler"], "invalid choice"),
         "not a folder": (["--out", write_config(tmp_path, {})], "not an empty folder"),
         "zero generations": (["--generations", "0"], "generations"),

@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT = """
@@ -35,3 +37,19 @@ def test_one_and_two_devices_give_the_same_fitness():
     one, two = run_on(1), run_on(2)
     assert one.pop("devices") == 1 and two.pop("devices") == 2
     assert one == two
+
+
+@pytest.mark.parametrize("order", ["tt_jax first", "jax first", "jax used first"])
+def test_one_device_per_core_whatever_the_import_order(order):
+    """Importing jax before tt_jax (the usual order in a notebook) still gives the devices; only a JAX
+    computation before tt_jax's import fixes the count, and then one line says how to get the faster setting."""
+    first = {"tt_jax first": "import tt_jax, jax", "jax first": "import jax, tt_jax",
+             "jax used first": "import jax; jax.numpy.zeros(1).block_until_ready(); import tt_jax"}[order]
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"} | {"TT_JAX_CPU_DEVICES": "2", "JAX_PLATFORMS": "cpu"}
+    out = subprocess.run([sys.executable, "-c", f"{first}; print(len(jax.devices()))"], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=120, check=True)
+    said = [line for line in out.stderr.splitlines() if line.startswith("tt_jax:")]
+    if order == "jax used first":
+        assert out.stdout.split() == ["1"] and len(said) == 1 and "import tt_jax before" in said[0]
+    else:
+        assert out.stdout.split() == ["2"] and not said

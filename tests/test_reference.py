@@ -3,14 +3,17 @@
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from tt_jax import game, network, reference, vehicle
 from tt_jax.config import Config
 
-CONFIG = Config()
+INTEGRATORS = pytest.mark.parametrize("integrator", ["rk4", "exact"])  # the reference is textbook RK4
 
 
-def test_vehicle_matches_reference_for_the_same_forces():
+@INTEGRATORS
+def test_vehicle_matches_reference_for_the_same_forces(integrator):
+    CONFIG = Config().replace(vehicle={"integrator": integrator})
     rng = np.random.default_rng(0)
     n = 64
     state = np.stack([rng.uniform(-50, 50, n), rng.uniform(-50, 50, n), rng.uniform(-3, 3, n),
@@ -24,7 +27,9 @@ def test_vehicle_matches_reference_for_the_same_forces():
         np.testing.assert_allclose(np.array(getattr(ours, name)), state[i], rtol=1e-4, atol=2e-3, err_msg=name)
 
 
-def test_games_match_reference_before_chaos_sets_in():
+@INTEGRATORS
+def test_games_match_reference_before_chaos_sets_in(integrator):
+    CONFIG = Config().replace(vehicle={"integrator": integrator})
     n, steps = 16, 40
     genomes = network.random_genomes(jax.random.PRNGKey(3), 2 * n, CONFIG.network)
     keys = jax.random.split(jax.random.PRNGKey(4), n)

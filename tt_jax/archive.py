@@ -1,6 +1,6 @@
 """The run folder: config, metrics log, and an orbax CheckpointManager holding elites and the resume state.
 
-    RUN/run.json        format, version, seed, genome size, and the machines that computed it (computed_on)
+    RUN/run.json        format, version, engine, seed, genome size, and the machines that computed it (computed_on)
     RUN/config.json     the Config the run was made with
     RUN/metrics.jsonl   one line of metrics per generation (pandas.read_json(path, lines=True))
     RUN/steps/<N>/      one orbax step after N generations: the populations to resume from, plus the elites,
@@ -27,6 +27,10 @@ from tt_jax.config import Config, ConfigError
 
 FORMAT = "tt-jax-run"
 VERSION = 1
+# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/noise.py) and the
+# elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
+# analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
+ENGINE = 2
 STEPS = "steps"
 METRICS = "metrics.jsonl"
 
@@ -150,7 +154,7 @@ class Writer:
     def create(cls, path: Path, config: Config, seed: int, genome_size: int) -> "Writer":
         path.mkdir(parents=True, exist_ok=True)
         _write_atomic(path / "config.json", config.to_json() + "\n")
-        manifest = dict(format=FORMAT, version=VERSION, seed=seed, genome_size=genome_size,
+        manifest = dict(format=FORMAT, version=VERSION, engine=ENGINE, seed=seed, genome_size=genome_size,
                         computed_on=[dict(from_generation=0, **computed_on())])
         _write_manifest(path, manifest)
         return cls(path, config, seed)

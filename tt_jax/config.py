@@ -32,7 +32,7 @@ class VehicleParams:
     substeps: int = 100  # Delta T_2 = substeps * Delta T_1, one neural (game) step
     force_max: float = 5.0  # motor output z in (0, 1) maps to f = force_max (2 z - 1)
     unroll: int = 10  # Runge-Kutta sub-steps per loop iteration: speed only, results are unchanged
-    integrator: str = "rk4"  # "rk4" (the paper's) or "exact" (closed form, see vehicle.exact_advance)
+    integrator: str = "exact"  # "exact" (closed form of eqs. 1-2, vehicle.exact_advance) or "rk4" (the paper's)
     exact_intervals: int = 1  # the exact integrator's Gauss-Legendre sub-intervals per neural step
     exact_nodes: int = 7  # and nodes per sub-interval (1 x 7 agrees with RK4 to 6e-7 relative, docs/model.md)
 

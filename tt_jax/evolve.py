@@ -131,6 +131,11 @@ def open_for_writing(out: Path, config: Config | None, seed: int | None, resume:
         if not archive.is_run(out):
             raise ArchiveError(f"--resume: {out} holds no run to resume; start one without --resume")
         manifest = archive.read_manifest(out)
+        if manifest.get("engine", 1) != archive.ENGINE:
+            raise ArchiveError(
+                f"--resume: {out} was computed by tt-jax engine {manifest.get('engine', 1)} (threefry sensor noise); "
+                f"this is engine {archive.ENGINE} (counter-based noise), which would continue it with other noise: "
+                "analyse it as it is, or start a new run in another --out")
         saved = archive.read_config(out)
         requested = (config or saved).replace(**overrides)
         if _model_part(requested) != _model_part(saved):
@@ -351,7 +356,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint-every", type=_positive_int, default=None,
                    help=f"generations per archive step (default {defaults.checkpoint_every})")
     p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
-                   help="vehicle integrator: the paper's RK4 (default) or the closed form")
+                   help="vehicle integrator: the closed form of eqs. (1)-(2) (default) or the paper's RK4 (about 5x slower)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     multi = p.add_argument_group("several processes, one run (jax.distributed; see README)")
     multi.add_argument("--coordinator", default=None, metavar="HOST:PORT",
