@@ -27,9 +27,11 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--population", type=int, default=15)
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--integrator", choices=("rk4", "exact"), default="rk4",
+                   help="the engine's integrator (default rk4, the reference's own method)")
     args = p.parse_args()
     P = args.population
-    config = Config().replace(ga={"population": P, "elites": min(4, P)})
+    config = Config().replace(ga={"population": P, "elites": min(4, P)}, vehicle={"integrator": args.integrator})
     pops = network.random_genomes(jax.random.PRNGKey(0), 2 * P, config.network)
     pop_a, pop_b = pops[:P], pops[P:]
     work = P * P * sum(config.game.episode_lengths) * config.vehicle.substeps * 2
@@ -47,7 +49,7 @@ def main() -> None:
     numpy_s = time.perf_counter() - start
 
     result = dict(
-        benchmark="engine_vs_numpy", machine=machine(), population=P, episode_lengths=list(config.game.episode_lengths),
+        benchmark="engine_vs_numpy", machine=machine(), integrator=args.integrator, population=P, episode_lengths=list(config.game.episode_lengths),
         agent_rk4_steps_per_generation=work,
         engine=dict(**engine, agent_rk4_steps_per_s=work / engine["median_s"]),
         numpy_reference=dict(seconds_per_generation=numpy_s, agent_rk4_steps_per_s=work / numpy_s),

@@ -1,6 +1,6 @@
 """Peak memory (RSS) of an evolution run at the paper's settings.
 
-    python benchmarks/memory.py [--generations 5] [--integrator rk4]
+    python benchmarks/memory.py [--generations 5] [--integrator exact|rk4]
 
 Runs scripts/evolve.py in a child process into a temporary folder and reads the child's peak resident set
 size from the operating system (getrusage of the children). Writes benchmarks/results/memory.json.
@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--generations", type=int, default=5)
-    p.add_argument("--integrator", choices=("rk4", "exact"), default="rk4")
+    p.add_argument("--integrator", choices=("rk4", "exact"), default="exact")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()

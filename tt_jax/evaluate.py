@@ -108,9 +108,11 @@ def play_generation(pops_a, pops_b, keys, config: Config, mesh: Mesh | None = No
 def score(games: fitness.GameSummary, config: Config) -> Evaluation:
     """Fitness from the games: F_a = (1/P) sum_b mean_T (s1 F_turn + s2 F_predict), eq. (7).
 
-    The Evaluator calls this outside the compiled games, op by op on host arrays: compiled together with them,
-    XLA fuses and simplifies the arithmetic differently for different batch sizes and device counts, and the
-    last bit of a fitness would then depend on how many runs or devices shared the call."""
+    The Evaluator calls this outside the compiled games, in NumPy on the host's float32 arrays: the same IEEE
+    operations as XLA's, with nothing to compile, and never fused or reordered differently for different batch
+    sizes and device counts (compiled with the games, the last bit of a fitness depended on how many runs or
+    devices shared the call)."""
+    games = jax.tree.map(np.asarray, games)
     mean_over_lengths = pair_scores(games, config)  # [..., P_a, P_b]
     return Evaluation(fitness_a=_mean(mean_over_lengths, axis=-1), fitness_b=_mean(mean_over_lengths, axis=-2),
                       games=games)
@@ -122,12 +124,12 @@ def pair_scores(games: fitness.GameSummary, config: Config):
 
 
 def _mean(x, axis: int):
-    """Mean over a short axis, summed in index order (jnp.mean may pick its order by the whole array's shape)."""
-    parts = jnp.moveaxis(x, axis, 0)
+    """Mean over a short axis, summed in index order (a library mean may pick its order by the array's shape)."""
+    parts = np.moveaxis(np.asarray(x), axis, 0)
     total = parts[0]
     for part in parts[1:]:
         total = total + part
-    return total / parts.shape[0]
+    return total / np.float32(parts.shape[0])
 
 
 def _sharded_games(genomes_a, genomes_b, keys, config: Config, mesh: Mesh | None):
