@@ -20,7 +20,7 @@ def machine() -> dict:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    from tt_jax.archive import computed_on  # platform, device kind, jax: what run.json records too
+    from tt_jax.run.archive import computed_on  # platform, device kind, jax: what run.json records too
 
     return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), **computed_on(),
                 devices=[str(d) for d in jax.devices()], python=platform.python_version())

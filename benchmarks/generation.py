@@ -36,9 +36,9 @@ def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
     import tt_jax  # noqa: F401  (before any JAX computation: picks the number of CPU devices)
 
     import jax
-    from tt_jax import network
+    from tt_jax.model import network
     from tt_jax.config import Config
-    from tt_jax.evaluate import Evaluator
+    from tt_jax.batch.evaluate import Evaluator
 
     sys.path.insert(0, str(Path(__file__).parent))
     from common import timed

@@ -21,9 +21,10 @@ import jax
 import numpy as np
 
 from common import write
-from tt_jax import archive, network
+from tt_jax.batch.evaluate import Evaluator
 from tt_jax.config import Config
-from tt_jax.evaluate import Evaluator
+from tt_jax.model import network
+from tt_jax.run import archive
 
 
 def one_generation(P: int) -> dict:

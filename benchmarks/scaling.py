@@ -19,9 +19,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from common import machine, result_path, timed, write
-from tt_jax import network
+from tt_jax.batch.evaluate import Evaluator
 from tt_jax.config import Config
-from tt_jax.evaluate import Evaluator
+from tt_jax.model import network
 
 
 def seconds_per_generation(config: Config, repeats: int) -> dict:

@@ -1,8 +1,9 @@
-"""python scripts/animate.py RUN [options]: see --help."""
+#!/usr/bin/env python
+"""python scripts/animate.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import animate_main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(animate_main())
+    sys.exit(main("animate", sys.argv[1:]))

@@ -1,8 +1,9 @@
-"""python scripts/diversity.py RUN [RUN ...] --out DIR: see --help."""
+#!/usr/bin/env python
+"""python scripts/diversity.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import diversity_main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(diversity_main())
+    sys.exit(main("diversity", sys.argv[1:]))

@@ -1,9 +1,9 @@
 #!/usr/bin/env python
-"""Co-evolve turn-taking agents: python scripts/evolve.py --seed 0 (see --help)."""
+"""python scripts/evolve.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.evolve import main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main("evolve", sys.argv[1:]))

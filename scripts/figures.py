@@ -1,8 +1,9 @@
-"""python scripts/figures.py RUN [options]: see --help."""
+#!/usr/bin/env python
+"""python scripts/figures.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import figures_main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(figures_main())
+    sys.exit(main("figures", sys.argv[1:]))

@@ -1,8 +1,9 @@
-"""python scripts/targets.py RUN [RUN ...] --out DIR: see --help."""
+#!/usr/bin/env python
+"""python scripts/targets.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import targets_main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(targets_main())
+    sys.exit(main("targets", sys.argv[1:]))

@@ -1,8 +1,9 @@
-"""python scripts/trails.py RUN [options]: see --help."""
+#!/usr/bin/env python
+"""python scripts/trails.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main("trails"))
+    sys.exit(main("trails", sys.argv[1:]))

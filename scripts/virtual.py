@@ -1,8 +1,9 @@
-"""python scripts/virtual.py RUN [options]: see --help."""
+#!/usr/bin/env python
+"""python scripts/virtual.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 
-from tt_jax.analysis.cli import main
+from tt_jax.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main("virtual"))
+    sys.exit(main("virtual", sys.argv[1:]))

@@ -9,9 +9,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax import archive, game, replay
-from tt_jax.analysis import cli, coupling, lyapunov, noise, prediction, trails, virtual
-from tt_jax.evolve import evolve
+from tt_jax.analysis import coupling, lyapunov, noise, prediction, trails, virtual
+from tt_jax.cli import analysis as cli
+from tt_jax.batch import replay
+from tt_jax.model import game
+from tt_jax.run import archive
+from tt_jax.run.evolve import evolve
 
 from conftest import assert_refused, damage_step, tiny_config
 
@@ -21,7 +24,7 @@ CONFIG = tiny_config(generations=8, checkpoint_every=4)
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory):
     path = tmp_path_factory.mktemp("analysis") / "run"
-    evolve(path, CONFIG, seed=3, progress=False)
+    evolve(path, config=CONFIG, seed=3)
     return path
 
 
@@ -88,7 +91,7 @@ def test_a_recorded_partner_replays_the_live_game_exactly(run_folder, target, un
 def test_against_recording_ignores_what_a_does_to_b():
     config = CONFIG
     key_a, key_b = jax.random.split(jax.random.PRNGKey(1))
-    from tt_jax import network
+    from tt_jax.model import network
 
     a, b = (network.random_genomes(k, 2, config.network) for k in (key_a, key_b))
     live = game.rollout(a[0], b[0], jnp.zeros((40, 2, 3)), config, record=True)
@@ -209,7 +212,7 @@ def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, caps
 
 def test_diversity_compares_structures(run_folder, tmp_path):
     other = tmp_path / "one"
-    evolve(other, tiny_config(generations=8, checkpoint_every=4, structure="one_population"), seed=3, progress=False)
+    evolve(other, config=tiny_config(generations=8, checkpoint_every=4, structure="one_population"), seed=3)
     assert cli.diversity_main([str(run_folder), str(other), "--out", str(tmp_path / "d"), "--steps", "60",
                                "--generations", "every:4"]) == 0
     result = json.loads((tmp_path / "d" / "diversity.json").read_text())

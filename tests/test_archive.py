@@ -4,9 +4,10 @@ import shutil
 import numpy as np
 import pytest
 
-from tt_jax import archive, network
-from tt_jax.archive import ArchiveError
-from tt_jax.evolve import evolve
+from tt_jax.model import network
+from tt_jax.run import archive
+from tt_jax.run.archive import ArchiveError
+from tt_jax.run.evolve import evolve
 
 from conftest import damage_step, tiny_config
 
@@ -27,7 +28,7 @@ def contents(path):
 def reference(tmp_path_factory):
     """An uninterrupted 10-generation run."""
     path = tmp_path_factory.mktemp("ref") / "run"
-    result = evolve(path, tiny_config(generations=10), seed=3, progress=False)
+    result = evolve(path, config=tiny_config(generations=10), seed=3)
     assert result.generations == 10 and result.evaluator_traces == 1
     return path
 
@@ -60,16 +61,16 @@ def test_elites_survive_into_the_next_population(reference):
 
 
 def test_same_seed_same_archive(reference, tmp_path):
-    evolve(tmp_path / "again", tiny_config(generations=10), seed=3, progress=False)
+    evolve(tmp_path / "again", config=tiny_config(generations=10), seed=3)
     assert contents(tmp_path / "again") == contents(reference)
-    evolve(tmp_path / "other", tiny_config(generations=10), seed=4, progress=False)
+    evolve(tmp_path / "other", config=tiny_config(generations=10), seed=4)
     assert contents(tmp_path / "other")["elites9"] != contents(reference)["elites9"]
 
 
 def test_resume_after_a_clean_stop_gives_the_same_archive(reference, tmp_path):
     path = tmp_path / "run"
-    evolve(path, tiny_config(generations=5), seed=3, progress=False)  # stops mid-chunk: steps 4, 5
-    result = evolve(path, resume=True, generations=10, progress=False)
+    evolve(path, config=tiny_config(generations=5), seed=3)  # stops mid-chunk: steps 4, 5
+    result = evolve(path, resume=True, generations=10)
     assert result.generations == 10
     assert contents(path) == contents(reference)
 
@@ -82,7 +83,7 @@ def test_resume_after_a_crash_gives_the_same_archive(reference, tmp_path):
     lines = (path / "metrics.jsonl").read_text().splitlines(keepends=True)
     (path / "metrics.jsonl").write_text("".join(lines[:6]))  # even fewer lines than step 8 covers
     assert archive.open_run(path).generations.tolist() == list(range(8))
-    evolve(path, resume=True, progress=False)
+    evolve(path, resume=True)
     assert contents(path) == contents(reference)
 
 
@@ -114,19 +115,18 @@ def test_archive_is_compact(reference):
 
 
 def test_seeds_batched_in_one_program_write_the_single_seed_archives(reference, tmp_path):
-    from tt_jax.evolve import evolve_many
+    from tt_jax.run.evolve import evolve_many
 
-    results = evolve_many([tmp_path / "s3", tmp_path / "s5"], tiny_config(generations=10), seeds=[3, 5],
-                          progress=False)
+    results = evolve_many([tmp_path / "s3", tmp_path / "s5"], config=tiny_config(generations=10), seeds=[3, 5])
     assert [r.generations for r in results] == [10, 10] and results[0].evaluator_traces == 1
     assert contents(tmp_path / "s3") == contents(reference)
-    evolve(tmp_path / "single5", tiny_config(generations=10), seed=5, progress=False)
+    evolve(tmp_path / "single5", config=tiny_config(generations=10), seed=5)
     assert contents(tmp_path / "s5") == contents(tmp_path / "single5")
 
 
 def test_relative_run_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    evolve("checkpoints/seed0", tiny_config(generations=5), seed=0, progress=False)
+    evolve("checkpoints/seed0", config=tiny_config(generations=5), seed=0)
     assert archive.open_run("checkpoints/seed0").generations.tolist() == list(range(5))
 
 
@@ -135,7 +135,7 @@ def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsy
     path = tmp_path / "run"
     shutil.copytree(reference, path)
     damage_step(path, 10, damage)
-    evolve(path, resume=True, progress=False)
+    evolve(path, resume=True)
     err = capsys.readouterr().err
     if damage != "delete":
         assert err.count("warning:") == 1 and "resuming from generation 8" in err
@@ -145,15 +145,15 @@ def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsy
 
 def test_resume_on_another_machine_is_warned_and_recorded(reference, tmp_path, capsys):
     path = tmp_path / "run"
-    evolve(path, tiny_config(generations=5), seed=3, progress=False)
+    evolve(path, config=tiny_config(generations=5), seed=3)
     manifest = json.loads((path / "run.json").read_text())
     here = manifest["computed_on"]
     assert here == [dict(from_generation=0, **archive.computed_on())]
-    evolve(path, resume=True, generations=8, progress=False)  # the same machine: nothing to say or record
+    evolve(path, resume=True, generations=8)  # the same machine: nothing to say or record
     assert json.loads((path / "run.json").read_text()) == manifest and "warning" not in capsys.readouterr().err
     gpu = dict(from_generation=0, platform="gpu", device_kind="NVIDIA H100 80GB HBM3", jax="0.10.2")
     (path / "run.json").write_text(json.dumps({**manifest, "computed_on": [gpu]}))  # as if begun on a GPU
-    evolve(path, resume=True, generations=10, progress=False)
+    evolve(path, resume=True, generations=10)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "generations 0-7 were computed on gpu (NVIDIA H100" in err[0]
     assert json.loads((path / "run.json").read_text())["computed_on"] == [gpu, {**here[0], "from_generation": 8}]

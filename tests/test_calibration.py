@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tt_jax import calibration
+from tt_jax.analysis import calibration
 
 from conftest import snapshot, tiny_config
 

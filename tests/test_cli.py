@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from tt_jax import archive
-from tt_jax.evolve import evolve, main
+from tt_jax.run import archive
+from tt_jax.cli.evolve import main
+from tt_jax.run.evolve import evolve
 
 from conftest import assert_refused, snapshot, tiny_config
 
@@ -21,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def existing_run(tmp_path_factory):
     path = tmp_path_factory.mktemp("cli") / "run"
-    evolve(path, tiny_config(), seed=0, progress=False)
+    evolve(path, config=tiny_config(), seed=0)
     return path
 
 
@@ -50,7 +51,7 @@ def other_version(tmp_path, existing_run, name="old", **changes):
 
 def test_a_run_of_the_threefry_engine_opens_but_is_not_resumed(tmp_path, existing_run, capsys):
     """Runs made before the counter-based noise (no `engine` in run.json) are analysed, never continued."""
-    from tt_jax.archive import open_run
+    from tt_jax.run.archive import open_run
 
     old = other_version(tmp_path, existing_run, "engine1", version=1, engine=None)
     run = open_run(old)

@@ -8,8 +8,8 @@ import sys
 import time
 from pathlib import Path
 
-from tt_jax import archive
-from tt_jax.evolve import evolve
+from tt_jax.run import archive
+from tt_jax.run.evolve import evolve
 
 from conftest import tiny_config
 from test_archive import contents
@@ -79,7 +79,7 @@ def test_random_sigkills_lose_nothing(tmp_path):
     print(f"{kills} kills, {in_save} during a save, landed with these generations archived: {landed}")
     assert len(set(landed)) >= 5, landed  # the kills landed at many points of the run
     assert in_save >= 1
-    evolve(tmp_path / "reference", config.replace(ga={"generations": total}), seed=2, progress=False)
+    evolve(tmp_path / "reference", config=config.replace(ga={"generations": total}), seed=2)
     assert archive.open_run(out).steps == archive.open_run(tmp_path / "reference").steps
     assert contents(out) == contents(tmp_path / "reference")
 
@@ -87,8 +87,8 @@ def test_random_sigkills_lose_nothing(tmp_path):
 def test_non_finite_fitness_stops_the_run_without_archiving_it(tmp_path, monkeypatch, capsys):
     import numpy as np
 
-    from tt_jax import evaluate
-    from tt_jax.evolve import main
+    from tt_jax.batch import evaluate
+    from tt_jax.cli.evolve import main
 
     real = evaluate.Evaluator.__call__
     calls = []

@@ -1,8 +1,8 @@
 import jax.numpy as jnp
 import pytest
 
-from tt_jax import fitness
 from tt_jax.config import FitnessParams
+from tt_jax.model import fitness
 
 
 def flags(text):

@@ -3,9 +3,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax import archive, ga
+from tt_jax import ga
 from tt_jax.config import Config, ConfigError, GAParams
-from tt_jax.evolve import evolve
+from tt_jax.run import archive
+from tt_jax.run.evolve import evolve
 
 from conftest import tiny_config
 
@@ -36,7 +37,7 @@ def test_mutation_schedules():
 
 
 def test_one_population_plays_itself(tmp_path):
-    evolve(tmp_path / "run", tiny_config(structure="one_population"), seed=0, progress=False)
+    evolve(tmp_path / "run", config=tiny_config(structure="one_population"), seed=0)
     run = archive.open_run(tmp_path / "run")
     for g in run.generations:
         a, b = run.elites(g)
@@ -49,7 +50,7 @@ def test_one_population_plays_itself(tmp_path):
 
 def test_same_genome_selects_both_halves_together(tmp_path):
     config = tiny_config(structure="same_genome", population=6, elites=2)
-    evolve(tmp_path / "run", config, seed=0, progress=False)
+    evolve(tmp_path / "run", config=config, seed=0)
     run = archive.open_run(tmp_path / "run")
     last = run.generations[-1]
     fa, fb = run.fitness(last)

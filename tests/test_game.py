@@ -3,8 +3,8 @@ import jax.numpy as jnp
 import numpy as np
 import chex
 
-from tt_jax import game, network
 from tt_jax.config import Config
+from tt_jax.model import game, network
 
 CONFIG = Config().replace(vehicle={"substeps": 20})
 

@@ -1,12 +1,49 @@
-"""The elitist GA of paper section 3.1: keep the best E of P, refill the rest with mutated copies of them."""
+"""The elitist GA of paper section 3.1 as a state and a pure step, for S independent runs at once.
+
+    state = init(seeds, config)                       # generation 0: random populations
+    keys = generation_keys(state)                     # [S, 3]: the evaluation's noise, A's and B's mutations
+    ev = evaluator(state.pops_a, state.pops_b, keys[:, 0])
+    state, record = tell(state, ev, config)           # selection, elites, the next populations, the metrics
+
+`tell` holds all of the population-structure logic (paper section 4.1); the host loop (`tt_jax.run.evolve`)
+only evaluates, archives, reports and handles signals. Randomness: one key per run; generation g uses
+fold_in(evolution_key, g), split into the evaluation's noise and the two populations' mutations, so a resumed
+run draws exactly what an uninterrupted one would have.
+"""
 
 from __future__ import annotations
 
+import functools
+from typing import NamedTuple
+
 import jax
 import jax.numpy as jnp
+import numpy as np
 import optax
 
-from tt_jax.config import GAParams
+from tt_jax.batch.evaluate import Evaluation, pair_scores
+from tt_jax.config import Config, GAParams
+from tt_jax.model import fitness, network
+
+
+class GAState(NamedTuple):
+    """What the GA carries from one generation to the next, for S runs (leading axis S)."""
+
+    generation: int  # g: generations done
+    pops_a: np.ndarray  # [S, P, D]
+    pops_b: np.ndarray  # [S, P, D] (the same array as pops_a for ga.structure = "one_population")
+    evolution_keys: np.ndarray  # [S, 2]: generation g draws from fold_in(key, g)
+
+
+class GenerationRecord(NamedTuple):
+    """What the archive keeps of generation g, for S runs."""
+
+    generation: int
+    elites_a: np.ndarray  # [S, E, D], best first
+    elites_b: np.ndarray
+    fitness_a: np.ndarray  # [S, P], best first (the fitness the population was ranked by)
+    fitness_b: np.ndarray
+    metrics: list[dict]  # one line of metrics.jsonl per run
 
 
 def mutation_schedule(params: GAParams) -> optax.Schedule:
@@ -33,3 +70,100 @@ def reproduce(key, elites: jax.Array, population: int, rate: float, sigma) -> ja
     mask = jax.random.bernoulli(key_mask, rate, parents.shape)
     noise = sigma * jax.random.normal(key_noise, parents.shape, elites.dtype)
     return jnp.concatenate([elites, parents + jnp.where(mask, noise, 0.0)])
+
+
+def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
+    """(key for the initial populations, key that generation g folds its number into)."""
+    root = jax.random.PRNGKey(seed)
+    return jax.random.fold_in(root, 0), jax.random.fold_in(root, 1)
+
+
+def initial_populations(seed: int, config: Config) -> tuple[jax.Array, jax.Array]:
+    key_a, key_b = jax.random.split(run_keys(seed)[0])
+    P = config.ga.population
+    pop_a, pop_b = network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
+    return (pop_a, pop_a) if config.ga.structure == "one_population" else (pop_a, pop_b)
+
+
+def init(seeds, config: Config, generation: int = 0, pops=None) -> GAState:
+    """The state of runs with these seeds: at generation 0 from their random populations, or, to resume, at
+    `generation` with the populations `pops` = (pops_a, pops_b) [S, P, D] restored from their archives."""
+    if pops is None:
+        initial = [initial_populations(seed, config) for seed in seeds]
+        pops = tuple(np.stack([np.asarray(p[i]) for p in initial]) for i in (0, 1))
+    keys = np.stack([np.asarray(run_keys(seed)[1]) for seed in seeds])
+    return GAState(int(generation), np.asarray(pops[0]), np.asarray(pops[1]), keys)
+
+
+def generation_keys(state: GAState) -> np.ndarray:
+    """[S, 3, 2]: each run's keys for generation g's noise and for the mutations of A and of B."""
+    return np.stack([np.asarray(jax.random.split(jax.random.fold_in(k, state.generation), 3))
+                     for k in state.evolution_keys])
+
+
+def selection_fitness(ev: Evaluation, config: Config) -> tuple[np.ndarray, np.ndarray]:
+    """The fitness each population is ranked by, for the population structures of paper section 4.1:
+    - two_populations (the paper's): F_a of eq. (7) for A, and likewise for B;
+    - one_population: one population plays itself (A = B, self-play included); an agent's fitness is the
+      mean of its F as player a and as player b;
+    - same_genome: genome i carries both networks (A_i, B_i), which play only each other; its fitness is that
+      pair's score (averaged over the episode lengths), the same for both halves, so they are selected together.
+    """
+    structure = config.ga.structure
+    if structure == "one_population":
+        f = (np.asarray(ev.fitness_a) + np.asarray(ev.fitness_b)) / 2
+        return f, f
+    if structure == "same_genome":
+        f = np.diagonal(np.asarray(pair_scores(ev.games, config)), axis1=-2, axis2=-1)
+        return f, f
+    return np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
+
+
+def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
+    """The per-generation line of metrics.jsonl for one run (deterministic: no wall-clock figures)."""
+    fa, fb = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
+    ia, ib = int(rank(ev.fitness_a)[0]), int(rank(ev.fitness_b)[0])
+    tp = np.asarray(ev.turn_performance)
+    pair = jax.tree.map(lambda x: np.asarray(x)[ia, ib], ev.games)
+    return dict(
+        best_fitness_a=fa[ia], best_fitness_b=fb[ib],
+        mean_fitness_a=fa.mean(), mean_fitness_b=fb.mean(),
+        turn_performance_a=tp[ia].mean(),  # the best A against all of B
+        turn_performance_b=tp[:, ib].mean(),
+        pair_turn_performance=tp[ia, ib],  # best A against best B, mean over episode lengths
+        pair_switches=pair.switches.mean(),
+        pair_mean_hold=np.mean(fitness.mean_hold(pair)),
+        pair_turn_share_a=np.mean(fitness.turn_share_a(pair)),
+        mutation_sigma=sigma,
+    )
+
+
+def tell(state: GAState, ev: Evaluation, config: Config) -> tuple[GAState, GenerationRecord]:
+    """Generation g's evaluation [S, ...] of state's populations turned into the state of generation g + 1 and
+    the record of generation g: rank by the structure's selection fitness, keep the elites, breed the rest."""
+    keys = generation_keys(state)
+    sigma = float(mutation_schedule(config.ga)(state.generation))
+    rate, E = config.ga.mutation_rate, config.ga.elites
+    fit_a, fit_b = selection_fitness(ev, config)
+    ev = ev._replace(fitness_a=fit_a, fitness_b=fit_b)
+    elites_a, fit_a, pops_a = map(np.asarray, _next_generation(state.pops_a, fit_a, keys[:, 1], sigma, rate, E))
+    if config.ga.structure == "one_population":  # B is A: one population, bred once
+        elites_b, fit_b, pops_b = elites_a, fit_a, pops_a
+    else:  # same_genome: equal fitness ranks both halves alike, so a child's halves share their parent
+        elites_b, fit_b, pops_b = map(np.asarray, _next_generation(state.pops_b, fit_b, keys[:, 2], sigma, rate, E))
+    metrics = [generation_metrics(jax.tree.map(lambda x: np.asarray(x)[i], ev), sigma)
+               for i in range(len(state.evolution_keys))]
+    record = GenerationRecord(state.generation, elites_a, elites_b, fit_a, fit_b, metrics)
+    return state._replace(generation=state.generation + 1, pops_a=pops_a, pops_b=pops_b), record
+
+
+@functools.partial(jax.jit, static_argnames="n_elites")
+def _next_generation(pops, fit, key, sigma, rate, n_elites: int):
+    """(elites best first, fitness best first, next population), for every run: leading axis S."""
+    return jax.vmap(lambda p, f, k: _breed(p, f, k, sigma, rate, n_elites))(pops, fit, key)
+
+
+def _breed(pop, fit, key, sigma, rate, n_elites: int):
+    order = rank(fit)
+    elites = pop[order][:n_elites]
+    return elites, fit[order], reproduce(key, elites, pop.shape[0], rate, sigma)

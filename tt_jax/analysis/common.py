@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.archive import ArchiveError, Run
+from tt_jax.run.archive import ArchiveError, Run
 
 
 def parse_generations(text: str, run: Run) -> list[int]:

@@ -7,8 +7,8 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-from tt_jax import replay
 from tt_jax.analysis.common import figure
+from tt_jax.batch import replay
 
 
 def coupling_matrix(best_a, best_b, config, steps: int, noise_amplitude: float, repeats: int, seed: int = 0,

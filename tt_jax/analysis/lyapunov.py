@@ -17,9 +17,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import game, network, replay
+from tt_jax.analysis import targets
 from tt_jax.analysis.common import figure
 from tt_jax.analysis.trails import trails
+from tt_jax.model import game, network
 
 
 def largest_lyapunov(step, state, steps: int, key, transient: int = 0):
@@ -78,7 +79,7 @@ def covered_area(positions, cell: float) -> float:
 
 def label(switches: float, lam: float, min_switches: float, lambda_threshold: float, share_a: float = 0.5) -> str:
     """No turn-taking: fewer than min_switches role switches, or one agent above 70 % of the turn time."""
-    if not replay.takes_turns(switches, share_a, min_switches):
+    if not targets.takes_turns(switches, share_a, min_switches):
         return "no turn-taking"
     return "chaotic" if lam > lambda_threshold else "regular"
 

@@ -8,8 +8,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import replay
+from tt_jax.analysis import targets
 from tt_jax.analysis.common import figure
+from tt_jax.batch import replay
 
 
 def noise_sweep(genomes_a, genomes_b, config, levels, repeats: int, steps: int, seed: int = 0) -> dict:
@@ -34,8 +35,8 @@ def noise_induced(sweep: dict, levels, tp_threshold: float, min_switches: float)
     tp, sw, share = (np.mean(sweep[k], axis=-1) for k in ("turn_performance", "switches", "turn_share_a"))
     out = []
     for i in range(tp.shape[0]):
-        balanced = replay.balanced(share[i])
-        taking = (tp[i] >= tp_threshold) & replay.takes_turns(sw[i], share[i], min_switches)
+        balanced = targets.balanced(share[i])
+        taking = (tp[i] >= tp_threshold) & targets.takes_turns(sw[i], share[i], min_switches)
         one_sided = bool(not balanced[0] or tp[i, 0] == 0)
         induced = (not taking[0]) and bool(taking[1:].any())
         critical = float(levels[1 + int(np.argmax(taking[1:]))]) if induced else None

@@ -8,8 +8,9 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-from tt_jax import fitness, replay
 from tt_jax.analysis.common import figure
+from tt_jax.batch import replay
+from tt_jax.model import fitness
 
 
 def prediction_at_switches(genomes_a, genomes_b, config, steps: int, window: int, permutations: int,

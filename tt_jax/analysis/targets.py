@@ -13,8 +13,24 @@ import json
 
 import numpy as np
 
-from tt_jax import replay
+from tt_jax.batch import replay
 from tt_jax.config import Config
+
+# The targets' test of a pair's noise-free game (the turn-taking issue): at least MIN_SWITCHES role switches,
+# and neither agent holding more than MAX_SHARE of the turn time.
+MIN_SWITCHES = 6.0
+MAX_SHARE = 0.7
+
+
+def balanced(turn_share_a):
+    """Neither agent holds more than MAX_SHARE of the turn time (works on arrays)."""
+    return np.maximum(turn_share_a, 1 - np.asarray(turn_share_a)) <= MAX_SHARE
+
+
+def takes_turns(switches, turn_share_a, min_switches: float = MIN_SWITCHES):
+    """The targets' test: enough role switches, and balanced (works on arrays)."""
+    return (np.asarray(switches) >= min_switches) & balanced(turn_share_a)
+
 
 
 def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
@@ -34,8 +50,8 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
         noise_free_turn_share_a=share,
         noise_free_mean_hold=float(free.mean_hold[0]),
         tp_target=bool(len(reached)),
-        switch_target=bool(free.switches[0] >= replay.MIN_SWITCHES),
-        share_target=bool(replay.balanced(share)),
+        switch_target=bool(free.switches[0] >= MIN_SWITCHES),
+        share_target=bool(balanced(share)),
     )
 
 
@@ -49,7 +65,7 @@ def export_pairs(run, generations, path) -> None:
 
 def load_pairs(path) -> dict:
     """{'generations', 'genomes_a' [G, D], 'genomes_b' [G, D], 'config': Config, 'seed'} from export_pairs'
-    file: replay with tt_jax.game.play(d['genomes_a'][i], d['genomes_b'][i], key, d['config'], 1000)."""
+    file: replay with tt_jax.model.game.play(d['genomes_a'][i], d['genomes_b'][i], key, d['config'], 1000)."""
     with np.load(path) as f:
         return dict(generations=f["generations"], genomes_a=f["genomes_a"], genomes_b=f["genomes_b"],
                     config=Config.from_json(str(f["config"])), seed=int(f["seed"]))

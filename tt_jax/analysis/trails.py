@@ -7,8 +7,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import fitness, replay
 from tt_jax.analysis.common import figure
+from tt_jax.batch import replay
+from tt_jax.model import fitness
 
 
 def switch_steps(turn_a, turn_b, min_hold: int) -> np.ndarray:

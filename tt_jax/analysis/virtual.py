@@ -15,8 +15,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import fitness, game, network, sensors, vehicle
 from tt_jax.analysis.common import figure
+from tt_jax.model import fitness, game, network, sensors, vehicle
 
 
 def against_recording(genome_a, recorded_b: vehicle.VehicleState, perturbation, config) -> game.Trace:

@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax import archive, replay
+from tt_jax.analysis import targets
 from tt_jax.config import Config, ConfigError
-from tt_jax.evolve import evolve_many
+from tt_jax.run import archive
+from tt_jax.run.evolve import evolve_many
 
 
 def load_sweep(path) -> tuple[Config, dict[str, Config]]:
@@ -39,26 +40,24 @@ def load_sweep(path) -> tuple[Config, dict[str, Config]]:
 
 
 def score_run(path, window: int = 50, steps: int = 1000) -> dict:
-    """A finished run's outcome: the mean of the last `window` generations' best-pair metrics (noisy, as in
-    evolution) and the final best pair's noise-free game of `steps` steps."""
+    """A finished run's outcome: the targets of its last generation (`targets.measure`: the noisy turn
+    performance over the last `window` generations and the final best pair's noise-free game of `steps`
+    steps), with the best turn performance reached and the last generations' switches and holding times."""
     run = archive.open_run(path)
+    last = len(run.generations) - 1
+    m = targets.measure(run, last, window, steps)
     h = run.history()
-    last = slice(max(0, len(run.generations) - window), None)
-    a, b = run.elites(run.generations[-1])
-    free = replay.best_pair_statistics(a[0], b[0], run.config, steps=steps)
-    share = float(free.turn_share_a[0])
+    recent = slice(max(0, last + 1 - window), None)
     return dict(
-        seed=run.seed,
-        generations=int(len(run.generations)),
-        pair_turn_performance=float(np.mean(h["pair_turn_performance"][last])),
+        seed=m["seed"],
+        generations=last + 1,
+        pair_turn_performance=m["turn_performance"],
         best_pair_turn_performance=float(np.max(h["pair_turn_performance"])),
-        pair_switches=float(np.mean(h["pair_switches"][last])),
-        pair_mean_hold=float(np.mean(h["pair_mean_hold"][last])),
-        noise_free_turn_performance=float(free.turn_performance[0]),
-        noise_free_switches=float(free.switches[0]),
-        noise_free_turn_share_a=share,
-        noise_free_mean_hold=float(free.mean_hold[0]),
-        turn_taking=bool(replay.takes_turns(free.switches[0], share)),
+        pair_switches=float(np.mean(h["pair_switches"][recent])),
+        pair_mean_hold=float(np.mean(h["pair_mean_hold"][recent])),
+        **{k: m[k] for k in ("noise_free_turn_performance", "noise_free_switches", "noise_free_turn_share_a",
+                             "noise_free_mean_hold")},
+        turn_taking=bool(targets.takes_turns(m["noise_free_switches"], m["noise_free_turn_share_a"])),
     )
 
 
@@ -67,7 +66,16 @@ def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = Fa
     started = [archive.is_run(o) for o in outs]
     if any(started) and not all(started):
         raise ConfigError(f"some runs of variant {name} in {out} exist and some do not; delete {out / name}")
-    results = evolve_many(outs, config, list(seeds), resume=all(started), progress=progress)
+    bar = None
+    if progress:
+        from tt_jax.cli.evolve import ProgressBar  # noqa: the optional bar of the command line
+
+        bar = ProgressBar(enabled=True)
+    try:
+        results = evolve_many(outs, config=config, seeds=list(seeds), resume=all(started), on_generation=bar)
+    finally:
+        if bar is not None:
+            bar.close()
     if results[0].interrupted:  # scored only when complete; started again, the sweep resumes these runs
         raise KeyboardInterrupt
     return [score_run(o) for o in outs]

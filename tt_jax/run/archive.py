@@ -27,7 +27,7 @@ from tt_jax.config import Config, ConfigError
 
 FORMAT = "tt-jax-run"
 VERSION = 1
-# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/noise.py) and the
+# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/model/noise.py) and the
 # elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
 # analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
 ENGINE = 2
@@ -72,7 +72,7 @@ def _manager(path: Path, read_only: bool):
 def computed_on() -> dict:
     """What a resumed run must run on to stay bitwise equal to an uninterrupted one: XLA compiles the same
     program to different arithmetic for another platform or device, and JAX versions change the compiled code.
-    (The number of devices and processes does not matter: see tt_jax.evaluate.)"""
+    (The number of devices and processes does not matter: see tt_jax.batch.evaluate.)"""
     device = jax.devices()[0]
     return dict(platform=device.platform, device_kind=device.device_kind, jax=jax.__version__)
 

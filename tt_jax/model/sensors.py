@@ -12,9 +12,9 @@ from typing import NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import fastmath
 from tt_jax.config import GameParams, NetworkParams
-from tt_jax.vehicle import VehicleState
+from tt_jax.model import fastmath
+from tt_jax.model.vehicle import VehicleState
 
 wrap = fastmath.wrap  # an angle mapped into [-pi, pi]
 

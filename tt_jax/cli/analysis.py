@@ -6,61 +6,24 @@ JSON beside the numbers; the model's own numbers always come from the run's conf
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from tt_jax import replay
-from tt_jax.analysis import common
-from tt_jax.archive import ArchiveError, open_run
+from tt_jax.analysis import common, targets as targets_
+from tt_jax.cli.args import Parser, floats, guarded, ints, non_negative_float, non_negative_int, options_record, positive_int
 from tt_jax.config import ConfigError
-from tt_jax.evolve import _Parser, _non_negative_int, _positive_int
-
-
-def _floats(text: str) -> list[float]:
-    """'0.01,0.05' or 'A:B:N' (N evenly spaced values from A to B)."""
-    try:
-        if text.count(":") == 2:
-            low, high, n = text.split(":")
-            values = np.linspace(float(low), float(high), int(n)).tolist()
-        else:
-            values = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers like 0.01,0.05 or 0:0.3:16, got {text!r}")
-    if not values or not all(np.isfinite(values)) or min(values) < 0:
-        raise argparse.ArgumentTypeError(f"expected finite numbers >= 0, got {text!r}")
-    return values
-
-
-def _ints(text: str) -> list[int]:
-    try:
-        values = [int(x) for x in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected whole numbers like 100,340, got {text!r}")
-    if min(values) < 0:
-        raise argparse.ArgumentTypeError(f"expected numbers >= 0, got {text!r}")
-    return values
-
-
-def _probability(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}")
-    if not np.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return value
+from tt_jax.run.archive import ArchiveError, open_run
 
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
-    p = _Parser(prog=f"{name}.py", description=description)
+    p = Parser(prog=f"{name}.py", description=description)
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, default=None, help="folder for the results (default RUN/analysis)")
     p.add_argument("--generations", default=generations_default,
                    help=f"archived generations: last, all, every:K, A-B:S or a list (default {generations_default})")
-    p.add_argument("--steps", type=_positive_int, default=1000, help="steps per game (default 1000)")
-    p.add_argument("--seed", type=_non_negative_int, default=0, help="seed of the analysis's own randomness")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the analysis's own randomness")
     return p
 
 
@@ -189,54 +152,54 @@ def evolution(run, args):
 
 
 def _add_noise_options(p):
-    p.add_argument("--levels", type=_floats, default=_floats("0:0.3:16"),
+    p.add_argument("--levels", type=floats, default=floats("0:0.3:16"),
                    help="noise amplitudes, a list or A:B:N (default 0:0.3:16; 0 is always included)")
-    p.add_argument("--repeats", type=_positive_int, default=16, help="noise seeds per level (default 16)")
-    p.add_argument("--tp-threshold", type=_probability, default=0.1,
+    p.add_argument("--repeats", type=positive_int, default=16, help="noise seeds per level (default 16)")
+    p.add_argument("--tp-threshold", type=non_negative_float, default=0.1,
                    help="mean turn performance that counts as turn-taking (default 0.1)")
-    p.add_argument("--min-switches", type=_probability, default=replay.MIN_SWITCHES,
+    p.add_argument("--min-switches", type=non_negative_float, default=targets_.MIN_SWITCHES,
                    help="mean role switches that count as turn-taking (default 6, as the targets)")
 
 
 ANALYSES = {
     "trails": (trails, "Best pair's trails with and without sensor noise (paper 4.1).", "last",
-               lambda p: p.add_argument("--noise", type=_probability, default=None,
+               lambda p: p.add_argument("--noise", type=non_negative_float, default=None,
                                         help="noise amplitude of the noisy trail (default: the run's sensor_noise)")),
     "noise": (noise, "Turn performance against noise strength; noise-induced turn-taking (paper 4.1).", "last",
               _add_noise_options),
     "prediction": (prediction, "Prediction error around role switches (paper 4.2).", "last",
-                   lambda p: (p.add_argument("--window", type=_positive_int, default=10,
+                   lambda p: (p.add_argument("--window", type=positive_int, default=10,
                                              help="steps either side of a switch (default 10)"),
-                              p.add_argument("--permutations", type=_positive_int, default=1000,
+                              p.add_argument("--permutations", type=positive_int, default=1000,
                                              help="random placements of the switches for the p-value (default 1000)"))),
     "virtual": (virtual, "Live against recorded (virtual) partner under perturbation (paper 4.3).", "last",
-                lambda p: (p.add_argument("--times", type=_ints, default=[340], help="kick steps (default 340)"),
+                lambda p: (p.add_argument("--times", type=ints, default=[340], help="kick steps (default 340)"),
                            p.add_argument("--target", choices=("trail", "senses"), default="trail",
                                           help="displace B (live) / its recorded trail (virtual), the paper's; "
                                                "or kick A's inputs (default trail)"),
-                           p.add_argument("--strengths", type=_floats, default=None,
+                           p.add_argument("--strengths", type=floats, default=None,
                                           help="displacements of B in distance units (default 0.1,1,5), or kick "
                                                "sizes on A's inputs with --target senses (default 0.01,0.03,0.1)"),
-                           p.add_argument("--repeats", type=_positive_int, default=16,
+                           p.add_argument("--repeats", type=positive_int, default=16,
                                           help="random kick directions per time and strength (default 16)"))),
     "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",
                  lambda p: (p.add_argument("--generations-b", default=None,
                                            help="B's generations (default: as --generations)"),
-                            p.add_argument("--focus-a", type=_non_negative_int, default=None,
+                            p.add_argument("--focus-a", type=non_negative_int, default=None,
                                            help="A generation whose row is plotted (default the last)"),
-                            p.add_argument("--focus-b", type=_non_negative_int, default=None,
+                            p.add_argument("--focus-b", type=non_negative_int, default=None,
                                            help="B generation whose column is plotted (default the last)"),
-                            p.add_argument("--noise", type=_probability, default=0.0, help="sensor noise (default 0)"),
-                            p.add_argument("--repeats", type=_positive_int, default=1,
+                            p.add_argument("--noise", type=non_negative_float, default=0.0, help="sensor noise (default 0)"),
+                            p.add_argument("--repeats", type=positive_int, default=1,
                                            help="noise seeds per pairing (default 1)"))),
     "classify": (classify, "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
                  "of the coupled system, switch-interval CV, area covered).", "every:50",
-                 lambda p: (p.add_argument("--transient", type=_non_negative_int, default=200,
+                 lambda p: (p.add_argument("--transient", type=non_negative_int, default=200,
                                            help="steps before the exponent is measured (default 200)"),
-                            p.add_argument("--min-switches", type=_probability, default=replay.MIN_SWITCHES,
+                            p.add_argument("--min-switches", type=non_negative_float, default=targets_.MIN_SWITCHES,
                                            help="fewer role switches than this, or one agent above 70 %% of "
                                                 "the turn time: no turn-taking (default 6)"),
-                            p.add_argument("--lambda-threshold", type=_probability, default=0.01,
+                            p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
                                            help="exponent per step above which a pair is chaotic (default 0.01)"))),
     "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",
                   "every:8", lambda p: None),
@@ -253,8 +216,7 @@ def parser(name: str) -> argparse.ArgumentParser:
 def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
     analyse = ANALYSES[name][0]
     numbers, figures, line = analyse(run, args)
-    options = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
-    numbers = dict(run=str(run.path), seed=run.seed, options=options, **numbers)
+    numbers = dict(run=str(run.path), seed=run.seed, options=options_record(args), **numbers)
     if isinstance(figures, tuple):  # several figures: NAME.json, NAME_1.png, ...
         paths = common.write_results(out, name, numbers)
         paths += [common.write_figure(out, f"{name}_{i}", fig) for i, fig in enumerate(figures, 1)]
@@ -264,29 +226,30 @@ def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
 
 def main(name: str, argv=None) -> int:
     args = parser(name).parse_args(argv)
-    try:
+
+    def body() -> int:
         run = open_run(args.run)
         out = args.out if args.out is not None else run.path / "analysis"
         paths, line = run_analysis(name, run, args, out)
-    except (ArchiveError, ConfigError) as err:
-        print(f"{name}.py: error: {err}", file=sys.stderr)
-        return 2
-    print(line)
-    print("wrote " + ", ".join(map(str, paths)))
-    return 0
+        print(line)
+        print("wrote " + ", ".join(map(str, paths)))
+        return 0
+
+    return guarded(f"{name}.py", body)
 
 
 def animate_main(argv=None) -> int:
-    p = _Parser(prog="animate.py", description="Animate the best pair of one generation: both agents, their rear "
-                "scopes and trails (GIF with Pillow; MP4 needs ffmpeg).")
+    p = Parser(prog="animate.py", description="Animate the best pair of one generation: both agents, their rear "
+               "scopes and trails (GIF with Pillow; MP4 needs ffmpeg).")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--generation", default="last", help="archived generation (default last)")
-    p.add_argument("--steps", type=_positive_int, default=500, help="steps of the game (default 500)")
-    p.add_argument("--every", type=_positive_int, default=5, help="steps per frame (default 5)")
-    p.add_argument("--noise", type=_probability, default=0.0, help="sensor noise amplitude (default 0)")
+    p.add_argument("--steps", type=positive_int, default=500, help="steps of the game (default 500)")
+    p.add_argument("--every", type=positive_int, default=5, help="steps per frame (default 5)")
+    p.add_argument("--noise", type=non_negative_float, default=0.0, help="sensor noise amplitude (default 0)")
     p.add_argument("--out", type=Path, default=None, help="output .gif or .mp4 (default RUN/analysis/animation_G.gif)")
     args = p.parse_args(argv)
-    try:
+
+    def body() -> int:
         from tt_jax.analysis import animate, trails
 
         if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
@@ -302,24 +265,24 @@ def animate_main(argv=None) -> int:
         out = args.out if args.out is not None else run.path / "analysis" / f"animation_{g}.gif"
         out.parent.mkdir(parents=True, exist_ok=True)
         frames = animate.animate(one, run.config, out, every=args.every)
-    except (ArchiveError, ConfigError) as err:
-        print(f"animate.py: error: {err}", file=sys.stderr)
-        return 2
-    print(f"wrote {out} ({frames} frames of generation {g})")
-    return 0
+        print(f"wrote {out} ({frames} frames of generation {g})")
+        return 0
+
+    return guarded("animate.py", body)
 
 
 FIGURES = ("evolution", "trails", "noise", "prediction", "virtual", "coupling", "classify")
 
 
 def figures_main(argv=None) -> int:
-    p = _Parser(prog="figures.py", description="Every analysis of a run with its default options, numbers and "
-                "figures into one folder (" + ", ".join(FIGURES) + ").")
+    p = Parser(prog="figures.py", description="Every analysis of a run with its default options, numbers and "
+               "figures into one folder (" + ", ".join(FIGURES) + ").")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, required=True, help="folder for every NAME.json and NAME.png")
     p.add_argument("--only", default=None, help="comma-separated subset of: " + ", ".join(FIGURES))
     args = p.parse_args(argv)
-    try:
+
+    def body() -> int:
         names = args.only.split(",") if args.only else list(FIGURES)
         unknown = [n for n in names if n not in FIGURES]
         if unknown:
@@ -329,65 +292,62 @@ def figures_main(argv=None) -> int:
             options = parser(name).parse_args([str(args.run), "--out", str(args.out)])
             paths, line = run_analysis(name, run, options, args.out)
             print(f"{name}: {line}", flush=True)
-    except (ArchiveError, ConfigError) as err:
-        print(f"figures.py: error: {err}", file=sys.stderr)
-        return 2
-    print(f"figures in {args.out}")
-    return 0
+        print(f"figures in {args.out}")
+        return 0
+
+    return guarded("figures.py", body)
 
 
 def diversity_main(argv=None) -> int:
-    p = _Parser(prog="diversity.py", description="Compare the behavioural diversity of runs, e.g. of the three "
-                "population structures (ga.structure), on one common scale.")
+    p = Parser(prog="diversity.py", description="Compare the behavioural diversity of runs, e.g. of the three "
+               "population structures (ga.structure), on one common scale.")
     p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
     p.add_argument("--out", type=Path, required=True, help="folder for diversity.json and diversity.png")
     p.add_argument("--generations", default="every:20",
                    help="generations of each run whose best pairs are described (default every:20)")
-    p.add_argument("--steps", type=_positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     args = p.parse_args(argv)
-    try:
+
+    def body() -> int:
         from tt_jax.analysis import diversity
 
         runs = [open_run(path) for path in args.runs]
         result = diversity.compare(runs, args.generations, args.steps)
-        result["options"] = {k: (str(v) if isinstance(v, Path) else [str(x) for x in v] if isinstance(v, list) else v)
-                             for k, v in vars(args).items()}
+        result["options"] = options_record(args)
         paths = common.write_results(args.out, "diversity", result, diversity.plot(result))
-    except (ArchiveError, ConfigError) as err:
-        print(f"diversity.py: error: {err}", file=sys.stderr)
-        return 2
-    print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
-    print("wrote " + ", ".join(map(str, paths)))
-    return 0
+        print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
+        print("wrote " + ", ".join(map(str, paths)))
+        return 0
+
+    return guarded("diversity.py", body)
 
 
 def targets_main(argv=None) -> int:
-    p = _Parser(prog="targets.py", description="Measure the turn-taking targets of runs at one generation and "
-                "export the best pairs of chosen generations (a small .npz per run).")
+    p = Parser(prog="targets.py", description="Measure the turn-taking targets of runs at one generation and "
+               "export the best pairs of chosen generations (a small .npz per run).")
     p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
-    p.add_argument("--generation", type=_non_negative_int, default=None,
+    p.add_argument("--generation", type=non_negative_int, default=None,
                    help="generation to measure (default each run's last)")
     p.add_argument("--export", default="every:8", help="generations whose best pairs are exported (default every:8)")
     p.add_argument("--out", type=Path, required=True, help="folder for targets.json and best_pairs_seed<N>.npz")
     args = p.parse_args(argv)
-    try:
-        from tt_jax.analysis import targets
 
+    def body() -> int:
         rows = []
         for path in args.runs:
             run = open_run(path)
             g = len(run.generations) - 1 if args.generation is None else args.generation
             common.parse_generations(str(g), run)  # refuses an unarchived generation
-            rows.append(dict(run=str(path), **targets.measure(run, g)))
+            rows.append(dict(run=str(path), **targets_.measure(run, g)))
             args.out.mkdir(parents=True, exist_ok=True)
-            targets.export_pairs(run, common.parse_generations(args.export, run), args.out / f"best_pairs_seed{run.seed}.npz")
-        targets.write_summary(rows, args.out / "targets.json")
-    except (ArchiveError, ConfigError) as err:
-        print(f"targets.py: error: {err}", file=sys.stderr)
-        return 2
-    for r in rows:
-        print(f"seed {r['seed']} gen {r['generation']}: tp {r['turn_performance']:.3f} (0.5 first at "
-              f"{r['first_generation_tp_0_5']}), noise-free {r['noise_free_switches']:.0f} switches, "
-              f"share A {r['noise_free_turn_share_a']:.2f}")
-    print(f"wrote {args.out / 'targets.json'}")
-    return 0
+            targets_.export_pairs(run, common.parse_generations(args.export, run),
+                                  args.out / f"best_pairs_seed{run.seed}.npz")
+        targets_.write_summary(rows, args.out / "targets.json")
+        for r in rows:
+            print(f"seed {r['seed']} gen {r['generation']}: tp {r['turn_performance']:.3f} (0.5 first at "
+                  f"{r['first_generation_tp_0_5']}), noise-free {r['noise_free_switches']:.0f} switches, "
+                  f"share A {r['noise_free_turn_share_a']:.2f}")
+        print(f"wrote {args.out / 'targets.json'}")
+        return 0
+
+    return guarded("targets.py", body)

@@ -20,8 +20,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
-from tt_jax import distributed, fitness, game, network, noise
 from tt_jax.config import Config
+from tt_jax.model import fitness, game, network, noise
+from tt_jax.run import distributed
 
 
 class Evaluation(NamedTuple):
@@ -56,7 +57,7 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
         return noise.at_step(keys, t, 2, network.N_INPUT, amplitude)
 
     def play(weights, state, keys, start, end):
-        # Each step draws the next step's noise (tt_jax.noise) and carries it: XLA then writes it once, where
+        # Each step draws the next step's noise (tt_jax.model.noise) and carries it: XLA then writes it once, where
         # drawn inside the step it was fused into, and recomputed by, each of the network's uses of an input.
         def one_step(carry, t):
             s, noise_t = carry

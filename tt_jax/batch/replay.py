@@ -13,8 +13,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import fitness, game
 from tt_jax.config import Config
+from tt_jax.model import fitness, game
 
 
 @functools.partial(jax.jit, static_argnames=("config", "steps", "record"))
@@ -23,22 +23,6 @@ def play_pairs(genomes_a, genomes_b, keys, noise_amplitude, config: Config, step
     amplitude [N] (0 for a noise-free game). Returns a Trace with fields [N, steps]."""
     noise = jax.vmap(lambda k, amp: game.sensor_noise(k, steps, amp))(keys, noise_amplitude)
     return jax.vmap(lambda a, b, z: game.rollout(a, b, z, config, record))(genomes_a, genomes_b, noise)
-
-
-# The targets' test of a pair's noise-free game (the turn-taking issue): at least MIN_SWITCHES role switches,
-# and neither agent holding more than MAX_SHARE of the turn time.
-MIN_SWITCHES = 6.0
-MAX_SHARE = 0.7
-
-
-def balanced(turn_share_a):
-    """Neither agent holds more than MAX_SHARE of the turn time (works on arrays)."""
-    return np.maximum(turn_share_a, 1 - np.asarray(turn_share_a)) <= MAX_SHARE
-
-
-def takes_turns(switches, turn_share_a, min_switches: float = MIN_SWITCHES):
-    """The targets' test: enough role switches, and balanced (works on arrays)."""
-    return (np.asarray(switches) >= min_switches) & balanced(turn_share_a)
 
 
 class PairStatistics(NamedTuple):

@@ -18,8 +18,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax import fastmath
 from tt_jax.config import VehicleParams
+from tt_jax.model import fastmath
 
 
 class VehicleState(NamedTuple):

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tt_jax import network
 from tt_jax.config import Config
+from tt_jax.model import network
 
 
 def _weights(genomes: np.ndarray, config: Config) -> dict[str, np.ndarray]:

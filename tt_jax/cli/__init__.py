@@ -1,0 +1,29 @@
+"""Every command line of tt-jax, behind one argument layer (`args`). `scripts/NAME.py` are shims that call
+`main("NAME")`; the same entry points are importable, e.g. `tt_jax.cli.main("trails", ["RUN"])`."""
+
+from __future__ import annotations
+
+import sys
+
+ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
+COMMANDS = ("evolve", "calibrate", "animate", "figures", "diversity", "targets") + ANALYSES
+
+
+def main(name: str, argv: list[str] | None = None) -> int:
+    """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments)."""
+    argv = sys.argv[1:] if argv is None else argv
+    if name == "evolve":
+        from tt_jax.cli.evolve import main as command
+    elif name == "calibrate":
+        from tt_jax.cli.calibrate import main as command
+    elif name in ANALYSES:
+        from tt_jax.cli import analysis
+
+        return analysis.main(name, argv)
+    elif name in COMMANDS:
+        from tt_jax.cli import analysis
+
+        command = getattr(analysis, f"{name}_main")
+    else:
+        raise ValueError(f"no command {name!r}; known: {', '.join(COMMANDS)}")
+    return command(argv)

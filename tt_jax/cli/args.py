@@ -1,0 +1,117 @@
+"""The argument layer every command line shares: a parser whose errors are one line, argument types, and the
+one wrapper that turns tt-jax's errors into one line and an exit code (2 for bad input)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+import numpy as np
+
+from tt_jax.config import ConfigError
+from tt_jax.run.archive import ArchiveError
+from tt_jax.run.evolve import EvolutionError
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line and exit code 2, as for every other bad input
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None) -> int:
+    """body() under tt-jax's contract: a ConfigError or ArchiveError (bad input) is one line on stderr and exit
+    code 2, an EvolutionError (the run cannot go on) one line and 1; Ctrl-C prints `interrupted` and gives 130
+    where the command says what it means, else it propagates."""
+    try:
+        return body()
+    except (ConfigError, ArchiveError) as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return 2
+    except EvolutionError as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        if interrupted is None:
+            raise
+        print(interrupted, file=sys.stderr)
+        return 130
+
+
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    value = non_negative_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}")
+    if not np.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
+def seed_list(text: str) -> list[int]:
+    """'0-7', '0,3,5' or a mix: distinct seeds >= 0."""
+    seeds = []
+    for part in text.split(","):
+        low, _, high = part.partition("-")
+        try:
+            first, last = int(low), int(high or low)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
+        if first < 0 or last < first:
+            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
+        seeds.extend(range(first, last + 1))
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"seed listed twice in {text!r}")
+    return seeds
+
+
+def floats(text: str) -> list[float]:
+    """'0.01,0.05' or 'A:B:N' (N evenly spaced values from A to B), each finite and >= 0."""
+    try:
+        if text.count(":") == 2:
+            low, high, n = text.split(":")
+            values = np.linspace(float(low), float(high), int(n)).tolist()
+        else:
+            values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers like 0.01,0.05 or 0:0.3:16, got {text!r}")
+    if not values or not all(np.isfinite(values)) or min(values) < 0:
+        raise argparse.ArgumentTypeError(f"expected finite numbers >= 0, got {text!r}")
+    return values
+
+
+def ints(text: str) -> list[int]:
+    """'100,340': whole numbers >= 0."""
+    try:
+        values = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected whole numbers like 100,340, got {text!r}")
+    if min(values) < 0:
+        raise argparse.ArgumentTypeError(f"expected numbers >= 0, got {text!r}")
+    return values
+
+
+def options_record(args) -> dict:
+    """The parsed options as JSON-ready values, paths as the user gave them."""
+    def plain(v):
+        if isinstance(v, list):
+            return [plain(x) for x in v]
+        return str(v) if not isinstance(v, (int, float, str, bool, type(None))) else v
+    return {k: plain(v) for k, v in vars(args).items()}

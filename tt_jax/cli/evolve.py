@@ -1,0 +1,115 @@
+"""`scripts/evolve.py`: co-evolve, resume, several seeds or several processes (see --help)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int, seed_list
+from tt_jax.config import Config, ConfigError
+from tt_jax.run import distributed
+from tt_jax.run.evolve import evolve_many
+
+
+def parser() -> Parser:
+    defaults = Config().ga
+    p = Parser(prog="evolve.py", description="Co-evolve two populations of turn-taking agents "
+               "(Iizuka & Ikegami 2004) and archive every generation's elites.")
+    seed = p.add_mutually_exclusive_group()
+    seed.add_argument("--seed", type=non_negative_int, default=None, help="run seed (default 0)")
+    seed.add_argument("--seeds", type=seed_list, default=None,
+                      help="several independent runs in one program, e.g. 0-7 or 0,3,5: each writes "
+                           "OUT/seed<N> (OUT defaults to checkpoints), exactly as a single-seed run would")
+    p.add_argument("--generations", type=positive_int, default=None,
+                   help=f"total generations of the run (default: the config's, {defaults.generations})")
+    p.add_argument("--out", type=Path, default=None,
+                   help="run folder (default checkpoints/seed<SEED>); with --seeds, the folder of the runs' folders")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out where it stopped")
+    p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run)")
+    p.add_argument("--checkpoint-every", type=positive_int, default=None,
+                   help=f"generations per archive step (default {defaults.checkpoint_every})")
+    p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
+                   help="vehicle integrator: the closed form of eqs. (1)-(2) (default) or the paper's RK4 "
+                        "(about 13x slower)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    multi = p.add_argument_group("several processes, one run (jax.distributed; see README)")
+    multi.add_argument("--coordinator", default=None, metavar="HOST:PORT",
+                       help="address of process 0's coordinator, e.g. 127.0.0.1:12355")
+    multi.add_argument("--num-processes", type=positive_int, default=None, help="how many processes share the run")
+    multi.add_argument("--process-id", type=non_negative_int, default=None, help="this process's index (0 writes)")
+    return p
+
+
+def start_distributed(args) -> None:
+    given = [x is not None for x in (args.coordinator, args.num_processes, args.process_id)]
+    if not any(given):
+        return
+    if not all(given):
+        raise ConfigError("--coordinator, --num-processes and --process-id go together; give all three")
+    if args.process_id >= args.num_processes:
+        raise ConfigError(f"--process-id {args.process_id} must be below --num-processes {args.num_processes}")
+    host, _, port = args.coordinator.rpartition(":")
+    if not host or not port.isdigit():
+        raise ConfigError(f"--coordinator must be HOST:PORT, got {args.coordinator!r}")
+    distributed.initialize(args.coordinator, args.num_processes, args.process_id)
+
+
+class ProgressBar:
+    """The `on_generation` callback of the command line: a tqdm bar with the generation, the best fitness and
+    turn performance of each population (means over the runs of one call), created at the first report."""
+
+    def __init__(self, enabled: bool):
+        self.enabled, self.bar = enabled, None
+
+    def __call__(self, done: int, total: int, metrics: list[dict]) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=done - 1, unit="gen", file=sys.stderr, dynamic_ncols=True,
+                            desc="evolve")
+        mean = lambda name: sum(m[name] for m in metrics) / len(metrics)
+        self.bar.update(1)
+        self.bar.set_postfix(fA=f"{mean('best_fitness_a'):.3f}", fB=f"{mean('best_fitness_b'):.3f}",
+                             tpA=f"{mean('turn_performance_a'):.3f}", tpB=f"{mean('turn_performance_b'):.3f}",
+                             refresh=False)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    progress = ProgressBar(enabled=not args.no_progress)
+
+    def body() -> int:
+        start_distributed(args)
+        progress.enabled = progress.enabled and distributed.is_writer()
+        config = Config.load(args.config) if args.config is not None else None
+        if args.seeds is not None:
+            seeds = args.seeds
+            outs = [(args.out or Path("checkpoints")) / f"seed{s}" for s in seeds]
+        else:
+            seeds = [args.seed]
+            outs = [args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"]
+        try:
+            results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,
+                                  generations=args.generations, checkpoint_every=args.checkpoint_every,
+                                  integrator=args.integrator, on_generation=progress)
+        finally:
+            progress.close()
+        where = ", ".join(str(r.path) for r in results)
+        again = f"--seeds {','.join(map(str, seeds))}" + (f" --out {args.out}" if args.out else "") \
+            if args.seeds is not None else f"--out {results[0].path}"
+        if results[0].interrupted:
+            print(f"interrupted after {results[0].generations} generations; results in {where} "
+                  f"(continue with: python scripts/evolve.py --resume {again})")
+            return 130
+        print(f"{results[0].generations} generations; results in {where} "
+              f"(load with tt_jax.run.archive.open_run({str(results[0].path)!r}))")
+        return 0
+
+    return guarded("evolve.py", body, interrupted="\nevolve.py: stopped at once; resume with --resume "
+                                                  "(work since the last step is recomputed)")
