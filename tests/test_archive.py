@@ -1,5 +1,6 @@
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -158,3 +159,30 @@ def test_resume_on_another_machine_is_warned_and_recorded(reference, tmp_path, c
     assert len(err) == 1 and "generations 0-7 were computed on gpu (NVIDIA H100" in err[0]
     assert json.loads((path / "run.json").read_text())["computed_on"] == [gpu, {**here[0], "from_generation": 8}]
     assert contents(path) == contents(reference)  # a warning, not a refusal: the run goes on as before
+
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+@pytest.mark.parametrize("structure", ["two_populations", "one_population", "same_genome"])
+def test_archives_are_bitwise_those_made_before_the_ga_state_refactor(structure, tmp_path):
+    """tests/fixtures holds archives made by the code before the GA state and the pure step (issue 13), one per
+    population structure; today's code must write them again byte for byte (every elite, fitness, population
+    and metrics line). XLA may compile differently on another platform or JAX version: then the comparison
+    would be about the compiler, not the GA, and the test says so and skips."""
+    fixture = FIXTURES / f"archive_{structure}"
+    made = json.loads((fixture / "run.json").read_text())["computed_on"][0]
+    here = archive.computed_on()
+    if (made["platform"], made["jax"]) != (here["platform"], here["jax"]):
+        pytest.skip(f"fixture made on {made['platform']} with JAX {made['jax']}, this is {here['platform']} "
+                    f"with JAX {here['jax']}")
+    evolve(tmp_path / "run", config=tiny_config(structure=structure), seed=3)
+
+    def raw(path):
+        data = contents(path)
+        run = archive.open_run(path)
+        for g in run.generations:  # bytes, so that even a sign of zero counts
+            data[f"bytes{g}"] = [x.tobytes() for x in (*run.elites(g), *run.fitness(g))]
+        return data
+
+    assert raw(tmp_path / "run") == raw(fixture)

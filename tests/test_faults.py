@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tt_jax.run import archive
 from tt_jax.run.evolve import evolve
 
@@ -84,11 +86,18 @@ def test_random_sigkills_lose_nothing(tmp_path):
     assert contents(out) == contents(tmp_path / "reference")
 
 
-def test_non_finite_fitness_stops_the_run_without_archiving_it(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("process", ["writer", "non-writer"])
+def test_non_finite_fitness_stops_the_run_without_archiving_it(process, tmp_path, monkeypatch, capsys):
+    """The same one line on the writing process and on a process that writes nothing (jax.distributed, process
+    id > 0), which once raised an IndexError instead (its list of writers is empty)."""
     import numpy as np
 
     from tt_jax.batch import evaluate
     from tt_jax.cli.evolve import main
+    from tt_jax.run import distributed
+
+    if process == "non-writer":
+        monkeypatch.setattr(distributed, "is_writer", lambda: False)
 
     real = evaluate.Evaluator.__call__
     calls = []
@@ -107,6 +116,9 @@ def test_non_finite_fitness_stops_the_run_without_archiving_it(tmp_path, monkeyp
     assert main(["--config", str(config), "--out", str(out), "--no-progress"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "non-finite fitness at generation 6" in err[0] and "generation 4" in err[0]
+    if process == "non-writer":
+        assert not (out / "run.json").exists()  # a process that does not write never touches the folder
+        return
     run = archive.open_run(out)
     assert run.generations.tolist() == [0, 1, 2, 3]  # nothing of generation 6, nor of 4-5 whose step never came
     assert all(np.isfinite(run.fitness(g)[0]).all() for g in run.generations)
