@@ -233,3 +233,27 @@ def test_targets_and_exported_pairs_replay(run_folder, tmp_path):
     np.testing.assert_array_equal(pairs["genomes_a"][1], run.elites(7)[0][0])
     free = replay.best_pair_statistics(pairs["genomes_a"][1], pairs["genomes_b"][1], pairs["config"], steps=1000)
     assert rows[0]["noise_free_switches"] == free.switches[0]
+
+
+def test_analyses_leave_the_callers_matplotlib_backend_alone(tmp_path):
+    """Importing and running an analysis in a notebook must not switch the notebook's backend (no
+    matplotlib.use, no pyplot state): checked in a fresh interpreter whose backend was chosen first."""
+    script = f"""
+import matplotlib
+matplotlib.use("svg")
+import tt_jax.analysis.trails as t, tt_jax.analysis.common as common, jax
+from tt_jax.config import Config
+from tt_jax.model import network
+import sys
+config = Config().replace(vehicle={{"substeps": 10}})
+g = network.random_genomes(jax.random.PRNGKey(0), 2, config.network)
+result = t.trails(g[:1], g[1:], config, 30, 0.0)
+common.write_figure(__import__("pathlib").Path(r"{tmp_path}"), "trails", t.plot(result, [0]))
+print(matplotlib.get_backend(), "pyplot" in sys.modules)
+"""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True)
+    assert out.stdout.split() == ["svg", "False"]
+    assert (tmp_path / "trails.png").stat().st_size > 1000

@@ -52,7 +52,4 @@ def animate(result: dict, config, path, every: int = 5, tail: int = 200, fps: in
     anim = animation.FuncAnimation(fig, draw, frames=frames, blit=False)
     writer = animation.PillowWriter(fps=fps) if str(path).endswith(".gif") else animation.FFMpegWriter(fps=fps)
     anim.save(str(path), writer=writer)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
     return len(frames)

@@ -77,20 +77,17 @@ def write_results(out: Path, name: str, numbers: dict, figure=None) -> list[Path
 
 
 def write_figure(out: Path, name: str, figure) -> Path:
-    import matplotlib.pyplot as plt
-
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{name}.png"
     figure.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(figure)
     return path
 
 
-def figure(*args, **kwargs):
-    """A matplotlib figure that never needs a screen."""
-    import matplotlib
+def figure(*args, figsize=None, **kwargs):
+    """(figure, axes) like `plt.subplots`, but a bare `matplotlib.figure.Figure`: no pyplot, no backend chosen,
+    nothing registered globally, so an analysis imported in a notebook leaves the notebook's plotting as it was
+    (show one there with `display(fig)`); saving draws it with Agg."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(*args, **kwargs)
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kwargs)
