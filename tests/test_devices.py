@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # subprocesses: `pytest -m "not slow"` skips them while developing
+
 ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT = """

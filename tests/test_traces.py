@@ -1,6 +1,7 @@
 """The compiled entry points trace once per shape: new genomes, keys, noise or perturbations of the same shape
 reuse the compiled program (jumanji's pattern: chex.assert_max_traces around the function under jax.jit)."""
 
+
 import chex
 import jax
 import jax.numpy as jnp

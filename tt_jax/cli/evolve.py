@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 
+from tt_jax.cli import supervise
 from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int, seed_list
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import distributed
@@ -37,13 +39,17 @@ def parser() -> Parser:
                        help="address of process 0's coordinator, e.g. 127.0.0.1:12355")
     multi.add_argument("--num-processes", type=positive_int, default=None, help="how many processes share the run")
     multi.add_argument("--process-id", type=non_negative_int, default=None, help="this process's index (0 writes)")
+    multi.add_argument("--heartbeat-timeout", type=positive_int, default=30, metavar="SECONDS",
+                       help="a process silent this long counts as lost: the others stop within about this time "
+                            f"and exit with code {supervise.LOST_PROCESS} (default 30)")
     return p
 
 
-def start_distributed(args) -> None:
+def check_distributed(args) -> bool:
+    """Whether the options ask for several processes; raises ConfigError for an incomplete or impossible set."""
     given = [x is not None for x in (args.coordinator, args.num_processes, args.process_id)]
     if not any(given):
-        return
+        return False
     if not all(given):
         raise ConfigError("--coordinator, --num-processes and --process-id go together; give all three")
     if args.process_id >= args.num_processes:
@@ -51,7 +57,14 @@ def start_distributed(args) -> None:
     host, _, port = args.coordinator.rpartition(":")
     if not host or not port.isdigit():
         raise ConfigError(f"--coordinator must be HOST:PORT, got {args.coordinator!r}")
-    distributed.initialize(args.coordinator, args.num_processes, args.process_id)
+    return True
+
+
+def run_folders(args) -> tuple[list[int | None], list[Path]]:
+    """The seeds and run folders the options name."""
+    if args.seeds is not None:
+        return args.seeds, [(args.out or Path("checkpoints")) / f"seed{s}" for s in args.seeds]
+    return [args.seed], [args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"]
 
 
 class ProgressBar:
@@ -81,19 +94,20 @@ class ProgressBar:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parser().parse_args(argv)
+    if args.coordinator is not None and not supervise.is_worker():
+        return guarded("evolve.py", lambda: supervised(args, argv))
+    if supervise.is_worker():
+        supervise.die_with_parent()
     progress = ProgressBar(enabled=not args.no_progress)
 
     def body() -> int:
-        start_distributed(args)
+        if check_distributed(args):
+            distributed.initialize(args.coordinator, args.num_processes, args.process_id, args.heartbeat_timeout)
         progress.enabled = progress.enabled and distributed.is_writer()
         config = Config.load(args.config) if args.config is not None else None
-        if args.seeds is not None:
-            seeds = args.seeds
-            outs = [(args.out or Path("checkpoints")) / f"seed{s}" for s in seeds]
-        else:
-            seeds = [args.seed]
-            outs = [args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"]
+        seeds, outs = run_folders(args)
         try:
             results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,
                                   generations=args.generations, checkpoint_every=args.checkpoint_every,
@@ -113,3 +127,13 @@ def main(argv: list[str] | None = None) -> int:
 
     return guarded("evolve.py", body, interrupted="\nevolve.py: stopped at once; resume with --resume "
                                                   "(work since the last step is recomputed)")
+
+
+def supervised(args, argv: list[str]) -> int:
+    """One process of a distributed run, as a child watched by this process (see `tt_jax.cli.supervise`)."""
+    check_distributed(args)  # bad options: one line here, no child started
+    _, outs = run_folders(args)
+    again = " ".join(shlex.quote(a) for a in argv) + ("" if "--resume" in argv else " --resume")
+    resume = (f"python scripts/evolve.py {again} on every process again (any number of them), or without "
+              "--coordinator, --num-processes and --process-id on one")
+    return supervise.supervise(argv, outs, args.process_id, args.num_processes, resume)

@@ -13,11 +13,14 @@ import jax
 import numpy as np
 
 
-def initialize(coordinator: str, num_processes: int, process_id: int) -> None:
+def initialize(coordinator: str, num_processes: int, process_id: int, heartbeat_timeout: int = 100) -> None:
     """Join the run's processes; call before any JAX computation. CPU devices talk over gloo (accelerators
-    use their own collectives, whatever this setting says)."""
+    use their own collectives, whatever this setting says). A process whose heartbeats stop for
+    `heartbeat_timeout` seconds counts as lost, and the coordination service then stops the others (natively:
+    `tt_jax.cli.supervise` turns that into one line)."""
     jax.config.update("jax_cpu_collectives_implementation", "gloo")
-    jax.distributed.initialize(coordinator, num_processes=num_processes, process_id=process_id)
+    jax.distributed.initialize(coordinator, num_processes=num_processes, process_id=process_id,
+                               heartbeat_timeout_seconds=heartbeat_timeout)
 
 
 def multi() -> bool:
