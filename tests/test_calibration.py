@@ -5,9 +5,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tt_jax.analysis import calibration
 
 from conftest import snapshot, tiny_config
+
+pytestmark = pytest.mark.slow  # subprocesses: `pytest -m "not slow"` skips them while developing
 
 ROOT = Path(__file__).resolve().parents[1]
 

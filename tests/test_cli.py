@@ -131,6 +131,7 @@ def run_script(*args, **kwargs):
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
 
 
+@pytest.mark.slow
 def test_script_runs_with_progress_bar_and_ctrl_c_saves(tmp_path):
     config = write_config(tmp_path, tiny_dict(generations=100_000, checkpoint_every=1000))
     out = tmp_path / "run"

@@ -7,6 +7,8 @@ from tt_jax.model import fitness, game, network
 
 from conftest import tiny_config
 
+summarize = jax.jit(fitness.summarize, static_argnums=(4, 5))  # one compilation per game length
+
 
 def test_evaluation_matches_single_games_and_the_fitness_formula():
     config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]})
@@ -19,7 +21,7 @@ def test_evaluation_matches_single_games_and_the_fitness_formula():
         for j in range(4):
             for k, T in enumerate((20, 30)):
                 trace = game.play(pop_a[i], pop_b[j], jax.random.PRNGKey(9), config, T, record=False)
-                s = fitness.summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a,
+                s = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a,
                                       trace.prediction_error_b, T, config.game.min_turn_hold)
                 assert float(ev.games.turn_a[i, j, k]) == float(s.turn_a)
                 assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(float(s.prediction_error_b), rel=1e-5)
@@ -57,12 +59,13 @@ def test_staged_games_equal_whole_games_with_the_same_noise():
     pop_b = network.random_genomes(jax.random.PRNGKey(1), 3, config.network)
     key = jax.random.PRNGKey(5)
     keys = jax.random.split(key, 4 * 3)  # game (length i, pair p) draws from keys[i * 3 + p]
-    staged = play_games(pop_a, pop_b, keys.reshape(4, 3, -1), config)
+    staged = jax.jit(play_games, static_argnums=3)(pop_a, pop_b, keys.reshape(4, 3, -1), config)
+    alone_game = jax.jit(lambda a, b, k, T: game.rollout(a, b, game.sensor_noise(k, T, config.game.sensor_noise), config),
+                         static_argnums=3)
     for i, T in enumerate(config.game.episode_lengths):
         for p in range(3):
-            noise = game.sensor_noise(keys[i * 3 + p], T, config.game.sensor_noise)
-            trace = game.rollout(pop_a[p], pop_b[p], noise, config)
-            alone = fitness.summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b,
+            trace = alone_game(pop_a[p], pop_b[p], keys[i * 3 + p], T)
+            alone = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b,
                                       T, config.game.min_turn_hold)
             for name in alone._fields:
                 assert float(getattr(staged, name)[i, p]) == pytest.approx(float(getattr(alone, name)), rel=1e-5), name

@@ -19,10 +19,11 @@ def test_vehicle_matches_reference_for_the_same_forces(integrator):
     state = np.stack([rng.uniform(-50, 50, n), rng.uniform(-50, 50, n), rng.uniform(-3, 3, n),
                       rng.uniform(-10, 10, n), rng.uniform(-1, 1, n)])
     ours = vehicle.VehicleState(*(jnp.asarray(s, jnp.float32) for s in state))
+    advance = jax.jit(lambda s, a, b: vehicle.advance(s, a, b, CONFIG.vehicle))
     for step in range(20):
         f1, f2 = rng.uniform(-5, 5, n), rng.uniform(-5, 5, n)
         state = reference.advance(state, f1, f2, CONFIG)
-        ours = vehicle.advance(ours, jnp.asarray(f1, jnp.float32), jnp.asarray(f2, jnp.float32), CONFIG.vehicle)
+        ours = advance(ours, jnp.asarray(f1, jnp.float32), jnp.asarray(f2, jnp.float32))
     for i, name in enumerate(vehicle.VehicleState._fields):
         np.testing.assert_allclose(np.array(getattr(ours, name)), state[i], rtol=1e-4, atol=2e-3, err_msg=name)
 
