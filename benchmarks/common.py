@@ -40,6 +40,38 @@ def timed(fn, repeats: int) -> dict:
                 repeats=repeats)
 
 
+def time_generations(config, seeds: int, repeats: int) -> dict:
+    """`timed` on the evaluation of fresh generations (new populations and noise each call) of `seeds` runs
+    batched in one call, with the paper's measure of work (S x P^2 pairings x sum(T) neural steps x substeps
+    x 2 agents) and the rate it gives."""
+    import jax
+
+    import tt_jax
+
+    # A --baseline revision may predate the layers as folders (issue 13). Decided by the files of the tt_jax
+    # that was imported, not by trying imports: the editable install's finder would supply this tree's modules.
+    if (Path(tt_jax.__file__).parent / "batch").is_dir():
+        from tt_jax.batch.evaluate import Evaluator
+        from tt_jax.model import network
+    else:
+        from tt_jax import network
+        from tt_jax.evaluate import Evaluator
+
+    S, P = seeds, config.ga.population
+    evaluator = Evaluator(config)
+    calls = iter(range(10_000))
+
+    def generation():
+        i = next(calls)
+        pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P * S, config.network).reshape(S, 2 * P, -1)
+        evaluator(pops[:, :P], pops[:, P:], jax.random.split(jax.random.PRNGKey(1000 + i), S))
+
+    t = timed(generation, repeats)
+    work = S * P * P * sum(config.game.episode_lengths) * config.vehicle.substeps * 2
+    return dict(**t, agent_rk4_steps_per_generation=work, agent_rk4_steps_per_s=work / t["median_s"],
+                traces=evaluator.traces)
+
+
 def result_path(name: str, suffix: str) -> Path:
     """results/NAME.SUFFIX, or NAME_<platform>.SUFFIX off the CPU (a GPU's figures never replace the CPU's)."""
     import jax

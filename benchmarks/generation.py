@@ -36,27 +36,15 @@ def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
     import tt_jax  # noqa: F401  (before any JAX computation: picks the number of CPU devices)
 
     import jax
-    from tt_jax.model import network
     from tt_jax.config import Config
-    from tt_jax.batch.evaluate import Evaluator
 
     sys.path.insert(0, str(Path(__file__).parent))
-    from common import timed
+    from common import time_generations
 
-    S, P = seeds, population
-    config = Config().replace(ga={"population": P, "elites": min(4, P)}, vehicle={"integrator": integrator})
-    evaluator = Evaluator(config)
-    calls = iter(range(10_000))
-
-    def generation():
-        i = next(calls)
-        pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P * S, config.network).reshape(S, 2 * P, -1)
-        evaluator(pops[:, :P], pops[:, P:], jax.random.split(jax.random.PRNGKey(1000 + i), S))
-
-    t = timed(generation, repeats)
-    work = S * P * P * sum(config.game.episode_lengths) * config.vehicle.substeps * 2
-    return dict(**t, seconds_per_seed_generation=t["median_s"] / S, agent_rk4_steps_per_generation=work,
-                agent_rk4_steps_per_s=work / t["median_s"], traces=evaluator.traces, devices=len(jax.devices()),
+    config = Config().replace(ga={"population": population, "elites": min(4, population)},
+                              vehicle={"integrator": integrator})
+    t = time_generations(config, seeds, repeats)
+    return dict(**t, seconds_per_seed_generation=t["median_s"] / seeds, devices=len(jax.devices()),
                 peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 
 
