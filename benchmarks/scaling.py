@@ -1,4 +1,5 @@
-"""Time per generation against population size P and against episode length T (RK4, paper settings otherwise).
+"""Time per generation against population size P and against episode length T (the default config otherwise:
+the exact integrator).
 
     python benchmarks/scaling.py [--repeats 3]
 
@@ -12,31 +13,17 @@ import argparse
 
 import tt_jax  # noqa: F401  (before jax: picks the number of CPU devices)
 
-import jax
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from common import machine, result_path, timed, write
-from tt_jax.batch.evaluate import Evaluator
+from common import machine, result_path, time_generations, write
 from tt_jax.config import Config
-from tt_jax.model import network
 
 
 def seconds_per_generation(config: Config, repeats: int) -> dict:
-    P = config.ga.population
-    evaluator = Evaluator(config)
-    calls = iter(range(10_000))
-
-    def generation():
-        i = next(calls)
-        pops = network.random_genomes(jax.random.PRNGKey(i), 2 * P, config.network)
-        evaluator(pops[:P], pops[P:], jax.random.PRNGKey(1000 + i))
-
-    t = timed(generation, repeats)
-    work = P * P * sum(config.game.episode_lengths) * config.vehicle.substeps * 2
-    return dict(**t, agent_rk4_steps_per_s=work / t["median_s"])
+    return time_generations(config, 1, repeats)
 
 
 def main() -> None:

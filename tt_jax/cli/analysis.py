@@ -298,11 +298,17 @@ def figures_main(argv=None) -> int:
     return guarded("figures.py", body)
 
 
-def diversity_main(argv=None) -> int:
-    p = Parser(prog="diversity.py", description="Compare the behavioural diversity of runs, e.g. of the three "
-               "population structures (ga.structure), on one common scale.")
+def _runs_parser(prog: str, description: str, writes: str) -> Parser:
+    """The parser of a command over several runs: run folders, and the --out folder it writes `writes` to."""
+    p = Parser(prog=prog, description=description)
     p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
-    p.add_argument("--out", type=Path, required=True, help="folder for diversity.json and diversity.png")
+    p.add_argument("--out", type=Path, required=True, help=f"folder for {writes}")
+    return p
+
+
+def diversity_main(argv=None) -> int:
+    p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
+                     "structures (ga.structure), on one common scale.", "diversity.json and diversity.png")
     p.add_argument("--generations", default="every:20",
                    help="generations of each run whose best pairs are described (default every:20)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
@@ -323,13 +329,11 @@ def diversity_main(argv=None) -> int:
 
 
 def targets_main(argv=None) -> int:
-    p = Parser(prog="targets.py", description="Measure the turn-taking targets of runs at one generation and "
-               "export the best pairs of chosen generations (a small .npz per run).")
-    p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
+    p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
+                     "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz")
     p.add_argument("--generation", type=non_negative_int, default=None,
                    help="generation to measure (default each run's last)")
     p.add_argument("--export", default="every:8", help="generations whose best pairs are exported (default every:8)")
-    p.add_argument("--out", type=Path, required=True, help="folder for targets.json and best_pairs_seed<N>.npz")
     args = p.parse_args(argv)
 
     def body() -> int:
