@@ -13,6 +13,7 @@ import argparse
 
 import tt_jax  # noqa: F401  (before jax: picks the number of CPU devices)
 
+import jax
 import matplotlib
 
 matplotlib.use("Agg")
@@ -39,7 +40,8 @@ def main() -> None:
     for T in (100, 250, 500, 1000, 1500, 3000):
         by_t[T] = seconds_per_generation(base.replace(game={"episode_lengths": [T]}), args.repeats)
         print(f"T={T:4d} (one length): {by_t[T]['median_s']:.3f} s per generation")
-    write("scaling", dict(benchmark="scaling", machine=machine(), by_population=by_p, by_episode_length=by_t))
+    write("scaling", dict(benchmark="scaling", machine=machine(), integrator=base.vehicle.integrator,
+                          by_population=by_p, by_episode_length=by_t))
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     ps = sorted(by_p)
@@ -52,7 +54,8 @@ def main() -> None:
     right.loglog(ts, [by_t[1500]["median_s"] * T / 1500 for T in ts], "--", label="∝ T (through T = 1500)")
     right.set(xlabel="episode length T (one length)", ylabel="seconds per generation", title="P = 15")
     right.legend()
-    fig.suptitle(f"tt-jax generation time, RK4, {len(jax.devices())} {jax.default_backend().upper()} device(s)")
+    fig.suptitle(f"tt-jax generation time, {base.vehicle.integrator} integrator, {len(jax.devices())} "
+                 f"{jax.default_backend().upper()} device(s)")
     fig.tight_layout()
     figure = result_path("scaling", "png")
     fig.savefig(figure, dpi=120)
