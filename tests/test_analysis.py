@@ -9,11 +9,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.analysis import coupling, lyapunov, noise, prediction, trails, virtual
+from tt_jax.analysis import common, coupling, lyapunov, noise, prediction, trails, virtual
 from tt_jax.cli import analysis as cli
 from tt_jax.batch import replay
 from tt_jax.model import game
 from tt_jax.run import archive
+from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
 
 from conftest import assert_refused, damage_step, tiny_config
@@ -257,3 +258,31 @@ print(matplotlib.get_backend(), "pyplot" in sys.modules)
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True)
     assert out.stdout.split() == ["svg", "False"]
     assert (tmp_path / "trails.png").stat().st_size > 1000
+
+
+def test_prediction_skill_is_one_for_a_perfect_predictor_and_zero_for_its_baseline():
+    rng = np.random.default_rng(0)
+    targets = rng.uniform(0, 1, (2, 50, 3))
+    perfect = prediction.skill(targets, targets)
+    for name in prediction.BASELINES:
+        np.testing.assert_allclose(perfect[name]["per_neuron"], 1.0)
+    mean = np.broadcast_to(targets.mean(axis=-2, keepdims=True), targets.shape)
+    constant = prediction.skill(mean, targets)
+    np.testing.assert_allclose(constant["constant"]["per_neuron"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(constant["constant"]["all"], 0.0, atol=1e-12)
+    previous = np.concatenate([targets[:, :1], targets[:, :-1]], axis=1)  # y(t) for y(t+1)
+    np.testing.assert_allclose(prediction.skill(previous, targets)["persistence"]["all"], 0.0, atol=1e-12)
+    # a ramp is extrapolated exactly by the linear baseline: an agent that only persists is worse than it
+    ramp = np.linspace(0, 1, 50)[None, :, None].repeat(3, axis=-1)
+    lagged = np.concatenate([ramp[:, :1], ramp[:, :-1]], axis=1)
+    assert prediction.skill(lagged, ramp)["linear"]["all"][0] < -1e6
+
+
+def test_prediction_analysis_reports_skill_and_the_baselines_ratio(run_folder):
+    run = open_run(run_folder)
+    a, b = common.best_pairs(run, [5])
+    result = prediction.prediction_at_switches(a, b, run.config, 80, 5, 20)
+    row = result["per_pair"][0]
+    assert set(row["skill_a"]) == set(prediction.BASELINES) and len(row["skill_b"]["linear"]["per_neuron"]) == 3
+    assert row["persistence"]["switches"] == row["switches"]
+    assert row["predicts"] == (min(row["skill_a"]["persistence"]["all"], row["skill_b"]["persistence"]["all"]) > 0)

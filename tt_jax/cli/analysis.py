@@ -72,10 +72,16 @@ def prediction(run, args):
     result = p.prediction_at_switches(a, b, run.config, args.steps, args.window, args.permutations, args.seed)
     numbers = dict(generations=gens, window=args.window, permutations=args.permutations, per_pair=result["per_pair"],
                    switch_steps=[s.tolist() for s in result["switch_steps"]])
-    rows = [r for r in result["per_pair"] if r["ratio"] is not None]
-    line = (f"error near switches / elsewhere: median ratio {np.median([r['ratio'] for r in rows]):.2f} over "
-            f"{len(rows)} pairs with switches; {sum(r['p_value'] < 0.05 for r in rows)} significant at p < 0.05"
-            if rows else "no pair switched the turn, nothing to compare")
+    pairs = result["per_pair"]
+    skill = lambda who: np.median([r[f"skill_{who}"]["persistence"]["all"] for r in pairs])
+    rows = [r for r in pairs if r["ratio"] is not None and r["predicts"]]
+    line = (f"skill against persistence (median over {len(pairs)} pairs): A {skill('a'):.2f}, B {skill('b'):.2f}; "
+            f"{sum(r['predicts'] for r in pairs)} pairs where both agents beat it; ")
+    line += (f"on those with switches, error near switches / elsewhere: median ratio "
+             f"{np.median([r['ratio'] for r in rows]):.2f} (persistence's own "
+             f"{np.median([r['persistence']['ratio'] for r in rows]):.2f}), "
+             f"{sum(r['p_value'] < 0.05 for r in rows)} of {len(rows)} significant at p < 0.05"
+             if rows else "no switch ratio reported (it needs both agents to beat persistence, and switches)")
     return numbers, p.plot(result, gens[:6], args.window), line
 
 

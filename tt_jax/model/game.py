@@ -29,6 +29,10 @@ class Trace(NamedTuple):
     prediction_error_b: jax.Array
     a: Optional[vehicle.VehicleState] = None  # positions and headings after each step, when recorded
     b: Optional[vehicle.VehicleState] = None
+    prediction_a: Optional[jax.Array] = None  # a's three predictions of y_a(t+1) [steps, 3], when recorded
+    prediction_b: Optional[jax.Array] = None
+    inputs_a: Optional[jax.Array] = None  # what they predicted: the noise-free y_a(t+1) [steps, 3], when recorded
+    inputs_b: Optional[jax.Array] = None
 
 
 def start_states(config: Config) -> tuple[vehicle.VehicleState, vehicle.VehicleState]:
@@ -95,6 +99,10 @@ def step(weights: network.Weights, s: GameState, noise_t, config: Config, record
         prediction_error_b=error[1],
         a=agent(agents, 0) if record else None,
         b=agent(agents, 1) if record else None,
+        prediction_a=jnp.moveaxis(out.prediction[:, 0], 0, -1) if record else None,
+        prediction_b=jnp.moveaxis(out.prediction[:, 1], 0, -1) if record else None,
+        inputs_a=jnp.moveaxis(view.inputs[:, 0], 0, -1) if record else None,
+        inputs_b=jnp.moveaxis(view.inputs[:, 1], 0, -1) if record else None,
     )
     return GameState(agents, view.inputs, out.context), record_t
 
