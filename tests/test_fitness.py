@@ -1,4 +1,5 @@
 import jax.numpy as jnp
+import numpy as np
 import pytest
 
 from tt_jax.config import FitnessParams
@@ -65,3 +66,29 @@ def test_mean_hold_and_share():
     assert float(fitness.mean_hold(s)) == pytest.approx(10 / 3)
     assert float(fitness.turn_share_a(s)) == pytest.approx(0.8)
     assert float(fitness.turn_share_a(summary_of("...."))) == 0.5
+
+
+def test_the_sum_form_of_f_predict_sees_both_agents():
+    """With the paper's product one perfect predictor zeroes F_predict whatever the other does; the sum does not."""
+    from tt_jax.config import FitnessParams
+    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness
+
+    summary = lambda pa, pb: GameSummary(*(np.float32(x) for x in (0, 0, pa, pb, 0, 0, 100)))
+    assert predict_fitness(summary(0.0, 50.0)) == 0.0
+    assert predict_fitness(summary(0.0, 50.0), "sum") == -50.0
+    # normalised per length: the mean error per step, summed over the two agents
+    assert float(game_score(summary(10.0, 30.0), FitnessParams(s1=0.0, s2=1.0, predict_form="sum"))) == pytest.approx(-0.4)
+
+
+def test_bearing_wrap_moves_the_jump_of_y1_from_behind_to_the_right_side():
+    from tt_jax.config import NetworkParams
+    from tt_jax.model import sensors, vehicle
+
+    me = vehicle.initial_state(0.0, 0.0, 0.0)  # facing +x: left is +y
+    at = lambda x, y: vehicle.initial_state(x, y, 0.0)
+    y1 = lambda other, wrap: float(sensors.sensor_inputs(me, other, NetworkParams(bearing_wrap=wrap))[0])
+    behind_left, behind_right = at(-10.0, 1e-3), at(-10.0, -1e-3)
+    assert abs(y1(behind_left, "behind") - y1(behind_right, "behind")) > 0.99  # the paper-style jump, behind
+    assert abs(y1(behind_left, "right") - y1(behind_right, "right")) < 1e-3  # continuous behind
+    assert abs(y1(at(1e-3, -10.0), "right") - y1(at(-1e-3, -10.0), "right")) > 0.99  # the jump on the right
+    assert abs(y1(at(10.0, 0.0), "right") - 0.25) < 1e-6 and abs(y1(at(-10.0, 0.0), "right") - 0.75) < 1e-6

@@ -45,6 +45,7 @@ class NetworkParams:
     context: int = 3  # L
     context_init: float = 0.5  # c_l(-1): the sigmoid's midpoint, so no unit starts saturated
     distance_scale: float = 100.0  # d0 in the distance input y_2 = d / (d + d0)
+    bearing_wrap: str = "behind"  # where y_1 jumps between 0 and 1: "behind" (the partner straight behind) or "right"
     init_scale: float = 1.0  # initial weights ~ N(0, init_scale^2)
 
 
@@ -71,6 +72,7 @@ class FitnessParams:
     s1: float = 1.0  # weight of F_turn
     s2: float = 0.1  # weight of F_predict (docs/calibration.md: 1.0 lets prediction crowd out turn-taking)
     normalize_per_length: bool = True  # divide F_turn by (T/2)^2 and F_predict by T^2 so each T weighs equally
+    predict_form: str = "product"  # F_predict = -sum P_a x sum P_b (eq. 10, "product") or -(sum P_a + sum P_b) ("sum")
 
 
 STRUCTURES = ("two_populations", "one_population", "same_genome")
@@ -212,6 +214,8 @@ def validate(config: Config) -> None:
     need(n.context >= 0, f"network.context must be >= 0, got {n.context}")
     need(n.distance_scale > 0, f"network.distance_scale must be > 0, got {n.distance_scale}")
     need(n.init_scale >= 0, f"network.init_scale must be >= 0, got {n.init_scale}")
+    need(n.bearing_wrap in ("behind", "right"), f"network.bearing_wrap must be 'behind' or 'right', got {n.bearing_wrap!r}")
+    need(f.predict_form in ("product", "sum"), f"fitness.predict_form must be 'product' or 'sum', got {f.predict_form!r}")
     need(g.rear_scope_r > 0, f"game.rear_scope_r must be > 0, got {g.rear_scope_r}")
     need(
         0 < g.rear_scope_phi < math.pi / 2 or (not g.require_facing and 0 < g.rear_scope_phi <= math.pi),

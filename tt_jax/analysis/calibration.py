@@ -58,7 +58,29 @@ def score_run(path, window: int = 50, steps: int = 1000) -> dict:
         **{k: m[k] for k in ("noise_free_turn_performance", "noise_free_switches", "noise_free_turn_share_a",
                              "noise_free_mean_hold")},
         turn_taking=bool(targets.takes_turns(m["noise_free_switches"], m["noise_free_turn_share_a"])),
+        **prediction_skill(run, last, steps),
     )
+
+
+def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
+    """Skill of both agents of the generation's best pair against persistence, overall and on the bearing
+    neuron y_1, in their noise-free game (`analysis.prediction.skill`); `predicts`: both overall skills > 0."""
+    import jax
+
+    from tt_jax.analysis import prediction
+    from tt_jax.batch import replay
+
+    a, b = run.elites(generation)
+    trace = replay.play_pairs(a[:1], b[:1], jax.random.split(jax.random.PRNGKey(0), 1), np.zeros(1, np.float32),
+                              run.config, steps, record=True)
+    out = {}
+    for who in ("a", "b"):
+        s = prediction.skill(np.asarray(getattr(trace, f"prediction_{who}")), np.asarray(getattr(trace, f"inputs_{who}")))
+        out[f"skill_{who}"] = float(s["persistence"]["all"][0])
+        out[f"skill_bearing_{who}"] = float(s["persistence"]["per_neuron"][0][0])
+        out[f"prediction_mse_{who}"] = float(np.sum(s["agent_mse"][0]))
+    out["predicts"] = bool(min(out["skill_a"], out["skill_b"]) > 0)
+    return out
 
 
 def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = False) -> list[dict]:
@@ -84,12 +106,14 @@ def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = Fa
 def markdown_table(results: dict[str, list[dict]]) -> str:
     """One row per variant and seed."""
     head = ("| variant | seed | gens | tp (last 50, noisy) | max tp | switches (noisy) | hold | tp (noise-free 1000) "
-            "| switches | share A | turn-taking |")
-    lines = [head, "|" + "---|" * 11]
+            "| switches | share A | turn-taking | skill A | skill B | predicts |")
+    lines = [head, "|" + "---|" * 14]
     for name, rows in results.items():
         for r in rows:
             lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['pair_turn_performance']:.3f} | "
                          f"{r['best_pair_turn_performance']:.3f} | {r['pair_switches']:.1f} | {r['pair_mean_hold']:.1f} | "
                          f"{r['noise_free_turn_performance']:.3f} | {r['noise_free_switches']:.0f} | "
-                         f"{r['noise_free_turn_share_a']:.2f} | {'yes' if r['turn_taking'] else 'no'} |")
+                         f"{r['noise_free_turn_share_a']:.2f} | {'yes' if r['turn_taking'] else 'no'} | "
+                         f"{r.get('skill_a', float('nan')):.2f} | {r.get('skill_b', float('nan')):.2f} | "
+                         f"{'yes' if r.get('predicts') else 'no'} |")
     return "\n".join(lines)

@@ -88,8 +88,11 @@ def turn_fitness(summary: GameSummary):
     return summary.turn_a * summary.turn_b
 
 
-def predict_fitness(summary: GameSummary):
-    """F_predict = -sum_t P_a(t) x sum_t P_b(t), eq. (10)."""
+def predict_fitness(summary: GameSummary, form: str = "product"):
+    """F_predict = -sum_t P_a(t) x sum_t P_b(t), eq. (10); with form "sum", -(sum_t P_a(t) + sum_t P_b(t)), in
+    which one agent's good prediction no longer hides the other's bad one."""
+    if form == "sum":
+        return -(summary.prediction_error_a + summary.prediction_error_b)
     return -summary.prediction_error_a * summary.prediction_error_b
 
 
@@ -101,12 +104,13 @@ def turn_performance(summary: GameSummary):
 def game_score(summary: GameSummary, params: FitnessParams):
     """s1 F_turn + s2 F_predict for one game: the summand of eq. (7). It is symmetric in a and b.
 
-    With `normalize_per_length`, F_turn is divided by (T/2)^2 and F_predict by T^2, so that the games of
-    T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T.
+    With `normalize_per_length`, F_turn is divided by (T/2)^2 and F_predict by T^2 (by T for the "sum" form),
+    so that the games of T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T.
     """
-    turn, predict = turn_fitness(summary), predict_fitness(summary)
+    turn, predict = turn_fitness(summary), predict_fitness(summary, params.predict_form)
     if params.normalize_per_length:
-        turn, predict = turn / (summary.length / 2) ** 2, predict / summary.length**2
+        steps = summary.length**2 if params.predict_form == "product" else summary.length
+        turn, predict = turn / (summary.length / 2) ** 2, predict / steps
     return params.s1 * turn + params.s2 * predict
 
 

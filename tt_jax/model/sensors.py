@@ -34,8 +34,13 @@ def encode(bearing_to_partner, d, relative_heading, params: NetworkParams):
 
     Each is encoded into [0, 1] so that the sigmoid prediction outputs can match it exactly:
         y_1 = 1/2 + bearing / 2 pi,   y_2 = d / (d + d0),   y_3 = 1/2 + wrap(theta_other - theta_me) / 2 pi.
+    y_1 jumps between 0 and 1 where the bearing wraps, by default with the partner straight behind, which is
+    where the partner sits while it has the turn; `bearing_wrap = "right"` moves the jump to the agent's right
+    side: y_1 = 1/2 + wrap(bearing - pi/2) / 2 pi (0.25 dead ahead, 0.75 straight behind).
     Stacked on a leading axis: [3, ...].
     """
+    if params.bearing_wrap == "right":
+        bearing_to_partner = wrap(bearing_to_partner - np.pi / 2)
     y = 0.5 + bearing_to_partner * (1 / (2 * np.pi)), d / (d + params.distance_scale), \
         0.5 + relative_heading * (1 / (2 * np.pi))
     return jnp.stack(jnp.broadcast_arrays(*y))
