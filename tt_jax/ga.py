@@ -3,7 +3,7 @@
     state = init(seeds, config)                       # generation 0: random populations
     keys = generation_keys(state)                     # [S, 3]: the evaluation's noise, A's and B's mutations
     ev = evaluator(state.pops_a, state.pops_b, keys[:, 0])
-    state, record = tell(state, ev, config)           # selection, elites, the next populations, the metrics
+    state, record = tell(state, keys, ev, config)     # selection, elites, the next populations, the metrics
 
 `tell` holds all of the population-structure logic (paper section 4.1); the host loop (`tt_jax.run.evolve`)
 only evaluates, archives, reports and handles signals. Randomness: one key per run; generation g uses
@@ -138,10 +138,10 @@ def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
     )
 
 
-def tell(state: GAState, ev: Evaluation, config: Config) -> tuple[GAState, GenerationRecord]:
+def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config) -> tuple[GAState, GenerationRecord]:
     """Generation g's evaluation [S, ...] of state's populations turned into the state of generation g + 1 and
-    the record of generation g: rank by the structure's selection fitness, keep the elites, breed the rest."""
-    keys = generation_keys(state)
+    the record of generation g: rank by the structure's selection fitness, keep the elites, breed the rest.
+    `keys` are `generation_keys(state)`, the same that drew the evaluation's noise (drawn once per generation)."""
     sigma = float(mutation_schedule(config.ga)(state.generation))
     rate, E = config.ga.mutation_rate, config.ga.elites
     fit_a, fit_b = selection_fitness(ev, config)

@@ -12,9 +12,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import jax
 import numpy as np
 
-from tt_jax.analysis import targets
+from tt_jax.analysis import prediction, targets
+from tt_jax.batch import replay
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import archive
 from tt_jax.run.evolve import evolve_many
@@ -65,11 +67,6 @@ def score_run(path, window: int = 50, steps: int = 1000) -> dict:
 def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
     """Skill of both agents of the generation's best pair against persistence, overall and on the bearing
     neuron y_1, in their noise-free game (`analysis.prediction.skill`); `predicts`: both overall skills > 0."""
-    import jax
-
-    from tt_jax.analysis import prediction
-    from tt_jax.batch import replay
-
     a, b = run.elites(generation)
     trace = replay.play_pairs(a[:1], b[:1], jax.random.split(jax.random.PRNGKey(0), 1), np.zeros(1, np.float32),
                               run.config, steps, record=True)
@@ -83,21 +80,12 @@ def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
     return out
 
 
-def run_variant(name: str, config: Config, seeds, out: Path, progress: bool = False) -> list[dict]:
+def run_variant(name: str, config: Config, seeds, out: Path, on_generation=None) -> list[dict]:
     outs = [out / name / f"seed{s}" for s in seeds]
     started = [archive.is_run(o) for o in outs]
     if any(started) and not all(started):
         raise ConfigError(f"some runs of variant {name} in {out} exist and some do not; delete {out / name}")
-    bar = None
-    if progress:
-        from tt_jax.cli.evolve import ProgressBar  # noqa: the optional bar of the command line
-
-        bar = ProgressBar(enabled=True)
-    try:
-        results = evolve_many(outs, config=config, seeds=list(seeds), resume=all(started), on_generation=bar)
-    finally:
-        if bar is not None:
-            bar.close()
+    results = evolve_many(outs, config=config, seeds=list(seeds), resume=all(started), on_generation=on_generation)
     if results[0].interrupted:  # scored only when complete; started again, the sweep resumes these runs
         raise KeyboardInterrupt
     return [score_run(o) for o in outs]

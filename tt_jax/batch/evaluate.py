@@ -1,5 +1,5 @@
-"""One generation's games in one compiled call: all P x P pairings x the episode lengths (x seeds), vmapped
-and split over `jax.devices()`.
+"""One generation's games in one compiled call: all P x P pairings x the episode lengths (x seeds), as one
+batch on the trailing axis of every array, split over `jax.devices()`.
 
 The games of the three lengths (500, 1000, 1500) are independent, each with its own noise. They run as one
 batch in stages, so that no step is computed past a game's end: all games play steps 0-499, the games of

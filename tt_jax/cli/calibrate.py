@@ -7,6 +7,7 @@ from pathlib import Path
 
 from tt_jax.analysis.calibration import load_sweep, markdown_table, run_variant
 from tt_jax.cli.args import Parser, guarded, positive_int, seed_list
+from tt_jax.cli.evolve import ProgressBar
 from tt_jax.config import ConfigError
 
 
@@ -34,7 +35,11 @@ def main(argv=None) -> int:
             config = variants[name]
             if args.generations is not None:
                 config = config.replace(ga={"generations": args.generations})
-            results[name] = run_variant(name, config, args.seeds, args.out, progress=args.progress)
+            bar = ProgressBar(enabled=args.progress)
+            try:
+                results[name] = run_variant(name, config, args.seeds, args.out, on_generation=bar)
+            finally:
+                bar.close()
             args.out.mkdir(parents=True, exist_ok=True)
             table.write_text(json.dumps(results, indent=1))
             print(markdown_table({name: results[name]}), flush=True)

@@ -99,8 +99,8 @@ def supervise(argv: list[str], outs: list[Path], process_id: int, num_processes:
 
     reader = threading.Thread(target=relay, daemon=True)
     reader.start()
-    previous = {sig: signal.signal(sig, lambda s, f: child.send_signal(s)) for sig in (signal.SIGTERM,)}
-    previous[signal.SIGINT] = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the terminal sends it to the child too
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, lambda s, f: child.send_signal(s)),
+                signal.SIGINT: signal.signal(signal.SIGINT, signal.SIG_IGN)}  # the terminal sends SIGINT to the child too
     try:
         while True:
             try:

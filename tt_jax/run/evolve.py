@@ -199,8 +199,9 @@ def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds
     interrupted = False
     with _StopRequest() as stop:
         while state.generation < total:
-            ev = evaluator(state.pops_a, state.pops_b, ga.generation_keys(state)[:, 0])
-            state, record = ga.tell(state, ev, config)
+            keys = ga.generation_keys(state)
+            ev = evaluator(state.pops_a, state.pops_b, keys[:, 0])
+            state, record = ga.tell(state, keys, ev, config)
             if not (np.all(np.isfinite(record.fitness_a)) and np.all(np.isfinite(record.fitness_b))):
                 raise EvolutionError(f"non-finite fitness at generation {record.generation}; nothing of it was "
                                      f"archived (the run can be resumed from generation {saved})")
