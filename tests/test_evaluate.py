@@ -10,8 +10,10 @@ from conftest import tiny_config
 summarize = jax.jit(fitness.summarize, static_argnums=(4, 5))  # one compilation per game length
 
 
-def test_evaluation_matches_single_games_and_the_fitness_formula():
-    config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]})
+@pytest.mark.parametrize("form", ["product", "skill"])
+def test_evaluation_matches_single_games_and_the_fitness_formula(form):
+    config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]},
+                                   fitness={"predict_form": form, "s2": 0.5})
     pop_a = network.random_genomes(jax.random.PRNGKey(0), 4, config.network)
     pop_b = network.random_genomes(jax.random.PRNGKey(1), 4, config.network)
     ev = Evaluator(config)(pop_a, pop_b, jax.random.PRNGKey(2))
@@ -21,10 +23,13 @@ def test_evaluation_matches_single_games_and_the_fitness_formula():
         for j in range(4):
             for k, T in enumerate((20, 30)):
                 trace = game.play(pop_a[i], pop_b[j], jax.random.PRNGKey(9), config, T, record=False)
-                s = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a,
-                                      trace.prediction_error_b, T, config.game.min_turn_hold)
+                s = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b, T,
+                              config.game.min_turn_hold, trace.persistence_error_a, trace.persistence_error_b)
                 assert float(ev.games.turn_a[i, j, k]) == float(s.turn_a)
                 assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(float(s.prediction_error_b), rel=1e-5)
+                if form == "skill":
+                    assert float(ev.games.persistence_error_a[i, j, k]) == pytest.approx(
+                        float(s.persistence_error_a), rel=1e-5)
                 scores[i, j] += float(fitness.game_score(s, config.fitness)) / 2
     np.testing.assert_allclose(np.array(ev.fitness_a), scores.mean(axis=1), rtol=1e-5)
     np.testing.assert_allclose(np.array(ev.fitness_b), scores.mean(axis=0), rtol=1e-5)
@@ -68,4 +73,7 @@ def test_staged_games_equal_whole_games_with_the_same_noise():
             alone = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b,
                                       T, config.game.min_turn_hold)
             for name in alone._fields:
+                if getattr(alone, name) is None:  # the persistence sums, kept only for the "skill" form
+                    assert getattr(staged, name) is None
+                    continue
                 assert float(getattr(staged, name)[i, p]) == pytest.approx(float(getattr(alone, name)), rel=1e-5), name

@@ -80,6 +80,28 @@ def test_the_sum_form_of_f_predict_sees_both_agents():
     assert float(game_score(summary(10.0, 30.0), FitnessParams(s1=0.0, s2=1.0, predict_form="sum"))) == pytest.approx(-0.4)
 
 
+def test_the_skill_form_of_f_predict_is_relative_to_persistence():
+    """rho = Q / (P + Q): 1 for a perfect predictor, 1/2 for one as good as persistence, -> 0 for a hopeless one;
+    F_predict = rho_a x rho_b, which no normalisation per length rescales."""
+    from tt_jax.config import FitnessParams
+    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness, relative_precision
+
+    assert float(relative_precision(np.float32(0.0), np.float32(4.0))) == pytest.approx(1.0)
+    assert float(relative_precision(np.float32(4.0), np.float32(4.0))) == pytest.approx(0.5)
+    assert float(relative_precision(np.float32(396.0), np.float32(4.0))) == pytest.approx(0.01)
+    assert float(relative_precision(np.float32(0.0), np.float32(0.0))) == pytest.approx(0.5)  # nothing moved
+    # the skill 1 - P/Q maps monotonically onto rho = 1 / (2 - skill)
+    p, q = np.float32([0.5, 2.0, 8.0]), np.float32(2.0)
+    np.testing.assert_allclose(relative_precision(p, q), 1 / (2 - (1 - p / q)), rtol=1e-6)
+
+    summary = lambda pa, pb, qa, qb: GameSummary(*(np.float32(x) for x in (0, 0, pa, pb, 0, 0, 100, qa, qb)))
+    assert float(predict_fitness(summary(1.0, 3.0, 1.0, 1.0), "skill")) == pytest.approx(0.5 * 0.25)
+    # a perfect predictor beside a hopeless one earns little: the product needs both
+    assert float(predict_fitness(summary(0.0, 99.0, 1.0, 1.0), "skill")) == pytest.approx(0.01)
+    params = FitnessParams(s1=0.0, s2=2.0, predict_form="skill")
+    assert float(game_score(summary(1.0, 3.0, 1.0, 1.0), params)) == pytest.approx(2.0 * 0.125)
+
+
 def test_bearing_wrap_moves_the_jump_of_y1_from_behind_to_the_right_side():
     from tt_jax.config import NetworkParams
     from tt_jax.model import sensors, vehicle

@@ -11,22 +11,24 @@ from tt_jax.run.archive import ArchiveError, Run
 
 
 def parse_generations(text: str, run: Run) -> list[int]:
-    """Archived generations from 'last', 'all', '0,100,2000', 'every:K' (K evenly spaced, first and last
-    included) or 'A-B:S' (A to B in steps of S). Every one must be archived."""
-    n = len(run.generations)
+    """Archived generations from 'last', 'all', '0,100,2000', 'every:K' (K evenly spaced among the archived
+    ones, first and last included) or 'A-B:S' (A to B in steps of S). Every one must be archived (a run folder
+    archives every generation; an export keeps some, and says which)."""
+    archived = np.asarray(run.generations)
+    n = len(archived)
     if n == 0:
         raise ArchiveError(f"{run.path} has no archived generation yet; let scripts/evolve.py run longer")
     text = text.strip()
     try:
         if text == "last":
-            gens = [n - 1]
+            gens = [int(archived[-1])]
         elif text == "all":
-            gens = list(range(n))
+            gens = archived.tolist()
         elif text.startswith("every:"):
             k = int(text[len("every:"):])
             if k < 1:
                 raise ValueError
-            gens = sorted(set(np.linspace(0, n - 1, min(k, n)).round().astype(int).tolist()))
+            gens = sorted(set(archived[np.linspace(0, n - 1, min(k, n)).round().astype(int)].tolist()))
         elif "-" in text and ":" in text:
             span, step = text.split(":")
             low, high = (int(x) for x in span.split("-"))
@@ -39,9 +41,8 @@ def parse_generations(text: str, run: Run) -> list[int]:
         raise ArchiveError(f"--generations: expected 'last', 'all', 'every:K', 'A-B:S' or a list like 0,100,2000; "
                            f"got {text!r}") from None
     for g in gens:
-        if not 0 <= g < n:
-            raise ArchiveError(f"generation {g} is not archived in {run.path}; archived generations are 0..{n - 1}")
-    return gens
+        run.check_generation(g)
+    return [int(g) for g in gens]
 
 
 def best_pairs(run: Run, generations) -> tuple[np.ndarray, np.ndarray]:

@@ -19,16 +19,26 @@ from tt_jax.analysis.common import figure
 from tt_jax.model import fitness, game, network, sensors, vehicle
 
 
+def recorded_partner_step(weights, me: vehicle.VehicleState, y, context, partner: vehicle.VehicleState, config,
+                          live: int = 0):
+    """One neural step of one live agent (index `live`: 0 for A, 1 for B) against its partner's recorded state
+    after the step: (both vehicles [2], sensors.View of both, the live agent's network.NetOutput). `y` [3] and
+    `context` [L] are the live agent's inputs and c(t - 1); the partner does not react, it is where it was."""
+    net, veh = config.network, config.vehicle
+    out = network.step(weights, y, context, net, veh)
+    moved = vehicle.advance(me, out.f1, out.f2, veh)
+    agents = game.pair(moved, partner) if live == 0 else game.pair(partner, moved)
+    return agents, sensors.observe(agents, net, config.game), out
+
+
 def against_recording(genome_a, recorded_b: vehicle.VehicleState, perturbation, config) -> game.Trace:
     """A (live) against B's recorded states after each step [steps]; A's inputs get `perturbation` [steps, 3]."""
-    net, veh = config.network, config.vehicle
-    weights_a = network.unflatten(genome_a, net)
+    weights_a = network.unflatten(genome_a, config.network)
 
     def step(s: game.GameState, xs):
         b, kick = xs
-        out_a = network.step(weights_a, s.inputs[:, 0] + kick, s.context[:, 0], net, veh)
-        agents = game.pair(vehicle.advance(game.agent(s.agents, 0), out_a.f1, out_a.f2, veh), b)
-        view = sensors.observe(agents, net, config.game)
+        agents, view, out_a = recorded_partner_step(weights_a, game.agent(s.agents, 0), s.inputs[:, 0] + kick,
+                                                    s.context[:, 0], b, config)
         record = game.Trace(
             turn_a=view.turn[0], turn_b=view.turn[1],
             prediction_error_a=game.prediction_error(out_a.prediction, view.inputs[:, 0]),

@@ -81,8 +81,10 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
         rows = slice(j * n, (j + 1) * n)
         parts = [seg for seg, end in zip(segments, ends) if end <= length]
         trace = jax.tree.map(lambda *xs: jnp.concatenate([x[:, rows] for x in xs]), *parts)  # [length, N]
+        persistence = config.fitness.predict_form == "skill"  # only that form reads sum Q
         summaries.append(jax.vmap(lambda t: fitness.summarize(
-            t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold),
+            t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold,
+            *((t.persistence_error_a, t.persistence_error_b) if persistence else ())),
             in_axes=1)(trace))
     inverse = [order.index(i) for i in range(n_len)]
     return jax.tree.map(lambda *xs: jnp.stack([xs[i] for i in inverse]), *summaries)

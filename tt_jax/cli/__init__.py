@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "animate", "figures", "diversity", "targets") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "animate", "figures", "diversity", "targets", "report") + ANALYSES
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
@@ -16,6 +16,10 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.evolve import main as command
     elif name == "calibrate":
         from tt_jax.cli.calibrate import main as command
+    elif name == "export":
+        from tt_jax.cli.export import main as command
+    elif name == "report":
+        from tt_jax.cli.report import main as command
     elif name in ANALYSES:
         from tt_jax.cli import analysis
 

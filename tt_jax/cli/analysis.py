@@ -131,16 +131,31 @@ def coupling(run, args):
 def classify(run, args):
     from tt_jax.analysis import lyapunov as ly
 
+    # --finite-time A-B: steps [A, B) of the game; the default 340-1000 only where the game is that long
+    text = args.finite_time or "340-1000"
+    start, _, end = text.partition("-")
+    if not (start.isdigit() and end.isdigit() and int(start) < int(end)):
+        raise ConfigError(f"--finite-time: expected steps A-B with A < B, like 340-1000, got {text!r}")
+    window = (int(start), int(end))
+    if window[1] > args.steps:
+        if args.finite_time is not None:
+            raise ConfigError(f"--finite-time: the window {text} does not fit inside the game (--steps {args.steps})")
+        window = None
     gens = common.parse_generations(args.generations, run)
     a, b = common.best_pairs(run, gens)
     rows = ly.classify_pairs(a, b, run.config, args.steps, args.transient, args.min_switches, args.lambda_threshold,
-                             args.seed)
+                             args.seed, window)
     for g, r in zip(gens, rows):
         r["generation"] = g
     counts = {k: sum(r["label"] == k for r in rows) for k in ("regular", "chaotic", "no turn-taking")}
     numbers = dict(generations=gens, transient=args.transient, min_switches=args.min_switches,
-                   lambda_threshold=args.lambda_threshold, counts=counts, pairs=rows)
-    line = f"{len(rows)} generations: " + ", ".join(f"{v} {k}" for k, v in counts.items())
+                   lambda_threshold=args.lambda_threshold, finite_time=window, counts=counts, pairs=rows)
+    median = lambda suffix: ", ".join(f"{name} {np.median([r[key + suffix] for r in rows]):.2g}" for key, name in (
+        ("lyapunov", "coupled"), ("lambda_a_given_b", "A|B"), ("lambda_b_given_a", "B|A")))
+    line = (f"{len(rows)} generations: " + ", ".join(f"{v} {k}" for k, v in counts.items())
+            + f"; median exponent per step: {median('')}"
+            + (f" (steps {window[0]}-{window[1]}: {median('_ft')})" if window else
+               f" (no finite-time window: the default 340-1000 is longer than --steps {args.steps})"))
     return numbers, ly.plot(gens, rows, args.lambda_threshold), line
 
 
@@ -199,14 +214,19 @@ ANALYSES = {
                             p.add_argument("--repeats", type=positive_int, default=1,
                                            help="noise seeds per pairing (default 1)"))),
     "classify": (classify, "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
-                 "of the coupled system, switch-interval CV, area covered).", "every:50",
+                 "of the coupled system, switch-interval CV, area covered); beside it the conditional exponents "
+                 "lambda_A|B and lambda_B|A (each agent against the other's recorded trail).", "every:50",
                  lambda p: (p.add_argument("--transient", type=non_negative_int, default=200,
                                            help="steps before the exponent is measured (default 200)"),
                             p.add_argument("--min-switches", type=non_negative_float, default=targets_.MIN_SWITCHES,
                                            help="fewer role switches than this, or one agent above 70 %% of "
                                                 "the turn time: no turn-taking (default 6)"),
                             p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
-                                           help="exponent per step above which a pair is chaotic (default 0.01)"))),
+                                           help="exponent per step above which a pair is chaotic (default 0.01)"),
+                            p.add_argument("--finite-time", default=None, metavar="A-B",
+                                           help="steps [A, B) of the game over which the finite-time exponents "
+                                                "are averaged, inside --steps (default 340-1000, left out when "
+                                                "the game is shorter)"))),
     "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",
                   "every:8", lambda p: None),
 }

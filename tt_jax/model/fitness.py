@@ -6,7 +6,7 @@ of different lengths can share one vmapped scan of max(T) steps.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
@@ -24,14 +24,23 @@ class GameSummary(NamedTuple):
     switches: jax.Array  # role switches: the turn passed from one agent to the other and was held
     turn_runs: jax.Array  # how many separate stretches of turn (of either agent) the game had
     length: jax.Array  # T
+    persistence_error_a: Optional[jax.Array] = None  # sum_t Q_a(t), the persistence forecast's error (None: not kept)
+    persistence_error_b: Optional[jax.Array] = None
 
 
-def summarize(turn_a, turn_b, prediction_error_a, prediction_error_b, length, min_hold: int) -> GameSummary:
-    """Reduce per-step records [steps] to the first `length` steps (length may be traced)."""
+def summarize(turn_a, turn_b, prediction_error_a, prediction_error_b, length, min_hold: int,
+              persistence_error_a=None, persistence_error_b=None) -> GameSummary:
+    """Reduce per-step records [steps] to the first `length` steps (length may be traced). The persistence
+    errors Q(t) are summed only where given (the "skill" form of F_predict needs them)."""
     mask = jnp.arange(turn_a.shape[0]) < length
     ga, gb = turn_a & mask, turn_b & mask
     switches, runs = role_switches(ga, gb, min_hold)
-    error_a, error_b = sum_in_order(jnp.where(mask, prediction_error_a, 0.0), jnp.where(mask, prediction_error_b, 0.0))
+    series = (prediction_error_a, prediction_error_b)
+    if persistence_error_a is not None:
+        series += (persistence_error_a, persistence_error_b)
+    sums = sum_in_order(*(jnp.where(mask, x, 0.0) for x in series))
+    error_a, error_b = sums[:2]
+    q_a, q_b = sums[2:] if persistence_error_a is not None else (None, None)
     return GameSummary(
         turn_a=jnp.sum(ga, dtype=jnp.float32),  # whole numbers: exact in any order
         turn_b=jnp.sum(gb, dtype=jnp.float32),
@@ -40,6 +49,8 @@ def summarize(turn_a, turn_b, prediction_error_a, prediction_error_b, length, mi
         switches=switches,
         turn_runs=runs,
         length=jnp.asarray(length, jnp.float32),
+        persistence_error_a=q_a,
+        persistence_error_b=q_b,
     )
 
 
@@ -88,9 +99,25 @@ def turn_fitness(summary: GameSummary):
     return summary.turn_a * summary.turn_b
 
 
+def relative_precision(prediction_error, persistence_error):
+    """rho = sum Q / (sum P + sum Q) in [0, 1]: 1 for a perfect predictor, 1/2 for one exactly as good as the
+    persistence forecast y(t+1) = y(t), -> 0 for one far worse; a monotone map of the skill 1 - P/Q
+    (rho = 1 / (2 - skill)) that stays bounded, so a hopeless early predictor cannot dominate the fitness.
+    A game in which nothing moved and nothing was mispredicted (P = Q = 0) counts as persistence-level, 1/2.
+    Plain arithmetic, so that it runs as NumPy on the host (`evaluate.score`) as well as traced."""
+    eps = 1e-12  # far below any sum of float32 squared errors that is not exactly 0
+    return (persistence_error + eps) / (prediction_error + persistence_error + 2 * eps)
+
+
 def predict_fitness(summary: GameSummary, form: str = "product"):
     """F_predict = -sum_t P_a(t) x sum_t P_b(t), eq. (10); with form "sum", -(sum_t P_a(t) + sum_t P_b(t)), in
-    which one agent's good prediction no longer hides the other's bad one."""
+    which one agent's good prediction no longer hides the other's bad one; with form "skill", rho_a x rho_b
+    (`relative_precision`): errors relative to the persistence forecast, so the easy part of a prediction
+    (the partner is about where it was) earns nothing, a still pair (Q ~ 0) earns nothing, and the product,
+    like the paper's, needs both agents to predict. It lies in [0, 1], the turn term's scale."""
+    if form == "skill":
+        return (relative_precision(summary.prediction_error_a, summary.persistence_error_a)
+                * relative_precision(summary.prediction_error_b, summary.persistence_error_b))
     if form == "sum":
         return -(summary.prediction_error_a + summary.prediction_error_b)
     return -summary.prediction_error_a * summary.prediction_error_b
@@ -105,11 +132,12 @@ def game_score(summary: GameSummary, params: FitnessParams):
     """s1 F_turn + s2 F_predict for one game: the summand of eq. (7). It is symmetric in a and b.
 
     With `normalize_per_length`, F_turn is divided by (T/2)^2 and F_predict by T^2 (by T for the "sum" form),
-    so that the games of T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T.
+    so that the games of T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T. (The "skill" form is
+    a ratio of sums over the same steps: it does not depend on T and is never divided.)
     """
     turn, predict = turn_fitness(summary), predict_fitness(summary, params.predict_form)
     if params.normalize_per_length:
-        steps = summary.length**2 if params.predict_form == "product" else summary.length
+        steps = {"product": summary.length**2, "sum": summary.length, "skill": 1.0}[params.predict_form]
         turn, predict = turn / (summary.length / 2) ** 2, predict / steps
     return params.s1 * turn + params.s2 * predict
 

@@ -5,7 +5,8 @@ Each neural step t:
   2. its network (eqs. 3-6) gives two motor forces, a prediction of y(t+1) and new context units;
   3. both vehicles advance one neural step (eqs. 1-2, `substeps` Runge-Kutta steps);
   4. from the new positions: the turn flags g_a(t), g_b(t) (eq. 9) and the prediction errors
-     P_a(t) = |y_a(t+1) - prediction_a(t)|^2 (eq. 11), measured against the noise-free inputs.
+     P_a(t) = |y_a(t+1) - prediction_a(t)|^2 (eq. 11), measured against the noise-free inputs, and beside it
+     the error of the persistence forecast Q_a(t) = |y_a(t+1) - y_a(t)|^2, the baseline of a prediction skill.
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ class Trace(NamedTuple):
     prediction_b: Optional[jax.Array] = None
     inputs_a: Optional[jax.Array] = None  # what they predicted: the noise-free y_a(t+1) [steps, 3], when recorded
     inputs_b: Optional[jax.Array] = None
+    persistence_error_a: Optional[jax.Array] = None  # Q_a(t) = |y_a(t+1) - y_a(t)|^2, noise-free: "no change"
+    persistence_error_b: Optional[jax.Array] = None
 
 
 def start_states(config: Config) -> tuple[vehicle.VehicleState, vehicle.VehicleState]:
@@ -92,6 +95,7 @@ def step(weights: network.Weights, s: GameState, noise_t, config: Config, record
     agents = vehicle.advance(s.agents, out.f1, out.f2, veh)
     view = sensors.observe(agents, net, game)
     error = prediction_error(out.prediction, view.inputs)
+    persistence = prediction_error(s.inputs, view.inputs)  # Q(t): the forecast y(t+1) = y(t)
     record_t = Trace(
         turn_a=view.turn[0],
         turn_b=view.turn[1],
@@ -103,6 +107,8 @@ def step(weights: network.Weights, s: GameState, noise_t, config: Config, record
         prediction_b=jnp.moveaxis(out.prediction[:, 1], 0, -1) if record else None,
         inputs_a=jnp.moveaxis(view.inputs[:, 0], 0, -1) if record else None,
         inputs_b=jnp.moveaxis(view.inputs[:, 1], 0, -1) if record else None,
+        persistence_error_a=persistence[0],
+        persistence_error_b=persistence[1],
     )
     return GameState(agents, view.inputs, out.context), record_t
 

@@ -282,13 +282,16 @@ class Run:
         self.generations = np.arange(self.steps[-1] if self.steps else 0)
         self._cache: tuple[int, dict] | None = None
 
-    def _chunk(self, generation: int) -> tuple[dict, int]:
-        generation = int(generation)
-        if not 0 <= generation < len(self.generations):
+    def check_generation(self, generation: int) -> None:
+        if not 0 <= int(generation) < len(self.generations):
             raise ArchiveError(
                 f"generation {generation} is not archived in {self.path}; archived generations are "
                 f"0..{len(self.generations) - 1}" if len(self.generations) else f"{self.path} has no archived generation yet"
             )
+
+    def _chunk(self, generation: int) -> tuple[dict, int]:
+        generation = int(generation)
+        self.check_generation(generation)
         index = bisect.bisect_right(self.steps, generation)
         step = self.steps[index]
         if self._cache is None or self._cache[0] != step:
@@ -323,6 +326,9 @@ class Run:
         return np.asarray(resume["pop_a"]), np.asarray(resume["pop_b"])
 
 
-def open_run(path) -> Run:
-    """Open a run folder written by scripts/evolve.py (see `Run`)."""
-    return Run(Path(path))
+def open_run(path):
+    """Open a run folder written by scripts/evolve.py (see `Run`), or its export written by scripts/export.py
+    (see `tt_jax.run.export.Export`, which answers the same questions for the generations it keeps)."""
+    from tt_jax.run import export  # late: export builds on this module
+
+    return export.Export(Path(path)) if export.is_export(path) else Run(Path(path))
