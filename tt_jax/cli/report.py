@@ -1,0 +1,71 @@
+"""scripts/report.py RUN: the run's report, one HTML file that works offline (tt_jax/report): the overview's
+curves and analyses, and a player of the best pairs' games."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from tt_jax.analysis import common
+from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int
+from tt_jax.config import ConfigError
+from tt_jax.run.archive import open_run
+
+# At most 100 generations' games (every:K gives K evenly spaced ones): about 2.5 MB whatever the run's length.
+GENERATIONS = "every:100"
+
+
+def parser() -> Parser:
+    p = Parser(prog="report.py", description="Write a run's report: one self-contained HTML file (no server, "
+               "nothing fetched) with the fitness and turn-performance curves, every analysis in RUN/analysis, "
+               "and a player of the best pair's game of each chosen generation.")
+    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("--out", type=Path, default=None, help="the HTML file (default RUN/report.html)")
+    p.add_argument("--generations", default=GENERATIONS,
+                   help=f"generations in the player: last, all, every:K, A-B:S or a list (default {GENERATIONS})")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps of each game (default 1000)")
+    p.add_argument("--noise-seed", type=non_negative_int, default=0,
+                   help="seed of the noisy games' sensor noise (default 0)")
+    p.add_argument("--analysis", type=Path, default=None, help="folder of analysis JSON (default RUN/analysis)")
+    return p
+
+
+def check_writable(out: Path) -> None:
+    """Refuse an --out that cannot be written before any game is played."""
+    if out.is_dir():
+        raise ConfigError(f"--out {out} is a folder; give the path of the HTML file")
+    parent = out.parent
+    while not parent.exists():  # missing folders are made, inside the nearest one that exists
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise ConfigError(f"--out {out}: cannot write there ({parent} is not a writable folder)")
+
+
+def write(out: Path, text: str) -> None:
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text, encoding="utf-8")
+    except OSError as err:
+        raise ConfigError(f"--out {out}: cannot write it ({err.strerror or err})") from None
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+
+    def body() -> int:
+        from tt_jax.report import page
+
+        run = open_run(args.run)
+        gens = common.parse_generations(args.generations, run)
+        out = args.out if args.out is not None else run.path / "report.html"
+        check_writable(out)
+        analysis = args.analysis if args.analysis is not None else run.path / "analysis"
+        text, info = page.build(run, gens, args.steps, args.noise_seed, analysis, f"tt-jax run report: {args.run}")
+        write(out, text)
+        for note in info["notes"]:
+            print(f"report.py: {note}")
+        print(f"wrote {out}: {out.stat().st_size / 1e6:.2f} MB, {len(gens)} generations' games of {args.steps} steps "
+              f"(generations {gens[0]}..{gens[-1]}), {info['panels']} analysis panels, in {info['seconds']:.1f} s")
+        return 0
+
+    return guarded("report.py", body)
