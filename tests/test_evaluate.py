@@ -10,7 +10,7 @@ from conftest import tiny_config
 summarize = jax.jit(fitness.summarize, static_argnums=(4, 5))  # one compilation per game length
 
 
-@pytest.mark.parametrize("form", ["product", "skill"])
+@pytest.mark.parametrize("form", ["product", "skill", "log_skill"])
 def test_evaluation_matches_single_games_and_the_fitness_formula(form):
     config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]},
                                    fitness={"predict_form": form, "s2": 0.5})
@@ -27,7 +27,7 @@ def test_evaluation_matches_single_games_and_the_fitness_formula(form):
                               config.game.min_turn_hold, trace.persistence_error_a, trace.persistence_error_b)
                 assert float(ev.games.turn_a[i, j, k]) == float(s.turn_a)
                 assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(float(s.prediction_error_b), rel=1e-5)
-                if form == "skill":
+                if form != "product":
                     assert float(ev.games.persistence_error_a[i, j, k]) == pytest.approx(
                         float(s.persistence_error_a), rel=1e-5)
                 scores[i, j] += float(fitness.game_score(s, config.fitness)) / 2

@@ -102,6 +102,27 @@ def test_the_skill_form_of_f_predict_is_relative_to_persistence():
     assert float(game_score(summary(1.0, 3.0, 1.0, 1.0), params)) == pytest.approx(2.0 * 0.125)
 
 
+def test_the_log_forms_of_f_predict_reward_relative_improvements():
+    """"log": -(log(mean P_a + floor) + log(mean P_b + floor)) / 2, the log of eq. (10) per step; "log_skill": the
+    same against persistence, 0 at persistence level. Halving an error earns log 2 / 2 wherever it starts."""
+    from tt_jax.config import FitnessParams
+    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness
+
+    summary = lambda pa, pb, qa, qb: GameSummary(*(np.float32(x) for x in (0, 0, pa, pb, 0, 0, 100, qa, qb)))
+    half = lambda form, p: float(predict_fitness(summary(p / 2, 10.0, 5.0, 5.0), form, 1e-9)
+                                 - predict_fitness(summary(p, 10.0, 5.0, 5.0), form, 1e-9))
+    for form in ("log", "log_skill"):
+        assert half(form, 80.0) == pytest.approx(np.log(2) / 2, rel=1e-5)
+        assert half(form, 0.8) == pytest.approx(np.log(2) / 2, rel=1e-5)
+    assert float(predict_fitness(summary(5.0, 5.0, 5.0, 5.0), "log_skill")) == pytest.approx(0.0, abs=1e-6)
+    assert float(predict_fitness(summary(10.0, 10.0, 5.0, 5.0), "log_skill", 1e-9)) == pytest.approx(-np.log(2))
+    # the floor bounds a perfect predictor's reward: -log(floor)
+    assert float(predict_fitness(summary(0.0, 0.0, 5.0, 5.0), "log", 1e-4)) == pytest.approx(-np.log(1e-4), rel=1e-5)
+    # scale-free in T: never divided by it
+    params = FitnessParams(s1=0.0, s2=0.5, predict_form="log", predict_floor=1e-9)
+    assert float(game_score(summary(10.0, 10.0, 1.0, 1.0), params)) == pytest.approx(-0.5 * np.log(0.1), rel=1e-5)
+
+
 def test_bearing_wrap_moves_the_jump_of_y1_from_behind_to_the_right_side():
     from tt_jax.config import NetworkParams
     from tt_jax.model import sensors, vehicle

@@ -73,9 +73,13 @@ class FitnessParams:
     s2: float = 0.1  # weight of F_predict (docs/calibration.md: 1.0 lets prediction crowd out turn-taking)
     normalize_per_length: bool = True  # divide F_turn by (T/2)^2 and F_predict by T^2 so each T weighs equally
     predict_form: str = "product"  # F_predict: -sum P_a x sum P_b (eq. 10, "product"), -(sum P_a + sum P_b) ("sum")
-    # or rho_a x rho_b, rho = sum Q / (sum P + sum Q) against the persistence forecast's error Q ("skill")
+    # or rho_a x rho_b, rho = sum Q / (sum P + sum Q) against the persistence forecast's error Q ("skill"),
+    # or -(log(mean P_a + floor) + log(mean P_b + floor)) / 2 ("log", the log of eq. 10 per step),
+    # or (log((mean Q_a + floor) / (mean P_a + floor)) + the same for b) / 2 ("log_skill")
+    predict_floor: float = 1e-4  # floor of the log forms: what a perfect predictor earns is bounded (-log 1e-4 = 9.2)
 
 
+PREDICT_FORMS = ("product", "sum", "skill", "log", "log_skill")
 STRUCTURES = ("two_populations", "one_population", "same_genome")
 
 
@@ -216,8 +220,9 @@ def validate(config: Config) -> None:
     need(n.distance_scale > 0, f"network.distance_scale must be > 0, got {n.distance_scale}")
     need(n.init_scale >= 0, f"network.init_scale must be >= 0, got {n.init_scale}")
     need(n.bearing_wrap in ("behind", "right"), f"network.bearing_wrap must be 'behind' or 'right', got {n.bearing_wrap!r}")
-    need(f.predict_form in ("product", "sum", "skill"),
-         f"fitness.predict_form must be 'product', 'sum' or 'skill', got {f.predict_form!r}")
+    need(f.predict_form in PREDICT_FORMS,
+         f"fitness.predict_form must be one of {', '.join(PREDICT_FORMS)}, got {f.predict_form!r}")
+    need(f.predict_floor > 0, f"fitness.predict_floor must be > 0 (the log forms need it), got {f.predict_floor}")
     need(g.rear_scope_r > 0, f"game.rear_scope_r must be > 0, got {g.rear_scope_r}")
     need(
         0 < g.rear_scope_phi < math.pi / 2 or (not g.require_facing and 0 < g.rear_scope_phi <= math.pi),

@@ -10,6 +10,7 @@ from typing import NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from tt_jax.config import FitnessParams
 
@@ -109,12 +110,40 @@ def relative_precision(prediction_error, persistence_error):
     return (persistence_error + eps) / (prediction_error + persistence_error + 2 * eps)
 
 
-def predict_fitness(summary: GameSummary, form: str = "product"):
+def _log(x):
+    """log of NumPy values as NumPy (the fitness is scored on the host, `evaluate.score`), of traced ones as JAX."""
+    return np.log(x) if isinstance(x, (np.ndarray, np.generic)) else jnp.log(x)
+
+
+def log_precision(prediction_error, length, floor: float):
+    """-log(mean_t P(t) + floor): the log of a game's mean prediction error, negated; every halving of the error
+    earns the same, log 2, wherever it starts. `floor` bounds what a perfect predictor can earn."""
+    return -_log(prediction_error / length + floor)
+
+
+def log_skill(prediction_error, persistence_error, length, floor: float):
+    """log((mean Q + floor) / (mean P + floor)): 0 for a predictor exactly as good as persistence y(t+1) = y(t),
+    log 2 for one with half its error, negative for worse; unbounded below, so hopeless early predictors are
+    still told apart by how hopeless they are."""
+    return _log(persistence_error / length + floor) - _log(prediction_error / length + floor)
+
+
+def predict_fitness(summary: GameSummary, form: str = "product", floor: float = 1e-4):
     """F_predict = -sum_t P_a(t) x sum_t P_b(t), eq. (10); with form "sum", -(sum_t P_a(t) + sum_t P_b(t)), in
     which one agent's good prediction no longer hides the other's bad one; with form "skill", rho_a x rho_b
     (`relative_precision`): errors relative to the persistence forecast, so the easy part of a prediction
     (the partner is about where it was) earns nothing, a still pair (Q ~ 0) earns nothing, and the product,
-    like the paper's, needs both agents to predict. It lies in [0, 1], the turn term's scale."""
+    like the paper's, needs both agents to predict. It lies in [0, 1], the turn term's scale. Form "log" is the
+    log of the paper's product per step, -(log(mean P_a + floor) + log(mean P_b + floor)) / 2, which ranks
+    prediction like eq. (10) but weighs relative, not absolute, improvements; form "log_skill" is the same
+    relative to persistence, (log((mean Q_a + floor) / (mean P_a + floor)) + the same for b) / 2 (`log_skill`).
+    The three forms other than the paper's are scale-free in T and never divided by it (`game_score`)."""
+    if form == "log":  # the log of the paper's product, per step: -(log mean P_a + log mean P_b) / 2
+        return (log_precision(summary.prediction_error_a, summary.length, floor)
+                + log_precision(summary.prediction_error_b, summary.length, floor)) / 2
+    if form == "log_skill":
+        return (log_skill(summary.prediction_error_a, summary.persistence_error_a, summary.length, floor)
+                + log_skill(summary.prediction_error_b, summary.persistence_error_b, summary.length, floor)) / 2
     if form == "skill":
         return (relative_precision(summary.prediction_error_a, summary.persistence_error_a)
                 * relative_precision(summary.prediction_error_b, summary.persistence_error_b))
@@ -135,9 +164,9 @@ def game_score(summary: GameSummary, params: FitnessParams):
     so that the games of T = 500, 1000 and 1500 weigh equally and s1, s2 do not depend on T. (The "skill" form is
     a ratio of sums over the same steps: it does not depend on T and is never divided.)
     """
-    turn, predict = turn_fitness(summary), predict_fitness(summary, params.predict_form)
+    turn, predict = turn_fitness(summary), predict_fitness(summary, params.predict_form, params.predict_floor)
     if params.normalize_per_length:
-        steps = {"product": summary.length**2, "sum": summary.length, "skill": 1.0}[params.predict_form]
+        steps = {"product": summary.length**2, "sum": summary.length}.get(params.predict_form, 1.0)
         turn, predict = turn / (summary.length / 2) ** 2, predict / steps
     return params.s1 * turn + params.s2 * predict
 
