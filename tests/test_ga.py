@@ -66,3 +66,31 @@ def test_same_genome_selects_both_halves_together(tmp_path):
 def test_unknown_structure_is_refused():
     with pytest.raises(ConfigError, match="ga.structure"):
         Config().replace(ga={"structure": "three"})
+
+
+def test_a_scheduled_s2_rescoring_the_same_games_with_each_generations_weight():
+    """s2 held until s2_schedule_begin, then moved linearly to s2_end; a generation is ranked by its own s2."""
+    import jax
+
+    from tt_jax.batch.evaluate import Evaluator
+    from tt_jax.model import network
+    from conftest import tiny_config
+
+    config = tiny_config().replace(fitness={"s2": 0.1, "s2_schedule": "linear", "s2_end": 1.1,
+                                            "s2_schedule_begin": 10, "s2_schedule_steps": 100})
+    s2 = lambda g: float(ga.s2_schedule(config.fitness)(g))
+    assert s2(0) == pytest.approx(0.1) and s2(10) == pytest.approx(0.1)
+    assert s2(60) == pytest.approx(0.6) and s2(110) == pytest.approx(1.1) and s2(500) == pytest.approx(1.1)
+    assert ga.fitness_at(60, config).fitness.s2 == pytest.approx(0.6)
+    constant = tiny_config()
+    assert ga.fitness_at(60, constant) is constant
+
+    pops = network.random_genomes(jax.random.PRNGKey(0), 8, config.network)
+    state = ga.GAState(60, pops[None, :4], pops[None, 4:], np.asarray(jax.random.PRNGKey(1))[None])
+    keys = ga.generation_keys(state)
+    ev = Evaluator(config)(state.pops_a, state.pops_b, keys[:, 0])
+    _, record = ga.tell(state, keys, ev, config)
+    at_60 = ga.fitness_at(60, config)
+    _, expected = ga.tell(state, keys, Evaluator(at_60)(state.pops_a, state.pops_b, keys[:, 0]), at_60)
+    np.testing.assert_allclose(record.fitness_a, expected.fitness_a, rtol=1e-6)
+    np.testing.assert_array_equal(record.elites_a, expected.elites_a)

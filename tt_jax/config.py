@@ -76,6 +76,10 @@ class FitnessParams:
     # or rho_a x rho_b, rho = sum Q / (sum P + sum Q) against the persistence forecast's error Q ("skill"),
     # or -(log(mean P_a + floor) + log(mean P_b + floor)) / 2 ("log", the log of eq. 10 per step),
     # or (log((mean Q_a + floor) / (mean P_a + floor)) + the same for b) / 2 ("log_skill")
+    s2_schedule: str = "constant"  # optax schedule of s2 over generations: "constant" or "linear" (staged weights)
+    s2_end: float = 0.1  # the linear schedule's end value of s2
+    s2_schedule_begin: int = 0  # generation at which the linear schedule starts to move s2 (turn-taking first)
+    s2_schedule_steps: int = 1000  # generations over which it moves from s2 to s2_end
     predict_floor: float = 1e-4  # floor of the log forms: what a perfect predictor earns is bounded (-log 1e-4 = 9.2)
 
 
@@ -240,6 +244,9 @@ def validate(config: Config) -> None:
          f"ga.elites (E) must be between 1 and ga.population ({ga.population}), got {ga.elites}")
     need(0 <= ga.mutation_rate <= 1, f"ga.mutation_rate must be in [0, 1], got {ga.mutation_rate}")
     need(ga.mutation_sigma >= 0 and ga.mutation_sigma_end >= 0, "ga.mutation_sigma values must be >= 0")
+    need(f.s2_schedule in ("constant", "linear"), f"fitness.s2_schedule must be 'constant' or 'linear', got {f.s2_schedule!r}")
+    need(f.s2_schedule_begin >= 0 and f.s2_schedule_steps >= 1,
+         "fitness.s2_schedule_begin must be >= 0 and fitness.s2_schedule_steps >= 1")
     need(ga.mutation_schedule in ("constant", "linear"),
          f"ga.mutation_schedule must be 'constant' or 'linear', got {ga.mutation_schedule!r}")
     need(ga.mutation_schedule_steps >= 1, "ga.mutation_schedule_steps must be >= 1")

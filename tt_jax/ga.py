@@ -21,8 +21,8 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from tt_jax.batch.evaluate import Evaluation, pair_scores
-from tt_jax.config import Config, GAParams
+from tt_jax.batch.evaluate import Evaluation, pair_scores, score
+from tt_jax.config import Config, FitnessParams, GAParams
 from tt_jax.model import fitness, network
 
 
@@ -95,6 +95,22 @@ def init(seeds, config: Config, generation: int = 0, pops=None) -> GAState:
     return GAState(int(generation), np.asarray(pops[0]), np.asarray(pops[1]), keys)
 
 
+def s2_schedule(params: FitnessParams) -> optax.Schedule:
+    """s2(generation): constant by default; "linear" holds s2 until s2_schedule_begin, then moves it to s2_end
+    over s2_schedule_steps generations (e.g. turn-taking first, then prediction)."""
+    if params.s2_schedule == "linear":
+        return optax.linear_schedule(params.s2, params.s2_end, params.s2_schedule_steps, params.s2_schedule_begin)
+    return optax.constant_schedule(params.s2)
+
+
+def fitness_at(generation: int, config: Config) -> Config:
+    """The config whose (constant) s2 is generation g's under the s2 schedule: what that generation is scored by."""
+    if config.fitness.s2_schedule == "constant":
+        return config
+    s2 = float(s2_schedule(config.fitness)(generation))
+    return config.replace(fitness={"s2": s2, "s2_schedule": "constant"})
+
+
 def generation_keys(state: GAState) -> np.ndarray:
     """[S, 3, 2]: each run's keys for generation g's noise and for the mutations of A and of B."""
     return np.stack([np.asarray(jax.random.split(jax.random.fold_in(k, state.generation), 3))
@@ -144,7 +160,10 @@ def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config) -> tu
     `keys` are `generation_keys(state)`, the same that drew the evaluation's noise (drawn once per generation)."""
     sigma = float(mutation_schedule(config.ga)(state.generation))
     rate, E = config.ga.mutation_rate, config.ga.elites
-    fit_a, fit_b = selection_fitness(ev, config)
+    scored_by = fitness_at(state.generation, config)
+    if scored_by is not config:  # a scheduled s2: the same games, re-scored with this generation's weight
+        ev = score(ev.games, scored_by)
+    fit_a, fit_b = selection_fitness(ev, scored_by)
     ev = ev._replace(fitness_a=fit_a, fitness_b=fit_b)
     elites_a, fit_a, pops_a = map(np.asarray, _next_generation(state.pops_a, fit_a, keys[:, 1], sigma, rate, E))
     if config.ga.structure == "one_population":  # B is A: one population, bred once
