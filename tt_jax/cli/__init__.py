@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "animate", "figures", "diversity", "targets", "report") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "evidence", "animate", "figures", "diversity", "targets", "report") + ANALYSES
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
@@ -18,6 +18,8 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.calibrate import main as command
     elif name == "export":
         from tt_jax.cli.export import main as command
+    elif name == "evidence":
+        from tt_jax.cli.evidence import main as command
     elif name == "report":
         from tt_jax.cli.report import main as command
     elif name in ANALYSES:

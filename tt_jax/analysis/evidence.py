@@ -1,0 +1,305 @@
+"""The paper's section-4 claims, measured on every sampled generation's best pair of several seeds and pooled
+with statistics (issue 10). One row per pair (`measure_seed`), then `pool` over seeds:
+
+- section 4.1, regular then chaotic: labels from the coupled Lyapunov exponent (`lyapunov.classify_pairs`), the
+  order test (regular pairs earlier than chaotic ones: one-sided Mann-Whitney per seed, stratified over
+  seeds), the label's sensitivity to its threshold and its agreement with switch-interval regularity (CV);
+- section 4.1, noise: how far a pair's trail moves when the evolution's sensor noise is on, regular against
+  chaotic; noise-induced turn-taking (`noise.noise_induced`) and whether small noise breaks the circle;
+- section 4.2, prediction: skill against persistence and the constant guess (`prediction`), one agent early and
+  both later, and the error near role switches only where both agents beat persistence;
+- section 4.4, adaptability: a generation's agent against the partners of every other sampled generation
+  (`coupling.coupling_matrix`), against its generation and regular against chaotic.
+Section 4.3 (live against recorded partners) is measured by `tt_jax.analysis.virtual` and pooled here by
+`pool_perturbations`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tt_jax.analysis import coupling, lyapunov, noise, prediction, stats, targets, trails
+from tt_jax.analysis.common import best_pairs, figure
+
+REGULAR_CV = 0.25  # switch intervals with a CV below this are "periodic" (the regularity the trails show)
+
+
+# --- statistics the pooling needs beyond tt_jax.analysis.stats --------------------------------------------
+
+def one_sided_mann_whitney(low, high) -> dict:
+    """Do values of `low` tend to lie below those of `high`? U, the AUC P(high > low), and the one-sided p of the
+    normal approximation (tie-corrected, continuity-corrected); p is nan if either group is empty."""
+    low, high = np.asarray(low, float), np.asarray(high, float)
+    if len(low) == 0 or len(high) == 0:
+        return dict(n_low=len(low), n_high=len(high), auc=float("nan"), p=float("nan"))
+    mean, var = _u_moments(low, high)
+    u = stats.mann_whitney_u(high, low)
+    z = (u - mean - 0.5) / math.sqrt(var) if var > 0 else 0.0
+    return dict(n_low=len(low), n_high=len(high), auc=u / (len(low) * len(high)),
+                p=0.5 * math.erfc(z / math.sqrt(2)))
+
+
+def stratified_mann_whitney(groups) -> dict:
+    """The one-sided test of `one_sided_mann_whitney` pooled over strata (seeds) without mixing them: the sum of
+    each stratum's U - E[U] over the square root of the sum of their variances (van Elteren's test with equal
+    weights). `groups`: [(low, high), ...]; strata with an empty group are left out."""
+    deviation = variance = 0.0
+    used = 0
+    for low, high in groups:
+        low, high = np.asarray(low, float), np.asarray(high, float)
+        if len(low) == 0 or len(high) == 0:
+            continue
+        mean, var = _u_moments(low, high)
+        deviation += stats.mann_whitney_u(high, low) - mean
+        variance += var
+        used += 1
+    if used == 0 or variance <= 0:
+        return dict(strata=used, z=float("nan"), p=float("nan"))
+    z = (deviation - 0.5) / math.sqrt(variance)
+    return dict(strata=used, z=z, p=0.5 * math.erfc(z / math.sqrt(2)))
+
+
+def _u_moments(x, y):
+    n1, n0 = len(x), len(y)
+    n = n1 + n0
+    _, ties = np.unique(np.concatenate([x, y]), return_counts=True)
+    tie_term = float(np.sum(ties.astype(float) ** 3 - ties)) / (n * (n - 1)) if n > 1 else 0.0
+    return n1 * n0 / 2, n1 * n0 / 12 * ((n + 1) - tie_term)
+
+
+def spearman(x, y, permutations: int = 2000, seed: int = 0) -> dict:
+    """Spearman's rank correlation rho with its two-sided permutation p ((k + 1) / (permutations + 1))."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    keep = ~(np.isnan(x) | np.isnan(y))
+    x, y = x[keep], y[keep]
+    if len(x) < 3:
+        return dict(n=len(x), rho=float("nan"), p=float("nan"))
+    rx, ry = _ranks(x), _ranks(y)
+    rho = _pearson(rx, ry)
+    rng = np.random.default_rng(seed)
+    null = np.array([_pearson(rx, rng.permutation(ry)) for _ in range(permutations)])
+    return dict(n=len(x), rho=rho, p=float((np.sum(np.abs(null) >= abs(rho) - 1e-12) + 1) / (permutations + 1)))
+
+
+def _ranks(v):
+    order = np.argsort(v, kind="stable")
+    r = np.empty(len(v))
+    r[order] = np.arange(1, len(v) + 1)
+    for value in np.unique(v):
+        tied = v == value
+        r[tied] = r[tied].mean()
+    return r
+
+
+def _pearson(a, b):
+    a, b = a - a.mean(), b - b.mean()
+    denominator = math.sqrt(float(np.sum(a * a) * np.sum(b * b)))
+    return float(np.sum(a * b) / denominator) if denominator > 0 else float("nan")
+
+
+def proportion(k: int, n: int) -> dict:
+    low, high = stats.wilson_interval(int(k), int(n))
+    return dict(k=int(k), n=int(n), fraction=(k / n if n else float("nan")), ci95=[low, high])
+
+
+# --- measuring one seed ------------------------------------------------------------------------------------
+
+def measure_seed(run, generations, steps: int = 1000, transient: int = 200, window=(340, 1000),
+                 lambda_threshold: float = 0.01, noise_levels=(0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3),
+                 noise_repeats: int = 8, switch_window: int = 10, permutations: int = 200, seed: int = 0) -> list[dict]:
+    """One row per generation: the best pair's numbers for every claim (each analysis batched over all pairs)."""
+    config = run.config
+    a, b = best_pairs(run, generations)
+    min_switches = targets.MIN_SWITCHES
+    rows = lyapunov.classify_pairs(a, b, config, steps, transient, min_switches, lambda_threshold, seed, window)
+
+    sweep = noise.noise_sweep(a, b, config, list(noise_levels), noise_repeats, steps, seed)
+    verdicts = noise.noise_induced(sweep, list(noise_levels), 0.1, min_switches)
+    tp, sw, share = (np.mean(sweep[k], axis=-1) for k in ("turn_performance", "switches", "turn_share_a"))
+    small = list(noise_levels).index(0.02) if 0.02 in noise_levels else None
+
+    evolution_noise = config.game.sensor_noise
+    t = trails.trails(a, b, config, steps, evolution_noise, seed)
+    nf, noisy = t["noise_free"], t["noisy"]
+    centre = lambda r, i: np.concatenate([r["a"][i], r["b"][i]]).mean(axis=0)
+
+    pred = prediction.prediction_at_switches(a, b, config, steps, switch_window, permutations, seed)["per_pair"]
+
+    matrix = np.asarray(coupling.coupling_matrix(a, b, config, steps, 0.0, 1, seed)["turn_performance"])
+    G = len(generations)
+    off = ~np.eye(G, dtype=bool)
+
+    for i, (g, row) in enumerate(zip(generations, rows)):
+        row["generation"] = int(g)
+        v = verdicts[i]
+        row.update(noise_free_turn_taking=v["noise_free_turn_taking"], noise_induced=v["noise_induced"],
+                   critical_noise=v["critical_noise"], noise_free_one_sided=v["noise_free_one_sided"])
+        if small is not None:
+            row["turn_taking_at_noise_0.02"] = bool(tp[i, small] >= 0.1 and targets.takes_turns(sw[i, small], share[i, small], min_switches))
+        row["trail_centre_shift"] = float(np.linalg.norm(centre(nf, i) - centre(noisy, i)))  # "the same place"
+        row["trail_median_distance_a"] = float(np.median(np.linalg.norm(nf["a"][i] - noisy["a"][i], axis=-1)))
+        row["noisy_switches"] = float(noisy["switches"][i])
+        p = pred[i]
+        row.update(skill_a=p["skill_a"]["persistence"]["all"], skill_b=p["skill_b"]["persistence"]["all"],
+                   skill_const_a=p["skill_a"]["constant"]["all"], skill_const_b=p["skill_b"]["constant"]["all"],
+                   predicts=p["predicts"], switch_ratio=p["ratio"],
+                   persistence_switch_ratio=(p.get("persistence") or {}).get("ratio"))
+        row["adaptability_a"] = float(matrix[i][off[i]].mean()) if G > 1 else float("nan")  # A_g with other B
+        row["adaptability_b"] = float(matrix[:, i][off[:, i]].mean()) if G > 1 else float("nan")
+    return rows
+
+
+# --- pooling over seeds ------------------------------------------------------------------------------------
+
+def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
+         thresholds=(0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)) -> dict:
+    """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring)."""
+    per_seed, out = {}, {}
+    lab = lambda rows, kind: [r for r in rows if r["label"] == kind]
+    for s, rows in seeds.items():
+        reg, cha = lab(rows, "regular"), lab(rows, "chaotic")
+        per_seed[s] = dict(
+            pairs=len(rows), regular=len(reg), chaotic=len(cha), no_turn_taking=len(rows) - len(reg) - len(cha),
+            order=one_sided_mann_whitney([r["generation"] for r in reg], [r["generation"] for r in cha]),
+            first_regular=min((r["generation"] for r in reg), default=None),
+            first_chaotic=min((r["generation"] for r in cha), default=None),
+        )
+    out["per_seed"] = per_seed
+    every = [r for rows in seeds.values() for r in rows]
+    turn_taking = [r for r in every if r["label"] != "no turn-taking"]
+    out["labels"] = dict(pairs=len(every), seeds=len(seeds),
+                         turn_taking=proportion(len(turn_taking), len(every)),
+                         chaotic_among_turn_taking=proportion(sum(r["label"] == "chaotic" for r in turn_taking),
+                                                              len(turn_taking)))
+    out["order"] = stratified_mann_whitney(
+        [([r["generation"] for r in lab(rows, "regular")], [r["generation"] for r in lab(rows, "chaotic")])
+         for rows in seeds.values()])
+
+    # the label's threshold and its agreement with switch-interval regularity
+    cv_periodic = lambda r: r["interval_cv"] is not None and not math.isnan(r["interval_cv"]) and r["interval_cv"] < REGULAR_CV
+    sweep = []
+    for thr in thresholds:
+        chaotic = [r["lyapunov"] > thr for r in turn_taking]
+        agree = sum((not c) == cv_periodic(r) for c, r in zip(chaotic, turn_taking))
+        changed = sum((r["lyapunov"] > thr) != (r["lyapunov"] > lambda_threshold) for r in turn_taking)
+        sweep.append(dict(threshold=thr, regular=len(chaotic) - sum(chaotic), chaotic=sum(chaotic),
+                          changed_from_default=changed, agreement_with_cv=proportion(agree, len(turn_taking))))
+    out["threshold_sweep"] = dict(cv_periodic_below=REGULAR_CV, default=lambda_threshold, rows=sweep,
+                                  cv_periodic=proportion(sum(cv_periodic(r) for r in turn_taking), len(turn_taking)))
+    cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
+                        and not math.isnan(r["interval_cv"])]
+    out["cv_by_label"] = {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
+                                     periodic=proportion(sum(c < REGULAR_CV for c in cvs(kind)), len(cvs(kind))))
+                          for kind in ("regular", "chaotic")}
+
+    # noise and trails: the chaotic pairs' trails move further with noise than the regular ones'
+    shift = lambda rows, kind: [r["trail_centre_shift"] for r in lab(rows, kind)]
+    out["noise_trails"] = dict(
+        measure="distance between the centres of the noise-free and the noisy game's trails (both agents)",
+        regular=_summary([x for rows in seeds.values() for x in shift(rows, "regular")]),
+        chaotic=_summary([x for rows in seeds.values() for x in shift(rows, "chaotic")]),
+        chaotic_further=stratified_mann_whitney([(shift(rows, "regular"), shift(rows, "chaotic")) for rows in seeds.values()]))
+    induced = [r for r in every if r["noise_induced"]]
+    not_noise_free = [r for r in every if not r["noise_free_turn_taking"]]
+    out["noise_induced"] = dict(
+        among_all=proportion(len(induced), len(every)),
+        among_not_turn_taking_noise_free=proportion(len(induced), len(not_noise_free)),
+        per_seed={s: sum(r["noise_induced"] for r in rows) for s, rows in seeds.items()},
+        critical_noise=_summary([r["critical_noise"] for r in induced]),
+        circle_holds_at_0_02=proportion(sum(not r.get("turn_taking_at_noise_0.02", False) for r in induced), len(induced)))
+
+    # prediction
+    both = [r for r in turn_taking if r["predicts"]]
+    early_late = []
+    for s, rows in seeds.items():
+        tt = [r for r in rows if r["label"] != "no turn-taking"]
+        if not tt:
+            continue
+        mid = (max(r["generation"] for r in rows) + 1) / 2
+        early = [r for r in tt if r["generation"] < mid]
+        late = [r for r in tt if r["generation"] >= mid]
+        early_late.append((early, late))
+    gap = lambda rs: [abs(r["skill_a"] - r["skill_b"]) for r in rs]
+    worse = lambda rs: [min(r["skill_a"], r["skill_b"]) for r in rs]
+    out["prediction"] = dict(
+        skill_a=_summary([r["skill_a"] for r in turn_taking]), skill_b=_summary([r["skill_b"] for r in turn_taking]),
+        skill_constant_a=_summary([r["skill_const_a"] for r in turn_taking]),
+        skill_constant_b=_summary([r["skill_const_b"] for r in turn_taking]),
+        both_beat_persistence=proportion(len(both), len(turn_taking)),
+        one_beats_persistence=proportion(sum((r["skill_a"] > 0) != (r["skill_b"] > 0) for r in turn_taking), len(turn_taking)),
+        gap_smaller_late=stratified_mann_whitney([(gap(l), gap(e)) for e, l in early_late]),
+        worse_agent_better_late=stratified_mann_whitney([(worse(e), worse(l)) for e, l in early_late]),
+        switch_ratio_where_both_predict=dict(
+            n=sum(r["switch_ratio"] is not None for r in both),
+            agents=_summary([r["switch_ratio"] for r in both if r["switch_ratio"] is not None]),
+            persistence=_summary([r["persistence_switch_ratio"] for r in both if r["persistence_switch_ratio"] is not None])))
+
+    # adaptability (section 4.4)
+    adapt = lambda r: (r["adaptability_a"] + r["adaptability_b"]) / 2
+    out["adaptability"] = dict(
+        measure="mean noise-free tp of a generation's best agent with the best partners of every other sampled generation "
+                "(mean of A's and B's)",
+        with_generation={s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
+                         for s, rows in seeds.items()},
+        chaotic_more_adaptable=stratified_mann_whitney(
+            [([adapt(r) for r in lab(rows, "regular")], [adapt(r) for r in lab(rows, "chaotic")]) for rows in seeds.values()]),
+        regular=_summary([adapt(r) for r in every if r["label"] == "regular"]),
+        chaotic=_summary([adapt(r) for r in every if r["label"] == "chaotic"]))
+    rhos = [v["rho"] for v in out["adaptability"]["with_generation"].values() if not math.isnan(v["rho"])]
+    out["adaptability"]["seeds_rising"] = dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos),
+                                               sign_test_p=_sign_test(sum(r > 0 for r in rhos), len(rhos)))
+    return out
+
+
+def _median(values):
+    v = [x for x in values if x is not None and not math.isnan(x)]
+    return float(np.median(v)) if v else float("nan")
+
+
+def _summary(values) -> dict:
+    v = [float(x) for x in values if x is not None and not math.isnan(float(x))]
+    if not v:
+        return dict(n=0)
+    median, low, high = stats.bootstrap_median(v)
+    return dict(n=len(v), median=median, median_ci95=[low, high], q25=float(np.quantile(v, 0.25)),
+                q75=float(np.quantile(v, 0.75)))
+
+
+def _sign_test(k: int, n: int) -> float:
+    """Two-sided exact binomial test of k successes in n against 1/2."""
+    if n == 0:
+        return float("nan")
+    pmf = [math.comb(n, i) / 2 ** n for i in range(n + 1)]
+    return float(min(1.0, sum(p for p in pmf if p <= pmf[k] + 1e-15)))
+
+
+# --- figures -----------------------------------------------------------------------------------------------
+
+def plot_labels(seeds: dict[int, list[dict]]):
+    """Labels over generations, one row per seed (the paper's regular-then-chaotic order)."""
+    fig, ax = figure(figsize=(9, 0.45 * len(seeds) + 1.2))
+    colours = {"regular": "tab:green", "chaotic": "tab:red", "no turn-taking": "0.8"}
+    for y, (s, rows) in enumerate(sorted(seeds.items())):
+        for kind, colour in colours.items():
+            g = [r["generation"] for r in rows if r["label"] == kind]
+            ax.plot(g, [y] * len(g), "s", ms=4, color=colour, label=kind if y == 0 else None)
+    ax.set_yticks(range(len(seeds)), [f"seed {s}" for s in sorted(seeds)])
+    ax.set_xlabel("generation")
+    ax.legend(fontsize=7, ncol=3, loc="upper center", bbox_to_anchor=(0.5, 1.15))
+    return fig
+
+
+def plot_prediction(seeds: dict[int, list[dict]]):
+    """Skill against persistence of both agents of the best pair over generations (clipped below at -3)."""
+    fig, axes = figure(len(seeds), 1, figsize=(9, 1.3 * len(seeds) + 0.5), sharex=True, squeeze=False)
+    for ax, (s, rows) in zip(axes[:, 0], sorted(seeds.items())):
+        g = [r["generation"] for r in rows]
+        ax.plot(g, np.maximum([r["skill_a"] for r in rows], -3), ".-", lw=0.6, ms=3, color="tab:red", label="A")
+        ax.plot(g, np.maximum([r["skill_b"] for r in rows], -3), ".-", lw=0.6, ms=3, color="tab:blue", label="B")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_ylabel(f"seed {s}", fontsize=7)
+    axes[0, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel("generation (skill against persistence, clipped at -3)")
+    return fig

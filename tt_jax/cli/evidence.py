@@ -1,0 +1,75 @@
+"""`scripts/evidence.py RUN... --out DIR`: the section-4 claims measured on every sampled generation's best pair of
+each run (or export) and pooled over the runs with statistics (`tt_jax.analysis.evidence`).
+
+Writes DIR/seed<N>.json (one row of numbers per pair; kept and reused by a later call with the same options,
+so a long measurement resumes seed by seed), DIR/evidence.json (every pooled number, with n, intervals and
+tests, and the command's options) and figures DIR/labels.png and DIR/prediction.png."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from tt_jax.analysis import common, evidence
+from tt_jax.cli.args import Parser, guarded, non_negative_float, options_record, positive_int
+from tt_jax.config import ConfigError
+from tt_jax.run.archive import ArchiveError, open_run
+
+
+def main(argv=None) -> int:
+    p = Parser(prog="evidence.py", description="Measure the paper's section-4 claims on the best pair of every "
+               "sampled generation of each run and pool them over the runs with statistics.")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")
+    p.add_argument("--out", type=Path, required=True, help="folder of the results")
+    p.add_argument("--generations", default="0-9999:100",
+                   help="generations of each run, as for the analyses (default 0-9999:100; each must be archived)")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--transient", type=positive_int, default=200, help="steps before the exponents (default 200)")
+    p.add_argument("--finite-time", default="340-1000", help="window A-B of the finite-time exponents (default 340-1000)")
+    p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
+                   help="exponent per step above which a turn-taking pair is chaotic (default 0.01)")
+    p.add_argument("--noise-repeats", type=positive_int, default=8, help="noise seeds per level (default 8)")
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        try:
+            window = tuple(int(x) for x in args.finite_time.split("-"))
+            if len(window) != 2 or not 0 <= window[0] < window[1] <= args.steps:
+                raise ValueError
+        except ValueError:
+            raise ConfigError(f"--finite-time: expected A-B with 0 <= A < B <= --steps ({args.steps}), "
+                              f"got {args.finite_time!r}") from None
+        runs = [open_run(r) for r in args.runs]
+        seeds = [r.seed for r in runs]
+        if len(set(seeds)) != len(seeds):
+            raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
+        options = {k: v for k, v in options_record(args).items() if k not in ("runs", "out")}
+        measured = {}
+        for path, run in zip(args.runs, runs):
+            gens = common.parse_generations(args.generations, run)
+            file = args.out / f"seed{run.seed}.json"
+            if file.exists():
+                kept = json.loads(file.read_text())
+                if kept.get("options") == options and kept.get("run") == str(path):
+                    measured[run.seed] = kept["pairs"]
+                    print(f"seed {run.seed}: reused {file}", flush=True)
+                    continue
+            start = time.perf_counter()
+            rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
+                                         noise_repeats=args.noise_repeats, seed=run.seed)
+            common.write_results(args.out, f"seed{run.seed}", dict(run=str(path), options=options, pairs=rows))
+            measured[run.seed] = rows
+            print(f"seed {run.seed}: {len(rows)} pairs measured in {time.perf_counter() - start:.0f} s", flush=True)
+        pooled = evidence.pool(measured, args.lambda_threshold)
+        common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **pooled))
+        common.write_figure(args.out, "labels", evidence.plot_labels(measured))
+        common.write_figure(args.out, "prediction", evidence.plot_prediction(measured))
+        lab = pooled["labels"]
+        print(f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
+              f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = {pooled['order']['p']:.3g}; "
+              f"both agents beat persistence on {pooled['prediction']['both_beat_persistence']['k']} pairs; "
+              f"results in {args.out / 'evidence.json'}")
+        return 0
+
+    return guarded("evidence.py", body)
