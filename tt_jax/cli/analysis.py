@@ -85,6 +85,19 @@ def prediction(run, args):
     return numbers, p.plot(result, gens[:6], args.window), line
 
 
+VIRTUAL_TARGETS = ("trail", "blip", "noise", "heading", "open_loop", "senses")  # = analysis.virtual.TARGETS
+
+
+def _virtual_targets(text: str) -> str:
+    """--target: one of VIRTUAL_TARGETS, a comma list of them, or 'all'; kept as written (canonical)."""
+    names = list(VIRTUAL_TARGETS) if text.strip() == "all" else [t.strip() for t in text.split(",")]
+    bad = [t for t in names if t not in VIRTUAL_TARGETS]
+    if bad or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"expected 'all' or a comma list of {', '.join(VIRTUAL_TARGETS)} "
+                                         f"without repeats, got {text!r}")
+    return "all" if text.strip() == "all" else ",".join(names)
+
+
 def virtual(run, args):
     from tt_jax.analysis import virtual as v
 
@@ -95,6 +108,9 @@ def virtual(run, args):
     if bad:
         raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
     a, b = common.best_pairs(run, gens)
+    targets = list(v.TARGETS) if args.target == "all" else args.target.split(",")
+    if len(targets) > 1 or targets[0] not in ("trail", "senses"):
+        return _virtual_batch(v, run, args, gens[0], a, b, targets)
     strengths = args.strengths if args.strengths is not None else ([0.1, 1.0, 5.0] if args.target == "trail" else [0.01, 0.03, 0.1])
     args.strengths = strengths
     result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, strengths, args.repeats, args.seed,
@@ -106,6 +122,28 @@ def virtual(run, args):
             f"{100 * s['virtual_recovery_rate']:.0f}% with the recorded one (replay matches live to "
             f"{s['virtual_replay_max_deviation']:.1e})")
     return numbers, v.plot(result, gens[0]), line
+
+
+def _virtual_batch(v, run, args, generation, a, b, targets):
+    """The live/virtual study of one pair over several readings of the perturbation (virtual.perturbation_batch),
+    strengths in distance units for every target."""
+    args.strengths = args.strengths if args.strengths is not None else [0.1, 1.0, 10.0]
+    result = v.perturbation_batch(a[:1], b[:1], run.config, args.steps, args.times, args.strengths, args.repeats,
+                                  args.seed, targets, threshold=args.threshold, settle=args.settle, chunk=1)
+    rows = v.pair_summary(result)
+    numbers = dict(generation=generation, times=args.times, strengths=args.strengths, repeats=args.repeats,
+                   targets=targets, threshold=args.threshold, settle=args.settle,
+                   unperturbed_switches=result["unperturbed_switches"][0], assessable=result["assessable"][0],
+                   required_switches=result["required_switches"][0],
+                   virtual_replay_max_deviation=float(result["replay_max_deviation"][0]), cases=rows)
+    rate = lambda partner: [r["recovered"] for r in rows if r["partner"] == partner and r["recovered"] is not None]
+    live, virtual_ = rate("live"), rate("virtual")
+    line = (f"{len(targets)} targets x {len(args.times)} times x {len(args.strengths)} strengths x {args.repeats} "
+            f"repeats: " + (f"turn-taking recovers in {100 * np.mean(live):.0f}% with the live partner, "
+                            f"{100 * np.mean(virtual_):.0f}% with the recorded one"
+                            if live else "no case to assess (too few role switches after t0 + settle)")
+            + f" (replay matches live to {result['replay_max_deviation'][0]:.1e})")
+    return numbers, v.plot_batch(result, 0, f"gen {generation}"), line
 
 
 def coupling(run, args):
@@ -195,14 +233,24 @@ ANALYSES = {
                                              help="random placements of the switches for the p-value (default 1000)"))),
     "virtual": (virtual, "Live against recorded (virtual) partner under perturbation (paper 4.3).", "last",
                 lambda p: (p.add_argument("--times", type=ints, default=[340], help="kick steps (default 340)"),
-                           p.add_argument("--target", choices=("trail", "senses"), default="trail",
-                                          help="displace B (live) / its recorded trail (virtual), the paper's; "
-                                               "or kick A's inputs (default trail)"),
+                           p.add_argument("--target", type=_virtual_targets, default="trail",
+                                          help="trail: displace B (live) / its recorded trail (virtual), the "
+                                               "paper's; senses: kick A's inputs; or blip, noise, heading, "
+                                               "open_loop (tt_jax.analysis.virtual), a comma list or all: "
+                                               "every target of the list at once (default trail)"),
                            p.add_argument("--strengths", type=floats, default=None,
                                           help="displacements of B in distance units (default 0.1,1,5), or kick "
-                                               "sizes on A's inputs with --target senses (default 0.01,0.03,0.1)"),
+                                               "sizes on A's inputs with --target senses (default 0.01,0.03,0.1); "
+                                               "with other or several targets distance units for all (senses: "
+                                               "kicks of strength / distance_scale; default 0.1,1,10)"),
                            p.add_argument("--repeats", type=positive_int, default=16,
-                                          help="random kick directions per time and strength (default 16)"))),
+                                          help="random kick directions per time and strength (default 16)"),
+                           p.add_argument("--threshold", type=non_negative_float, default=20.0,
+                                          help="departure of A's trail (distance units) that counts as "
+                                               "divergence, with other or several targets (default 20)"),
+                           p.add_argument("--settle", type=non_negative_int, default=100,
+                                          help="steps after the kick before role switches count towards "
+                                               "recovery, with other or several targets (default 100)"))),
     "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",
                  lambda p: (p.add_argument("--generations-b", default=None,
                                            help="B's generations (default: as --generations)"),
