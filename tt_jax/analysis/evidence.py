@@ -151,6 +151,105 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
     return rows
 
 
+PERTURBATION_TIMES = (340, 200, 500)  # the paper's 340 first (its curves are kept), and two other times
+PERTURBATION_STRENGTHS = (0.1, 0.3, 1.0, 2.0, 5.0, 10.0)  # distance units: up to one step's top travel (10)
+CURVE_EVERY = 10  # the departure curves are kept at every 10th step
+
+
+def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES, strengths=PERTURBATION_STRENGTHS,
+                          repeats: int = 4, seed: int = 0) -> dict:
+    """Section 4.3 on every turn-taking pair of `rows` (measure_seed's): `virtual.perturbation_batch` over every
+    target, time and strength, reduced to what the pooling needs per pair (recovered flags and times to
+    divergence per case, as small integers) and to the median departure curve of each label."""
+    from tt_jax.analysis import virtual
+
+    chosen = [i for i, r in enumerate(rows) if r["label"] != "no turn-taking"]
+    out = dict(targets=list(virtual.TARGETS), times=list(times), strengths=list(strengths), repeats=repeats,
+               threshold=virtual.THRESHOLD, settle=virtual.SETTLE, generations=[rows[i]["generation"] for i in chosen])
+    if not chosen:
+        return out
+    a, b = best_pairs(run, [rows[i]["generation"] for i in chosen])
+    result = virtual.perturbation_batch(a, b, run.config, steps, times, strengths, repeats, seed,
+                                        pair_ids=[rows[i]["generation"] for i in chosen])
+    out["assessable"] = result["assessable"].astype(int).tolist()
+    for partner in virtual.PARTNERS:
+        out[partner] = dict(
+            recovered=result[partner]["recovered"].astype(int).tolist(),
+            time_to_divergence=np.nan_to_num(result[partner]["time_to_divergence"], nan=-1).astype(int).tolist())
+    labels = np.asarray([rows[i]["label"] for i in chosen])
+    out["curves"] = {kind: {partner: np.median(result["curves"][partner][labels == kind], axis=0)[..., ::CURVE_EVERY]
+                            .round(3).tolist() for partner in virtual.PARTNERS}
+                     for kind in ("regular", "chaotic") if np.any(labels == kind)}
+    out["replay_max_deviation"] = float(np.max(result["replay_max_deviation"]))
+    return out
+
+
+def pool_perturbations(seeds: dict[int, list[dict]], perturbations: dict[int, dict], permutations: int = 2000) -> dict:
+    """`virtual.break_summary` over the turn-taking pairs of every seed at once: the fraction of regular and of
+    chaotic pairs that break, per partner x target x time x strength, with Wilson intervals, and the AUC of
+    finite-time lambda_{A|B} for breaking."""
+    from tt_jax.analysis import virtual
+
+    first = next(iter(perturbations.values()))
+    labels, scores, assessable = [], [], []
+    numbers = {partner: dict(recovered=[], time_to_divergence=[]) for partner in virtual.PARTNERS}
+    for s, p in perturbations.items():
+        if "assessable" not in p:
+            continue
+        by_generation = {r["generation"]: r for r in seeds[s]}
+        for i, g in enumerate(p["generations"]):
+            labels.append(by_generation[g]["label"])
+            score = by_generation[g].get("lambda_a_given_b_ft")
+            scores.append(np.nan if score is None else score)
+            assessable.append(p["assessable"][i])
+            for partner in virtual.PARTNERS:
+                numbers[partner]["recovered"].append(p[partner]["recovered"][i])
+                numbers[partner]["time_to_divergence"].append(p[partner]["time_to_divergence"][i])
+    if not labels:
+        return dict(pairs=0)
+    result = {k: first[k] for k in ("targets", "times", "strengths", "repeats")}
+    result["assessable"] = np.asarray(assessable, bool)
+    for partner in virtual.PARTNERS:
+        ttd = np.asarray(numbers[partner]["time_to_divergence"], float)
+        result[partner] = dict(recovered=np.asarray(numbers[partner]["recovered"], bool),
+                               time_to_divergence=np.where(ttd < 0, np.nan, ttd))
+    rows = virtual.break_summary(result, np.asarray(labels), np.asarray(scores), permutations=permutations)
+    return dict(pairs=len(labels), regular=labels.count("regular"), chaotic=labels.count("chaotic"),
+                assessable_pairs=int(np.any(result["assessable"], axis=1).sum()),
+                threshold=first["threshold"], settle=first["settle"], rows=rows)
+
+
+def plot_perturbation_curves(perturbations: dict[int, dict], kind: str):
+    """The paper's figure pooled: the median over seeds of each seed's median departure curve of `kind` pairs,
+    perturbed at the first time (340), per target; recorded B solid, live B dashed, one colour per strength."""
+    from matplotlib import colormaps
+
+    have = [p for p in perturbations.values() if kind in p.get("curves", {})]
+    first = next(iter(perturbations.values()))
+    targets, strengths = first["targets"], first["strengths"]
+    fig, axes = figure(2, 3, figsize=(13, 6.5), squeeze=False)
+    colours = colormaps["viridis"](np.linspace(0, 0.9, len(strengths)))
+    for g, (target, ax) in enumerate(zip(targets, axes.flat)):
+        for si, strength in enumerate(strengths):
+            for partner, style in (("virtual", "-"), ("live", "--")):
+                if not have:
+                    continue
+                curve = np.median([np.asarray(p["curves"][kind][partner])[g, si] for p in have], axis=0)
+                ax.plot(np.arange(len(curve)) * CURVE_EVERY, curve, style, color=colours[si], lw=0.9,
+                        label=f"{strength:g}" if partner == "virtual" else None)
+        ax.axvline(first["times"][0], color="k", lw=0.5, ls=":")
+        ax.axhline(first["threshold"], color="tab:red", lw=0.5, ls=":")
+        ax.set_yscale("symlog", linthresh=1e-2)
+        ax.set_title(target, fontsize=9)
+        ax.set_xlabel("step", fontsize=8)
+    axes.flat[0].set_ylabel("distance of A's trail from its unperturbed one", fontsize=8)
+    if have:
+        axes.flat[0].legend(fontsize=6, title="strength (solid: recorded B, dashed: live B)", title_fontsize=6)
+    fig.suptitle(f"{kind} pairs, perturbed at step {first['times'][0]}: median over {len(have)} seeds of each seed's "
+                 f"median curve", fontsize=9)
+    return fig
+
+
 # --- pooling over seeds ------------------------------------------------------------------------------------
 
 def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,

@@ -3,7 +3,8 @@ each run (or export) and pooled over the runs with statistics (`tt_jax.analysis.
 
 Writes DIR/seed<N>.json (one row of numbers per pair; kept and reused by a later call with the same options,
 so a long measurement resumes seed by seed), DIR/evidence.json (every pooled number, with n, intervals and
-tests, and the command's options) and figures DIR/labels.png and DIR/prediction.png."""
+tests, and the command's options) and figures DIR/labels.png, DIR/prediction.png and DIR/virtual_regular.png,
+DIR/virtual_chaotic.png (section 4.3)."""
 
 from __future__ import annotations
 
@@ -30,6 +31,8 @@ def main(argv=None) -> int:
     p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
                    help="exponent per step above which a turn-taking pair is chaotic (default 0.01)")
     p.add_argument("--noise-repeats", type=positive_int, default=8, help="noise seeds per level (default 8)")
+    p.add_argument("--perturbation-repeats", type=positive_int, default=4,
+                   help="random directions per section-4.3 case (default 4)")
     args = p.parse_args(argv)
 
     def body() -> int:
@@ -45,26 +48,34 @@ def main(argv=None) -> int:
         if len(set(seeds)) != len(seeds):
             raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
         options = {k: v for k, v in options_record(args).items() if k not in ("runs", "out")}
-        measured = {}
+        measured, perturbations = {}, {}
         for path, run in zip(args.runs, runs):
             gens = common.parse_generations(args.generations, run)
             file = args.out / f"seed{run.seed}.json"
             if file.exists():
                 kept = json.loads(file.read_text())
                 if kept.get("options") == options and kept.get("run") == str(path):
-                    measured[run.seed] = kept["pairs"]
+                    measured[run.seed], perturbations[run.seed] = kept["pairs"], kept["perturbations"]
                     print(f"seed {run.seed}: reused {file}", flush=True)
                     continue
             start = time.perf_counter()
             rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
                                          noise_repeats=args.noise_repeats, seed=run.seed)
-            common.write_results(args.out, f"seed{run.seed}", dict(run=str(path), options=options, pairs=rows))
-            measured[run.seed] = rows
+            perturbed = evidence.measure_perturbations(run, rows, args.steps, repeats=args.perturbation_repeats,
+                                                       seed=run.seed)
+            args.out.mkdir(parents=True, exist_ok=True)  # one line per pair: the per-case arrays stay compact
+            numbers = common.to_jsonable(dict(run=str(path), options=options, perturbations=perturbed))
+            lines = ",\n".join(json.dumps(common.to_jsonable(r)) for r in rows)
+            file.write_text(json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")
+            measured[run.seed], perturbations[run.seed] = rows, perturbed
             print(f"seed {run.seed}: {len(rows)} pairs measured in {time.perf_counter() - start:.0f} s", flush=True)
         pooled = evidence.pool(measured, args.lambda_threshold)
+        pooled["perturbations"] = evidence.pool_perturbations(measured, perturbations)
         common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **pooled))
         common.write_figure(args.out, "labels", evidence.plot_labels(measured))
         common.write_figure(args.out, "prediction", evidence.plot_prediction(measured))
+        for kind in ("regular", "chaotic"):
+            common.write_figure(args.out, f"virtual_{kind}", evidence.plot_perturbation_curves(perturbations, kind))
         lab = pooled["labels"]
         print(f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
               f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = {pooled['order']['p']:.3g}; "
