@@ -56,10 +56,12 @@ def test_pooling_counts_labels_and_tests_the_papers_order():
     assert out["labels"]["pairs"] == 21 and out["labels"]["turn_taking"]["k"] == 18
     assert out["labels"]["chaotic_among_turn_taking"]["k"] == 9
     assert out["per_seed"][0]["order"]["auc"] == 1.0 and out["order"]["p"] < 0.01
+    assert out["order_by_cv"]["pooled"]["p"] < 0.01  # periodic exchanges (CV 0.1) come first here too
     assert out["noise_trails"]["chaotic_further"]["p"] < 0.01
     assert out["noise_induced"]["among_all"]["k"] == 3 and out["noise_induced"]["critical_noise"]["median"] == 0.06
     default = [r for r in out["threshold_sweep"]["rows"] if r["threshold"] == 0.01][0]
     assert default["changed_from_default"] == 0 and default["agreement_with_cv"]["fraction"] == 1.0
+    assert default["order_p"] == pytest.approx(out["order"]["p"])  # the default threshold's test is the order test
     assert [r for r in out["threshold_sweep"]["rows"] if r["threshold"] == 0.1][0]["changed_from_default"] == 9
     assert out["adaptability"]["seeds_rising"]["positive"] == 3
     lo, hi = out["labels"]["turn_taking"]["ci95"]

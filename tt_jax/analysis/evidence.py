@@ -283,10 +283,21 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         chaotic = [r["lyapunov"] > thr for r in turn_taking]
         agree = sum((not c) == cv_periodic(r) for c, r in zip(chaotic, turn_taking))
         changed = sum((r["lyapunov"] > thr) != (r["lyapunov"] > lambda_threshold) for r in turn_taking)
+        order = stratified_mann_whitney(
+            [([r["generation"] for r in rows if r["label"] != "no turn-taking" and r["lyapunov"] <= thr],
+              [r["generation"] for r in rows if r["label"] != "no turn-taking" and r["lyapunov"] > thr])
+             for rows in seeds.values()])
         sweep.append(dict(threshold=thr, regular=len(chaotic) - sum(chaotic), chaotic=sum(chaotic),
-                          changed_from_default=changed, agreement_with_cv=proportion(agree, len(turn_taking))))
+                          changed_from_default=changed, agreement_with_cv=proportion(agree, len(turn_taking)),
+                          order_p=order["p"], order_strata=order["strata"]))
     out["threshold_sweep"] = dict(cv_periodic_below=REGULAR_CV, default=lambda_threshold, rows=sweep,
                                   cv_periodic=proportion(sum(cv_periodic(r) for r in turn_taking), len(turn_taking)))
+    # the same order test with the switch-interval label: periodic exchanges (CV < REGULAR_CV) against the rest
+    periodic = lambda rows, yes: [r["generation"] for rows_ in [rows] for r in rows_
+                                  if r["label"] != "no turn-taking" and cv_periodic(r) == yes]
+    out["order_by_cv"] = dict(
+        per_seed={s: one_sided_mann_whitney(periodic(rows, True), periodic(rows, False)) for s, rows in seeds.items()},
+        pooled=stratified_mann_whitney([(periodic(rows, True), periodic(rows, False)) for rows in seeds.values()]))
     cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
                         and not math.isnan(r["interval_cv"])]
     out["cv_by_label"] = {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),

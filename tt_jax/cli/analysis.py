@@ -414,7 +414,7 @@ def targets_main(argv=None) -> int:
         rows = []
         for path in args.runs:
             run = open_run(path)
-            g = len(run.generations) - 1 if args.generation is None else args.generation
+            g = int(run.generations[-1]) if args.generation is None else args.generation
             common.parse_generations(str(g), run)  # refuses an unarchived generation
             rows.append(dict(run=str(path), **targets_.measure(run, g)))
             args.out.mkdir(parents=True, exist_ok=True)
