@@ -40,7 +40,7 @@ def test_spearman_and_the_sign_test():
 
 
 def _row(g, label, lam, cv=0.1, **extra):
-    row = dict(generation=g, label=label, lyapunov=lam, interval_cv=cv, noise_induced=False, critical_noise=None,
+    row = dict(generation=g, label=label, lyapunov=lam, interval_cv=cv, area=1e4 if label == "regular" else 1e5, noise_induced=False, critical_noise=None,
                noise_free_turn_taking=label != "no turn-taking", trail_centre_shift=1.0 if label == "regular" else 50.0,
                skill_a=0.1, skill_b=-0.2, skill_const_a=0.0, skill_const_b=0.0, predicts=False, switch_ratio=None,
                persistence_switch_ratio=None, adaptability_a=g / 1000, adaptability_b=g / 1000)
@@ -58,6 +58,7 @@ def test_pooling_counts_labels_and_tests_the_papers_order():
     assert out["per_seed"][0]["order"]["auc"] == 1.0 and out["order"]["p"] < 0.01
     assert out["order_by_cv"]["pooled"]["p"] < 0.01  # periodic exchanges (CV 0.1) come first here too
     assert out["noise_trails"]["chaotic_further"]["p"] < 0.01
+    assert out["area_by_label"]["chaotic_roams_more"]["p"] < 0.01 and out["area_by_label"]["lambda_with_area"]["rho"] > 0.8
     assert out["noise_induced"]["among_all"]["k"] == 3 and out["noise_induced"]["critical_noise"]["median"] == 0.06
     default = [r for r in out["threshold_sweep"]["rows"] if r["threshold"] == 0.01][0]
     assert default["changed_from_default"] == 0 and default["agreement_with_cv"]["fraction"] == 1.0

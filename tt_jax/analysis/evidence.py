@@ -298,6 +298,17 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
     out["order_by_cv"] = dict(
         per_seed={s: one_sided_mann_whitney(periodic(rows, True), periodic(rows, False)) for s, rows in seeds.items()},
         pooled=stratified_mann_whitney([(periodic(rows, True), periodic(rows, False)) for rows in seeds.values()]))
+    # what the paper's trails show: a regular pair stays on one patch, a chaotic one roams (area covered)
+    area = lambda kind: [r["area"] for r in turn_taking if r["label"] == kind]
+    out["area_by_label"] = dict(
+        measure="area of the rear-scope-sized grid cells either agent's noise-free trail visits",
+        regular=_summary(area("regular")), chaotic=_summary(area("chaotic")),
+        chaotic_roams_more=stratified_mann_whitney(
+            [([r["area"] for r in rows if r["label"] == "regular"], [r["area"] for r in rows if r["label"] == "chaotic"])
+             for rows in seeds.values()]),
+        lambda_with_area=spearman([r["lyapunov"] for r in turn_taking], [r["area"] for r in turn_taking]),
+        lambda_with_cv=spearman([r["lyapunov"] for r in turn_taking],
+                                [np.nan if r["interval_cv"] is None else r["interval_cv"] for r in turn_taking]))
     cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
                         and not math.isnan(r["interval_cv"])]
     out["cv_by_label"] = {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
