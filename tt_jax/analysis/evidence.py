@@ -240,9 +240,11 @@ def plot_perturbation_curves(perturbations: dict[int, dict], kind: str):
         ax.axvline(first["times"][0], color="k", lw=0.5, ls=":")
         ax.axhline(first["threshold"], color="tab:red", lw=0.5, ls=":")
         ax.set_yscale("symlog", linthresh=1e-2)
+        ax.set_ylim(bottom=0)  # distances: the symlog axis would otherwise show a negative half
         ax.set_title(target, fontsize=9)
         ax.set_xlabel("step", fontsize=8)
     axes.flat[0].set_ylabel("distance of A's trail from its unperturbed one", fontsize=8)
+    fig.subplots_adjust(hspace=0.35)
     if have:
         axes.flat[0].legend(fontsize=6, title="strength (solid: recorded B, dashed: live B)", title_fontsize=6)
     fig.suptitle(f"{kind} pairs, perturbed at step {first['times'][0]}: median over {len(have)} seeds of each seed's "

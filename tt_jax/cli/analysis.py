@@ -206,8 +206,9 @@ def evolution(run, args):
     result = t.trails(a, b, run.config, args.steps, 0.0)
     numbers = dict(generations=gens, turn_performance=result["noise_free"]["turn_performance"],
                    switches=result["noise_free"]["switches"])
-    return numbers, (e.plot_fitness(run.history()), e.plot_trail_grid(result, gens)), \
-        f"fitness of {len(run.generations)} generations; trails of generations {gens}"
+    history = run.history()
+    return numbers, (e.plot_fitness(history), e.plot_trail_grid(result, gens)), \
+        f"fitness of {len(history['generation'])} generations; trails of generations {gens}"
 
 
 def _add_noise_options(p):
