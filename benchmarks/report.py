@@ -38,7 +38,7 @@ def build(run: Path, out: Path, generations: str, steps: int) -> dict:
     archived = len(open_run(run).generations)
     return dict(run=str(run), history_generations=archived, player_generations=player, steps=steps,
                 generations_option=generations, bytes=out.stat().st_size, megabytes=round(out.stat().st_size / 1e6, 3),
-                build_wall_s=round(wall, 2), report_py_says=line)
+                build_wall_s=round(wall, 2), report_py_says=line.replace(str(out), "REPORT.html"))  # no temp paths
 
 
 def small_png(path: Path, budget: int = 300_000) -> None:
