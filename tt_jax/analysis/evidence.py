@@ -34,7 +34,7 @@ def one_sided_mann_whitney(low, high) -> dict:
     low, high = np.asarray(low, float), np.asarray(high, float)
     if len(low) == 0 or len(high) == 0:
         return dict(n_low=len(low), n_high=len(high), auc=float("nan"), p=float("nan"))
-    mean, var = _u_moments(low, high)
+    mean, var = stats.u_moments(low, high)
     u = stats.mann_whitney_u(high, low)
     z = (u - mean - 0.5) / math.sqrt(var) if var > 0 else 0.0
     return dict(n_low=len(low), n_high=len(high), auc=u / (len(low) * len(high)),
@@ -51,7 +51,7 @@ def stratified_mann_whitney(groups) -> dict:
         low, high = np.asarray(low, float), np.asarray(high, float)
         if len(low) == 0 or len(high) == 0:
             continue
-        mean, var = _u_moments(low, high)
+        mean, var = stats.u_moments(low, high)
         deviation += stats.mann_whitney_u(high, low) - mean
         variance += var
         used += 1
@@ -61,14 +61,6 @@ def stratified_mann_whitney(groups) -> dict:
     return dict(strata=used, z=z, p=0.5 * math.erfc(z / math.sqrt(2)))
 
 
-def _u_moments(x, y):
-    n1, n0 = len(x), len(y)
-    n = n1 + n0
-    _, ties = np.unique(np.concatenate([x, y]), return_counts=True)
-    tie_term = float(np.sum(ties.astype(float) ** 3 - ties)) / (n * (n - 1)) if n > 1 else 0.0
-    return n1 * n0 / 2, n1 * n0 / 12 * ((n + 1) - tie_term)
-
-
 def spearman(x, y, permutations: int = 2000, seed: int = 0) -> dict:
     """Spearman's rank correlation rho with its two-sided permutation p ((k + 1) / (permutations + 1))."""
     x, y = np.asarray(x, float), np.asarray(y, float)
@@ -76,21 +68,11 @@ def spearman(x, y, permutations: int = 2000, seed: int = 0) -> dict:
     x, y = x[keep], y[keep]
     if len(x) < 3:
         return dict(n=len(x), rho=float("nan"), p=float("nan"))
-    rx, ry = _ranks(x), _ranks(y)
+    rx, ry = stats.ranks(x), stats.ranks(y)
     rho = _pearson(rx, ry)
     rng = np.random.default_rng(seed)
     null = np.array([_pearson(rx, rng.permutation(ry)) for _ in range(permutations)])
     return dict(n=len(x), rho=rho, p=float((np.sum(np.abs(null) >= abs(rho) - 1e-12) + 1) / (permutations + 1)))
-
-
-def _ranks(v):
-    order = np.argsort(v, kind="stable")
-    r = np.empty(len(v))
-    r[order] = np.arange(1, len(v) + 1)
-    for value in np.unique(v):
-        tied = v == value
-        r[tied] = r[tied].mean()
-    return r
 
 
 def _pearson(a, b):
@@ -295,7 +277,7 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
     out["threshold_sweep"] = dict(cv_periodic_below=REGULAR_CV, default=lambda_threshold, rows=sweep,
                                   cv_periodic=proportion(sum(cv_periodic(r) for r in turn_taking), len(turn_taking)))
     # the same order test with the switch-interval label: periodic exchanges (CV < REGULAR_CV) against the rest
-    periodic = lambda rows, yes: [r["generation"] for rows_ in [rows] for r in rows_
+    periodic = lambda rows, yes: [r["generation"] for r in rows
                                   if r["label"] != "no turn-taking" and cv_periodic(r) == yes]
     out["order_by_cv"] = dict(
         per_seed={s: one_sided_mann_whitney(periodic(rows, True), periodic(rows, False)) for s, rows in seeds.items()},

@@ -53,22 +53,40 @@ def auc(positive_scores, negative_scores) -> float:
     return mann_whitney_u(positive_scores, negative_scores) / (n1 * n0)
 
 
+def ranks(values) -> np.ndarray:
+    """Ranks 1..n of `values`, ties given their mean rank (midranks)."""
+    v = np.asarray(values, float)
+    order = np.argsort(v, kind="stable")
+    r = np.empty(len(v))
+    r[order] = np.arange(1, len(v) + 1)
+    for value in np.unique(v):
+        tied = v == value
+        r[tied] = r[tied].mean()
+    return r
+
+
+def u_moments(x, y) -> tuple[float, float]:
+    """Mean and tie-corrected variance of U (x against y) under the null:
+        mu = n1 n0 / 2,  sigma^2 = n1 n0 / 12 ((n + 1) - sum_k (t_k^3 - t_k) / (n (n - 1)))."""
+    n1, n0 = len(x), len(y)
+    n = n1 + n0
+    _, ties = np.unique(np.concatenate([np.asarray(x, float), np.asarray(y, float)]), return_counts=True)
+    tie_term = float(np.sum(ties.astype(float) ** 3 - ties)) / (n * (n - 1)) if n > 1 else 0.0
+    return n1 * n0 / 2, n1 * n0 / 12 * ((n + 1) - tie_term)
+
+
 def mann_whitney_p(x, y, continuity: bool = True) -> float:
     """Two-sided p-value of U (x against y) by the normal approximation with the tie correction:
         mu = n1 n0 / 2,  sigma^2 = n1 n0 / 12 ((n + 1) - sum_k (t_k^3 - t_k) / (n (n - 1))),
         z = (|U - mu| - 1/2) / sigma (the 1/2 with `continuity`),  p = erfc(|z| / sqrt 2).
     nan if either group is empty, 1 if every value is tied."""
     x, y = np.asarray(x, float), np.asarray(y, float)
-    n1, n0 = len(x), len(y)
-    if n1 == 0 or n0 == 0:
+    if len(x) == 0 or len(y) == 0:
         return float("nan")
-    n = n1 + n0
-    _, ties = np.unique(np.concatenate([x, y]), return_counts=True)
-    tie_term = float(np.sum(ties.astype(float) ** 3 - ties)) / (n * (n - 1)) if n > 1 else 0.0
-    var = n1 * n0 / 12 * ((n + 1) - tie_term)
+    mean, var = u_moments(x, y)
     if var <= 0:
         return 1.0
-    deviation = abs(mann_whitney_u(x, y) - n1 * n0 / 2)
+    deviation = abs(mann_whitney_u(x, y) - mean)
     if continuity:
         deviation = max(deviation - 0.5, 0.0)
     return float(math.erfc(deviation / math.sqrt(var) / math.sqrt(2)))
@@ -82,16 +100,10 @@ def auc_permutation_p(positive_scores, negative_scores, permutations: int = 2000
     if n1 == 0 or n0 == 0:
         return float("nan")
     scores = np.concatenate([pos, neg])
-    # U from ranks (midranks for ties): U = R1 - n1 (n1 + 1) / 2
-    order = np.argsort(scores, kind="stable")
-    ranks = np.empty(len(scores))
-    ranks[order] = np.arange(1, len(scores) + 1)
-    for value in np.unique(scores):
-        tied = scores == value
-        ranks[tied] = ranks[tied].mean()
+    rank = ranks(scores)  # U from ranks (midranks for ties): U = R1 - n1 (n1 + 1) / 2
     rng = np.random.default_rng(seed)
     chosen = np.argsort(rng.random((permutations, len(scores))), axis=1)[:, :n1]
-    u = ranks[chosen].sum(axis=1) - n1 * (n1 + 1) / 2
+    u = rank[chosen].sum(axis=1) - n1 * (n1 + 1) / 2
     observed = abs(auc(pos, neg) - 0.5)
     extreme = np.abs(u / (n1 * n0) - 0.5) >= observed - 1e-12
     return float((extreme.sum() + 1) / (permutations + 1))

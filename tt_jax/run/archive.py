@@ -265,6 +265,13 @@ def _metrics_lines(chunk: dict) -> str:
     return "".join(rows)
 
 
+def read_metrics(path: Path, limit: int | None = None) -> dict[str, np.ndarray]:
+    """PATH/metrics.jsonl as one array per column, its first `limit` lines (all without a limit)."""
+    rows = [json.loads(line) for line in (Path(path) / METRICS).read_text().splitlines()][:limit]
+    names = rows[0].keys() if rows else ["generation"]
+    return {name: np.array([row[name] for row in rows]) for name in names}
+
+
 class Run:
     """A run folder opened for analysis. Use `open_run(path)`."""
 
@@ -313,10 +320,7 @@ class Run:
 
     def history(self) -> dict[str, np.ndarray]:
         """Per-generation metrics as arrays, one entry per archived generation."""
-        rows = [json.loads(line) for line in (self.path / METRICS).read_text().splitlines()]
-        rows = rows[: len(self.generations)]
-        names = rows[0].keys() if rows else ["generation"]
-        return {name: np.array([row[name] for row in rows]) for name in names}
+        return read_metrics(self.path, len(self.generations))
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
         """The populations the run would evaluate next (its resume state)."""

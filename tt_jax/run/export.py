@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.run.archive import METRICS, ArchiveError, Run, read_config, read_manifest
+from tt_jax.run.archive import METRICS, ArchiveError, Run, read_config, read_manifest, read_metrics
 
 FORMAT = "tt-jax-export"
 VERSION = 1
@@ -115,30 +115,28 @@ class Export:
         if int(generation) not in self._best_index and int(generation) not in self._elite_index:
             raise ArchiveError(f"generation {generation} is not in the export {self.path}: {self._describe()}")
 
-    def elites(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
-        """All E elites ([E, D] each) where the export keeps them, else the best pair alone ([1, D] each)."""
+    def _kept(self, generation: int, elite_keys, best_keys) -> tuple[np.ndarray, np.ndarray]:
+        """The pair of arrays kept for `generation`: from elites.npz where it keeps that generation (all of
+        them), else from best_pairs.npz (the best one, as a leading axis of 1)."""
         self.check_generation(generation)
         g = int(generation)
         if g in self._elite_index:
             i = self._elite_index[g]
-            return self._elites["elites_a"][i], self._elites["elites_b"][i]
+            return tuple(self._elites[k][i] for k in elite_keys)
         i = self._best_index[g]
-        return self._best["genomes_a"][i][None], self._best["genomes_b"][i][None]
+        return tuple(self._best[k][i][None] for k in best_keys)
+
+    def elites(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
+        """All E elites ([E, D] each) where the export keeps them, else the best pair alone ([1, D] each)."""
+        return self._kept(generation, ("elites_a", "elites_b"), ("genomes_a", "genomes_b"))
 
     def fitness(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
         """All P fitness values (best first) where the export keeps the elites, else the best one ([1])."""
-        self.check_generation(generation)
-        g = int(generation)
-        if g in self._elite_index:
-            i = self._elite_index[g]
-            return self._elites["fitness_a"][i], self._elites["fitness_b"][i]
-        i = self._best_index[g]
-        return self._best["fitness_a"][i][None], self._best["fitness_b"][i][None]
+        return self._kept(generation, ("fitness_a", "fitness_b"), ("fitness_a", "fitness_b"))
 
     def history(self) -> dict[str, np.ndarray]:
-        rows = [json.loads(line) for line in (self.path / METRICS).read_text().splitlines()]
-        names = rows[0].keys() if rows else ["generation"]
-        return {name: np.array([row[name] for row in rows]) for name in names}
+        """Every generation's metrics as arrays (the export keeps all of them)."""
+        return read_metrics(self.path)
 
     def population(self):
         raise ArchiveError(f"{self.path} is an export and holds no resume state; resume the run folder "
