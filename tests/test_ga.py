@@ -94,3 +94,36 @@ def test_a_scheduled_s2_rescoring_the_same_games_with_each_generations_weight():
     _, expected = ga.tell(state, keys, Evaluator(at_60)(state.pops_a, state.pops_b, keys[:, 0]), at_60)
     np.testing.assert_allclose(record.fitness_a, expected.fitness_a, rtol=1e-6)
     np.testing.assert_array_equal(record.elites_a, expected.elites_a)
+
+
+def test_a_staged_fitness_switches_the_predict_form_at_its_generation():
+    """The paper's product before fitness.stage_begin, the skill form from it on: each generation ranked by the
+    form in force then, exactly as a run of that constant form would rank the same games."""
+    import jax
+
+    from tt_jax.batch.evaluate import Evaluator
+    from tt_jax.model import fitness, network
+    from conftest import tiny_config
+
+    config = tiny_config().replace(fitness={"s2": 0.5, "stage_form": "skill", "stage_begin": 30})
+    assert ga.fitness_at(29, config).fitness.predict_form == "product"
+    assert ga.fitness_at(30, config).fitness.predict_form == "skill"
+    assert ga.fitness_at(30, config).fitness.stage_form == "none"
+    assert fitness.reads_persistence(config.fitness) and not fitness.reads_persistence(tiny_config().fitness)
+    with pytest.raises(ConfigError, match="fitness.stage_form"):
+        tiny_config().replace(fitness={"stage_form": "skil"})
+
+    pops = network.random_genomes(jax.random.PRNGKey(0), 8, config.network)
+    for generation, form in ((29, "product"), (30, "skill")):
+        state = ga.GAState(generation, pops[None, :4], pops[None, 4:], np.asarray(jax.random.PRNGKey(1))[None])
+        keys = ga.generation_keys(state)
+        _, record = ga.tell(state, keys, Evaluator(config)(state.pops_a, state.pops_b, keys[:, 0]), config)
+        constant = tiny_config().replace(fitness={"s2": 0.5, "predict_form": form})
+        _, expected = ga.tell(state, keys, Evaluator(constant)(state.pops_a, state.pops_b, keys[:, 0]), constant)
+        np.testing.assert_array_equal(record.fitness_a, expected.fitness_a)
+        np.testing.assert_array_equal(record.elites_a, expected.elites_a)
+    product = tiny_config().replace(fitness={"s2": 0.5})
+    state = ga.GAState(30, pops[None, :4], pops[None, 4:], np.asarray(jax.random.PRNGKey(1))[None])
+    keys = ga.generation_keys(state)
+    _, other = ga.tell(state, keys, Evaluator(product)(state.pops_a, state.pops_b, keys[:, 0]), product)
+    assert not np.array_equal(record.fitness_a, other.fitness_a)  # the stage changed what generation 30 ranks by

@@ -81,6 +81,9 @@ class FitnessParams:
     s2_schedule_begin: int = 0  # generation at which the linear schedule starts to move s2 (turn-taking first)
     s2_schedule_steps: int = 1000  # generations over which it moves from s2 to s2_end
     predict_floor: float = 1e-4  # floor of the log forms: what a perfect predictor earns is bounded (-log 1e-4 = 9.2)
+    stage_form: str = "none"  # F_predict's form from generation stage_begin on ("none": predict_form throughout);
+    # e.g. the paper's product until turn-taking is established, then "skill" (a staged fitness, docs/model.md)
+    stage_begin: int = 0  # generation from which stage_form replaces predict_form
 
 
 PREDICT_FORMS = ("product", "sum", "skill", "log", "log_skill")
@@ -226,6 +229,9 @@ def validate(config: Config) -> None:
     need(n.bearing_wrap in ("behind", "right"), f"network.bearing_wrap must be 'behind' or 'right', got {n.bearing_wrap!r}")
     need(f.predict_form in PREDICT_FORMS,
          f"fitness.predict_form must be one of {', '.join(PREDICT_FORMS)}, got {f.predict_form!r}")
+    need(f.stage_form == "none" or f.stage_form in PREDICT_FORMS,
+         f"fitness.stage_form must be 'none' or one of {', '.join(PREDICT_FORMS)}, got {f.stage_form!r}")
+    need(f.stage_begin >= 0, f"fitness.stage_begin must be >= 0, got {f.stage_begin}")
     need(f.predict_floor > 0, f"fitness.predict_floor must be > 0 (the log forms need it), got {f.predict_floor}")
     need(g.rear_scope_r > 0, f"game.rear_scope_r must be > 0, got {g.rear_scope_r}")
     need(

@@ -104,11 +104,15 @@ def s2_schedule(params: FitnessParams) -> optax.Schedule:
 
 
 def fitness_at(generation: int, config: Config) -> Config:
-    """The config whose (constant) s2 is generation g's under the s2 schedule: what that generation is scored by."""
-    if config.fitness.s2_schedule == "constant":
-        return config
-    s2 = float(s2_schedule(config.fitness)(generation))
-    return config.replace(fitness={"s2": s2, "s2_schedule": "constant"})
+    """The config that generation g is scored by: its (constant) s2 under the s2 schedule, and its F_predict form
+    under the stage (`fitness.stage_form` from `fitness.stage_begin` on). Unscheduled, unstaged: config itself."""
+    f = config.fitness
+    changes = {}
+    if f.s2_schedule != "constant":
+        changes.update(s2=float(s2_schedule(f)(generation)), s2_schedule="constant")
+    if f.stage_form != "none":
+        changes.update(stage_form="none", predict_form=f.stage_form if generation >= f.stage_begin else f.predict_form)
+    return config.replace(fitness=changes) if changes else config
 
 
 def generation_keys(state: GAState) -> np.ndarray:

@@ -81,7 +81,7 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
         rows = slice(j * n, (j + 1) * n)
         parts = [seg for seg, end in zip(segments, ends) if end <= length]
         trace = jax.tree.map(lambda *xs: jnp.concatenate([x[:, rows] for x in xs]), *parts)  # [length, N]
-        persistence = config.fitness.predict_form in ("skill", "log_skill")  # only those forms read sum Q
+        persistence = fitness.reads_persistence(config.fitness)  # only the skill forms read sum Q
         summaries.append(jax.vmap(lambda t: fitness.summarize(
             t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold,
             *((t.persistence_error_a, t.persistence_error_b) if persistence else ())),

@@ -152,6 +152,11 @@ def predict_fitness(summary: GameSummary, form: str = "product", floor: float = 
     return -summary.prediction_error_a * summary.prediction_error_b
 
 
+def reads_persistence(params: FitnessParams) -> bool:
+    """Whether any form the run scores by (before or after its stage) reads the persistence errors sum Q."""
+    return bool({params.predict_form, params.stage_form} & {"skill", "log_skill"})
+
+
 def turn_performance(summary: GameSummary):
     """F_turn normalised to [0, 1] by its maximum (T/2)^2, reached when each agent has the turn half the time."""
     return turn_fitness(summary) / (summary.length / 2) ** 2
