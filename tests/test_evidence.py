@@ -78,7 +78,13 @@ def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsy
     assert [r["generation"] for r in rows] == list(range(6))
     assert {"label", "lyapunov", "lambda_a_given_b_ft", "skill_a", "noise_induced", "adaptability_b"} <= set(rows[0])
     pooled = json.loads((out / "evidence.json").read_text())
-    assert pooled["labels"]["pairs"] == 6 and (out / "labels.png").exists()
+    assert pooled["pair_level"]["labels"]["pairs"] == 6 and (out / "labels.png").exists()
+    supplement = json.loads((out / "seed3.json").read_text())["supplement"]
+    assert len(supplement["pairs"]) == 6 and all(len(p["labels_rounding"]) == 4 for p in supplement["pairs"])
+    assert len(supplement["coupling"]["turn_taking"]) == 6
+    names = [c["name"] for c in pooled["claims"]]
+    assert {"regular_before_chaotic", "chaotic_more_adaptable", "noise_induced_turn_taking"} <= set(names)
+    assert all(c["verdict"] in ("reproduced", "partly", "not reproduced", "not tested") for c in pooled["claims"])
     capsys.readouterr()
     assert main("evidence", argv) == 0 and "reused" in capsys.readouterr().out  # same options: kept
     twin = tmp_path / "twin"

@@ -16,8 +16,11 @@ Section 4.3 (live against recorded partners) is measured by `tt_jax.analysis.vir
 
 from __future__ import annotations
 
+import functools
 import math
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
 from tt_jax.analysis import coupling, lyapunov, noise, prediction, stats, targets, trails
@@ -133,6 +136,95 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
     return rows
 
 
+
+# --- issue 19: what the verdicts need beyond measure_seed's rows --------------------------------------------
+
+ROUNDING_EPSILON = 1e-6  # radians added to a start heading: a last-bit-sized change (float32 spacing at pi/2: 1.2e-7)
+ROUNDING_DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1))  # +-epsilon on A's start heading, then on B's
+
+
+def rounding_labels(a, b, config, steps: int, transient: int, lambda_threshold: float, seed: int = 0,
+                    epsilon: float = ROUNDING_EPSILON) -> list[list[str]]:
+    """Per pair, the label (no turn-taking / regular / chaotic, as `lyapunov.label`) of each rounding-level replay:
+    the noise-free game and the coupled lambda with one start heading moved by +-epsilon (ROUNDING_DIRECTIONS),
+    all in one compiled call (`_rounding_replays`)."""
+    offsets = jnp.asarray(ROUNDING_DIRECTIONS, jnp.float32) * epsilon
+    keys = jax.random.split(jax.random.PRNGKey(seed), len(a))
+    lam, switches, share = (np.asarray(x) for x in _rounding_replays(jnp.asarray(a), jnp.asarray(b), keys, offsets,
+                                                                      config, steps, transient))
+    return [[lyapunov.label(float(switches[i, k]), float(lam[i, k]), targets.MIN_SWITCHES, lambda_threshold,
+                            float(share[i, k])) for k in range(len(ROUNDING_DIRECTIONS))] for i in range(len(a))]
+
+
+@functools.partial(jax.jit, static_argnames=("config", "steps", "transient"))
+def _rounding_replays(genomes_a, genomes_b, keys, offsets, config, steps: int, transient: int):
+    """[pairs, offsets] of (coupled lambda, role switches, A's turn share) of the noise-free game started with the
+    headings moved by offsets [K, 2] (the inputs recomputed from the moved start)."""
+    from tt_jax.model import fitness, game, sensors
+
+    zero = jnp.zeros((2, 3))
+    base = game.initial_game_state(config)
+
+    def one(genome_a, genome_b, key, offset):
+        agents = base.agents._replace(theta=base.agents.theta + offset)
+        start = base._replace(agents=agents, inputs=sensors.observe(agents, config.network, config.game).inputs)
+        weights = game.pair_weights(genome_a, genome_b, config)
+        lam = lyapunov.largest_lyapunov(lambda s: game.step(weights, s, zero, config)[0], start, steps, key,
+                                        transient)[0]
+        _, trace = game.run(genome_a, genome_b, start, jnp.zeros((steps, 2, 3)), config)
+        switches = fitness.role_switches(trace.turn_a, trace.turn_b, config.game.min_turn_hold)[0]
+        held_a, held_b = jnp.sum(trace.turn_a, dtype=jnp.float32), jnp.sum(trace.turn_b, dtype=jnp.float32)
+        share = jnp.where(held_a + held_b > 0, held_a / jnp.maximum(held_a + held_b, 1.0), 0.5)
+        return lam, switches, share
+
+    over_offsets = jax.vmap(one, in_axes=(None, None, None, 0))
+    return jax.vmap(over_offsets, in_axes=(0, 0, 0, None))(genomes_a, genomes_b, keys, offsets)
+
+
+def majority_label(original: str, perturbed) -> str:
+    """The label most of the original and its rounding-level replays give (ties: the original's)."""
+    votes = [original, *perturbed]
+    counts = {k: votes.count(k) for k in votes}
+    best = max(counts.values())
+    return original if counts[original] == best else next(k for k in votes if counts[k] == best)
+
+
+def measure_supplement(run, rows, steps: int = 1000, transient: int = 200, lambda_threshold: float = 0.01,
+                       evolution_noise_repeats: int = 2, seed: int = 0) -> dict:
+    """Issue 19's measures of one seed's sampled best pairs (rows from measure_seed):
+    - per pair: the labels of the rounding-level replays and their majority; whether the noise-free game is a
+      closed orbit (`periodicity.closed_orbit`) and its period;
+    - the coupling matrices of section 4.4 as the paper means them: whether A_g and B_h *take turns*
+      (`targets.takes_turns`, noise-free, and with the evolution's noise, the mean over
+      `evolution_noise_repeats` noise seeds), their switches; and the genome distances |B_g - B_h| and
+      |A_g - A_h| between the sampled generations' best agents."""
+    from tt_jax.analysis import periodicity
+
+    config = run.config
+    generations = [r["generation"] for r in rows]
+    a, b = best_pairs(run, generations)
+    perturbed = rounding_labels(a, b, config, steps, transient, lambda_threshold, seed)
+    t = trails.trails(a, b, config, steps, 0.0)["noise_free"]
+    settle = min(periodicity.TRANSIENT, steps // 2)  # short games (tests) keep a window of half the game
+    orbits = periodicity.closed_orbits(np.asarray(t["a"]), np.asarray(t["b"]), transient=settle,
+                                       max_period=min(periodicity.MAX_PERIOD, (steps - settle) // 2))
+    pairs = []
+    for i, r in enumerate(rows):
+        pairs.append(dict(generation=r["generation"], labels_rounding=perturbed[i],
+                          label_majority=majority_label(r["label"], perturbed[i]),
+                          closed_orbit=bool(orbits[i]["periodic"]), orbit_period=orbits[i]["period"],
+                          orbit_return_distance=orbits[i]["return_distance"]))
+    noise_free = coupling.coupling_matrix(a, b, config, steps, 0.0, 1, seed)
+    noisy = coupling.coupling_matrix(a, b, config, steps, config.game.sensor_noise, evolution_noise_repeats, seed)
+    tt = lambda m: targets.takes_turns(m["switches"], m["turn_share_a"]).astype(int)
+    distance = lambda g: np.linalg.norm(g[:, None, :] - g[None, :, :], axis=-1).round(3)
+    return dict(pairs=pairs, generations=generations,
+                coupling=dict(turn_taking=tt(noise_free), switches=noise_free["switches"].round(2),
+                              turn_performance=noise_free["turn_performance"].round(4),
+                              turn_taking_noisy=tt(noisy), noisy_repeats=evolution_noise_repeats,
+                              genome_distance_a=distance(np.asarray(a)), genome_distance_b=distance(np.asarray(b))))
+
+
 PERTURBATION_TIMES = (340, 200, 500)  # the paper's 340 first (its curves are kept), and two other times
 PERTURBATION_STRENGTHS = (0.1, 0.3, 1.0, 2.0, 5.0, 10.0)  # distance units: up to one step's top travel (10)
 CURVE_EVERY = 10  # the departure curves are kept at every 10th step
@@ -147,7 +239,8 @@ def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES
 
     chosen = [i for i, r in enumerate(rows) if r["label"] != "no turn-taking"]
     out = dict(targets=list(virtual.TARGETS), times=list(times), strengths=list(strengths), repeats=repeats,
-               threshold=virtual.THRESHOLD, settle=virtual.SETTLE, generations=[rows[i]["generation"] for i in chosen])
+               threshold=virtual.THRESHOLD, settle=virtual.SETTLE, generations=[rows[i]["generation"] for i in chosen],
+               divergence_thresholds=list(virtual.DIVERGENCE_THRESHOLDS))
     if not chosen:
         return out
     a, b = best_pairs(run, [rows[i]["generation"] for i in chosen])
@@ -157,7 +250,8 @@ def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES
     for partner in virtual.PARTNERS:
         out[partner] = dict(
             recovered=result[partner]["recovered"].astype(int).tolist(),
-            time_to_divergence=np.nan_to_num(result[partner]["time_to_divergence"], nan=-1).astype(int).tolist())
+            time_to_divergence=np.nan_to_num(result[partner]["time_to_divergence"], nan=-1).astype(int).tolist(),
+            time_to_divergence_at=np.nan_to_num(result[partner]["time_to_divergence_at"], nan=-1).astype(int).tolist())
     labels = np.asarray([rows[i]["label"] for i in chosen])
     out["curves"] = {kind: {partner: np.median(result["curves"][partner][labels == kind], axis=0)[..., ::CURVE_EVERY]
                             .round(3).tolist() for partner in virtual.PARTNERS}

@@ -22,6 +22,9 @@ MIN_SWITCHES = 6.0
 MAX_SHARE = 0.7
 
 
+NOISY_REPEATS = 8  # noise seeds of the final pair's noisy games
+
+
 def balanced(turn_share_a):
     """Neither agent holds more than MAX_SHARE of the turn time (works on arrays)."""
     return np.maximum(turn_share_a, 1 - np.asarray(turn_share_a)) <= MAX_SHARE
@@ -41,6 +44,10 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
     a, b = run.elites(generation)
     free = replay.best_pair_statistics(a[0], b[0], run.config, steps=steps)
     share = float(free.turn_share_a[0])
+    noisy = replay.best_pair_statistics(a[0], b[0], run.config, steps, run.config.game.sensor_noise, NOISY_REPEATS)
+    last = slice(max(0, generation + 1 - window), generation + 1)
+    evolved_switches = float(np.mean(h["pair_switches"][last]))
+    evolved_share = float(np.mean(h["pair_turn_share_a"][last]))
     return dict(
         seed=run.seed, generation=generation,
         turn_performance=float(np.mean(tp[-window:])),  # noisy, as evolved: mean of the last `window` generations
@@ -49,6 +56,12 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
         noise_free_switches=float(free.switches[0]),
         noise_free_turn_share_a=share,
         noise_free_mean_hold=float(free.mean_hold[0]),
+        # with the evolution's noise: the final pair's games of `steps` steps (NOISY_REPEATS noise seeds, means),
+        # and the evolution's own games of the last `window` generations (metrics.jsonl, mean over T)
+        noisy_switches=float(np.mean(noisy.switches)), noisy_turn_share_a=float(np.mean(noisy.turn_share_a)),
+        noisy_turn_taking=float(np.mean(takes_turns(noisy.switches, noisy.turn_share_a))),  # fraction of the seeds
+        evolved_switches=evolved_switches, evolved_turn_share_a=evolved_share,
+        evolved_turn_taking=float(np.mean(takes_turns(h["pair_switches"][last], h["pair_turn_share_a"][last]))),
         tp_target=bool(len(reached)),
         switch_target=bool(free.switches[0] >= MIN_SWITCHES),
         share_target=bool(balanced(share)),

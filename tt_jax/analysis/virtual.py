@@ -199,6 +199,7 @@ PARTNERS = ("live", "virtual")
 THRESHOLD = 20.0  # distance units of departure that count as divergence (see perturbation_batch)
 SETTLE = 100  # steps after t0 before role switches count towards recovery
 RECOVER_FRACTION = 0.5  # share of the unperturbed game's role switches (after t0 + SETTLE) that counts as recovered
+DIVERGENCE_THRESHOLDS = (5.0, 20.0, 50.0)  # the time to divergence is also given at these departures (issue 19)
 MIN_BASE_SWITCHES = 2  # fewer unperturbed switches after t0 + SETTLE: nothing to recover, the case is not assessable
 
 
@@ -360,9 +361,12 @@ def _batch(genomes_a, genomes_b, keys, times, strengths, threshold, settle, conf
             departure = jnp.sqrt((x - ref[None, :, 0]) ** 2 + (y - ref[None, :, 1]) ** 2)  # [C, steps]
             crossed = (departure > threshold) & (t[None, :] >= t0[:, None])
             first = jnp.where(crossed.any(-1), jnp.argmax(crossed, -1) - t0, -1)
-            numbers = dict(time_to_divergence=first, final_departure=departure[:, -1],
+            after = t[None, :] >= t0[:, None]
+            at = jnp.stack([jnp.where(((departure > d) & after).any(-1), jnp.argmax((departure > d) & after, -1) - t0, -1)
+                            for d in DIVERGENCE_THRESHOLDS], -1)  # [C, thresholds]
+            numbers = dict(time_to_divergence=first, time_to_divergence_at=at, final_departure=departure[:, -1],
                            max_departure=departure.max(-1), switches=switches(turn_a, turn_b))
-            numbers = {k: v.reshape(lead) for k, v in numbers.items()}
+            numbers = {k: v.reshape(*lead, *v.shape[1:]) for k, v in numbers.items()}
             curve = jnp.median(departure.reshape(*lead, steps)[:, 0], axis=2)  # at times[0]: [G, S, steps]
             return numbers, curve
 
@@ -389,7 +393,8 @@ def perturbation_batch(genomes_a, genomes_b, config, steps: int, times, strength
     - time_to_divergence: steps from t0 to the first step t >= t0 with departure > `threshold` (default 20
       units: two steps' top travel, twice the largest perturbation of the issue (10), a fifth of the rear
       scope's reach: A has to have amplified the perturbation, not just followed a B displaced by up to 10),
-      nan when it never does; final_departure (at the last step) and max_departure;
+      nan when it never does; time_to_divergence_at [..., len(DIVERGENCE_THRESHOLDS)] the same at departures of
+      5, 20 and 50 units; final_departure (at the last step) and max_departure;
     - switches: role switches (fitness.role_switches, min_turn_hold) over the steps t > t0 + `settle`;
     - recovered: switches >= required, required = max(MIN_BASE_SWITCHES, ceil(recover_fraction x the
       unperturbed game's switches over the same steps)), i.e. at least half the turn exchanges that A and B
@@ -423,15 +428,16 @@ def perturbation_batch(genomes_a, genomes_b, config, steps: int, times, strength
     base_switches = out["unperturbed_switches"]  # [N, T]
     required = np.maximum(MIN_BASE_SWITCHES, np.ceil(recover_fraction * base_switches))
     assessable = base_switches >= MIN_BASE_SWITCHES
-    result = dict(targets=list(targets), times=times, strengths=strengths, repeats=repeats, steps=steps,
+    result = dict(targets=list(targets), times=times, divergence_thresholds=list(DIVERGENCE_THRESHOLDS), strengths=strengths, repeats=repeats, steps=steps,
                   threshold=float(threshold), settle=int(settle), recover_fraction=float(recover_fraction),
                   unperturbed_switches=base_switches, required_switches=required, assessable=assessable,
                   replay_max_deviation=out["replay_max_deviation"], curve_time=times[0],
                   curves={k: out[f"{k}_curve"] for k in PARTNERS}, trail_a=out["trail_a"], trail_b=out["trail_b"])
     for k in PARTNERS:
         numbers = dict(out[k])
-        ttd = numbers["time_to_divergence"].astype(float)
-        numbers["time_to_divergence"] = np.where(ttd < 0, np.nan, ttd)
+        for name in ("time_to_divergence", "time_to_divergence_at"):
+            ttd = numbers[name].astype(float)
+            numbers[name] = np.where(ttd < 0, np.nan, ttd)
         numbers["recovered"] = (numbers["switches"] >= required[:, None, :, None, None]) & assessable[:, None, :, None, None]
         result[k] = numbers
     return result

@@ -20,9 +20,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, PartitionSpec
 
+from tt_jax.batch import placement
 from tt_jax.config import Config
 from tt_jax.model import fitness, game, network, noise
-from tt_jax.run import distributed
 
 
 class Evaluation(NamedTuple):
@@ -177,8 +177,8 @@ class Evaluator:
         single = jnp.ndim(pops_a) == 2
         if single:
             pops_a, pops_b, keys = pops_a[None], pops_b[None], keys[None]
-        pops_a, pops_b, keys = (distributed.global_input(x, self.mesh) for x in (pops_a, pops_b, keys))
-        games = jax.tree.map(distributed.to_host, self._games(pops_a, pops_b, keys))
+        pops_a, pops_b, keys = (placement.global_input(x, self.mesh) for x in (pops_a, pops_b, keys))
+        games = jax.tree.map(placement.to_host, self._games(pops_a, pops_b, keys))
         ev = score(games, self.config)
         return jax.tree.map(lambda x: np.asarray(x[0]), ev) if single else jax.tree.map(np.asarray, ev)
 

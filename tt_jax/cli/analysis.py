@@ -403,6 +403,35 @@ def diversity_main(argv=None) -> int:
     return guarded("diversity.py", body)
 
 
+def structures_main(argv=None) -> int:
+    p = _runs_parser("structures.py", "Compare population structures (ga.structure) with the run as the unit: "
+                     "genotypic diversity within and between populations, behavioural diversity and switch rates, "
+                     "and turn-taking with the own lineage's relatives against other lineages.",
+                     "structures.json and structures.png")
+    p.add_argument("--generations", default="every:100",
+                   help="generations whose elites and best pairs are measured (default every:100)")
+    p.add_argument("--self-generations", default="every:1000",
+                   help="generations of the relatives-against-others games (default every:1000)")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        from tt_jax.analysis import structures
+
+        runs = [open_run(path) for path in args.runs]
+        result = structures.compare(runs, args.generations, args.self_generations, args.steps)
+        result["options"] = options_record(args)
+        paths = common.write_results(args.out, "structures", result, structures.plot(result))
+        for name, group in result["structures"].items():
+            print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "
+                  f"{np.median([r['genotypic']['within'] for r in group['runs']]):.2f}, behavioural "
+                  f"{np.median([r['behavioural_diversity'] for r in group['runs']]):.2f} (medians)")
+        print("wrote " + ", ".join(map(str, paths)))
+        return 0
+
+    return guarded("structures.py", body)
+
+
 def targets_main(argv=None) -> int:
     p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz")

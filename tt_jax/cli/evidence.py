@@ -12,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.analysis import common, evidence
+from tt_jax.analysis import claims, common, evidence, verdicts
 from tt_jax.cli.args import Parser, guarded, non_negative_float, options_record, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
@@ -48,34 +48,64 @@ def main(argv=None) -> int:
         if len(set(seeds)) != len(seeds):
             raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
         options = {k: v for k, v in options_record(args).items() if k not in ("runs", "out")}
-        measured, perturbations = {}, {}
+        supplement_options = dict(steps=args.steps, transient=args.transient, lambda_threshold=args.lambda_threshold,
+                                  rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
+        measured, perturbations, supplements = {}, {}, {}
         for path, run in zip(args.runs, runs):
             gens = common.parse_generations(args.generations, run)
             file = args.out / f"seed{run.seed}.json"
-            if file.exists():
-                kept = json.loads(file.read_text())
-                if kept.get("options") == options and kept.get("run") == str(path):
-                    measured[run.seed], perturbations[run.seed] = kept["pairs"], kept["perturbations"]
-                    print(f"seed {run.seed}: reused {file}", flush=True)
-                    continue
+            kept = json.loads(file.read_text()) if file.exists() else {}
+            same = kept.get("options") == options and kept.get("run") == str(path)
             start = time.perf_counter()
-            rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
-                                         noise_repeats=args.noise_repeats, seed=run.seed)
-            perturbed = evidence.measure_perturbations(run, rows, args.steps, repeats=args.perturbation_repeats,
-                                                       seed=run.seed)
-            args.out.mkdir(parents=True, exist_ok=True)  # one line per pair: the per-case arrays stay compact
-            numbers = common.to_jsonable(dict(run=str(path), options=options, perturbations=perturbed))
-            lines = ",\n".join(json.dumps(common.to_jsonable(r)) for r in rows)
-            file.write_text(json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")
-            measured[run.seed], perturbations[run.seed] = rows, perturbed
-            print(f"seed {run.seed}: {len(rows)} pairs measured in {time.perf_counter() - start:.0f} s", flush=True)
+            done = []
+            if same:
+                rows = kept["pairs"]
+            else:
+                rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
+                                             noise_repeats=args.noise_repeats, seed=run.seed)
+                done.append("pairs")
+            if same and "divergence_thresholds" in kept["perturbations"]:
+                perturbed = kept["perturbations"]
+            else:
+                perturbed = evidence.measure_perturbations(run, rows, args.steps, repeats=args.perturbation_repeats,
+                                                           seed=run.seed)
+                done.append("section 4.3")
+            if same and kept.get("supplement", {}).get("options") == supplement_options:
+                extra = kept["supplement"]
+            else:
+                extra = dict(options=supplement_options, **evidence.measure_supplement(
+                    run, rows, args.steps, args.transient, args.lambda_threshold, seed=run.seed))
+                done.append("supplement")
+            if done:
+                args.out.mkdir(parents=True, exist_ok=True)  # one line per pair: the per-case arrays stay compact
+                numbers = common.to_jsonable(dict(run=str(path), options=options, perturbations=perturbed,
+                                                  supplement=extra))
+                lines = ",\n".join(json.dumps(common.to_jsonable(r)) for r in rows)
+                file.write_text(json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")
+                print(f"seed {run.seed}: measured {', '.join(done)} of {len(rows)} pairs in "
+                      f"{time.perf_counter() - start:.0f} s", flush=True)
+            else:
+                print(f"seed {run.seed}: reused {file}", flush=True)
+            measured[run.seed], perturbations[run.seed], supplements[run.seed] = rows, perturbed, extra
         pooled = evidence.pool(measured, args.lambda_threshold)
         pooled["perturbations"] = evidence.pool_perturbations(measured, perturbations)
-        common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **pooled))
+        merged = {s: claims.merge(measured[s], supplements[s], perturbations[s]) for s in measured}
+        coupling = claims.coupling_claims(merged, supplements)
+        histories = {run.seed: run.history() for run in runs}
+        primary = dict(
+            rule=verdicts.RULE, claims=claims.section4(merged, coupling, histories), coupling=coupling,
+            rounding=claims.rounding(merged),
+            perturbation_secondary=claims.perturbation_secondary(pooled["perturbations"].get("rows", []), merged,
+                                                                 perturbations))
+        common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **primary,
+                                                        pair_level=pooled))
+        (args.out / "claims.md").write_text(claims.markdown_table(primary["claims"]) + "\n")
         common.write_figure(args.out, "labels", evidence.plot_labels(measured))
         common.write_figure(args.out, "prediction", evidence.plot_prediction(measured))
         for kind in ("regular", "chaotic"):
             common.write_figure(args.out, f"virtual_{kind}", evidence.plot_perturbation_curves(perturbations, kind))
+        for c in primary["claims"]:
+            print(f"{c['section']} {c['name']}: {c['k']} of {c['n']} seeds, p = {c['sign_test_p']:.3g}: {c['verdict']}")
         lab = pooled["labels"]
         print(f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
               f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = {pooled['order']['p']:.3g}; "

@@ -23,32 +23,24 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from tt_jax.config import Config, ConfigError
+from tt_jax.config import Config
+from tt_jax.run import export
+from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-exported: importable from here)
+    FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics)
 
-FORMAT = "tt-jax-run"
-VERSION = 1
 # What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/model/noise.py) and the
 # elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
 # analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
 ENGINE = 2
 STEPS = "steps"
-METRICS = "metrics.jsonl"
 
 logging.getLogger("absl").setLevel(logging.ERROR)  # orbax logs every save at INFO through absl
-
-
-class ArchiveError(Exception):
-    """A run folder that cannot be used as asked; the message says what is wrong and how to fix it."""
 
 
 def _ocp():
     import orbax.checkpoint as ocp  # imported late: it is slow to import and only the archive needs it
 
     return ocp
-
-
-def is_run(path) -> bool:
-    return (Path(path) / "run.json").exists()
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -83,26 +75,6 @@ def _describe(machine: dict) -> str:
 
 def _write_manifest(path: Path, manifest: dict) -> None:
     _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
-
-
-def read_manifest(path: Path) -> dict:
-    try:
-        manifest = json.loads((path / "run.json").read_text())
-    except (OSError, json.JSONDecodeError) as err:
-        raise ArchiveError(f"{path} is not a readable tt-jax run ({err}); pass a folder made by scripts/evolve.py")
-    if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
-        raise ArchiveError(
-            f"{path} holds a run of format {manifest.get('format')!r} version {manifest.get('version')!r}; "
-            f"this tt-jax reads {FORMAT!r} version {VERSION}"
-        )
-    return manifest
-
-
-def read_config(path: Path) -> Config:
-    try:
-        return Config.load(path / "config.json")
-    except ConfigError as err:
-        raise ArchiveError(f"{path}/config.json: {err}")
 
 
 class RunLock:
@@ -265,13 +237,6 @@ def _metrics_lines(chunk: dict) -> str:
     return "".join(rows)
 
 
-def read_metrics(path: Path, limit: int | None = None) -> dict[str, np.ndarray]:
-    """PATH/metrics.jsonl as one array per column, its first `limit` lines (all without a limit)."""
-    rows = [json.loads(line) for line in (Path(path) / METRICS).read_text().splitlines()][:limit]
-    names = rows[0].keys() if rows else ["generation"]
-    return {name: np.array([row[name] for row in rows]) for name in names}
-
-
 class Run:
     """A run folder opened for analysis. Use `open_run(path)`."""
 
@@ -333,6 +298,4 @@ class Run:
 def open_run(path):
     """Open a run folder written by scripts/evolve.py (see `Run`), or its export written by scripts/export.py
     (see `tt_jax.run.export.Export`, which answers the same questions for the generations it keeps)."""
-    from tt_jax.run import export  # late: export builds on this module
-
     return export.Export(Path(path)) if export.is_export(path) else Run(Path(path))

@@ -4,13 +4,17 @@ its share of each generation's games; only process 0 touches the run folder.
 On one machine: start N copies of the same command with `--coordinator 127.0.0.1:PORT --num-processes N
 --process-id I` (CPU collectives over gloo). On a cluster: one process per host, the coordinator's address
 reachable by all, the run folder on a filesystem process 0 can write (the others never read or write it:
-process 0 sends them the resume state). With one process every function here is the identity.
+process 0 sends them the resume state). With one process every function here is the identity. The placement
+of a generation's arrays (`global_input`, `to_host`, `multi`) lives below, in tt_jax.batch.placement, where
+the batch evaluation uses it; they are importable from here as before.
 """
 
 from __future__ import annotations
 
 import jax
 import numpy as np
+
+from tt_jax.batch.placement import global_input, multi, to_host  # noqa: F401  (re-exported: the batch layer's)
 
 
 def initialize(coordinator: str, num_processes: int, process_id: int, heartbeat_timeout: int = 100) -> None:
@@ -21,10 +25,6 @@ def initialize(coordinator: str, num_processes: int, process_id: int, heartbeat_
     jax.config.update("jax_cpu_collectives_implementation", "gloo")
     jax.distributed.initialize(coordinator, num_processes=num_processes, process_id=process_id,
                                heartbeat_timeout_seconds=heartbeat_timeout)
-
-
-def multi() -> bool:
-    return jax.process_count() > 1
 
 
 def is_writer() -> bool:
@@ -46,25 +46,6 @@ def from_writer(tree):
     from jax.experimental import multihost_utils
 
     return jax.tree.map(np.asarray, multihost_utils.broadcast_one_to_all(tree))
-
-
-def global_input(x, mesh):
-    """A host array that every process holds alike, as a replicated global array on `mesh`."""
-    if not multi():
-        return x
-    from jax.sharding import NamedSharding, PartitionSpec
-
-    x = np.asarray(x)
-    return jax.make_array_from_callback(x.shape, NamedSharding(mesh, PartitionSpec()), lambda index: x[index])
-
-
-def to_host(x) -> np.ndarray:
-    """A (possibly sharded over processes) array as a numpy array, whole, on every process."""
-    if not multi() or getattr(x, "is_fully_addressable", True):
-        return np.asarray(x)
-    from jax.experimental import multihost_utils
-
-    return np.asarray(multihost_utils.process_allgather(x, tiled=True))
 
 
 def stop_requested(requested: bool) -> bool:

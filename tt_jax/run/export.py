@@ -19,11 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.run.archive import METRICS, ArchiveError, Run, read_config, read_manifest, read_metrics
+from tt_jax.run import files
+from tt_jax.run.files import METRICS, ArchiveError, read_config, read_manifest, read_metrics
 
 FORMAT = "tt-jax-export"
 VERSION = 1
 MARK = "export.json"
+INFO_KEYS = ("source", "generations", "best_every", "elites_every")  # of export.json, beside format and version
+BEST_KEYS = ("generations", "genomes_a", "genomes_b", "fitness_a", "fitness_b")  # of best_pairs.npz
+ELITE_KEYS = ("generations", "elites_a", "elites_b", "fitness_a", "fitness_b")  # of elites.npz
 
 
 def is_export(path) -> bool:
@@ -35,10 +39,11 @@ def kept_generations(last: int, every: int) -> np.ndarray:
     return np.union1d(np.arange(0, last + 1, every), [last]).astype(int)
 
 
-def write_export(run: Run, out: Path, best_every: int = 10, elites_every: int = 100, source: str | None = None,
+def write_export(run, out: Path, best_every: int = 10, elites_every: int = 100, source: str | None = None,
                  overwrite: bool = False) -> dict:
-    """Write the export of `run` to folder `out`; returns its export.json. Refuses to write into a folder that
-    holds anything but an earlier export (and into an export unless `overwrite`), so nothing else is lost."""
+    """Write the export of `run` (an opened run folder, tt_jax.run.archive.Run) to folder `out`; returns its
+    export.json. Refuses to write into a folder that holds anything but an earlier export (and into an export
+    unless `overwrite`), so nothing else is lost."""
     out = Path(out)
     if best_every < 1 or elites_every < 1:
         raise ArchiveError("--best-every and --elites-every must be at least 1")
@@ -81,28 +86,77 @@ def write_export(run: Run, out: Path, best_every: int = 10, elites_every: int = 
 
 
 class Export:
-    """An export opened for analysis, with the read side of `Run`'s interface. Use `open_run(path)`."""
+    """An export opened for analysis, with the read side of `Run`'s interface. Use `open_run(path)`.
+
+    Everything but metrics.jsonl is read when it opens, and a file that is missing, unreadable or lacks one of
+    the keys the analyses read is refused then, in one line (ArchiveError) naming the file and the key."""
 
     def __init__(self, path: Path):
         self.path = Path(path)
+        self.info = self._json(MARK)
+        if self.info.get("format") != FORMAT:
+            self._refuse(f"{MARK} is not a tt-jax export's (format {self.info.get('format')!r}, not {FORMAT!r})")
+        self._require(MARK, self.info, INFO_KEYS)
+        manifest = self._json("run.json")
+        if (manifest.get("format"), manifest.get("version")) != (files.FORMAT, files.VERSION):
+            self._refuse(f"run.json holds format {manifest.get('format')!r} version {manifest.get('version')!r}, "
+                         f"not {files.FORMAT!r} version {files.VERSION}")
+        self._require("run.json", manifest, ("seed",))
         try:
-            self.info = json.loads((self.path / MARK).read_text())
-            if self.info.get("format") != FORMAT:
-                raise ValueError
-            self.seed = int(read_manifest(self.path)["seed"])
+            self.seed = int(manifest["seed"])
+        except (TypeError, ValueError):
+            self._refuse(f"run.json's 'seed' is {manifest['seed']!r}, not a whole number")
+        if not (self.path / "config.json").is_file():
+            self._refuse("config.json is missing")
+        try:
             self.config = read_config(self.path)
-            with np.load(self.path / "best_pairs.npz") as f:
-                self._best = {k: f[k] for k in f.files}
-            with np.load(self.path / "elites.npz") as f:
-                self._elites = {k: f[k] for k in f.files}
-        except ArchiveError:
-            raise
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as err:
-            raise ArchiveError(f"{self.path} is not a readable tt-jax export ({type(err).__name__}: {err}); "
-                               f"write it again with scripts/export.py") from None
+        except ArchiveError as err:
+            self._refuse(f"config.json is unreadable ({err})")
+        except ValueError as err:  # Config.load lets a UnicodeDecodeError through
+            self._refuse(f"config.json is unreadable ({type(err).__name__}: {err})")
+        if not (self.path / METRICS).is_file():
+            self._refuse(f"{METRICS} is missing")
+        self._best = self._arrays("best_pairs.npz", BEST_KEYS)
+        self._elites = self._arrays("elites.npz", ELITE_KEYS)
         self._best_index = {int(g): i for i, g in enumerate(self._best["generations"])}
         self._elite_index = {int(g): i for i, g in enumerate(self._elites["generations"])}
         self.generations = np.array(sorted(set(self._best_index) | set(self._elite_index)))
+
+    def _refuse(self, what: str):
+        """Raise the one-line ArchiveError of a damaged export: what is wrong, and how to write it again."""
+        source = self.info.get("source") if isinstance(getattr(self, "info", None), dict) else None
+        run = source if isinstance(source, str) else "RUN"
+        what = " ".join(str(what).split())  # one line, whatever the underlying error printed
+        raise ArchiveError(f"{self.path} is not a readable tt-jax export: {what}; write it again from its run "
+                           f"folder with scripts/export.py {run} --out {self.path} --overwrite") from None
+
+    def _json(self, name: str) -> dict:
+        try:
+            data = json.loads((self.path / name).read_text())
+        except FileNotFoundError:
+            self._refuse(f"{name} is missing")
+        except (OSError, ValueError) as err:  # json.JSONDecodeError and UnicodeDecodeError are ValueErrors
+            self._refuse(f"{name} is unreadable ({type(err).__name__}: {err})")
+        if not isinstance(data, dict):
+            self._refuse(f"{name} holds a {type(data).__name__}, not an object")
+        return data
+
+    def _require(self, name: str, data, keys) -> None:
+        missing = [k for k in keys if k not in data]
+        if missing:
+            self._refuse(f"{name} has no {', '.join(map(repr, missing))} (it holds {', '.join(map(repr, data)) or 'nothing'})")
+
+    def _arrays(self, name: str, keys) -> dict[str, np.ndarray]:
+        """All arrays of the export's file `name`, which must hold `keys`."""
+        try:
+            with np.load(self.path / name) as f:
+                arrays = {k: f[k] for k in f.files}
+        except FileNotFoundError:
+            self._refuse(f"{name} is missing")
+        except Exception as err:  # a damaged file: zipfile, zlib, pickle and format errors, not only OSError
+            self._refuse(f"{name} is unreadable ({type(err).__name__}: {err})")
+        self._require(name, arrays, keys)
+        return arrays
 
     def _describe(self) -> str:
         i = self.info
@@ -136,7 +190,12 @@ class Export:
 
     def history(self) -> dict[str, np.ndarray]:
         """Every generation's metrics as arrays (the export keeps all of them)."""
-        return read_metrics(self.path)
+        try:
+            return read_metrics(self.path)
+        except FileNotFoundError:
+            self._refuse(f"{METRICS} is missing")
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+            self._refuse(f"{METRICS} is unreadable ({type(err).__name__}: {err})")
 
     def population(self):
         raise ArchiveError(f"{self.path} is an export and holds no resume state; resume the run folder "

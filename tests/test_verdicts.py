@@ -1,0 +1,163 @@
+"""The seed-level statistics and the verdict rule (tt_jax.analysis.verdicts, claims), and the hand-written
+statistics of tt_jax.analysis.stats and evidence checked against scipy's."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+from tt_jax.analysis import claims, evidence, stats, verdicts
+
+
+def test_across_seeds_counts_the_paper_side_and_gives_scipys_binomial_p():
+    effects = {0: 0.3, 1: 0.1, 2: -0.2, 3: 0.0, 4: float("nan"), 5: 0.4, 6: 0.2, 7: None}
+    out = verdicts.across_seeds(effects, direction=1)
+    assert (out["k"], out["n"], out["seeds"]) == (4, 6, 8)  # 0.0 counts against; nan and None are undefined
+    assert out["sign_test_p"] == pytest.approx(sps.binomtest(4, 6, 0.5, alternative="greater").pvalue)
+    below = verdicts.across_seeds(effects, direction=-1)
+    assert below["k"] == 1
+    assert verdicts.across_seeds({0: 0.6, 1: 0.4}, 1, null=0.5)["k"] == 1
+
+
+@pytest.mark.parametrize("k, n, seeds, kind, word", [
+    (7, 8, 8, "effect", "reproduced"),      # p = 0.035
+    (6, 8, 8, "effect", "partly"),          # 6 of 8 but p = 0.145
+    (6, 6, 8, "effect", "reproduced"),      # 6 of the 6 defined: p = 0.016
+    (5, 6, 8, "effect", "partly"),          # fewer than 6 seeds
+    (4, 8, 8, "effect", "not reproduced"),  # half
+    (2, 2, 8, "effect", "not tested"),      # defined on 2 seeds only
+    (6, 0, 8, "occurs", "reproduced"), (3, 0, 8, "occurs", "partly"), (1, 0, 8, "occurs", "not reproduced"),
+])
+def test_the_verdict_rule(k, n, seeds, kind, word):
+    p = sps.binomtest(k, n, 0.5, alternative="greater").pvalue if n else float("nan")
+    assert verdicts.verdict(k, n, seeds, p, kind) == word
+
+
+def test_the_label_effect_holds_the_generation_fixed():
+    """Chaotic pairs are late and the outcome rises with the generation: the naive difference of means is
+    confounded; the fit on generation and label recovers the label's own effect."""
+    rng = np.random.default_rng(0)
+    rows = []
+    for g in range(0, 10000, 100):
+        chaotic = g > 3000 and rng.random() < 0.9 or rng.random() < 0.05
+        y = 0.5 * g / 1000 + (0.3 if chaotic else 0.0)
+        rows.append(dict(generation=g, label_majority="chaotic" if chaotic else "regular", y=y))
+    naive = (np.mean([r["y"] for r in rows if r["label_majority"] == "chaotic"])
+             - np.mean([r["y"] for r in rows if r["label_majority"] == "regular"]))
+    assert naive > 1.0
+    assert verdicts.label_effect(rows, lambda r: r["y"]) == pytest.approx(0.3, abs=1e-9)
+    no_regular = [dict(r, label_majority="chaotic") for r in rows]
+    assert math.isnan(verdicts.label_effect(no_regular, lambda r: r["y"]))
+
+
+def test_order_auc_and_the_block_bootstrap():
+    rows = [dict(generation=g, label_majority="regular" if g < 2000 else "chaotic") for g in range(0, 10000, 100)]
+    assert verdicts.order_auc(rows) == pytest.approx(0.5)
+    assert verdicts.order_auc([dict(r, label_majority="chaotic") for r in rows]) != verdicts.order_auc(rows)
+    assert math.isnan(verdicts.order_auc([dict(r, label_majority="chaotic") for r in rows]))
+    # blocks of one lineage: a statistic constant within blocks but varying between them
+    values = [dict(generation=g, v=float(g // 1000 % 2)) for g in range(0, 10000, 100)]
+    low, high = verdicts.block_bootstrap(values, lambda rs: np.mean([r["v"] for r in rs]), block=10)
+    assert low < 0.5 < high and high - low > 0.2
+    flat = [dict(generation=g, v=1.0) for g in range(0, 1000, 100)]
+    assert verdicts.block_bootstrap(flat, lambda rs: np.mean([r["v"] for r in rs])) == [1.0, 1.0]
+
+
+def test_fisher_and_run_level_tests_are_scipys():
+    out = verdicts.fisher_exact(30, 100, 2, 30)
+    ref = sps.fisher_exact([[30, 70], [2, 28]], alternative="greater")
+    assert out["p"] == pytest.approx(ref.pvalue) and out["odds_ratio"] == pytest.approx(ref.statistic)
+    low, high = [1.0, 1.2, 0.8, 1.1], [2.0, 2.5, 1.9, 3.0, 2.2]
+    out = verdicts.run_level_mann_whitney(low, high)
+    assert out["p"] == pytest.approx(sps.mannwhitneyu(low, high, alternative="less").pvalue)
+    assert out["k"] == 4 and out["auc"] == 0.0
+
+
+def test_claim_rows_carry_per_seed_effects_k_of_n_and_the_verdict():
+    seeds = {s: [dict(generation=g, label_majority="regular" if g < 500 else "chaotic") for g in range(0, 2000, 100)]
+             for s in range(8)}
+    seeds[7] = [dict(r, label_majority="chaotic") for r in seeds[7]]  # no regular pair: undefined
+    row = verdicts.claim("order", "4.1", "paper", "measure", seeds, verdicts.order_auc)
+    assert row["k"] == 7 and row["n"] == 7 and row["verdict"] == "reproduced"
+    assert row["per_seed"][7]["ci95"] is None and row["per_seed"][0]["ci95"] is not None
+
+
+def test_rounding_counts_and_majority():
+    assert evidence.majority_label("chaotic", ["regular", "regular", "chaotic", "regular"]) == "regular"
+    assert evidence.majority_label("chaotic", ["regular", "regular", "chaotic", "chaotic"]) == "chaotic"
+    rows = {0: [dict(label="chaotic", labels_rounding=["chaotic"] * 4, label_majority="chaotic"),
+                dict(label="chaotic", labels_rounding=["regular", "chaotic", "chaotic", "chaotic"],
+                     label_majority="chaotic"),
+                dict(label="regular", labels_rounding=["no turn-taking"] * 4, label_majority="no turn-taking")]}
+    total = claims.rounding(rows)["total"]
+    assert total["turn_taking_label_changes"] == 1 and total["regular_chaotic_label_changes"] == 1
+    assert total["majority_differs"] == 1 and total["turn_taking_pairs"] == 3
+
+
+def test_coupling_claims_on_a_made_up_matrix():
+    G = 4
+    tt = np.zeros((G, G), int)
+    np.fill_diagonal(tt, 1)  # only the original pairs take turns
+    switches = np.where(np.eye(G, dtype=bool), 20.0, 0.0)
+    distance = np.abs(np.subtract.outer(np.arange(G), np.arange(G))).astype(float)
+    tt[0, 1] = tt[1, 0] = 1  # the nearest neighbours in genome space collaborate
+    rows = {0: [dict(generation=g, label_majority=lab) for g, lab in
+                zip(range(G), ["regular", "chaotic", "chaotic", "chaotic"])]}
+    sup = {0: dict(coupling=dict(turn_taking=tt, switches=switches, genome_distance_b=distance))}
+    out = claims.coupling_claims(rows, sup)[0]
+    assert out["original_minus_new"] == pytest.approx(1.0 - 2 / 12)
+    assert out["distance_rho"] < 0
+    assert out["chase_mixed"] == 1.0 and out["mixed_pairings"] == 6
+
+
+# --- the hand-written statistics against scipy ---------------------------------------------------------------
+
+def test_wilson_interval_is_scipys():
+    for k, n in ((0, 10), (3, 10), (118, 496), (29, 29)):
+        ci = sps.binomtest(k, n).proportion_ci(0.95, method="wilson")
+        assert stats.wilson_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9)
+
+
+def test_mann_whitney_p_and_the_one_sided_tests_are_scipys():
+    rng = np.random.default_rng(1)
+    x, y = rng.integers(0, 8, 23).astype(float), rng.integers(2, 10, 31).astype(float)  # with ties
+    ref = sps.mannwhitneyu(x, y, alternative="two-sided", method="asymptotic", use_continuity=True)
+    assert stats.mann_whitney_p(x, y) == pytest.approx(ref.pvalue, rel=1e-9)
+    one = evidence.one_sided_mann_whitney(x, y)  # x below y
+    ref = sps.mannwhitneyu(y, x, alternative="greater", method="asymptotic", use_continuity=True)
+    assert one["p"] == pytest.approx(ref.pvalue, rel=1e-9)
+    # one stratum: van Elteren's test is the one-sided Mann-Whitney test
+    assert evidence.stratified_mann_whitney([(x, y)])["p"] == pytest.approx(ref.pvalue, rel=1e-9)
+    # two strata: the sum of the strata's deviations over the root of the summed variances, one correction
+    x2, y2 = rng.normal(0, 1, 12), rng.normal(0.5, 1, 9)
+    dev = sum(stats.mann_whitney_u(b, a) - len(a) * len(b) / 2 for a, b in ((x, y), (x2, y2)))
+    var = sum(stats.u_moments(a, b)[1] for a, b in ((x, y), (x2, y2)))
+    z = (dev - 0.5) / math.sqrt(var)
+    assert evidence.stratified_mann_whitney([(x, y), (x2, y2)])["p"] == pytest.approx(sps.norm.sf(z), rel=1e-9)
+
+
+def test_spearman_and_sign_test_are_scipys():
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=40)
+    y = x + rng.normal(size=40)
+    out = evidence.spearman(x, y, permutations=2000)
+    assert out["rho"] == pytest.approx(sps.spearmanr(x, y).statistic, rel=1e-12)
+    assert out["p"] == pytest.approx(sps.spearmanr(x, y).pvalue, abs=0.01)  # permutation against the t approximation
+    assert verdicts.spearman_rho(x, y) == pytest.approx(sps.spearmanr(x, y).statistic)
+    for k, n in ((8, 8), (6, 8), (3, 7), (0, 5)):
+        assert evidence._sign_test(k, n) == pytest.approx(sps.binomtest(k, n, 0.5).pvalue, rel=1e-9)
+
+
+def test_bootstrap_median_interval_is_95_percent():
+    """The interval covers the true median in about 95 % of samples, not 90 %."""
+    rng = np.random.default_rng(3)
+    covered = 0
+    for i in range(500):
+        v = rng.normal(size=60)
+        _, low, high = stats.bootstrap_median(v, resamples=400, seed=i)
+        covered += low <= 0.0 <= high
+    assert 0.925 < covered / 500 < 0.975  # measured 0.944; a 90 % interval gives 0.91 here
+    ref = sps.bootstrap((v,), np.median, method="percentile", n_resamples=4000, random_state=0).confidence_interval
+    _, low, high = stats.bootstrap_median(v, resamples=4000)
+    assert low == pytest.approx(ref.low, abs=0.1) and high == pytest.approx(ref.high, abs=0.1)

@@ -1,0 +1,52 @@
+"""The run folder's plain files, which a run and its export (tt_jax.run.export) both hold: run.json (format,
+version, seed), config.json and metrics.jsonl, their readers, and the error every reader of a run raises.
+tt_jax.run.archive builds the run folder on them and re-exports every name here.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.config import Config, ConfigError
+
+FORMAT = "tt-jax-run"
+VERSION = 1
+METRICS = "metrics.jsonl"
+
+
+class ArchiveError(Exception):
+    """A run folder that cannot be used as asked; the message says what is wrong and how to fix it."""
+
+
+def is_run(path) -> bool:
+    return (Path(path) / "run.json").exists()
+
+
+def read_manifest(path: Path) -> dict:
+    try:
+        manifest = json.loads((path / "run.json").read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise ArchiveError(f"{path} is not a readable tt-jax run ({err}); pass a folder made by scripts/evolve.py")
+    if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
+        raise ArchiveError(
+            f"{path} holds a run of format {manifest.get('format')!r} version {manifest.get('version')!r}; "
+            f"this tt-jax reads {FORMAT!r} version {VERSION}"
+        )
+    return manifest
+
+
+def read_config(path: Path) -> Config:
+    try:
+        return Config.load(path / "config.json")
+    except ConfigError as err:
+        raise ArchiveError(f"{path}/config.json: {err}")
+
+
+def read_metrics(path: Path, limit: int | None = None) -> dict[str, np.ndarray]:
+    """PATH/metrics.jsonl as one array per column, its first `limit` lines (all without a limit)."""
+    rows = [json.loads(line) for line in (Path(path) / METRICS).read_text().splitlines()][:limit]
+    names = rows[0].keys() if rows else ["generation"]
+    return {name: np.array([row[name] for row in rows]) for name in names}
