@@ -105,3 +105,85 @@ def markdown_table(results: dict[str, list[dict]]) -> str:
                          f"{r.get('skill_a', float('nan')):.2f} | {r.get('skill_b', float('nan')):.2f} | "
                          f"{'yes' if r.get('predicts') else 'no'} |")
     return "\n".join(lines)
+
+
+def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250) -> list[dict]:
+    """Turn-taking against prediction over a run (issue 20): for every `window` generations [w - window, w), the
+    best pairs of every `every`-th generation, each in its noise-free game of `steps` steps: the fraction that take
+    turns (`targets.takes_turns`), the fraction in which both agents beat persistence (skill > 0,
+    `prediction.skill`), and the fraction doing both; with the median skills. Windows end at window, 2 window, ...
+    up to the run's last generation + 1."""
+    last = int(run.generations[-1]) + 1
+    gens = [g for g in range(0, last, every)]
+    a, b = best_pairs_of(run, gens)
+    switches, share, skill_a, skill_b = (np.empty(len(gens)) for _ in range(4))
+    for start in range(0, len(gens), batch):
+        idx = np.arange(start, min(start + batch, len(gens)))
+        pad = np.concatenate([idx, np.repeat(idx[-1:], batch - len(idx))])  # one compiled shape
+        keys = jax.random.split(jax.random.PRNGKey(0), batch)
+        trace = replay.play_pairs(a[pad], b[pad], keys, np.zeros(batch, np.float32), run.config, steps, record=True)
+        stats = replay.pair_statistics(trace, run.config)
+        n = len(idx)
+        switches[idx], share[idx] = stats.switches[:n], stats.turn_share_a[:n]
+        for who, out in (("a", skill_a), ("b", skill_b)):
+            s = prediction.skill(np.asarray(getattr(trace, f"prediction_{who}"))[:n],
+                                 np.asarray(getattr(trace, f"inputs_{who}"))[:n])
+            out[idx] = s["persistence"]["all"]
+    takes = targets.takes_turns(switches, share)
+    predicts = np.minimum(skill_a, skill_b) > 0
+    rows = []
+    g = np.asarray(gens)
+    for end in range(window, last + 1, window):
+        inside = (g >= end - window) & (g < end)
+        if not inside.any():
+            continue
+        rows.append(dict(end=end, pairs=int(inside.sum()), turn_taking=float(takes[inside].mean()),
+                         both_predict=float(predicts[inside].mean()),
+                         both=float((takes & predicts)[inside].mean()),
+                         median_skill_a=float(np.median(skill_a[inside])),
+                         median_skill_b=float(np.median(skill_b[inside]))))
+    return rows
+
+
+def best_pairs_of(run, generations):
+    """Best pair [G, D] each of A and B at `generations` (run folders keep every generation's elites; exports
+    the best pair of every 10th)."""
+    pairs = [run.elites(int(g)) for g in generations]
+    return np.stack([p[0][0] for p in pairs]), np.stack([p[1][0] for p in pairs])
+
+
+def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> bool:
+    """Issue 20's target for one run: over the windows of its last `last_generations` generations, at least
+    `fraction` of the sampled best pairs both take turns and have both agents beat persistence."""
+    end = rows[-1]["end"]
+    late = [r for r in rows if r["end"] > end - last_generations]
+    both = sum(r["both"] * r["pairs"] for r in late) / max(1, sum(r["pairs"] for r in late))
+    return bool(both >= fraction)
+
+
+def plot_front(result: dict, last_generations: int = 2000):
+    """The trade-off front: per run, the fraction of the last `last_generations` generations' sampled best pairs
+    that take turns against the fraction in which both agents beat persistence, one colour per variant."""
+    from matplotlib import colormaps
+
+    from tt_jax.analysis.common import figure
+
+    fig, ax = figure(figsize=(6, 5))
+    variants = sorted({r["variant"] for r in result["runs"]})
+    colours = colormaps["tab10"](np.linspace(0, 1, 10))
+    for i, name in enumerate(variants):
+        xs, ys = [], []
+        for r in (r for r in result["runs"] if r["variant"] == name):
+            end = r["windows"][-1]["end"]
+            late = [w for w in r["windows"] if w["end"] > end - last_generations]
+            xs.append(np.mean([w["both_predict"] for w in late]))
+            ys.append(np.mean([w["turn_taking"] for w in late]))
+        ax.plot(xs, ys, "o", color=colours[i % 10], label=name, alpha=0.8)
+    ax.plot([0.5, 1], [0.5, 0.5], "k:", lw=0.8)
+    ax.plot([0.5, 0.5], [0.5, 1], "k:", lw=0.8)
+    ax.set_xlabel("both agents beat persistence (fraction of sampled best pairs)")
+    ax.set_ylabel("take turns noise-free (fraction)")
+    ax.set_xlim(-0.02, 1.02), ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=7)
+    ax.set_title(f"turn-taking against prediction, last {last_generations} generations of each run", fontsize=9)
+    return fig

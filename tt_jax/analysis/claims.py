@@ -329,10 +329,10 @@ def markdown_table(rows: list[dict]) -> str:
             effects.append("—" if e is None or e != e else f"{e:.3g}")
         side = {1: "> ", -1: "< "}.get(r.get("direction"), "")
         null = r.get("null", 0.0)
-        what = (f"occurs ({side}{null:g})" if r.get("kind") == "occurs" else f"{side}{null:g}") if r["n"] or r["k"] \
-            else ""
-        p = r["sign_test_p"]
+        what = "" if r["verdict"] == "not tested" and not r["per_seed"] else \
+            (f" (occurs on a seed where {side}{null:g})" if r.get("kind") == "occurs" else f" (paper: {side}{null:g})")
+        p = r["sign_test_p"] if r.get("kind") != "occurs" else float("nan")
         k_of_n = f"{r['k']} of {r['seeds']}" if r.get("kind") == "occurs" else f"{r['k']} of {r['n']}"
-        lines.append(f"| {r['section']} | {r['paper']} | {r['measure']} ({what}) | " + " | ".join(effects) +
+        lines.append(f"| {r['section']} | {r['paper']} | {r['measure']}{what} | " + " | ".join(effects) +
                      f" | {k_of_n if r['seeds'] else '—'} | {'—' if p != p else f'{p:.2g}'} | **{r['verdict']}** |")
     return "\n".join(lines)

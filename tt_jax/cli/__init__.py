@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "evidence", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "evidence", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "sweep_windows") + ANALYSES
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
@@ -22,6 +22,8 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.evidence import main as command
     elif name == "report":
         from tt_jax.cli.report import main as command
+    elif name == "sweep_windows":
+        from tt_jax.cli.calibrate import windows_main as command
     elif name == "pce_replay":
         from tt_jax.cli.pce_replay import main as command
     elif name in ANALYSES:

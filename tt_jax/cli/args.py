@@ -38,21 +38,23 @@ def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None) 
         return 130
 
 
-def non_negative_int(text: str) -> int:
+def _whole_number(text: str, least: int) -> int:
+    """`text` as a whole number >= least; the message names the bound the argument checks, whatever the value."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {text!r}")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"expected a number >= {least}, got {value}")
     return value
+
+
+def non_negative_int(text: str) -> int:
+    return _whole_number(text, 0)
 
 
 def positive_int(text: str) -> int:
-    value = non_negative_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
-    return value
+    return _whole_number(text, 1)
 
 
 def non_negative_float(text: str) -> float:

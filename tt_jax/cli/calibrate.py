@@ -49,3 +49,43 @@ def main(argv=None) -> int:
 
     return guarded("calibrate.py", body, interrupted=f"calibrate.py: interrupted; run the same command again to "
                                                       f"resume (results so far in {table})")
+
+
+def windows_main(argv=None) -> int:
+    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (issue 20)."""
+    from tt_jax.analysis import calibration, common
+    from tt_jax.run import archive
+
+    p = Parser(prog="sweep_windows.py", description="Score every run of a calibration sweep's folder by windows of "
+               "generations: turn-taking, both agents beating persistence, and both, of the sampled best pairs; "
+               "with the trade-off front of the last 2,000 generations.")
+    p.add_argument("sweep_out", type=Path, help="the sweep's --out folder (VARIANT/seed<N> run folders)")
+    p.add_argument("--out", type=Path, required=True, help="folder of sweep_windows.json and front.png")
+    p.add_argument("--window", type=positive_int, default=500, help="generations per window (default 500)")
+    p.add_argument("--every", type=positive_int, default=10, help="sample every K-th generation (default 10)")
+    p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        if not args.sweep_out.is_dir():
+            raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of scripts/calibrate.py")
+        runs = sorted(d for d in args.sweep_out.glob("*/seed*") if archive.is_run(d))
+        if not runs:
+            raise ConfigError(f"{args.sweep_out} holds no run folders VARIANT/seed<N>")
+        result = dict(options=dict(window=args.window, every=args.every, steps=args.steps), runs=[])
+        for path in runs:
+            run = archive.open_run(path)
+            rows = calibration.score_windows(run, args.window, args.every, args.steps)
+            result["runs"].append(dict(variant=path.parent.name, seed=run.seed, run=str(path),
+                                       generations=int(run.generations[-1]) + 1, windows=rows,
+                                       meets_target=calibration.meets_target(rows)))
+            late = rows[-4:]
+            print(f"{path.parent.name} seed {run.seed}: {int(run.generations[-1]) + 1} generations; last 2,000: "
+                  f"turn-taking {sum(r['turn_taking'] for r in late) / len(late):.2f}, both predict "
+                  f"{sum(r['both_predict'] for r in late) / len(late):.2f}, both "
+                  f"{sum(r['both'] for r in late) / len(late):.2f}", flush=True)
+        common.write_results(args.out, "sweep_windows", result, calibration.plot_front(result))
+        print(f"results in {args.out / 'sweep_windows.json'}")
+        return 0
+
+    return guarded("sweep_windows.py", body)

@@ -23,8 +23,9 @@ def main(argv=None) -> int:
                "sampled generation of each run and pool them over the runs with statistics.")
     p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
-    p.add_argument("--generations", default="0-9999:100",
-                   help="generations of each run, as for the analyses (default 0-9999:100; each must be archived)")
+    p.add_argument("--generations", default=None,
+                   help="generations of each run, as for the analyses (default: every 100th from 0 to the run's "
+                        "last, 0-9999:100 for a 10,000-generation run; each must be archived)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     p.add_argument("--transient", type=positive_int, default=200, help="steps before the exponents (default 200)")
     p.add_argument("--finite-time", default="340-1000", help="window A-B of the finite-time exponents (default 340-1000)")
@@ -52,10 +53,12 @@ def main(argv=None) -> int:
                                   rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
         measured, perturbations, supplements = {}, {}, {}
         for path, run in zip(args.runs, runs):
-            gens = common.parse_generations(args.generations, run)
+            spec = args.generations or f"0-{int(run.generations[-1])}:100"  # a short run: what it has
+            gens = common.parse_generations(spec, run)
             file = args.out / f"seed{run.seed}.json"
             kept = json.loads(file.read_text()) if file.exists() else {}
-            same = kept.get("options") == options and kept.get("run") == str(path)
+            seed_options = dict(options, generations=spec)  # as resolved for this run
+            same = kept.get("options") == seed_options and kept.get("run") == str(path)
             start = time.perf_counter()
             done = []
             if same:
@@ -78,7 +81,7 @@ def main(argv=None) -> int:
                 done.append("supplement")
             if done:
                 args.out.mkdir(parents=True, exist_ok=True)  # one line per pair: the per-case arrays stay compact
-                numbers = common.to_jsonable(dict(run=str(path), options=options, perturbations=perturbed,
+                numbers = common.to_jsonable(dict(run=str(path), options=seed_options, perturbations=perturbed,
                                                   supplement=extra))
                 lines = ",\n".join(json.dumps(common.to_jsonable(r)) for r in rows)
                 file.write_text(json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")

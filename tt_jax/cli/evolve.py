@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shlex
 import sys
 from pathlib import Path
@@ -93,6 +94,18 @@ class ProgressBar:
             self.bar.close()
 
 
+def next_steps(run: Path, runs: int = 1) -> str:
+    """What to do with a finished run, with its folder as the user named it: the report, the figures, and the
+    line that opens it in Python (for several runs, those of the first)."""
+    folder = shlex.quote(str(run))
+    return "\n".join([
+        "next steps" + (f" (for each of the {runs} runs; the first shown):" if runs > 1 else ":"),
+        f"  python scripts/figures.py {folder} --out {shlex.quote(str(run / 'analysis'))}   # the report shows them",
+        f"  python scripts/report.py {folder}",
+        f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})",
+    ])
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser().parse_args(argv)
@@ -121,8 +134,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"interrupted after {results[0].generations} generations; results in {where} "
                   f"(continue with: python scripts/evolve.py --resume {again})")
             return 130
-        print(f"{results[0].generations} generations; results in {where} "
-              f"(load with tt_jax.run.archive.open_run({str(results[0].path)!r}))")
+        print(f"{results[0].generations} generations; results in {where}")
+        print(next_steps(results[0].path, len(results)))
         return 0
 
     return guarded("evolve.py", body, interrupted="\nevolve.py: stopped at once; resume with --resume "

@@ -1,0 +1,55 @@
+"""Issue 20's scoring of a run by windows: turn-taking and prediction of the sampled best pairs."""
+
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.analysis import calibration, prediction, targets
+from tt_jax.batch import replay
+from tt_jax.config import Config
+
+PAIRS = np.load(Path(__file__).parent / "fixtures" / "turn_taking_pairs.npz")
+
+
+class PairsAsRun:
+    """A stand-in run whose best pair of generation g is the fixture's pair g (5 of the 7 take turns)."""
+
+    config = Config()
+    generations = np.arange(len(PAIRS["a"]))
+
+    def elites(self, g):
+        return PAIRS["a"][g][None], PAIRS["b"][g][None]
+
+
+def test_windows_count_turn_taking_and_prediction_of_the_sampled_pairs():
+    rows = calibration.score_windows(PairsAsRun(), window=7, every=1, steps=1000, batch=4)
+    assert len(rows) == 1 and rows[0]["end"] == 7 and rows[0]["pairs"] == 7
+    assert rows[0]["turn_taking"] == np.mean(targets.takes_turns(PAIRS["switches"], PAIRS["turn_share_a"]))
+    assert rows[0]["turn_taking"] == 5 / 7
+    # both agents' skills against persistence, as prediction.skill gives them on one pair's game
+    import jax
+    trace = replay.play_pairs(PAIRS["a"][:1], PAIRS["b"][:1], jax.random.split(jax.random.PRNGKey(0), 1),
+                              np.zeros(1, np.float32), Config(), 1000, record=True)
+    skill = prediction.skill(np.asarray(trace.prediction_a), np.asarray(trace.inputs_a))["persistence"]["all"][0]
+    every = calibration.score_windows(PairsAsRun(), window=1, every=1, steps=1000, batch=4)
+    assert every[0]["median_skill_a"] == skill
+    assert [r["both"] for r in every] == [float(r["turn_taking"] and r["both_predict"]) for r in every]
+    assert calibration.meets_target(every, last_generations=2) == (np.mean([r["both"] for r in every[-2:]]) >= 0.5)
+
+
+def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_one(tmp_path, capsys):
+    import json
+    import shutil
+
+    from tt_jax.cli import main
+
+    sweep = tmp_path / "sweep"
+    shutil.copytree(Path(__file__).parent / "fixtures" / "archive_two_populations", sweep / "variant_a" / "seed3")
+    assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "out"), "--window", "2", "--every", "1",
+                                  "--steps", "30"]) == 0
+    result = json.loads((tmp_path / "out" / "sweep_windows.json").read_text())
+    assert [r["variant"] for r in result["runs"]] == ["variant_a"] and len(result["runs"][0]["windows"]) == 3
+    assert (tmp_path / "out" / "sweep_windows.png").exists()
+    capsys.readouterr()
+    assert main("sweep_windows", [str(tmp_path / "none"), "--out", str(tmp_path / "out")]) == 2
+    assert "no sweep folder" in capsys.readouterr().err
