@@ -199,7 +199,7 @@ def run_toolkit(args, fixture: Path) -> tuple[dict, list[str]]:
     result = json.loads(out.stdout.strip().splitlines()[-1])
     commit = subprocess.run(["git", "-C", str(src), "rev-parse", "HEAD"], capture_output=True, text=True)
     result["commit"] = commit.stdout.strip() if commit.returncode == 0 else None
-    result["src"] = str(src)
+    # the checkout is named by its commit above, not by this machine's path to it
     return result, changes
 
 
