@@ -25,6 +25,7 @@ def test_across_seeds_counts_the_paper_side_and_gives_scipys_binomial_p():
     (6, 8, 8, "effect", "partly"),          # 6 of 8 but p = 0.145
     (6, 6, 8, "effect", "reproduced"),      # 6 of the 6 defined: p = 0.016
     (5, 6, 8, "effect", "partly"),          # fewer than 6 seeds
+    (5, 5, 8, "effect", "partly"),          # all defined seeds, p = 0.031, but 5 of 8
     (4, 8, 8, "effect", "not reproduced"),  # half
     (2, 2, 8, "effect", "not tested"),      # defined on 2 seeds only
     (6, 0, 8, "occurs", "reproduced"), (3, 0, 8, "occurs", "partly"), (1, 0, 8, "occurs", "not reproduced"),
@@ -59,7 +60,7 @@ def test_order_auc_and_the_block_bootstrap():
     # blocks of one lineage: a statistic constant within blocks but varying between them
     values = [dict(generation=g, v=float(g // 1000 % 2)) for g in range(0, 10000, 100)]
     low, high = verdicts.block_bootstrap(values, lambda rs: np.mean([r["v"] for r in rs]), block=10)
-    assert low < 0.5 < high and high - low > 0.2
+    assert low < 0.5 < high and high - low > 0.4  # resampling single rows would give about 0.2
     flat = [dict(generation=g, v=1.0) for g in range(0, 1000, 100)]
     assert verdicts.block_bootstrap(flat, lambda rs: np.mean([r["v"] for r in rs])) == [1.0, 1.0]
 
@@ -89,9 +90,11 @@ def test_rounding_counts_and_majority():
     rows = {0: [dict(label="chaotic", labels_rounding=["chaotic"] * 4, label_majority="chaotic"),
                 dict(label="chaotic", labels_rounding=["regular", "chaotic", "chaotic", "chaotic"],
                      label_majority="chaotic"),
-                dict(label="regular", labels_rounding=["no turn-taking"] * 4, label_majority="no turn-taking")]}
+                dict(label="regular", labels_rounding=["no turn-taking"] * 4, label_majority="no turn-taking"),
+                dict(label="no turn-taking", labels_rounding=["no turn-taking"] * 3 + ["chaotic"],
+                     label_majority="no turn-taking")]}
     total = claims.rounding(rows)["total"]
-    assert total["turn_taking_label_changes"] == 1 and total["regular_chaotic_label_changes"] == 1
+    assert total["turn_taking_label_changes"] == 2 and total["regular_chaotic_label_changes"] == 1
     assert total["majority_differs"] == 1 and total["turn_taking_pairs"] == 3
 
 
@@ -99,7 +102,8 @@ def test_coupling_claims_on_a_made_up_matrix():
     G = 4
     tt = np.zeros((G, G), int)
     np.fill_diagonal(tt, 1)  # only the original pairs take turns
-    switches = np.where(np.eye(G, dtype=bool), 20.0, 0.0)
+    switches = np.where(np.eye(G, dtype=bool), 20.0, 1.0)  # one switch: still "chasing" (at most one)
+    switches[1, 2] = 3.0  # a chaotic x chaotic coupling that exchanges
     distance = np.abs(np.subtract.outer(np.arange(G), np.arange(G))).astype(float)
     tt[0, 1] = tt[1, 0] = 1  # the nearest neighbours in genome space collaborate
     rows = {0: [dict(generation=g, label_majority=lab) for g, lab in
@@ -109,6 +113,7 @@ def test_coupling_claims_on_a_made_up_matrix():
     assert out["original_minus_new"] == pytest.approx(1.0 - 2 / 12)
     assert out["distance_rho"] < 0
     assert out["chase_mixed"] == 1.0 and out["mixed_pairings"] == 6
+    assert out["chase_chaotic"] == pytest.approx(5 / 6) and out["chase_excess"] == pytest.approx(1 / 6)
 
 
 # --- the hand-written statistics against scipy ---------------------------------------------------------------
@@ -143,7 +148,12 @@ def test_spearman_and_sign_test_are_scipys():
     y = x + rng.normal(size=40)
     out = evidence.spearman(x, y, permutations=2000)
     assert out["rho"] == pytest.approx(sps.spearmanr(x, y).statistic, rel=1e-12)
-    assert out["p"] == pytest.approx(sps.spearmanr(x, y).pvalue, abs=0.01)  # permutation against the t approximation
+    rng = np.random.default_rng(2)
+    x, y = rng.normal(size=40), None
+    y = 0.2 * x + rng.normal(size=40)  # a weak correlation: two-sided p = 0.24, so a one-sided p would show
+    ref = sps.spearmanr(x, y).pvalue
+    assert 0.15 < ref < 0.35
+    assert evidence.spearman(x, y, permutations=4000)["p"] == pytest.approx(ref, abs=0.03)  # permutation vs t
     assert verdicts.spearman_rho(x, y) == pytest.approx(sps.spearmanr(x, y).statistic)
     for k, n in ((8, 8), (6, 8), (3, 7), (0, 5)):
         assert evidence._sign_test(k, n) == pytest.approx(sps.binomtest(k, n, 0.5).pvalue, rel=1e-9)
@@ -161,3 +171,58 @@ def test_bootstrap_median_interval_is_95_percent():
     ref = sps.bootstrap((v,), np.median, method="percentile", n_resamples=4000, random_state=0).confidence_interval
     _, low, high = stats.bootstrap_median(v, resamples=4000)
     assert low == pytest.approx(ref.low, abs=0.1) and high == pytest.approx(ref.high, abs=0.1)
+
+
+def test_rounding_replays_reproduce_the_labels_and_keep_robust_ones():
+    """The replays with no offset give the original game's switches, share and lambda; with the +-1e-6 rad
+    offsets, the fixture's pairs (chosen far from every threshold) keep their labels."""
+    from pathlib import Path
+
+    import jax
+    import jax.numpy as jnp
+
+    from tt_jax.config import Config
+
+    pairs = np.load(Path(__file__).parent / "fixtures" / "turn_taking_pairs.npz")
+    a, b = pairs["a"], pairs["b"]
+    keys = jax.random.split(jax.random.PRNGKey(0), len(a))
+    lam, switches, share = (np.asarray(x)[:, 0] for x in evidence._rounding_replays(
+        jnp.asarray(a), jnp.asarray(b), keys, jnp.zeros((1, 2)), Config(), 1000, 200))
+    np.testing.assert_array_equal(switches, pairs["switches"])
+    np.testing.assert_allclose(share, pairs["turn_share_a"], rtol=1e-6)
+    np.testing.assert_allclose(lam, pairs["lyapunov"], atol=3e-3)
+    labels = evidence.rounding_labels(a, b, Config(), 1000, 200, 0.01)
+    assert [set(x) for x in labels] == [{str(label)} for label in pairs["label"]]
+
+
+def test_merge_reads_adaptability_from_the_right_axes_and_breaks_by_majority_of_cases():
+    rows = [dict(generation=g, label="chaotic") for g in (0, 100, 200)]
+    tt = np.array([[1, 1, 1], [0, 1, 0], [0, 0, 1]])  # A_0 takes turns with every B; B_0 only with its own A
+    supplement = dict(generations=[0, 100, 200], pairs=[dict(generation=g, label_majority="chaotic") for g in (0, 100, 200)],
+                      coupling=dict(turn_taking=tt, turn_taking_noisy=tt.T))
+    # two assessable t0 x 2 repeats per pair; pair 0 fails 3 of 4 cases, pair 1 fails 2 of 4 (a tie: not broken)
+    recovered = np.ones((2, 6, 2, 1, 2), bool)  # [pairs, targets, times, strengths, repeats]
+    recovered[0, 0, 0, 0, :] = False
+    recovered[0, 0, 1, 0, 0] = False
+    recovered[1, 0, 0, 0, :] = False
+    perturbations = dict(generations=[0, 100], strengths=[1.0], targets=["trail", "blip", "noise", "heading",
+                                                                          "open_loop", "senses"],
+                         assessable=[[True, True], [True, True]],
+                         virtual=dict(recovered=recovered), live=dict(recovered=np.ones_like(recovered)))
+    merged = claims.merge(rows, supplement, perturbations)
+    assert [r["adaptability_tt_a"] for r in merged] == [1.0, 0.0, 0.0]
+    assert [r["adaptability_tt_b"] for r in merged] == [0.0, 0.5, 0.5]
+    assert [r["adaptability_tt_noisy_a"] for r in merged] == [0.0, 0.5, 0.5]
+    assert merged[0]["broken_trail_virtual"] is True and merged[1]["broken_trail_virtual"] is False
+    assert merged[0]["broken_blip_virtual"] is False and merged[0]["broken_trail_live"] is False
+    assert "broken_trail_virtual" not in merged[2]  # not a turn-taking pair: not perturbed
+
+
+def test_the_block_bootstrap_of_independent_rows_is_scipys_95_percent_interval():
+    """With blocks of one row, the block bootstrap is the ordinary percentile bootstrap (scipy's)."""
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=200)
+    rows = [dict(generation=i, v=x) for i, x in enumerate(v)]
+    ours = verdicts.block_bootstrap(rows, lambda rs: np.mean([r["v"] for r in rs]), block=1, resamples=4000)
+    ref = sps.bootstrap((v,), np.mean, method="percentile", n_resamples=4000, random_state=0).confidence_interval
+    assert ours == pytest.approx([ref.low, ref.high], abs=0.008)  # a 90 % interval would be 0.02 inside

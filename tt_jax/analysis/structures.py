@@ -64,8 +64,8 @@ def self_turn_taking(runs, generations, steps: int) -> dict:
                     for y in b:
                         ga.append(x), gb.append(y), own.append((i, i == j))
     ga, gb = np.asarray(ga, np.float32), np.asarray(gb, np.float32)
-    stats = _play(ga, gb, config, steps)
-    tt = targets.takes_turns(stats.switches, stats.turn_share_a)
+    switches, share = _play(ga, gb, config, steps)
+    tt = targets.takes_turns(switches, share)
     out = {}
     for i, run in enumerate(runs):
         rel = [t for t, (k, same) in zip(tt, own) if k == i and same]
@@ -76,7 +76,8 @@ def self_turn_taking(runs, generations, steps: int) -> dict:
 
 
 def _play(a, b, config, steps: int, batch: int = 4096):
-    """Noise-free games of the rows of a and b, in batches of one compiled shape."""
+    """(switches, A's turn share) of the noise-free games of the rows of a and b, in batches of one compiled
+    shape."""
     import jax
 
     n = len(a)
@@ -89,8 +90,7 @@ def _play(a, b, config, steps: int, batch: int = 4096):
         s = replay.pair_statistics(trace, config)
         keep = min(size, n - start)
         parts.append((s.switches[:keep], s.turn_share_a[:keep]))
-    switches, share = (np.concatenate([p[k] for p in parts]) for k in range(2))
-    return type("Stats", (), dict(switches=switches, turn_share_a=share))
+    return tuple(np.concatenate([p[k] for p in parts]) for k in range(2))
 
 
 def compare(runs, generations: str, self_generations: str, steps: int) -> dict:

@@ -9,10 +9,9 @@ MAX_SEARCH_VALUE) of the toolkit. Defaults are the toolkit's own defaults (its `
 from __future__ import annotations
 
 import dataclasses
-import typing
 from dataclasses import dataclass, field
 
-from tt_jax.config import ConfigError
+from tt_jax.config import ConfigError, _build  # the strict JSON loader: unknown keys and wrong types refused
 
 Range = tuple[float, float]
 
@@ -162,41 +161,3 @@ def validate(p: PCEParams) -> None:
          " (the toolkit's SHANNON_ENTROPY, MI and TE are not implemented)")
     need(p.performance.aggregation in AGGREGATIONS,
          f"pce.performance.aggregation must be one of {', '.join(AGGREGATIONS)}, got {p.performance.aggregation!r}")
-
-
-def _build(cls, data, where: str):
-    """Dataclass `cls` from JSON data, refusing unknown keys and wrong types (one line each)."""
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where} must be a JSON object, got {type(data).__name__}")
-    fields = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - fields)
-    if unknown:
-        raise ConfigError(f"unknown key {where}.{unknown[0]}; known keys: {', '.join(sorted(fields))}")
-    hints = typing.get_type_hints(cls)
-    return cls(**{name: _coerce(hints[name], value, f"{where}.{name}") for name, value in data.items()})
-
-
-def _coerce(hint, value, where: str):
-    if dataclasses.is_dataclass(hint):
-        return _build(hint, value, where)
-    if typing.get_origin(hint) is tuple:  # a Range
-        if not isinstance(value, (list, tuple)) or len(value) != 2:
-            raise ConfigError(f"{where} must be a list [low, high], got {value!r}")
-        return tuple(_coerce(float, v, f"{where}[{i}]") for i, v in enumerate(value))
-    if hint is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{where} must be true or false, got {value!r}")
-        return value
-    if hint is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{where} must be an integer, got {value!r}")
-        return value
-    if hint is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{where} must be a number, got {value!r}")
-        return float(value)
-    if hint is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{where} must be a string, got {value!r}")
-        return value
-    raise TypeError(f"no JSON coercion for {hint}")  # a programming error, not bad input
