@@ -1,5 +1,5 @@
-"""Small statistics helpers in NumPy, each checked against scipy.stats in tests/test_verdicts.py (new code calls
-scipy.stats directly, tt_jax.analysis.verdicts): Wilson score intervals of a proportion, the
+"""Small statistics helpers in NumPy; the Wilson interval, the Mann-Whitney p and the bootstrap interval are checked
+against scipy.stats in tests/test_verdicts.py (new code calls scipy.stats directly, tt_jax.analysis.verdicts): Wilson score intervals of a proportion, the
 ROC AUC as the Mann-Whitney U statistic over n1 n0, its normal-approximation and permutation p-values, and a
 percentile-bootstrap interval of a median."""
 
