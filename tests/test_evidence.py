@@ -96,12 +96,11 @@ def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsy
                    capsys, out)
 
 
-@pytest.mark.slow
-def test_the_command_takes_what_a_short_run_has_by_default(tmp_path):
-    """Without --generations, every 100th generation from 0 to the run's last: a 6-generation run gives [0]."""
-    out = tmp_path / "ev"
-    argv = [str(FIXTURE), "--out", str(out), "--steps", "60", "--transient", "10", "--finite-time", "20-60",
-            "--noise-repeats", "2"]
-    assert main("evidence", argv) == 0
-    kept = json.loads((out / "seed3.json").read_text())
-    assert [r["generation"] for r in kept["pairs"]] == [0] and kept["options"]["generations"] == "0-5:100"
+def test_without_generations_the_command_takes_what_a_short_run_has():
+    """Every 100th generation from 0 to the run's last: a 6-generation run gives [0], and the spec parses."""
+    from tt_jax.analysis import common
+    from tt_jax.cli.evidence import default_generations
+    from tt_jax.run.archive import open_run
+
+    run = open_run(FIXTURE)
+    assert default_generations(run) == "0-5:100" and common.parse_generations(default_generations(run), run) == [0]

@@ -18,6 +18,12 @@ from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
 
 
+def default_generations(run) -> str:
+    """Every 100th generation from 0 to the run's last: 0-9999:100 for a 10,000-generation run, what a short run
+    has for a short one."""
+    return f"0-{int(run.generations[-1])}:100"
+
+
 def main(argv=None) -> int:
     p = Parser(prog="evidence.py", description="Measure the paper's section-4 claims on the best pair of every "
                "sampled generation of each run and pool them over the runs with statistics.")
@@ -53,7 +59,7 @@ def main(argv=None) -> int:
                                   rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
         measured, perturbations, supplements = {}, {}, {}
         for path, run in zip(args.runs, runs):
-            spec = args.generations or f"0-{int(run.generations[-1])}:100"  # a short run: what it has
+            spec = args.generations or default_generations(run)
             gens = common.parse_generations(spec, run)
             file = args.out / f"seed{run.seed}.json"
             kept = json.loads(file.read_text()) if file.exists() else {}
