@@ -229,6 +229,15 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
     return rows
 
 
+def generation_by_label(seeds: dict) -> dict:
+    """The median generation of each (majority) label's sampled pairs, all seeds: what a label comparison that
+    ignored the generation would confound."""
+    rows = [r for rs in seeds.values() for r in rs]
+    return {kind: dict(pairs=sum(r["label_majority"] == kind for r in rows),
+                       median_generation=median_or_nan([r["generation"] for r in rows if r["label_majority"] == kind]))
+            for kind in ("regular", "chaotic", "no turn-taking")}
+
+
 def rounding(seeds: dict) -> dict:
     """How many labels the rounding-level replays change: per seed and in all, the pairs whose turn-taking label
     (taking turns or not) or whose regular/chaotic label (among pairs taking turns in the original) differs in

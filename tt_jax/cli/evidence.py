@@ -103,7 +103,7 @@ def main(argv=None) -> int:
         histories = {run.seed: run.history() for run in runs}
         primary = dict(
             rule=verdicts.RULE, claims=claims.section4(merged, coupling, histories), coupling=coupling,
-            rounding=claims.rounding(merged),
+            rounding=claims.rounding(merged), generation_by_label=claims.generation_by_label(merged),
             perturbation_secondary=claims.perturbation_secondary(pooled["perturbations"].get("rows", []), merged,
                                                                  perturbations))
         common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **primary,
