@@ -15,7 +15,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from tt_jax.analysis import prediction, targets
+from tt_jax.analysis import common, prediction, targets
 from tt_jax.batch import replay
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import archive
@@ -115,7 +115,7 @@ def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, ba
     up to the run's last generation + 1."""
     last = int(run.generations[-1]) + 1
     gens = [g for g in range(0, last, every)]
-    a, b = best_pairs_of(run, gens)
+    a, b = common.best_pairs(run, gens)
     switches, share, skill_a, skill_b = (np.empty(len(gens)) for _ in range(4))
     for start in range(0, len(gens), batch):
         idx = np.arange(start, min(start + batch, len(gens)))
@@ -143,13 +143,6 @@ def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, ba
                          median_skill_a=float(np.median(skill_a[inside])),
                          median_skill_b=float(np.median(skill_b[inside]))))
     return rows
-
-
-def best_pairs_of(run, generations):
-    """Best pair [G, D] each of A and B at `generations` (run folders keep every generation's elites; exports
-    the best pair of every 10th)."""
-    pairs = [run.elites(int(g)) for g in generations]
-    return np.stack([p[0][0] for p in pairs]), np.stack([p[1][0] for p in pairs])
 
 
 def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> bool:
