@@ -1,4 +1,4 @@
-"""The layers of docs/DESIGN.md as the imports show them: model -> batch -> GA -> run -> analysis -> cli, arrows
+"""The layers of docs/DESIGN.md as the imports show them: model -> batch -> tasks -> GA -> run -> analysis -> cli, arrows
 pointing left only, and no import cycle between modules. Read from the source (ast), imports inside functions
 included, so a late import cannot hide an upward arrow or a circle."""
 
@@ -16,13 +16,15 @@ LAYERS = {
     "tt_jax.model": 0,
     "tt_jax.pce": 0,  # the perceptual crossing model: config, model, its evaluation and the published runs
     "tt_jax.batch": 1,
-    "tt_jax.ga": 2,
-    "tt_jax.run": 3,
-    "tt_jax.analysis": 4,
-    "tt_jax.report": 5,
-    "tt_jax.cli": 5,
+    "tt_jax.tasks": 2,  # each model's face to the layers above: the GA, run loop and archive take a task
+    "tt_jax.pce.task": 2,  # the perceptual crossing task, beside its model
+    "tt_jax.ga": 3,
+    "tt_jax.run": 4,
+    "tt_jax.analysis": 5,
+    "tt_jax.report": 6,
+    "tt_jax.cli": 6,
 }
-NAMES = ("model", "batch", "GA", "run", "analysis", "cli")
+NAMES = ("model", "batch", "tasks", "GA", "run", "analysis", "cli")
 
 # (importer, imported) pairs allowed although they point up: none today. Add one only with the reason beside it.
 KNOWN_UPWARD: set[tuple[str, str]] = set()
@@ -68,7 +70,7 @@ GRAPH = {module: imports(module) for module in MODULES}
 def test_every_module_has_a_layer():
     for module in MODULES:
         layer(module)
-    assert {"tt_jax.batch.evaluate", "tt_jax.ga", "tt_jax.run.archive", "tt_jax.cli.evolve"} <= set(MODULES)
+    assert {"tt_jax.batch.evaluate", "tt_jax.tasks", "tt_jax.ga", "tt_jax.run.archive", "tt_jax.cli.evolve"} <= set(MODULES)
 
 
 def test_imports_point_to_the_same_or_a_lower_layer():
@@ -116,7 +118,11 @@ def test_no_import_cycle():
 def test_the_checks_catch_what_they_are_for():
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b"}, "b": set()}) is None
-    assert layer("tt_jax.run.distributed") == 3 and layer("tt_jax.batch") == 1 and layer("tt_jax.report.page") == 5
+    assert layer("tt_jax.run.distributed") == 4 and layer("tt_jax.batch") == 1 and layer("tt_jax.report.page") == 6
+    assert layer("tt_jax.pce.task") == 2 and layer("tt_jax.pce.model") == 0
+    # the GA and the run loop reach a model only through the task layer
+    for module in ("tt_jax.ga", "tt_jax.run.evolve"):
+        assert not {m for m in GRAPH[module] if m.startswith(("tt_jax.model", "tt_jax.pce"))}, module
     # the two moves that keep the layers: the batch layer's placement helpers and the run folder's plain files
     assert "tt_jax.run.distributed" not in GRAPH["tt_jax.batch.evaluate"]
     assert "tt_jax.batch.placement" in GRAPH["tt_jax.run.distributed"]

@@ -106,13 +106,9 @@ class GAParams:
     checkpoint_every: int = 100  # generations per orbax step
 
 
-@dataclass(frozen=True)
-class Config:
-    vehicle: VehicleParams = field(default_factory=VehicleParams)
-    network: NetworkParams = field(default_factory=NetworkParams)
-    game: GameParams = field(default_factory=GameParams)
-    fitness: FitnessParams = field(default_factory=FitnessParams)
-    ga: GAParams = field(default_factory=GAParams)
+class Sections:
+    """A run's config as JSON: sections of frozen dataclasses, loaded strictly (unknown keys and wrong types
+    refused) and validated. Shared by every task's config (tt_jax.tasks): a subclass says how to `validate`."""
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -121,36 +117,62 @@ class Config:
         return json.dumps(self.to_dict(), indent=2, sort_keys=True)
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Config":
+    def validate(cls, config) -> None:
+        raise NotImplementedError
+
+    @classmethod
+    def from_dict(cls, data: dict):
         config = _build(cls, data, "config")
-        validate(config)
+        cls.validate(config)
         return config
 
     @classmethod
-    def from_json(cls, text: str) -> "Config":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise ConfigError(f"config is not valid JSON ({err.msg} at line {err.lineno}); fix the file") from None
-        return cls.from_dict(data)
+    def from_json(cls, text: str):
+        return cls.from_dict(parse_json(text))
 
     @classmethod
-    def load(cls, path) -> "Config":
-        try:
-            with open(path) as handle:
-                text = handle.read()
-        except OSError as err:
-            raise ConfigError(f"cannot read config file {path}: {err.strerror}") from None
-        return cls.from_json(text)
+    def load(cls, path):
+        return cls.from_json(read_text(path))
 
-    def replace(self, **sections) -> "Config":
+    def replace(self, **sections):
         """`config.replace(ga={"population": 6})`: a copy with some fields of some sections changed."""
         data = self.to_dict()
         for name, changes in sections.items():
-            if name not in data:
-                raise ConfigError(f"unknown config section {name!r}; known: {', '.join(data)}")
+            if not isinstance(data.get(name), dict):
+                raise ConfigError(f"unknown config section {name!r}; known: "
+                                  f"{', '.join(k for k, v in data.items() if isinstance(v, dict))}")
             data[name] = {**data[name], **changes}
-        return Config.from_dict(data)
+        return type(self).from_dict(data)
+
+
+def parse_json(text: str) -> dict:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ConfigError(f"config is not valid JSON ({err.msg} at line {err.lineno}); fix the file") from None
+
+
+def read_text(path) -> str:
+    try:
+        with open(path) as handle:
+            return handle.read()
+    except OSError as err:
+        raise ConfigError(f"cannot read config file {path}: {err.strerror}") from None
+
+
+@dataclass(frozen=True)
+class Config(Sections):
+    """The turn-taking task's config (tt_jax.tasks.turn_taking)."""
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    network: NetworkParams = field(default_factory=NetworkParams)
+    game: GameParams = field(default_factory=GameParams)
+    fitness: FitnessParams = field(default_factory=FitnessParams)
+    ga: GAParams = field(default_factory=GAParams)
+
+    @classmethod
+    def validate(cls, config) -> None:
+        validate(config)
 
 
 def _build(cls, data, where: str):
@@ -244,15 +266,20 @@ def validate(config: Config) -> None:
     need(g.sensor_noise >= 0, f"game.sensor_noise must be >= 0, got {g.sensor_noise}")
     need(g.min_turn_hold >= 1, f"game.min_turn_hold must be >= 1, got {g.min_turn_hold}")
     need(f.s1 >= 0 and f.s2 >= 0, f"fitness.s1 and fitness.s2 must be >= 0, got {f.s1}, {f.s2}")
+    need(f.s2_schedule in ("constant", "linear"), f"fitness.s2_schedule must be 'constant' or 'linear', got {f.s2_schedule!r}")
+    need(f.s2_schedule_begin >= 0 and f.s2_schedule_steps >= 1,
+         "fitness.s2_schedule_begin must be >= 0 and fitness.s2_schedule_steps >= 1")
+    validate_ga(ga, need)
+
+
+def validate_ga(ga: GAParams, need) -> None:
+    """The GA's section, the same for every task."""
     need(ga.structure in STRUCTURES, f"ga.structure must be one of {', '.join(STRUCTURES)}, got {ga.structure!r}")
     need(ga.population >= 2, f"ga.population (P) must be >= 2, got {ga.population}")
     need(1 <= ga.elites <= ga.population,
          f"ga.elites (E) must be between 1 and ga.population ({ga.population}), got {ga.elites}")
     need(0 <= ga.mutation_rate <= 1, f"ga.mutation_rate must be in [0, 1], got {ga.mutation_rate}")
     need(ga.mutation_sigma >= 0 and ga.mutation_sigma_end >= 0, "ga.mutation_sigma values must be >= 0")
-    need(f.s2_schedule in ("constant", "linear"), f"fitness.s2_schedule must be 'constant' or 'linear', got {f.s2_schedule!r}")
-    need(f.s2_schedule_begin >= 0 and f.s2_schedule_steps >= 1,
-         "fitness.s2_schedule_begin must be >= 0 and fitness.s2_schedule_steps >= 1")
     need(ga.mutation_schedule in ("constant", "linear"),
          f"ga.mutation_schedule must be 'constant' or 'linear', got {ga.mutation_schedule!r}")
     need(ga.mutation_schedule_steps >= 1, "ga.mutation_schedule_steps must be >= 1")

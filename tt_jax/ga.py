@@ -9,6 +9,10 @@
 only evaluates, archives, reports and handles signals. Randomness: one key per run; generation g uses
 fold_in(evolution_key, g), split into the evaluation's noise and the two populations' mutations, so a resumed
 run draws exactly what an uninterrupted one would have.
+
+The GA knows a model only through its task (tt_jax.tasks): the genome size and initial genomes, the games'
+scores and metrics, the fitness schedule and the genes' bounds. Functions that need it take `task`; None is
+the task of the config (`tasks.of(config)`).
 """
 
 from __future__ import annotations
@@ -21,9 +25,10 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from tt_jax.batch.evaluate import Evaluation, pair_scores, score
-from tt_jax.config import Config, FitnessParams, GAParams
-from tt_jax.model import fitness, network
+from tt_jax import tasks
+from tt_jax.batch.evaluate import Evaluation
+from tt_jax.config import Config, GAParams
+from tt_jax.tasks import fitness_at, s2_schedule  # noqa: F401  (the turn-taking schedule, importable from here)
 
 
 class GAState(NamedTuple):
@@ -58,18 +63,22 @@ def rank(fitness: jax.Array) -> jax.Array:
     return jnp.argsort(-fitness, stable=True)
 
 
-def reproduce(key, elites: jax.Array, population: int, rate: float, sigma) -> jax.Array:
+def reproduce(key, elites: jax.Array, population: int, rate: float, sigma, bounds=None) -> jax.Array:
     """The next population [P, D]: the E elites unchanged, then P - E offspring.
 
     Offspring i copies elite i mod E (each elite gets an equal share of children, the best first when P - E
-    is not a multiple of E); each of its genes is perturbed, with probability `rate`, by N(0, sigma^2).
+    is not a multiple of E); each of its genes is perturbed, with probability `rate`, by N(0, sigma^2), and
+    clipped to `bounds` = (low, high) where the task's genes are bounded.
     """
     n_elites, size = elites.shape
     parents = elites[jnp.arange(population - n_elites) % n_elites]
     key_mask, key_noise = jax.random.split(key)
     mask = jax.random.bernoulli(key_mask, rate, parents.shape)
     noise = sigma * jax.random.normal(key_noise, parents.shape, elites.dtype)
-    return jnp.concatenate([elites, parents + jnp.where(mask, noise, 0.0)])
+    children = parents + jnp.where(mask, noise, 0.0)
+    if bounds is not None:
+        children = jnp.clip(children, *bounds)
+    return jnp.concatenate([elites, children])
 
 
 def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
@@ -78,41 +87,22 @@ def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
     return jax.random.fold_in(root, 0), jax.random.fold_in(root, 1)
 
 
-def initial_populations(seed: int, config: Config) -> tuple[jax.Array, jax.Array]:
+def initial_populations(seed: int, config: Config, task=None) -> tuple[jax.Array, jax.Array]:
+    task = task or tasks.of(config)
     key_a, key_b = jax.random.split(run_keys(seed)[0])
     P = config.ga.population
-    pop_a, pop_b = network.random_genomes(key_a, P, config.network), network.random_genomes(key_b, P, config.network)
+    pop_a, pop_b = task.random_genomes(key_a, P, config), task.random_genomes(key_b, P, config)
     return (pop_a, pop_a) if config.ga.structure == "one_population" else (pop_a, pop_b)
 
 
-def init(seeds, config: Config, generation: int = 0, pops=None) -> GAState:
+def init(seeds, config: Config, generation: int = 0, pops=None, task=None) -> GAState:
     """The state of runs with these seeds: at generation 0 from their random populations, or, to resume, at
     `generation` with the populations `pops` = (pops_a, pops_b) [S, P, D] restored from their archives."""
     if pops is None:
-        initial = [initial_populations(seed, config) for seed in seeds]
+        initial = [initial_populations(seed, config, task) for seed in seeds]
         pops = tuple(np.stack([np.asarray(p[i]) for p in initial]) for i in (0, 1))
     keys = np.stack([np.asarray(run_keys(seed)[1]) for seed in seeds])
     return GAState(int(generation), np.asarray(pops[0]), np.asarray(pops[1]), keys)
-
-
-def s2_schedule(params: FitnessParams) -> optax.Schedule:
-    """s2(generation): constant by default; "linear" holds s2 until s2_schedule_begin, then moves it to s2_end
-    over s2_schedule_steps generations (e.g. turn-taking first, then prediction)."""
-    if params.s2_schedule == "linear":
-        return optax.linear_schedule(params.s2, params.s2_end, params.s2_schedule_steps, params.s2_schedule_begin)
-    return optax.constant_schedule(params.s2)
-
-
-def fitness_at(generation: int, config: Config) -> Config:
-    """The config that generation g is scored by: its (constant) s2 under the s2 schedule, and its F_predict form
-    under the stage (`fitness.stage_form` from `fitness.stage_begin` on). Unscheduled, unstaged: config itself."""
-    f = config.fitness
-    changes = {}
-    if f.s2_schedule != "constant":
-        changes.update(s2=float(s2_schedule(f)(generation)), s2_schedule="constant")
-    if f.stage_form != "none":
-        changes.update(stage_form="none", predict_form=f.stage_form if generation >= f.stage_begin else f.predict_form)
-    return config.replace(fitness=changes) if changes else config
 
 
 def generation_keys(state: GAState) -> np.ndarray:
@@ -121,72 +111,76 @@ def generation_keys(state: GAState) -> np.ndarray:
                      for k in state.evolution_keys])
 
 
-def selection_fitness(ev: Evaluation, config: Config) -> tuple[np.ndarray, np.ndarray]:
+def selection_fitness(ev: Evaluation, config: Config, task=None) -> tuple[np.ndarray, np.ndarray]:
     """The fitness each population is ranked by, for the population structures of paper section 4.1:
     - two_populations (the paper's): F_a of eq. (7) for A, and likewise for B;
     - one_population: one population plays itself (A = B, self-play included); an agent's fitness is the
       mean of its F as player a and as player b;
     - same_genome: genome i carries both networks (A_i, B_i), which play only each other; its fitness is that
-      pair's score (averaged over the episode lengths), the same for both halves, so they are selected together.
+      pair's score (the task's `aligned_scores`; for turn-taking averaged over the episode lengths), the same
+      for both halves, so they are selected together.
     """
     structure = config.ga.structure
     if structure == "one_population":
         f = (np.asarray(ev.fitness_a) + np.asarray(ev.fitness_b)) / 2
         return f, f
     if structure == "same_genome":
-        f = np.diagonal(np.asarray(pair_scores(ev.games, config)), axis1=-2, axis2=-1)
+        f = (task or tasks.of(config)).aligned_scores(ev.games, config)
         return f, f
     return np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
 
 
-def generation_metrics(ev: Evaluation, sigma: float) -> dict[str, float]:
-    """The per-generation line of metrics.jsonl for one run (deterministic: no wall-clock figures)."""
+def generation_metrics(ev: Evaluation, sigma: float, task=None) -> dict[str, float]:
+    """The per-generation line of metrics.jsonl for one run (deterministic: no wall-clock figures): the GA's
+    columns around the task's columns for the best pair (`task.metrics`; None: the turn-taking task's turn
+    performances, switches, holds and shares)."""
     fa, fb = np.asarray(ev.fitness_a), np.asarray(ev.fitness_b)
     ia, ib = int(rank(ev.fitness_a)[0]), int(rank(ev.fitness_b)[0])
-    tp = np.asarray(ev.turn_performance)
-    pair = jax.tree.map(lambda x: np.asarray(x)[ia, ib], ev.games)
     return dict(
         best_fitness_a=fa[ia], best_fitness_b=fb[ib],
         mean_fitness_a=fa.mean(), mean_fitness_b=fb.mean(),
-        turn_performance_a=tp[ia].mean(),  # the best A against all of B
-        turn_performance_b=tp[:, ib].mean(),
-        pair_turn_performance=tp[ia, ib],  # best A against best B, mean over episode lengths
-        pair_switches=pair.switches.mean(),
-        pair_mean_hold=np.mean(fitness.mean_hold(pair)),
-        pair_turn_share_a=np.mean(fitness.turn_share_a(pair)),
+        **(task or tasks.TURN_TAKING).metrics(ev.games, ia, ib),
         mutation_sigma=sigma,
     )
 
 
-def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config) -> tuple[GAState, GenerationRecord]:
+def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config,
+         task=None) -> tuple[GAState, GenerationRecord]:
     """Generation g's evaluation [S, ...] of state's populations turned into the state of generation g + 1 and
     the record of generation g: rank by the structure's selection fitness, keep the elites, breed the rest.
     `keys` are `generation_keys(state)`, the same that drew the evaluation's noise (drawn once per generation)."""
+    task = task or tasks.of(config)
+    with jax.enable_x64(task.x64):  # the task's precision, wherever tell is called from
+        return _tell(state, keys, ev, config, task)
+
+
+def _tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config, task) -> tuple[GAState, GenerationRecord]:
     sigma = float(mutation_schedule(config.ga)(state.generation))
-    rate, E = config.ga.mutation_rate, config.ga.elites
-    scored_by = fitness_at(state.generation, config)
+    rate, E, bounds = config.ga.mutation_rate, config.ga.elites, task.gene_bounds(config)
+    scored_by = task.scored_by(state.generation, config)
     if scored_by is not config:  # a scheduled s2: the same games, re-scored with this generation's weight
-        ev = score(ev.games, scored_by)
-    fit_a, fit_b = selection_fitness(ev, scored_by)
+        ev = task.score(ev.games, scored_by)
+    fit_a, fit_b = selection_fitness(ev, scored_by, task)
     ev = ev._replace(fitness_a=fit_a, fitness_b=fit_b)
-    elites_a, fit_a, pops_a = map(np.asarray, _next_generation(state.pops_a, fit_a, keys[:, 1], sigma, rate, E))
+    breed = functools.partial(_next_generation, sigma=sigma, rate=rate, n_elites=E, bounds=bounds)
+    elites_a, fit_a, pops_a = map(np.asarray, breed(state.pops_a, fit_a, keys[:, 1]))
     if config.ga.structure == "one_population":  # B is A: one population, bred once
         elites_b, fit_b, pops_b = elites_a, fit_a, pops_a
     else:  # same_genome: equal fitness ranks both halves alike, so a child's halves share their parent
-        elites_b, fit_b, pops_b = map(np.asarray, _next_generation(state.pops_b, fit_b, keys[:, 2], sigma, rate, E))
-    metrics = [generation_metrics(jax.tree.map(lambda x: np.asarray(x)[i], ev), sigma)
+        elites_b, fit_b, pops_b = map(np.asarray, breed(state.pops_b, fit_b, keys[:, 2]))
+    metrics = [generation_metrics(jax.tree.map(lambda x: np.asarray(x)[i], ev), sigma, task)
                for i in range(len(state.evolution_keys))]
     record = GenerationRecord(state.generation, elites_a, elites_b, fit_a, fit_b, metrics)
     return state._replace(generation=state.generation + 1, pops_a=pops_a, pops_b=pops_b), record
 
 
-@functools.partial(jax.jit, static_argnames="n_elites")
-def _next_generation(pops, fit, key, sigma, rate, n_elites: int):
+@functools.partial(jax.jit, static_argnames=("n_elites", "bounds"))
+def _next_generation(pops, fit, key, sigma, rate, n_elites: int, bounds=None):
     """(elites best first, fitness best first, next population), for every run: leading axis S."""
-    return jax.vmap(lambda p, f, k: _breed(p, f, k, sigma, rate, n_elites))(pops, fit, key)
+    return jax.vmap(lambda p, f, k: _breed(p, f, k, sigma, rate, n_elites, bounds))(pops, fit, key)
 
 
-def _breed(pop, fit, key, sigma, rate, n_elites: int):
+def _breed(pop, fit, key, sigma, rate, n_elites: int, bounds=None):
     order = rank(fit)
     elites = pop[order][:n_elites]
-    return elites, fit[order], reproduce(key, elites, pop.shape[0], rate, sigma)
+    return elites, fit[order], reproduce(key, elites, pop.shape[0], rate, sigma, bounds)

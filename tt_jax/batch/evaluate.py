@@ -161,25 +161,35 @@ class Evaluator:
     """A generation's evaluation for one config, the games compiled once and split over `jax.devices()`.
 
     Call with (pop_a [P, D], pop_b, key), or with (pops_a [S, P, D], pops_b, keys [S]) for S runs at once.
+    `task` (tt_jax.tasks) plays and scores the games; None: the turn-taking games of this module. A task that
+    needs float64 (`task.x64`) is compiled and called inside `jax.enable_x64`.
     `traces` counts how often JAX had to trace the games (it stays 1 while the shapes stay the same)."""
 
-    def __init__(self, config: Config, mesh: Mesh | None = None):
+    def __init__(self, config: Config, mesh: Mesh | None = None, task=None):
         self.config = config
         self.mesh = default_mesh() if mesh is None else mesh
+        self.task = task
         self.traces = 0
         self._games = jax.jit(self._traced)
 
     def _traced(self, pops_a, pops_b, keys):
         self.traces += 1  # runs only while JAX traces, never on a cached call
-        return play_generation(pops_a, pops_b, keys, self.config, self.mesh)
+        play = play_generation if self.task is None else self.task.play_generation
+        return play(pops_a, pops_b, keys, self.config, self.mesh)
 
     def __call__(self, pops_a, pops_b, keys) -> Evaluation:
+        if self.task is not None and self.task.x64:
+            with jax.enable_x64(True):
+                return self._evaluate(pops_a, pops_b, keys)
+        return self._evaluate(pops_a, pops_b, keys)
+
+    def _evaluate(self, pops_a, pops_b, keys) -> Evaluation:
         single = jnp.ndim(pops_a) == 2
         if single:
             pops_a, pops_b, keys = pops_a[None], pops_b[None], keys[None]
         pops_a, pops_b, keys = (placement.global_input(x, self.mesh) for x in (pops_a, pops_b, keys))
         games = jax.tree.map(placement.to_host, self._games(pops_a, pops_b, keys))
-        ev = score(games, self.config)
+        ev = score(games, self.config) if self.task is None else self.task.score(games, self.config)
         return jax.tree.map(lambda x: np.asarray(x[0]), ev) if single else jax.tree.map(np.asarray, ev)
 
 

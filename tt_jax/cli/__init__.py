@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "evidence", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "sweep_windows") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "evidence", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
@@ -26,6 +26,8 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.calibrate import windows_main as command
     elif name == "pce_replay":
         from tt_jax.cli.pce_replay import main as command
+    elif name == "pce_ghost":
+        from tt_jax.cli.pce_ghost import main as command
     elif name in ANALYSES:
         from tt_jax.cli import analysis
 

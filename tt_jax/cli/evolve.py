@@ -9,15 +9,18 @@ from pathlib import Path
 
 from tt_jax.cli import supervise
 from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int, seed_list
+from tt_jax import tasks
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import distributed
 from tt_jax.run.evolve import evolve_many
+from tt_jax.run.files import read_config
 
 
 def parser() -> Parser:
     defaults = Config().ga
     p = Parser(prog="evolve.py", description="Co-evolve two populations of turn-taking agents "
-               "(Iizuka & Ikegami 2004) and archive every generation's elites.")
+               "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. configs/pce_cs2.json, "
+               "perceptual crossing), and archive every generation's elites.")
     seed = p.add_mutually_exclusive_group()
     seed.add_argument("--seed", type=non_negative_int, default=None, help="run seed (default 0)")
     seed.add_argument("--seeds", type=seed_list, default=None,
@@ -28,7 +31,8 @@ def parser() -> Parser:
     p.add_argument("--out", type=Path, default=None,
                    help="run folder (default checkpoints/seed<SEED>); with --seeds, the folder of the runs' folders")
     p.add_argument("--resume", action="store_true", help="continue the run in --out where it stopped")
-    p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run)")
+    p.add_argument("--config", type=Path, default=None, help="JSON config file (keys as in config.json of a run; "
+                   "\"task\": \"perceptual_crossing\" for the PCE model, none for turn-taking)")
     p.add_argument("--checkpoint-every", type=positive_int, default=None,
                    help=f"generations per archive step (default {defaults.checkpoint_every})")
     p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
@@ -98,6 +102,9 @@ def next_steps(run: Path, runs: int = 1) -> str:
     """What to do with a finished run, with its folder as the user named it: the report, the figures, and the
     line that opens it in Python (for several runs, those of the first)."""
     folder = shlex.quote(str(run))
+    if not isinstance(read_config(run), Config):  # another task: its analyses are not these
+        return "\n".join(["next steps:", f"  python scripts/export.py {folder} --out EXPORT",
+                          f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})"])
     return "\n".join([
         "next steps" + (f" (for each of the {runs} runs; the first shown):" if runs > 1 else ":"),
         f"  python scripts/figures.py {folder} --out {shlex.quote(str(run / 'analysis'))}   # the report shows them",
@@ -119,7 +126,10 @@ def main(argv: list[str] | None = None) -> int:
         if check_distributed(args):
             distributed.initialize(args.coordinator, args.num_processes, args.process_id, args.heartbeat_timeout)
         progress.enabled = progress.enabled and distributed.is_writer()
-        config = Config.load(args.config) if args.config is not None else None
+        config = tasks.load_config(args.config) if args.config is not None else None
+        if args.integrator is not None and config is not None and not isinstance(config, Config):
+            raise ConfigError(f"--integrator is a setting of the turn-taking vehicles; {args.config} is a "
+                              f"{tasks.of(config).name} config: leave --integrator out")
         seeds, outs = run_folders(args)
         try:
             results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from tt_jax.config import ConfigError, _build  # the strict JSON loader: unknown keys and wrong types refused
+from tt_jax.config import ConfigError, GAParams, Sections, _build, validate_ga  # the strict JSON loader
 
 Range = tuple[float, float]
 
@@ -161,3 +161,51 @@ def validate(p: PCEParams) -> None:
          " (the toolkit's SHANNON_ENTROPY, MI and TE are not implemented)")
     need(p.performance.aggregation in AGGREGATIONS,
          f"pce.performance.aggregation must be one of {', '.join(AGGREGATIONS)}, got {p.performance.aggregation!r}")
+
+
+@dataclass(frozen=True)
+class PCEGAParams(GAParams):
+    """tt-jax's elitist GA with the toolkit's population settings (pce/main.py, pyevolver 0.7.0) where they map:
+    - population 48 (pub_data's pop_size) and "same_genome": genome i carries agents A_i and B_i, which play
+      only each other and are selected together, as the toolkit's two aligned populations without shuffling
+      (its CS2 runs, `--noshuffle`); "two_populations" plays all P x P pairs (P times the games);
+    - elites 2: the toolkit's elitist_fraction 0.05 of 48, rounded (floor(48 * 0.05 + 0.5));
+    - mutation: every gene (rate 1) perturbed by N(0, 0.1^2), so that a child's expected squared step,
+      G * 0.1^2 = 0.1 for the 10 genes of one neuron, is the toolkit's mutation variance 0.1 (pyevolver moves the
+      whole genotype along a random unit vector by N(0, 0.1) in variance); genes clipped to [-1, 1] as there;
+    - 2,000 generations, as pub_data.
+    Not the toolkit's: fitness-proportional roulette selection with uniform crossover (mating fraction 0.85):
+    offspring here copy an elite, which keeps the engine's GA (and its determinism and resume tests) shared by
+    every task. The GA's mutation is thus the one difference from the toolkit's evolution to keep in mind."""
+
+    population: int = 48
+    structure: str = "same_genome"
+    elites: int = 2
+    mutation_rate: float = 1.0
+    mutation_sigma: float = 0.1
+    mutation_sigma_end: float = 0.1
+    generations: int = 2000
+
+
+@dataclass(frozen=True)
+class PCEConfig(Sections):
+    """A perceptual crossing evolution (tt_jax.pce.task): the model's parameters and the GA's."""
+
+    task: str = "perceptual_crossing"
+    pce: PCEParams = field(default_factory=PCEParams)
+    ga: PCEGAParams = field(default_factory=PCEGAParams)
+
+    @classmethod
+    def validate(cls, config) -> None:
+        if config.task != "perceptual_crossing":
+            raise ConfigError(f"task must be 'perceptual_crossing' in a PCE config, got {config.task!r}")
+        validate(config.pce)
+
+        def need(ok: bool, message: str) -> None:
+            if not ok:
+                raise ConfigError(message)
+
+        validate_ga(config.ga, need)
+        need(config.ga.structure != "one_population",
+             "ga.structure 'one_population' is not offered for perceptual crossing (the toolkit's self-pairing, a "
+             "genome with its own clone, is another design); use 'same_genome' or 'two_populations'")

@@ -26,15 +26,25 @@ class Evaluation(NamedTuple):
     trials: np.ndarray  # [pairs, trials]
 
 
-@functools.partial(jax.jit, static_argnames="params")
-def _evaluate(genotypes_a, genotypes_b, agents, objects, reverse, params: PCEParams):
-    def pair(ga, gb):
-        ph = jax.vmap(model.phenotype, in_axes=(0, None))(jnp.stack([ga, gb]), params.agent)
+def play_pairs(genotypes_a, genotypes_b, start: trials.Starts, params: PCEParams, batch_size: int = 64):
+    """(performance [pairs], per-trial performance [pairs, trials]) of pairs of genotypes [pairs, G]: agent 0
+    of pair k carries genotypes_a[k], agent 1 genotypes_b[k]; every pair plays the same trials. Traceable; the
+    pairs go `batch_size` at a time (lax.map), so that memory, which holds each trial's positions, stays
+    bounded (64 pairs of 30 trials of 2,000 steps: 61 MB in float64)."""
+    agents, objects, reverse = (jnp.asarray(x, genotypes_a.dtype if x.dtype != bool else bool) for x in start)
+
+    def pair(genotypes):
+        ph = jax.vmap(model.phenotype, in_axes=(0, None))(genotypes, params.agent)
         play = jax.vmap(model.trial, in_axes=(None, 0, 0, 0, None))
         per_trial = performance.trial_performance(play(ph, agents, objects, reverse, params), params)
         return performance.aggregate(per_trial, params), per_trial
 
-    return jax.vmap(pair)(genotypes_a, genotypes_b)
+    return jax.lax.map(pair, jnp.stack([genotypes_a, genotypes_b], axis=1), batch_size=batch_size)
+
+
+@functools.partial(jax.jit, static_argnames="params")
+def _evaluate(genotypes_a, genotypes_b, params: PCEParams):
+    return play_pairs(genotypes_a, genotypes_b, trials.starts(params), params)
 
 
 def evaluate_pairs(params: PCEParams, genotypes_a, genotypes_b, dtype=np.float64) -> Evaluation:
@@ -48,8 +58,6 @@ def evaluate_pairs(params: PCEParams, genotypes_a, genotypes_b, dtype=np.float64
     if ga.ndim != 2 or ga.shape != gb.shape or ga.shape[1] != size:
         raise ConfigError(f"genotypes must be two [pairs, {size}] arrays for {params.agent.num_neurons} neurons, "
                           f"got {list(ga.shape)} and {list(gb.shape)}")
-    start = trials.starts(params)
     with jax.enable_x64(dtype == np.float64):
-        out = _evaluate(jnp.asarray(ga, dtype), jnp.asarray(gb, dtype), jnp.asarray(start.agents, dtype),
-                        jnp.asarray(start.objects, dtype), jnp.asarray(start.reverse), params)
+        out = _evaluate(jnp.asarray(ga, dtype), jnp.asarray(gb, dtype), params)
         return Evaluation(*(np.asarray(x) for x in out))

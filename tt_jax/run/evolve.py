@@ -13,12 +13,12 @@ import threading
 from pathlib import Path
 from typing import Callable, NamedTuple
 
+import jax
 import numpy as np
 
-from tt_jax import ga
+from tt_jax import ga, tasks
 from tt_jax.batch.evaluate import Evaluator
 from tt_jax.config import Config, ConfigError
-from tt_jax.model import network
 from tt_jax.run import archive, distributed
 from tt_jax.run.archive import ArchiveError
 
@@ -136,7 +136,8 @@ def evolve_many(outs, *, config: Config | None = None, seeds=None, resume: bool 
         raise ConfigError("runs resumed together must have the same config; resume them one at a time")
     config, seeds = configs[0], [s for _, s in opened]
     distributed.barrier("tt_jax: checked")  # every process checked the folders before process 0 writes
-    D = network.genome_size(config.network)
+    task = tasks.of(config)
+    D = task.genome_size(config)
     locks, writers = [], []
     try:
         for out, seed in zip(outs, seeds) if distributed.is_writer() else ():
@@ -147,7 +148,8 @@ def evolve_many(outs, *, config: Config | None = None, seeds=None, resume: bool 
                 writers[-1].update_config(config)
             else:
                 writers.append(archive.Writer.create(out, config, seed, D))
-        return _loop(writers, outs, config, seeds, on_generation)
+        with jax.enable_x64(task.x64):  # the task's precision for everything the run computes
+            return _loop(writers, outs, config, seeds, task, on_generation)
     finally:
         for writer in writers:
             writer.close()
@@ -155,7 +157,7 @@ def evolve_many(outs, *, config: Config | None = None, seeds=None, resume: bool 
             lock.release()
 
 
-def _start(writers: list[archive.Writer], config: Config, seeds: list[int]) -> ga.GAState:
+def _start(writers: list[archive.Writer], config: Config, seeds: list[int], task) -> ga.GAState:
     """The GA state to go on from: the writer's newest intact step (sent to every process), or generation 0."""
     def warn(line):
         print(f"evolve.py: {line}", file=sys.stderr)
@@ -172,20 +174,21 @@ def _start(writers: list[archive.Writer], config: Config, seeds: list[int]) -> g
         writer.record_machine(start, warn)
     if start:
         resumed = [writer.restore(start)["resume"] for writer in writers]
-        state = ga.init(seeds, config, start, [np.stack([np.asarray(r[k]) for r in resumed]) for k in ("pop_a", "pop_b")])
+        state = ga.init(seeds, config, start, [np.stack([np.asarray(r[k]) for r in resumed]) for k in ("pop_a", "pop_b")],
+                        task=task)
     else:
-        state = ga.init(seeds, config)
+        state = ga.init(seeds, config, task=task)
     start, pops_a, pops_b = distributed.from_writer((np.int64(state.generation), state.pops_a, state.pops_b))
     return state._replace(generation=int(start), pops_a=pops_a, pops_b=pops_b)
 
 
-def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds: list[int],
+def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds: list[int], task,
           on_generation: OnGeneration | None) -> list[EvolutionResult]:
     """The generations. `writers` is empty on every process but the writer (see tt_jax.run.distributed)."""
-    state = _start(writers, config, seeds)
+    state = _start(writers, config, seeds, task)
     saved = state.generation  # the newest archived step, known on every process
     total, every = config.ga.generations, config.ga.checkpoint_every
-    evaluator = Evaluator(config)
+    evaluator = Evaluator(config, task=task)
     chunks: list[list[dict]] = [[] for _ in outs]
 
     def save(step):
@@ -201,7 +204,7 @@ def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds
         while state.generation < total:
             keys = ga.generation_keys(state)
             ev = evaluator(state.pops_a, state.pops_b, keys[:, 0])
-            state, record = ga.tell(state, keys, ev, config)
+            state, record = ga.tell(state, keys, ev, config, task)
             if not (np.all(np.isfinite(record.fitness_a)) and np.all(np.isfinite(record.fitness_b))):
                 raise EvolutionError(f"non-finite fitness at generation {record.generation}; nothing of it was "
                                      f"archived (the run can be resumed from generation {saved})")

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.config import Config, ConfigError
+from tt_jax import tasks
+from tt_jax.config import ConfigError, Sections
 
 FORMAT = "tt-jax-run"
 VERSION = 1
@@ -38,9 +39,10 @@ def read_manifest(path: Path) -> dict:
     return manifest
 
 
-def read_config(path: Path) -> Config:
+def read_config(path: Path) -> Sections:
+    """The run's config, of whichever task made it (tt_jax.tasks)."""
     try:
-        return Config.load(path / "config.json")
+        return tasks.load_config(path / "config.json")
     except ConfigError as err:
         raise ArchiveError(f"{path}/config.json: {err}")
 

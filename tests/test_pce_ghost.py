@@ -1,0 +1,50 @@
+"""The ghost study (tt_jax.pce.ghost): a ghost that replays an unchanged game is the live game; a ghost follows
+its recording whatever the live agent does; the command refuses bad shifts."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from tt_jax.cli.pce_ghost import main as ghost_main
+from tt_jax.pce import ghost, model, pubdata, trials
+
+from conftest import assert_refused
+
+
+@pytest.fixture(scope="module")
+def cs2():
+    run = [r for r in pubdata.load_runs() if "CS2" in r.name][0]
+    short = dataclasses.replace(run.params, trials=dataclasses.replace(run.params.trials, num_steps=300, num_trials=4))
+    return run._replace(params=short)
+
+
+def test_an_unchanged_ghost_game_is_the_live_game_and_a_moved_live_agent_loses_step_for_step_agreement(cs2):
+    study = ghost.ghost_study(cs2.params, cs2.genotypes_a[:4], cs2.genotypes_b[:4], [0.0, 30.0])
+    np.testing.assert_array_equal(study.overlap_live[:, 0], study.overlap_ghost[:, 0])
+    np.testing.assert_allclose(study.distance_live[:, 0], study.distance_ghost[:, 0], rtol=0, atol=1e-12)
+    assert study.overlap_live.shape == (4, 2, 4)
+    # moved 30 units, the live partner and the ghost are different partners
+    assert not np.array_equal(study.distance_live[:, 1], study.distance_ghost[:, 1])
+
+
+def test_the_ghost_moves_as_recorded_whatever_the_live_agent_does(cs2):
+    p = cs2.params
+    start = trials.starts(p)
+    with jax.enable_x64(True):
+        ph = jax.vmap(model.phenotype, in_axes=(0, None))(
+            jnp.asarray(np.stack([cs2.genotypes_a[0], cs2.genotypes_b[0]])), p.agent)
+        agents, objects, reverse = (jnp.asarray(x[0]) for x in start)
+        live = model.trial(ph, agents, objects, reverse, p)
+        replay = ghost.trial_with_ghost(ph, agents, objects, reverse, p, 1, live[:, 1])
+        np.testing.assert_array_equal(np.asarray(replay), np.asarray(live))  # unchanged: the live game itself
+        moved = ghost.trial_with_ghost(ph, agents.at[0].add(30.0), objects, reverse, p, 1, live[:, 1])
+        np.testing.assert_array_equal(np.asarray(moved[:, 1]), np.asarray(live[:, 1]))
+        assert not np.allclose(np.asarray(moved[:, 0]), np.asarray(live[:, 0]))
+
+
+@pytest.mark.parametrize("shifts", ["a,b", "-5", "nan"])
+def test_the_command_refuses_bad_shifts(tmp_path, capsys, shifts):
+    assert_refused(ghost_main, ["--shifts", shifts, "--out", str(tmp_path / "g.json")], "--shifts", capsys, tmp_path)

@@ -1,0 +1,88 @@
+"""`scripts/pce_ghost.py [FIXTURE_DIR]`: the ghost study (`tt_jax.pce.ghost`) on every pair of the PCE
+toolkit's published runs: the live agent's start displaced by each --shifts, against its live partner and
+against the partner's ghost (its recorded trail)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from tt_jax.cli.args import Parser, guarded
+from tt_jax.config import ConfigError
+
+
+def shift_list(text: str) -> list[float]:
+    import argparse
+
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers separated by commas, e.g. 0,5,20,75; got {text!r}")
+    if not values or any(not np.isfinite(v) or v < 0 for v in values):
+        raise argparse.ArgumentTypeError(f"shifts must be finite and >= 0, got {text!r}")
+    return values
+
+
+def summarize(study, name: str) -> dict:
+    """Per shift: the pairs' means over trials, live against ghost, and how many pairs lose the ghost."""
+    from scipy import stats
+
+    rows = []
+    for k, shift in enumerate(study.shifts):
+        live, ghost = study.overlap_live[:, k].mean(-1), study.overlap_ghost[:, k].mean(-1)  # [pairs]
+        d_live, d_ghost = study.distance_live[:, k].mean(-1), study.distance_ghost[:, k].mean(-1)
+        diff = live - ghost
+        test = stats.wilcoxon(live, ghost, alternative="greater") if np.any(diff != 0) else None
+        rows.append(dict(shift=float(shift), overlap_live=float(live.mean()), overlap_ghost=float(ghost.mean()),
+                         median_overlap_difference=float(np.median(diff)),
+                         pairs_live_above_ghost=int((diff > 0).sum()), pairs_equal=int((diff == 0).sum()),
+                         wilcoxon_p_within_run=None if test is None else float(test.pvalue),
+                         distance_live=float(d_live.mean()), distance_ghost=float(d_ghost.mean()),
+                         per_pair_overlap_live=[round(float(x), 6) for x in live],
+                         per_pair_overlap_ghost=[round(float(x), 6) for x in ghost]))
+    return dict(run=name, pairs=int(study.overlap_live.shape[0]), trials=int(study.overlap_live.shape[-1]),
+                shifts=rows)
+
+
+def main(argv=None) -> int:
+    from tt_jax.pce import ghost, pubdata  # jax only once the arguments are good
+
+    p = Parser(prog="pce_ghost.py", description="The ghost study on the PCE toolkit's published runs: each "
+               "pair's live agent started SHIFT units further on, against the live partner and against the "
+               "partner's recorded trail (the toolkit's ghost), in float64.")
+    p.add_argument("fixtures", type=Path, nargs="?", default=None,
+                   help="folder of the published runs' JSON files (default: tests/fixtures/pce_pub_data)")
+    p.add_argument("--shifts", type=shift_list, default=[0.0, 5.0, 20.0, 75.0],
+                   help="displacements of the live agent's start, ring units (default 0,5,20,75; 0 checks that "
+                        "an unchanged ghost game is the live game)")
+    p.add_argument("--ghost", type=int, choices=(0, 1), default=1, help="which agent is the ghost (default 1)")
+    p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
+        runs = pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR)
+        if not args.out.parent.is_dir():
+            raise ConfigError(f"no folder {args.out.parent} for --out")
+        results = []
+        for run in runs:
+            study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
+            results.append(summarize(study, run.name))
+            for row in results[-1]["shifts"]:
+                print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
+                      f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
+                      "pairs above with the live partner")
+        runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
+                       for k, s in enumerate(args.shifts)}
+        args.out.write_text(json.dumps({
+            "command": f"python scripts/pce_ghost.py --shifts {','.join(f'{s:g}' for s in args.shifts)} "
+                       f"--ghost {args.ghost} --out {args.out}",
+            "fixtures": str(named), "ghost_agent": args.ghost, "runs": results,
+            "runs_with_median_pair_above_with_live_partner": runs_losing, "n_runs": len(results)},
+            indent=1) + "\n")
+        print(f"results in {args.out}")
+        return 0
+
+    return guarded("pce_ghost.py", body)
