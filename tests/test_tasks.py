@@ -123,3 +123,14 @@ def test_the_command_line_evolves_a_pce_config_and_refuses_vehicle_options(tmp_p
     bad.write_text(json.dumps({"task": "perceptual_crossing", "pce": {"agent": {"step_size": 0}}}))
     assert_refused(evolve_main, ["--config", str(bad), "--out", str(tmp_path / "other")],
                    "pce.agent.step_size must be > 0", capsys, tmp_path)
+
+
+def test_the_cs2_config_is_the_published_cs2_run():
+    from pathlib import Path
+
+    from tt_jax.pce import pubdata
+
+    config = tasks.load_config(Path(__file__).parents[1] / "configs" / "pce_cs2.json")
+    cs2 = [r for r in pubdata.load_runs() if "/CS2/" in r.name][0]
+    assert config.pce == cs2.params and config.ga.population == len(cs2.genotypes_a) == 48
+    assert config.ga.structure == "same_genome"  # the toolkit's two aligned populations, not shuffled

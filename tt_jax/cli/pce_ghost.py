@@ -25,8 +25,10 @@ def shift_list(text: str) -> list[float]:
     return values
 
 
-def summarize(study, name: str) -> dict:
-    """Per shift: the pairs' means over trials, live against ghost, and how many pairs lose the ghost."""
+def summarize(study, name: str, recorded) -> dict:
+    """Per shift: the pairs' means over trials, live against ghost, and how many pairs lose the ghost; the same
+    for the run's best pair (the highest performance the toolkit recorded), the evolved solution itself (the
+    final population also holds its untested mutants)."""
     from scipy import stats
 
     rows = []
@@ -35,7 +37,11 @@ def summarize(study, name: str) -> dict:
         d_live, d_ghost = study.distance_live[:, k].mean(-1), study.distance_ghost[:, k].mean(-1)
         diff = live - ghost
         test = stats.wilcoxon(live, ghost, alternative="greater") if np.any(diff != 0) else None
+        best = int(np.argmax(recorded))
         rows.append(dict(shift=float(shift), overlap_live=float(live.mean()), overlap_ghost=float(ghost.mean()),
+                         best_pair=best, best_pair_overlap_live=float(live[best]),
+                         best_pair_overlap_ghost=float(ghost[best]),
+                         best_pair_distance_live=float(d_live[best]), best_pair_distance_ghost=float(d_ghost[best]),
                          median_overlap_difference=float(np.median(diff)),
                          pairs_live_above_ghost=int((diff > 0).sum()), pairs_equal=int((diff == 0).sum()),
                          wilcoxon_p_within_run=None if test is None else float(test.pvalue),
@@ -69,18 +75,21 @@ def main(argv=None) -> int:
         results = []
         for run in runs:
             study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
-            results.append(summarize(study, run.name))
+            results.append(summarize(study, run.name, run.recorded))
             for row in results[-1]["shifts"]:
                 print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
                       f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
                       "pairs above with the live partner")
         runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
                        for k, s in enumerate(args.shifts)}
+        best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
+                                   for r in results) for k, s in enumerate(args.shifts)}
         args.out.write_text(json.dumps({
             "command": f"python scripts/pce_ghost.py --shifts {','.join(f'{s:g}' for s in args.shifts)} "
                        f"--ghost {args.ghost} --out {args.out}",
             "fixtures": str(named), "ghost_agent": args.ghost, "runs": results,
-            "runs_with_median_pair_above_with_live_partner": runs_losing, "n_runs": len(results)},
+            "runs_with_median_pair_above_with_live_partner": runs_losing,
+            "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing, "n_runs": len(results)},
             indent=1) + "\n")
         print(f"results in {args.out}")
         return 0
