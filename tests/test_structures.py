@@ -38,6 +38,11 @@ def test_the_command_measures_each_structure_on_like_quantities(tmp_path, capsys
             assert s["others_games"] == 0  # one run per structure: no other lineage
     assert "one_population_less_genotypic_diversity" in result["tests"]
     assert (out / "structures.png").exists() and result["options"]["runs"] == runs
+    # one run per structure: a Mann-Whitney of 1 against 1 cannot be below 0.05, so no verdict can be reproduced
+    for key, test in result["tests"].items():
+        assert test["verdict"] in ("partly", "not reproduced", "not tested"), key
+    page = (out / "structures.md").read_text()
+    assert "| one population | 1 |" in page and "one population less genotypic diversity than two populations" in page
     capsys.readouterr()
     assert main("structures", [str(tmp_path / "none"), "--out", str(out)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1

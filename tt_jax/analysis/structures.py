@@ -135,15 +135,48 @@ def tests(structures: dict) -> dict:
         runs = structures.get(other, {}).get("runs", [])
         if not runs or not two:
             continue
-        out[f"{other}_less_genotypic_diversity"] = verdicts.run_level_mann_whitney(
-            [r["genotypic"]["within"] for r in runs], [r["genotypic"]["within"] for r in two])
-        out[f"{other}_less_behavioural_diversity"] = verdicts.run_level_mann_whitney(
-            [r["behavioural_diversity"] for r in runs], [r["behavioural_diversity"] for r in two])
+        for name, value in (("genotypic", lambda r: r["genotypic"]["within"]),
+                            ("behavioural", lambda r: r["behavioural_diversity"])):
+            test = verdicts.run_level_mann_whitney([value(r) for r in runs], [value(r) for r in two])
+            # the verdict rule with runs as seeds: k of the structure's runs below the two populations' median
+            word = verdicts.verdict(test["k"], test["n_lower"], test["n_lower"], test["p"])
+            out[f"{other}_less_{name}_diversity"] = dict(**test, verdict=word)
     for structure, group in structures.items():
         effects = {r["seed"]: r["self_turn_taking"]["relatives"] - r["self_turn_taking"]["others"] for r in group["runs"]}
         test = verdicts.across_seeds(effects, 1)
-        out[f"{structure}_relatives_better"] = dict(effects=effects, **test)
+        word = verdicts.verdict(test["k"], test["n"], test["seeds"], test["sign_test_p"])
+        out[f"{structure}_relatives_better"] = dict(effects=effects, **test, verdict=word)
     return out
+
+
+def markdown(result: dict) -> str:
+    """The page's two tables: each structure's medians over its runs, and the claims with their verdicts."""
+    lines = ["| structure | runs | generations | genotypic diversity within (median) | between A and B | "
+             "behavioural diversity | switches / 100 steps | takes turns: relatives | others |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name, group in result["structures"].items():
+        runs = group["runs"]
+
+        def med(value):
+            values = [value(r) for r in runs]
+            values = [v for v in values if v is not None and not np.isnan(v)]
+            return f"{np.median(values):.3g}" if values else "–"
+
+        gens = sorted({r["generations"] for r in runs})
+        lines.append(f"| {name.replace('_', ' ')} | {len(runs)} | {', '.join(map(str, gens))} | "
+                     f"{med(lambda r: r['genotypic']['within'])} | {med(lambda r: r['genotypic']['between'])} | "
+                     f"{med(lambda r: r['behavioural_diversity'])} | {med(lambda r: r['switch_rate'])} | "
+                     f"{med(lambda r: r['self_turn_taking']['relatives'])} | {med(lambda r: r['self_turn_taking']['others'])} |")
+    lines += ["", "| claim (paper §4.1) | runs in the paper's direction | test | p | verdict |", "|---|---|---|---|---|"]
+    for key, test in result["tests"].items():
+        if "relatives" in key:
+            lines.append(f"| {key.replace('_', ' ')} | {test['k']} of {test['n']} | sign test across seeds | "
+                         f"{test['sign_test_p']:.3g} | {test['verdict']} |")
+        else:
+            lines.append(f"| {key.replace('_', ' ')} than two populations | {test['k']} of {test['n_lower']} below the "
+                         f"two populations' median | Mann-Whitney, runs as the unit ({test['n_lower']} vs "
+                         f"{test['n_higher']}) | {test['p']:.3g} | {test['verdict']} |")
+    return "\n".join(lines) + "\n"
 
 
 def plot(result: dict):

@@ -37,10 +37,12 @@ def main(argv=None) -> int:
                 config = config.replace(ga={"generations": args.generations})
             bar = ProgressBar(enabled=args.progress)
             try:
-                results[name] = run_variant(name, config, args.seeds, args.out, on_generation=bar)
+                result = run_variant(name, config, args.seeds, args.out, on_generation=bar)
             finally:
                 bar.close()
             args.out.mkdir(parents=True, exist_ok=True)
+            # read again before writing: another calibrate.py may be running other variants (--only) of the sweep
+            results = {**(json.loads(table.read_text()) if table.exists() else {}), name: result}
             table.write_text(json.dumps(results, indent=1))
             print(markdown_table({name: results[name]}), flush=True)
         print(markdown_table(results))
