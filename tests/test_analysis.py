@@ -12,7 +12,7 @@ import pytest
 from tt_jax.analysis import common, coupling, lyapunov, noise, prediction, trails, virtual
 from tt_jax.cli import analysis as cli
 from tt_jax.batch import replay
-from tt_jax.model import game
+from tt_jax.model import game, network, vehicle
 from tt_jax.run import archive
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
@@ -78,28 +78,44 @@ def test_trail_statistics():
 def test_a_recorded_partner_replays_the_live_game_exactly(run_folder, target, unchanged):
     run = archive.open_run(run_folder)
     a, b = run.elites(7)
-    result = virtual.perturbation_study(a[0], b[0], run.config, steps=80, times=[30], strengths=[0.05, 2.0],
+    config, steps = run.config, 80
+    result = virtual.perturbation_study(a[0], b[0], config, steps=steps, times=[30], strengths=[0.05, 2.0],
                                         repeats=2, target=target)
-    assert result["virtual_replay_max_deviation"] == 0.0
+    assert result["replay_max_deviation"][0] == 0.0
+    assert result["live"]["recovered"].shape == (1, 1, 1, 2, 2) and result["strengths"] == [0.05, 2.0]
+    # the same cases step by step, from the pieces perturbation_batch plays (its key of pair id 0; the lone
+    # "senses" strengths are kick sizes on A's inputs, distances x d0 for the batch)
+    scale = config.network.distance_scale if target == "senses" else 1.0
+    p = virtual.perturbations(jax.random.fold_in(jax.random.PRNGKey(0), 0), (target,), [30],
+                              [0.05 * scale, 2.0 * scale], 2, steps, config)
+    flat = jax.tree.map(lambda x: x.reshape(-1, *x.shape[4:]), p)
+    weights, weights_a = game.pair_weights(a[0], b[0], config), network.unflatten(a[0], config.network)
+    agents, _, f1, f2 = virtual.live_game(weights, virtual.no_perturbation(steps), config)
+    recorded_b = vehicle.VehicleState(*(x[:, 1] for x in agents))
+    live = jax.vmap(lambda q: virtual.live_game(weights, q, config)[0])(flat)
+    seen = jax.vmap(lambda q: virtual.virtual_game(weights_a, recorded_b, (f1, f2), q, config)[0])(flat)
+    ref = np.stack([agents.x[:, 0], agents.y[:, 0]], -1)
+    departure = lambda x, y: np.hypot(np.asarray(x) - ref[:, 0], np.asarray(y) - ref[:, 1])  # [cases, steps]
+    dev_live, dev_virtual = departure(live.x[..., 0], live.y[..., 0]), departure(seen.x, seen.y)
     # a kick on the senses at step 30 moves A from that step's position on; B displaced after step 30 moves
     # A from the next one: before, nothing differs, live or virtual
-    for dev in (result["deviation_live"], result["deviation_virtual"]):
+    for dev in (dev_live, dev_virtual):
         assert np.all(dev[:, :unchanged] == 0.0)
-    assert np.all(result["deviation_live"][:, unchanged:].max(axis=1) > 0)  # and the live game feels it
-    assert len(result["cases"]) == 4
+    assert np.all(dev_live[:, unchanged:].max(axis=1) > 0)  # and the live game feels it
+    assert np.all(result["live"]["max_departure"] > 0)
 
 
-def test_against_recording_ignores_what_a_does_to_b():
+def test_the_recording_ignores_what_a_does_to_b():
     config = CONFIG
     key_a, key_b = jax.random.split(jax.random.PRNGKey(1))
-    from tt_jax.model import network
-
     a, b = (network.random_genomes(k, 2, config.network) for k in (key_a, key_b))
-    live = game.rollout(a[0], b[0], jnp.zeros((40, 2, 3)), config, record=True)
+    agents, _, f1, f2 = virtual.live_game(game.pair_weights(a[0], b[0], config), virtual.no_perturbation(40), config)
+    recorded_b = vehicle.VehicleState(*(x[:, 1] for x in agents))
     # a different A against the same recording: B moves exactly as recorded
-    other = virtual.against_recording(a[1], live.b, jnp.zeros((40, 3)), config)
-    np.testing.assert_array_equal(np.asarray(other.b.x), np.asarray(live.b.x))
-    assert not np.array_equal(np.asarray(other.a.x), np.asarray(live.a.x))
+    other, _, seen = virtual.virtual_game(network.unflatten(a[1], config.network), recorded_b, (f1, f2),
+                                          virtual.no_perturbation(40), config)
+    np.testing.assert_array_equal(np.asarray(seen.x), np.asarray(recorded_b.x))
+    assert not np.array_equal(np.asarray(other.x), np.asarray(agents.x[:, 0]))
 
 
 # --- prediction at switches, noise-induced turn-taking, coupling --------------------------------------------

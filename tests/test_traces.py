@@ -49,12 +49,12 @@ def test_lyapunov_traces_once():
 
 
 def test_virtual_traces_once():
-    play = counted(virtual._play, ("config", "steps"))
+    batch = counted(virtual._batch, ("config", "steps", "repeats", "targets"))
     for seed in range(3):
-        g = genomes(2, seed)
-        kicks = 0.01 * jax.random.normal(jax.random.PRNGKey(seed), (3, 20, 3))
-        shifts = jax.random.normal(jax.random.PRNGKey(seed + 10), (3, 20, 2))
-        jax.block_until_ready(play(g[0], g[1], kicks, shifts, CONFIG, 20))
+        g = genomes(4, seed)
+        keys = jax.random.split(jax.random.PRNGKey(seed), 2)
+        jax.block_until_ready(batch(g[:2], g[2:], keys, jnp.asarray([5, 10]), jnp.asarray([0.5 * seed, 1.0]),
+                                    jnp.float32(20.0), jnp.int32(2 + seed), CONFIG, 20, 2, ("trail", "senses")))
 
 
 def test_the_counter_does_fail_on_a_retrace():

@@ -1,8 +1,8 @@
 """Section 4.3 over many pairs (tt_jax.analysis.virtual.perturbation_batch): the six readings of the
 perturbation, exactness where nothing is perturbed, batching, the break summary and its statistics
-(tt_jax.analysis.stats). That A against B's unperturbed recording replays the live game exactly is
-tests/test_analysis.py's test_a_recorded_partner_replays_the_live_game_exactly (and here every batch's
-replay_max_deviation is 0)."""
+(tt_jax.analysis.stats), and the one-pair wrapper perturbation_study with the command on top of it. That A
+against B's unperturbed recording replays the live game exactly is tests/test_analysis.py's
+test_a_recorded_partner_replays_the_live_game_exactly (and here every batch's replay_max_deviation is 0)."""
 
 import json
 import math
@@ -14,6 +14,7 @@ import pytest
 
 from tt_jax.analysis import stats, virtual
 from tt_jax.cli import analysis as cli
+from tt_jax.config import ConfigError
 from tt_jax.model import game, network, vehicle
 
 from conftest import assert_refused, tiny_config
@@ -273,3 +274,45 @@ def test_the_virtual_command_takes_several_targets(tmp_path, capsys):
                    FIXTURE)
     assert_refused(lambda a: cli.main("virtual", a), [str(FIXTURE), "--target", "blip,blip"], "without repeats",
                    capsys, FIXTURE)
+
+
+def test_the_one_pair_study_and_the_command_are_the_batch_of_that_pair(tmp_path, capsys):
+    """perturbation_study (issue 21: a wrapper, no longer a second implementation) and the command give the
+    recovered / broken cases of perturbation_batch on the same pair; generation 3000 of the committed seed-0
+    export turn-takes, and at these strengths some cases break (live and virtual differ)."""
+    from tt_jax.analysis import common
+    from tt_jax.run.archive import open_run
+
+    run_dir = Path(__file__).parents[1] / "docs/runs/seed0"
+    run = open_run(run_dir)
+    a, b = common.best_pairs(run, [3000])
+    steps, times, repeats = 200, [30], 3
+    code = cli.main("virtual", [str(run_dir), "--out", str(tmp_path), "--generations", "3000", "--steps", str(steps),
+                                "--times", "30", "--repeats", str(repeats), "--strengths", "10,100", "--settle", "10"])
+    assert code == 0, capsys.readouterr().err
+    numbers = json.loads((tmp_path / "virtual.json").read_text())
+    direct = virtual.perturbation_batch(a[:1], b[:1], run.config, steps, times, [10.0, 100.0], repeats,
+                                        targets=("trail",), settle=10)
+    assert numbers["targets"] == ["trail"] and numbers["strength_unit"] == "distance"
+    assert numbers["cases"] == json.loads(json.dumps(virtual.pair_summary(direct)))
+    broke = [(r["partner"], r["strength"]) for r in numbers["cases"] if r["broken"]]
+    assert broke and len(broke) < len(numbers["cases"])  # the test compares something
+    rates = {k: float(direct[k]["recovered"].mean()) for k in virtual.PARTNERS}
+    assert numbers["summary"] == dict(cases=6, assessable_cases=6, live_recovery_rate=rates["live"],
+                                      virtual_recovery_rate=rates["virtual"])
+    assert (tmp_path / "virtual.png").exists()
+    # the wrapper itself, with the lone "senses" target's unit: kick sizes on A's inputs = distances / d0
+    study = virtual.perturbation_study(a[0], b[0], run.config, steps, times, [0.1, 1.0], repeats, target="senses",
+                                       settle=10)
+    d0 = run.config.network.distance_scale
+    direct = virtual.perturbation_batch(a[:1], b[:1], run.config, steps, times, [0.1 * d0, 1.0 * d0], repeats,
+                                        targets=("senses",), settle=10)
+    assert study["strengths"] == [0.1, 1.0] and study["strength_unit"] == "input kick"
+    for partner in virtual.PARTNERS:
+        for k, v in direct[partner].items():
+            np.testing.assert_array_equal(study[partner][k], v, err_msg=f"{partner} {k}")
+        for si in range(2):
+            np.testing.assert_array_equal(virtual.broken(study, partner, "senses", strength_index=si)[0],
+                                          virtual.broken(direct, partner, "senses", strength_index=si)[0])
+    with pytest.raises(ConfigError, match="target must be among"):
+        virtual.perturbation_study(a[0], b[0], run.config, steps, times, [1.0], 1, target="shake")

@@ -99,6 +99,9 @@ def _virtual_targets(text: str) -> str:
 
 
 def virtual(run, args):
+    """The live/virtual study of the best pair of one generation (virtual.perturbation_study, i.e.
+    perturbation_batch of that pair): every chosen target, strengths in distance units, but kick sizes on A's
+    inputs with --target senses alone."""
     from tt_jax.analysis import virtual as v
 
     gens = common.parse_generations(args.generations, run)
@@ -109,41 +112,31 @@ def virtual(run, args):
         raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
     a, b = common.best_pairs(run, gens)
     targets = list(v.TARGETS) if args.target == "all" else args.target.split(",")
-    if len(targets) > 1 or targets[0] not in ("trail", "senses"):
-        return _virtual_batch(v, run, args, gens[0], a, b, targets)
-    strengths = args.strengths if args.strengths is not None else ([0.1, 1.0, 5.0] if args.target == "trail" else [0.01, 0.03, 0.1])
-    args.strengths = strengths
-    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, strengths, args.repeats, args.seed,
-                                  args.target)
-    s = v.summary(result)
-    numbers = dict(generation=gens[0], times=args.times, strengths=args.strengths, repeats=args.repeats, summary=s,
-                   cases=result["cases"])
-    line = (f"{s['cases']} perturbations of the {args.target}: turn-taking recovers in {100 * s['live_recovery_rate']:.0f}% with the live partner, "
-            f"{100 * s['virtual_recovery_rate']:.0f}% with the recorded one (replay matches live to "
-            f"{s['virtual_replay_max_deviation']:.1e})")
-    return numbers, v.plot(result, gens[0]), line
-
-
-def _virtual_batch(v, run, args, generation, a, b, targets):
-    """The live/virtual study of one pair over several readings of the perturbation (virtual.perturbation_batch),
-    strengths in distance units for every target."""
-    args.strengths = args.strengths if args.strengths is not None else [0.1, 1.0, 10.0]
-    result = v.perturbation_batch(a[:1], b[:1], run.config, args.steps, args.times, args.strengths, args.repeats,
-                                  args.seed, targets, threshold=args.threshold, settle=args.settle, chunk=1)
+    if args.strengths is None:  # per lone target as before issue 21; distances of 0.1 to 10 for several
+        args.strengths = {"trail": [0.1, 1.0, 5.0], "senses": [0.01, 0.03, 0.1]}.get(args.target, [0.1, 1.0, 10.0])
+    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, args.strengths, args.repeats,
+                                  args.seed, targets, threshold=args.threshold, settle=args.settle)
     rows = v.pair_summary(result)
-    numbers = dict(generation=generation, times=args.times, strengths=args.strengths, repeats=args.repeats,
-                   targets=targets, threshold=args.threshold, settle=args.settle,
-                   unperturbed_switches=result["unperturbed_switches"][0], assessable=result["assessable"][0],
-                   required_switches=result["required_switches"][0],
-                   virtual_replay_max_deviation=float(result["replay_max_deviation"][0]), cases=rows)
     rate = lambda partner: [r["recovered"] for r in rows if r["partner"] == partner and r["recovered"] is not None]
     live, virtual_ = rate("live"), rate("virtual")
-    line = (f"{len(targets)} targets x {len(args.times)} times x {len(args.strengths)} strengths x {args.repeats} "
-            f"repeats: " + (f"turn-taking recovers in {100 * np.mean(live):.0f}% with the live partner, "
-                            f"{100 * np.mean(virtual_):.0f}% with the recorded one"
-                            if live else "no case to assess (too few role switches after t0 + settle)")
-            + f" (replay matches live to {result['replay_max_deviation'][0]:.1e})")
-    return numbers, v.plot_batch(result, 0, f"gen {generation}"), line
+    share = lambda rates: float(np.mean(rates)) if rates else None  # every row has --repeats cases
+    replay = float(result["replay_max_deviation"][0])
+    cases = len(targets) * len(args.times) * len(args.strengths) * args.repeats
+    numbers = dict(generation=gens[0], times=args.times, strengths=args.strengths,
+                   strength_unit=result["strength_unit"], repeats=args.repeats, targets=targets,
+                   threshold=args.threshold, settle=args.settle,
+                   summary=dict(cases=cases, assessable_cases=len(live) * args.repeats,
+                                live_recovery_rate=share(live), virtual_recovery_rate=share(virtual_)),
+                   unperturbed_switches=result["unperturbed_switches"][0], assessable=result["assessable"][0],
+                   required_switches=result["required_switches"][0], virtual_replay_max_deviation=replay, cases=rows)
+    what = (f"{cases} perturbations of the {targets[0]}" if len(targets) == 1 else
+            f"{len(targets)} targets x {len(args.times)} times x {len(args.strengths)} strengths x "
+            f"{args.repeats} repeats")
+    line = (f"{what}: " + (f"turn-taking recovers in {100 * share(live):.0f}% with the live partner, "
+                           f"{100 * share(virtual_):.0f}% with the recorded one"
+                           if live else "no case to assess (too few role switches after t0 + settle)")
+            + f" (replay matches live to {replay:.1e})")
+    return numbers, v.plot_batch(result, 0, f"gen {gens[0]}"), line
 
 
 def coupling(run, args):
@@ -245,13 +238,14 @@ ANALYSES = {
                                                "with other or several targets distance units for all (senses: "
                                                "kicks of strength / distance_scale; default 0.1,1,10)"),
                            p.add_argument("--repeats", type=positive_int, default=16,
-                                          help="random kick directions per time and strength (default 16)"),
+                                          help="random kick directions per time, the same for every strength and "
+                                               "target (default 16)"),
                            p.add_argument("--threshold", type=non_negative_float, default=20.0,
                                           help="departure of A's trail (distance units) that counts as "
-                                               "divergence, with other or several targets (default 20)"),
+                                               "divergence (default 20)"),
                            p.add_argument("--settle", type=non_negative_int, default=100,
                                           help="steps after the kick before role switches count towards "
-                                               "recovery, with other or several targets (default 100)"))),
+                                               "recovery (default 100)"))),
     "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",
                  lambda p: (p.add_argument("--generations-b", default=None,
                                            help="B's generations (default: as --generations)"),
@@ -422,6 +416,8 @@ def structures_main(argv=None) -> int:
         result = structures.compare(runs, args.generations, args.self_generations, args.steps)
         result["options"] = options_record(args)
         paths = common.write_results(args.out, "structures", result, structures.plot(result))
+        (args.out / "structures.md").write_text(structures.markdown(result))
+        paths.append(args.out / "structures.md")
         for name, group in result["structures"].items():
             print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "
                   f"{np.median([r['genotypic']['within'] for r in group['runs']]):.2f}, behavioural "
