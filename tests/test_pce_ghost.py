@@ -48,3 +48,29 @@ def test_the_ghost_moves_as_recorded_whatever_the_live_agent_does(cs2):
 @pytest.mark.parametrize("shifts", ["a,b", "-5", "nan"])
 def test_the_command_refuses_bad_shifts(tmp_path, capsys, shifts):
     assert_refused(ghost_main, ["--shifts", shifts, "--out", str(tmp_path / "g.json")], "--shifts", capsys, tmp_path)
+
+
+def test_the_command_takes_engine_runs_with_the_seed_as_the_unit(tmp_path, capsys):
+    import json
+    from pathlib import Path
+
+    from tt_jax import tasks
+    from tt_jax.run.evolve import evolve
+
+    config = tasks.config_from_dict({"task": "perceptual_crossing",
+                                     "pce": {"agent": {"num_neurons": 1}, "trials": {"num_steps": 80, "num_trials": 2}},
+                                     "ga": {"population": 4, "elites": 2, "generations": 2}})
+    runs = []
+    for seed in (0, 1):
+        runs.append(tmp_path / f"seed{seed}")
+        evolve(runs[-1], config=config, seed=seed)
+    out = tmp_path / "ghost.json"
+    assert ghost_main(["--runs", *map(str, runs), "--shifts", "0,10", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert [r["pairs"] for r in result["runs"]] == [2, 2]  # each run's E elite pairs
+    level = result["seed_level"]["10"]
+    assert level["seeds"] == 2 and level["verdict"] == "not tested"  # fewer than 3 seeds
+    assert "0" not in result["seed_level"]  # shift 0 is the check, not a measurement
+    turn_taking = Path(__file__).parent / "fixtures" / "archive_two_populations"
+    assert_refused(ghost_main, ["--runs", str(turn_taking), "--out", str(tmp_path / "g2.json")],
+                   "is not a perceptual crossing run", capsys, tmp_path)

@@ -1,6 +1,9 @@
-"""`scripts/pce_ghost.py [FIXTURE_DIR]`: the ghost study (`tt_jax.pce.ghost`) on every pair of the PCE
-toolkit's published runs: the live agent's start displaced by each --shifts, against its live partner and
-against the partner's ghost (its recorded trail)."""
+"""`scripts/pce_ghost.py [FIXTURE_DIR]` or `scripts/pce_ghost.py --runs RUN...`: the ghost study
+(`tt_jax.pce.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE runs
+(one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
+partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
+n runs whose best pair overlaps its live partner more than the ghost, the sign test and the verdict word
+(tt_jax.analysis.verdicts.RULE)."""
 
 from __future__ import annotations
 
@@ -64,12 +67,18 @@ def main(argv=None) -> int:
                    help="displacements of the live agent's start, ring units (default 0,5,20,75; 0 checks that "
                         "an unchanged ghost game is the live game)")
     p.add_argument("--ghost", type=int, choices=(0, 1), default=1, help="which agent is the ghost (default 1)")
+    p.add_argument("--runs", type=Path, nargs="+", default=None, metavar="RUN",
+                   help="tt-jax PCE run folders or exports (scripts/evolve.py --config configs/pce_cs2.json) instead "
+                        "of the published runs: each run's elite pairs at its last generation")
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
     args = p.parse_args(argv)
 
     def body() -> int:
+        if args.runs is not None and args.fixtures is not None:
+            raise ConfigError("give either a fixture folder or --runs, not both")
         named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
-        runs = pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR)
+        runs = (engine_runs(args.runs) if args.runs is not None else
+                pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR))
         if not args.out.parent.is_dir():
             raise ConfigError(f"no folder {args.out.parent} for --out")
         results = []
@@ -85,9 +94,12 @@ def main(argv=None) -> int:
         best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
                                    for r in results) for k, s in enumerate(args.shifts)}
         args.out.write_text(json.dumps({
-            "command": f"python scripts/pce_ghost.py --shifts {','.join(f'{s:g}' for s in args.shifts)} "
+            "command": "python scripts/pce_ghost.py " + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
+                       + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
                        f"--ghost {args.ghost} --out {args.out}",
-            "fixtures": str(named), "ghost_agent": args.ghost, "runs": results,
+            "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
+            "ghost_agent": args.ghost, "runs": results,
+            "seed_level": seed_level(results, args.shifts),
             "runs_with_median_pair_above_with_live_partner": runs_losing,
             "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing, "n_runs": len(results)},
             indent=1) + "\n")
@@ -95,3 +107,41 @@ def main(argv=None) -> int:
         return 0
 
     return guarded("pce_ghost.py", body)
+
+
+def engine_runs(paths):
+    """tt-jax PCE runs as `pubdata.PublishedRun` records: each run's E elite pairs (A_i, B_i) at its last
+    generation, with their archived fitness standing for the recorded performance (the best pair first)."""
+    from tt_jax.pce.config import PCEConfig
+    from tt_jax.pce.pubdata import PublishedRun
+    from tt_jax.run.archive import ArchiveError, open_run
+
+    out = []
+    for path in paths:
+        run = open_run(path)
+        if not isinstance(run.config, PCEConfig):
+            raise ArchiveError(f"{path} is not a perceptual crossing run; pass runs made with a PCE config")
+        if run.config.ga.structure != "same_genome":
+            raise ArchiveError(f"{path}: only same_genome runs have their elite pairs archived as pairs")
+        g = int(run.generations[-1])
+        a, b = run.elites(g)
+        out.append(PublishedRun(f"{path} (seed {run.seed}, generation {g})", run.config.pce, a, b,
+                                run.fitness(g)[0][: len(a)]))
+    return out
+
+
+def seed_level(results, shifts) -> dict:
+    """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost; k of n
+    runs above 0, the one-sided binomial test and the verdict word of the project's rule."""
+    from tt_jax.analysis import verdicts
+
+    out = {}
+    for k, shift in enumerate(shifts):
+        if shift == 0:
+            continue
+        effects = {r["run"]: r["shifts"][k]["best_pair_overlap_live"] - r["shifts"][k]["best_pair_overlap_ghost"]
+                   for r in results}
+        test = verdicts.across_seeds(effects, 1)
+        out[f"{shift:g}"] = dict(effects=effects, **test,
+                                 verdict=verdicts.verdict(test["k"], test["n"], test["seeds"], test["sign_test_p"]))
+    return out
