@@ -1,6 +1,7 @@
 """The numbers of a run's report, as plain JSON-ready values: the per-generation history, the analyses found in
 the run's analysis folder, and the best pair's game of each chosen generation, replayed noise-free and with the
-evolution's noise in one vmapped call."""
+evolution's noise in one vmapped call. `collect` dispatches on the run's task: a perceptual crossing run's games
+are its best pairs' trials on the ring (`tt_jax.report.ring`)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from tt_jax import tasks
 from tt_jax.analysis import common
 from tt_jax.batch import replay
 from tt_jax.model import fitness
+from tt_jax.pce import trace
+from tt_jax.report import ring
 
 # Fixed-point scales of what the page stores: positions to 0.1 distance units, headings to 1 mrad, prediction
 # errors (0 to 3: three inputs in [0, 1]) to 0.001. Whole numbers, delta-coded where they change slowly,
@@ -33,13 +37,14 @@ def rounded(values, digits: int = 4) -> list:
     return [float(f"{v:.{digits}g}") if np.isfinite(v) else None for v in np.asarray(values, np.float64)]
 
 
-def history(run) -> dict:
-    """The overview's curves: generation numbers and, per plot, its series from metrics.jsonl."""
+def history(run, plots_of: dict = HISTORY_PLOTS) -> dict:
+    """The overview's curves: generation numbers and, per plot of `plots_of` (title: columns), its series from
+    metrics.jsonl."""
     h = run.history()
     columns = [k for k in h if k != "generation" and np.issubdtype(np.asarray(h[k]).dtype, np.number)]
     # A column that never changes (e.g. a constant mutation sigma) is one number, not a plot.
     constant = {c: float(h[c][0]) for c in columns if len(h[c]) and np.all(h[c] == h[c][0])}
-    plots = {title: [c for c in names if c in h] for title, names in HISTORY_PLOTS.items()}
+    plots = {title: [c for c in names if c in h] for title, names in plots_of.items()}
     grouped = {c for names in plots.values() for c in names}
     plots.update({c.replace("_", " "): [c] for c in columns if c not in grouped and c not in constant})
     return dict(generation=np.asarray(h.get("generation", [])).tolist(), constant=constant,
@@ -181,9 +186,19 @@ def labels(panels) -> dict:
     return {str(g): l for p in panels if p["kind"] == "labels" for g, l in zip(p["x"], p["labels"])}
 
 
-def collect(run, generations, steps: int, noise_seed: int, analysis_folder: Path) -> dict:
-    """Everything the page shows."""
+def collect(run, generations, steps: int, noise_seed: int, analysis_folder: Path, trials=None) -> dict:
+    """Everything the page shows, by the run's task: a turn-taking run's games of `steps` steps (noisy ones with
+    `noise_seed`); a perceptual crossing run's best pairs' `trials` (trial numbers; None: trace.trial_indices'
+    default), which play as long as its config says."""
     panels, notes = analyses(analysis_folder)
+    if tasks.of(run.config) is tasks.PERCEPTUAL_CROSSING:
+        chosen = trace.trial_indices(None, run.config.pce) if trials is None else list(trials)
+        return dict(task=run.config.task,
+                    run=dict(path=str(run.path), seed=run.seed, generations=len(run.generations),
+                             analysis=str(analysis_folder)),
+                    scales=dict(position=ring.POSITION_SCALE), game=ring.settings(run.config),
+                    history=history(run, ring.HISTORY_PLOTS), panels=panels, notes=notes,
+                    games=ring.games(run, generations, chosen))
     g, v = run.config.game, run.config.vehicle
     return dict(
         run=dict(path=str(run.path), seed=run.seed, generations=len(run.generations), analysis=str(analysis_folder)),

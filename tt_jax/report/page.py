@@ -1,6 +1,7 @@
 """The report's single HTML file: the page template, its style and script (package data of tt_jax.report) and
 the numbers as zlib-compressed JSON in base64, inline. The browser inflates them with its own
-DecompressionStream, so nothing is fetched and the file works from disk, offline."""
+DecompressionStream, so nothing is fetched and the file works from disk, offline. Each task has its page
+(`PAGES`): a perceptual crossing run's is the ring player (ring.html, ring.js)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,23 @@ from tt_jax.analysis.common import to_jsonable
 from tt_jax.report import data
 
 
+# Where player.js's games begin: the ring page takes the part before (its helpers and plots) so that both pages'
+# overviews are drawn by one code, while the turn-taking page stays player.js whole, byte for byte.
+GAMES_SECTION = "\n// ---- the games "
+PLOTS = "player.js:plots"  # the part of player.js before GAMES_SECTION
+
+# Each task's page: (template, style sheets, scripts); each list is joined in order into the one file.
+PAGES = {
+    "turn_taking": ("report.html", ("report.css",), ("player.js",)),
+    "perceptual_crossing": ("ring.html", ("report.css", "ring.css"), (PLOTS, "ring.js")),
+}
+
+
 def resource(name: str) -> str:
+    if name == PLOTS:
+        script = resource("player.js")
+        assert script.count(GAMES_SECTION) == 1, f"player.js has no single {GAMES_SECTION.strip()!r} section"
+        return script.partition(GAMES_SECTION)[0] + "\n"
     return resources.files("tt_jax.report").joinpath(name).read_text(encoding="utf-8")
 
 
@@ -36,17 +53,22 @@ def data_block(page_text: str) -> str:
 
 
 def page(numbers: dict, title: str) -> str:
-    script = resource("player.js")
+    """The page of the numbers' task (a turn-taking run's numbers name none: they are as they always were)."""
+    template, styles, scripts = PAGES[numbers.get("task", "turn_taking")]
+    script = "".join(map(resource, scripts))
     assert "</script" not in script.lower()  # would end the inline script early
-    values = dict(title=html.escape(title), style=resource("report.css"), script=script, data=pack(numbers))
+    values = dict(title=html.escape(title), style="".join(map(resource, styles)), script=script, data=pack(numbers))
     # One pass over the template only: what is put in is never scanned again.
-    return re.sub(r"\{\{(\w+)\}\}", lambda m: values[m.group(1)], resource("report.html"))
+    return re.sub(r"\{\{(\w+)\}\}", lambda m: values[m.group(1)], resource(template))
 
 
-def build(run, generations, steps: int, noise_seed: int, analysis_folder: Path, title: str) -> tuple[str, dict]:
-    """(the page's text, what went into it: generations, panels, notes, build seconds)."""
+def build(run, generations, steps: int, noise_seed: int, analysis_folder: Path, title: str,
+          trials=None) -> tuple[str, dict]:
+    """(the page's text, what went into it: generations, panels, notes, build seconds); `trials`: a perceptual
+    crossing run's trials to show (data.collect)."""
     start = time.perf_counter()
-    numbers = data.collect(run, generations, steps, noise_seed, analysis_folder)
+    numbers = data.collect(run, generations, steps, noise_seed, analysis_folder, trials)
     text = page(numbers, title)
-    return text, dict(generations=len(generations), steps=steps, panels=len(numbers["panels"]), notes=numbers["notes"],
-                      seconds=time.perf_counter() - start)
+    games = numbers["games"]
+    return text, dict(generations=len(generations), steps=games["steps"], trials=games.get("trials"),
+                      panels=len(numbers["panels"]), notes=numbers["notes"], seconds=time.perf_counter() - start)
