@@ -1,5 +1,7 @@
 import hashlib
+import os
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -58,3 +60,24 @@ def assert_refused(main, argv, words: str, capsys, *watched: Path) -> None:
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (argv, err)
     assert words in err, (argv, err)
     assert [snapshot(w) for w in watched] == before, argv
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Headless Debian chromium driven by playwright, installed with apt-get where missing and possible: one for
+    the whole session, shared by every page test (playwright's sync API runs one at a time in a process)."""
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extras")
+    if not CHROMIUM.exists() and shutil.which("apt-get") and os.geteuid() == 0:
+        install = ["apt-get", "install", "-y", "-q", "chromium"]
+        if subprocess.run(install, capture_output=True).returncode != 0:  # no package lists yet on a fresh machine
+            subprocess.run(["apt-get", "update", "-q"], capture_output=True)
+            subprocess.run(install, capture_output=True)
+    if not CHROMIUM.exists():
+        pytest.skip(f"no {CHROMIUM}, and it could not be installed (needs root and apt-get: apt-get install chromium)")
+    with sync_api.sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=str(CHROMIUM))
+        yield chromium
+        chromium.close()

@@ -144,23 +144,6 @@ def test_bad_inputs(run_folder, tmp_path, capsys):
 
 # --- the page, in a browser --------------------------------------------------------------------------------
 
-@pytest.fixture(scope="session")
-def browser():
-    """Headless Debian chromium driven by playwright; installed with apt-get where missing and possible."""
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extras")
-    if not CHROMIUM.exists() and shutil.which("apt-get") and os.geteuid() == 0:
-        install = ["apt-get", "install", "-y", "-q", "chromium"]
-        if subprocess.run(install, capture_output=True).returncode != 0:  # no package lists yet on a fresh machine
-            subprocess.run(["apt-get", "update", "-q"], capture_output=True)
-            subprocess.run(install, capture_output=True)
-    if not CHROMIUM.exists():
-        pytest.skip(f"no {CHROMIUM}, and it could not be installed (needs root and apt-get: apt-get install chromium)")
-    with sync_api.sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=str(CHROMIUM))
-        yield chromium
-        chromium.close()
-
-
 @pytest.fixture
 def report_page(browser, run_folder):
     """The report opened from disk; the test's last line checks `errors` (script errors and console errors)."""

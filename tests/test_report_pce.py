@@ -167,21 +167,17 @@ def test_bad_inputs(run_folder, tmp_path, capsys):
 # --- the page, in a browser --------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def ring_page(run_folder):
-    """The report opened from disk in headless Chromium; the test's last line checks `errors`."""
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extras")
-    if not CHROMIUM.exists():
-        pytest.skip(f"no {CHROMIUM} (tests/test_report.py's browser fixture says how it is installed)")
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM))
-        tab = browser.new_page(viewport={"width": 1300, "height": 1000})
-        errors = []
-        tab.on("pageerror", lambda err: errors.append(str(err)))
-        tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
-        tab.goto((run_folder / "report.html").resolve().as_uri())
-        tab.wait_for_selector("body[data-ready]", timeout=30_000)
-        yield tab, errors
-        browser.close()
+def ring_page(browser, run_folder):
+    """The report opened from disk in the session's headless Chromium (tests/conftest.py); the test's last line
+    checks `errors`."""
+    tab = browser.new_page(viewport={"width": 1300, "height": 1000})
+    errors = []
+    tab.on("pageerror", lambda err: errors.append(str(err)))
+    tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
+    tab.goto((run_folder / "report.html").resolve().as_uri())
+    tab.wait_for_selector("body[data-ready]", timeout=30_000)
+    yield tab, errors
+    tab.close()
 
 
 def picture(tab) -> str:
