@@ -35,6 +35,8 @@ def test_windows_count_turn_taking_and_prediction_of_the_sampled_pairs():
     assert every[0]["median_skill_a"] == skill
     assert [r["both"] for r in every] == [float(r["turn_taking"] and r["both_predict"]) for r in every]
     assert calibration.meets_target(every, last_generations=2) == (np.mean([r["both"] for r in every[-2:]]) >= 0.5)
+    # a run extended past its screening length scores as it was screened: its first generations only
+    assert calibration.score_windows(PairsAsRun(), window=1, every=1, steps=1000, batch=4, generations=4) == every[:4]
 
 
 def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_one(tmp_path, capsys):
@@ -50,6 +52,12 @@ def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_on
     result = json.loads((tmp_path / "out" / "sweep_windows.json").read_text())
     assert [r["variant"] for r in result["runs"]] == ["variant_a"] and len(result["runs"][0]["windows"]) == 3
     assert (tmp_path / "out" / "sweep_windows.png").exists()
+    assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "cut"), "--window", "2", "--every", "1",
+                                  "--steps", "30", "--generations", "4"]) == 0
+    cut = json.loads((tmp_path / "cut" / "sweep_windows.json").read_text())
+    assert cut["runs"][0]["generations"] == 4 and cut["runs"][0]["windows"] == result["runs"][0]["windows"][:2]
     capsys.readouterr()
+    assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "long"), "--generations", "99"]) == 2
+    assert "has 6 of the 99 generations asked" in capsys.readouterr().err and not (tmp_path / "long").exists()
     assert main("sweep_windows", [str(tmp_path / "none"), "--out", str(tmp_path / "out")]) == 2
     assert "no sweep folder" in capsys.readouterr().err

@@ -107,13 +107,19 @@ def markdown_table(results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
-def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250) -> list[dict]:
+def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250,
+                  generations: int | None = None) -> list[dict]:
     """Turn-taking against prediction over a run (issue 20): for every `window` generations [w - window, w), the
     best pairs of every `every`-th generation, each in its noise-free game of `steps` steps: the fraction that take
     turns (`targets.takes_turns`), the fraction in which both agents beat persistence (skill > 0,
     `prediction.skill`), and the fraction doing both; with the median skills. Windows end at window, 2 window, ...
-    up to the run's last generation + 1."""
+    up to the run's last generation + 1, or up to `generations` (a run extended past its screening length scores
+    as it was screened)."""
     last = int(run.generations[-1]) + 1
+    if generations is not None:
+        if generations > last:
+            raise ValueError(f"the run has {last} generations, fewer than the {generations} asked")
+        last = generations
     gens = [g for g in range(0, last, every)]
     a, b = common.best_pairs(run, gens)
     switches, share, skill_a, skill_b = (np.empty(len(gens)) for _ in range(4))

@@ -66,6 +66,9 @@ def windows_main(argv=None) -> int:
     p.add_argument("--window", type=positive_int, default=500, help="generations per window (default 500)")
     p.add_argument("--every", type=positive_int, default=10, help="sample every K-th generation (default 10)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--generations", type=positive_int, default=None,
+                   help="score each run's first N generations only, e.g. 5000 to score a sweep at its screening "
+                        "length after some runs were extended (default: every generation of each run)")
     args = p.parse_args(argv)
 
     def body() -> int:
@@ -75,14 +78,21 @@ def windows_main(argv=None) -> int:
         if not runs:
             raise ConfigError(f"{args.sweep_out} holds no run folders VARIANT/seed<N>")
         result = dict(options=dict(window=args.window, every=args.every, steps=args.steps), runs=[])
+        if args.generations is not None:
+            result["options"]["generations"] = args.generations
         for path in runs:
             run = archive.open_run(path)
-            rows = calibration.score_windows(run, args.window, args.every, args.steps)
+            have = int(run.generations[-1]) + 1
+            if args.generations is not None and have < args.generations:
+                raise ConfigError(f"{path} has {have} of the {args.generations} generations asked; finish it with "
+                                  f"scripts/calibrate.py, or leave it out of {args.sweep_out}")
+            rows = calibration.score_windows(run, args.window, args.every, args.steps, generations=args.generations)
+            scored = args.generations or have
             result["runs"].append(dict(variant=path.parent.name, seed=run.seed, run=str(path),
-                                       generations=int(run.generations[-1]) + 1, windows=rows,
+                                       generations=scored, windows=rows,
                                        meets_target=calibration.meets_target(rows)))
             late = rows[-4:]
-            print(f"{path.parent.name} seed {run.seed}: {int(run.generations[-1]) + 1} generations; last 2,000: "
+            print(f"{path.parent.name} seed {run.seed}: {scored} generations; last 2,000: "
                   f"turn-taking {sum(r['turn_taking'] for r in late) / len(late):.2f}, both predict "
                   f"{sum(r['both_predict'] for r in late) / len(late):.2f}, both "
                   f"{sum(r['both'] for r in late) / len(late):.2f}", flush=True)
