@@ -61,3 +61,31 @@ def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_on
     assert "has 6 of the 99 generations asked" in capsys.readouterr().err and not (tmp_path / "long").exists()
     assert main("sweep_windows", [str(tmp_path / "none"), "--out", str(tmp_path / "out")]) == 2
     assert "no sweep folder" in capsys.readouterr().err
+
+
+def test_the_wrap_share_is_the_error_at_the_bearings_jumps():
+    T = 12
+    targets = np.full((T, 3), 0.5)
+    targets[:, 0] = np.linspace(0.90, 0.99, T)
+    targets[7:, 0] -= 0.95  # the bearing wraps between steps 6 and 7: y1 jumps from ~0.96 to ~0.02
+    # entry t of a prediction series is scored against entry t of the targets (both from step 2: prediction.scored)
+    unchanged = np.roll(targets, 1, axis=0)  # predicting "no change": persistence itself
+    share = prediction.wrap_error_share(unchanged, targets)
+    truth, now = targets[2:, 0], targets[1:-1, 0]
+    expected = (truth[5] - now[5]) ** 2 / np.sum((truth - now) ** 2)  # the scored step whose target is step 7
+    assert share["steps"] == 1 / (T - 2) and np.isclose(share["persistence"], expected) and share["persistence"] > 0.99
+    assert np.isclose(share["agent"], share["persistence"])  # the same forecast, the same share
+    assert prediction.wrap_error_share(targets, targets)["agent"] == 0.0  # a perfect predictor errs nowhere
+
+
+def test_the_late_pairs_are_split_by_turn_taking():
+    gens = np.arange(0, 100, 10)
+    takes = gens % 20 == 0
+    samples = dict(generation=gens, last=100, takes_turns=takes,
+                   **{f"neuron_skill_{w}": np.where(takes[:, None], [0.1, 0.2, 0.3], [-1.0, -2.0, -3.0]) for w in "ab"},
+                   **{f"wrap_share_{w}": np.where(takes, 0.6, 0.1) for w in "ab"},
+                   **{f"wrap_share_persistence_{w}": np.where(takes, 0.9, 0.2) for w in "ab"})
+    late = calibration.late_by_turn_taking(samples, last_generations=50)  # generations 50-90: 60 and 80 take turns
+    assert late["turn_taking"]["pairs"] == 2 and late["not_turn_taking"]["pairs"] == 3
+    assert late["turn_taking"]["median_neuron_skill_a"] == [0.1, 0.2, 0.3]
+    assert late["not_turn_taking"]["median_wrap_share_persistence_b"] == 0.2

@@ -107,48 +107,83 @@ def markdown_table(results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
-def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250,
-                  generations: int | None = None) -> list[dict]:
-    """Turn-taking against prediction over a run (issue 20): for every `window` generations [w - window, w), the
-    best pairs of every `every`-th generation, each in its noise-free game of `steps` steps: the fraction that take
-    turns (`targets.takes_turns`), the fraction in which both agents beat persistence (skill > 0,
-    `prediction.skill`), and the fraction doing both; with the median skills. Windows end at window, 2 window, ...
-    up to the run's last generation + 1, or up to `generations` (a run extended past its screening length scores
-    as it was screened)."""
+def sample_best_pairs(run, every: int = 10, steps: int = 1000, batch: int = 250,
+                      generations: int | None = None) -> dict:
+    """The best pair of every `every`-th generation of a run (up to `generations`, default all), each in its
+    noise-free game of `steps` steps: per sampled generation [n], whether it takes turns (`targets.takes_turns`),
+    each agent's skill against persistence over the three inputs (`prediction.skill`) and per input [n, 3], and
+    the share of each agent's error at the bearing's wrap (`prediction.wrap_error_share`)."""
     last = int(run.generations[-1]) + 1
     if generations is not None:
         if generations > last:
             raise ValueError(f"the run has {last} generations, fewer than the {generations} asked")
         last = generations
-    gens = [g for g in range(0, last, every)]
-    a, b = common.best_pairs(run, gens)
-    switches, share, skill_a, skill_b = (np.empty(len(gens)) for _ in range(4))
-    for start in range(0, len(gens), batch):
-        idx = np.arange(start, min(start + batch, len(gens)))
+    gens = np.arange(0, last, every)
+    a, b = common.best_pairs(run, gens.tolist())
+    n = len(gens)
+    out = dict(generation=gens, switches=np.empty(n), share=np.empty(n))
+    for who in ("a", "b"):
+        out.update({f"skill_{who}": np.empty(n), f"neuron_skill_{who}": np.empty((n, 3)),
+                    f"wrap_share_{who}": np.empty(n), f"wrap_share_persistence_{who}": np.empty(n)})
+    for start in range(0, n, batch):
+        idx = np.arange(start, min(start + batch, n))
         pad = np.concatenate([idx, np.repeat(idx[-1:], batch - len(idx))])  # one compiled shape
         keys = jax.random.split(jax.random.PRNGKey(0), batch)
         trace = replay.play_pairs(a[pad], b[pad], keys, np.zeros(batch, np.float32), run.config, steps, record=True)
         stats = replay.pair_statistics(trace, run.config)
-        n = len(idx)
-        switches[idx], share[idx] = stats.switches[:n], stats.turn_share_a[:n]
-        for who, out in (("a", skill_a), ("b", skill_b)):
-            s = prediction.skill(np.asarray(getattr(trace, f"prediction_{who}"))[:n],
-                                 np.asarray(getattr(trace, f"inputs_{who}"))[:n])
-            out[idx] = s["persistence"]["all"]
-    takes = targets.takes_turns(switches, share)
-    predicts = np.minimum(skill_a, skill_b) > 0
+        k = len(idx)
+        out["switches"][idx], out["share"][idx] = stats.switches[:k], stats.turn_share_a[:k]
+        for who in ("a", "b"):
+            predicted = np.asarray(getattr(trace, f"prediction_{who}"))[:k]
+            inputs = np.asarray(getattr(trace, f"inputs_{who}"))[:k]
+            s = prediction.skill(predicted, inputs)["persistence"]
+            out[f"skill_{who}"][idx], out[f"neuron_skill_{who}"][idx] = s["all"], s["per_neuron"]
+            wrap = prediction.wrap_error_share(predicted, inputs)
+            out[f"wrap_share_{who}"][idx], out[f"wrap_share_persistence_{who}"][idx] = wrap["agent"], wrap["persistence"]
+    out["takes_turns"] = targets.takes_turns(out["switches"], out["share"])
+    out["both_predict"] = np.minimum(out["skill_a"], out["skill_b"]) > 0
+    out["last"] = last
+    return out
+
+
+def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250,
+                  generations: int | None = None, samples: dict | None = None) -> list[dict]:
+    """Turn-taking against prediction over a run (issue 20): for every `window` generations [w - window, w), the
+    best pairs of every `every`-th generation (`sample_best_pairs`, or `samples` already made by it): the fraction
+    that take turns noise-free, the fraction in which both agents beat persistence (skill > 0), and the fraction
+    doing both; with the median skills. Windows end at window, 2 window, ... up to the run's last generation + 1,
+    or up to `generations` (a run extended past its screening length scores as it was screened)."""
+    s = samples if samples is not None else sample_best_pairs(run, every, steps, batch, generations)
+    g, takes, predicts = s["generation"], s["takes_turns"], s["both_predict"]
     rows = []
-    g = np.asarray(gens)
-    for end in range(window, last + 1, window):
+    for end in range(window, s["last"] + 1, window):
         inside = (g >= end - window) & (g < end)
         if not inside.any():
             continue
         rows.append(dict(end=end, pairs=int(inside.sum()), turn_taking=float(takes[inside].mean()),
                          both_predict=float(predicts[inside].mean()),
                          both=float((takes & predicts)[inside].mean()),
-                         median_skill_a=float(np.median(skill_a[inside])),
-                         median_skill_b=float(np.median(skill_b[inside]))))
+                         median_skill_a=float(np.median(s["skill_a"][inside])),
+                         median_skill_b=float(np.median(s["skill_b"][inside]))))
     return rows
+
+
+def late_by_turn_taking(samples: dict, last_generations: int = 2000) -> dict:
+    """The explanation the issue asks for, measured on one run's sampled best pairs of its last
+    `last_generations` generations, split into those that take turns and those that do not: how many, their
+    median skill per input neuron (y₁ bearing, y₂ distance, y₃ heading; agents A and B), and the median share of
+    their error that falls at the bearing's wrap, the agents' and persistence's."""
+    late = samples["generation"] >= samples["last"] - last_generations
+    out = {}
+    for name, group in (("turn_taking", late & samples["takes_turns"]), ("not_turn_taking", late & ~samples["takes_turns"])):
+        row = dict(pairs=int(group.sum()))
+        if group.any():
+            for who in ("a", "b"):
+                row[f"median_neuron_skill_{who}"] = np.median(samples[f"neuron_skill_{who}"][group], axis=0).tolist()
+                row[f"median_wrap_share_{who}"] = float(np.median(samples[f"wrap_share_{who}"][group]))
+                row[f"median_wrap_share_persistence_{who}"] = float(np.median(samples[f"wrap_share_persistence_{who}"][group]))
+        out[name] = row
+    return out
 
 
 def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> bool:

@@ -52,6 +52,19 @@ def skill(predictions, targets) -> dict:
     return out
 
 
+def wrap_error_share(predictions, targets, jump: float = 0.5) -> dict:
+    """How much of the error falls at the bearing's wrap: the steps whose target bearing y₁(t+1) is more than
+    `jump` from y₁(t) (y₁ = ½ + β/2π jumps by about 1 where β wraps; a change of half a turn in one step
+    otherwise needs a partner passing within a few units). Per game [...]: the fraction of scored steps that wrap, and the share of the agent's and of
+    persistence's squared error (three neurons summed) that falls on them."""
+    truth, now = scored(targets), baseline_forecasts(targets)["persistence"]
+    wrap = np.abs(truth[..., 0] - now[..., 0]) > jump
+    agent = np.sum((scored(predictions) - truth) ** 2, axis=-1)
+    persist = np.sum((now - truth) ** 2, axis=-1)
+    share = lambda e: np.sum(e * wrap, axis=-1) / np.maximum(np.sum(e, axis=-1), 1e-30)
+    return dict(steps=wrap.mean(axis=-1), agent=share(agent), persistence=share(persist))
+
+
 def persistence_error(targets) -> np.ndarray:
     """The per-step squared error of the persistence forecast summed over the three neurons, like P(t):
     [..., T] (steps 0 and 1 set to the mean of the rest, so that they weigh nothing in a switch ratio)."""

@@ -86,10 +86,12 @@ def windows_main(argv=None) -> int:
             if args.generations is not None and have < args.generations:
                 raise ConfigError(f"{path} has {have} of the {args.generations} generations asked; finish it with "
                                   f"scripts/calibrate.py, or leave it out of {args.sweep_out}")
-            rows = calibration.score_windows(run, args.window, args.every, args.steps, generations=args.generations)
+            samples = calibration.sample_best_pairs(run, args.every, args.steps, generations=args.generations)
+            rows = calibration.score_windows(run, args.window, samples=samples)
             scored = args.generations or have
             result["runs"].append(dict(variant=path.parent.name, seed=run.seed, run=str(path),
                                        generations=scored, windows=rows,
+                                       late=calibration.late_by_turn_taking(samples),
                                        meets_target=calibration.meets_target(rows)))
             late = rows[-4:]
             print(f"{path.parent.name} seed {run.seed}: {scored} generations; last 2,000: "
