@@ -22,7 +22,7 @@ from tt_jax.report import data, page
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
 
-from conftest import assert_refused, tiny_config
+from conftest import assert_refused, opened_report, stat, tiny_config
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
@@ -146,15 +146,8 @@ def test_bad_inputs(run_folder, tmp_path, capsys):
 
 @pytest.fixture
 def report_page(browser, run_folder):
-    """The report opened from disk; the test's last line checks `errors` (script errors and console errors)."""
-    tab = browser.new_page(viewport={"width": 1300, "height": 1000})
-    errors = []
-    tab.on("pageerror", lambda err: errors.append(str(err)))
-    tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
-    tab.goto((run_folder / "report.html").resolve().as_uri())
-    tab.wait_for_selector("body[data-ready]", timeout=30_000)
-    yield tab, errors
-    tab.close()
+    with opened_report(browser, run_folder) as opened:
+        yield opened
 
 
 def arena(tab) -> str:
@@ -163,10 +156,6 @@ def arena(tab) -> str:
 
 def seek(tab, step: int):
     tab.fill("#time", str(step))
-
-
-def stat(tab, name: str) -> float:
-    return float(tab.get_attribute(f"#stat-{name}", "data-value"))
 
 
 @pytest.mark.slow

@@ -19,7 +19,7 @@ from tt_jax.report import page, ring
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
 
-from conftest import assert_refused
+from conftest import assert_refused, opened_report, stat
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
@@ -168,24 +168,12 @@ def test_bad_inputs(run_folder, tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def ring_page(browser, run_folder):
-    """The report opened from disk in the session's headless Chromium (tests/conftest.py); the test's last line
-    checks `errors`."""
-    tab = browser.new_page(viewport={"width": 1300, "height": 1000})
-    errors = []
-    tab.on("pageerror", lambda err: errors.append(str(err)))
-    tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
-    tab.goto((run_folder / "report.html").resolve().as_uri())
-    tab.wait_for_selector("body[data-ready]", timeout=30_000)
-    yield tab, errors
-    tab.close()
+    with opened_report(browser, run_folder) as opened:
+        yield opened
 
 
 def picture(tab) -> str:
     return hashlib.sha256(tab.evaluate("document.getElementById('ring').toDataURL()").encode()).hexdigest()
-
-
-def stat(tab, name: str) -> float:
-    return float(tab.get_attribute(f"#stat-{name}", "data-value"))
 
 
 @pytest.mark.slow

@@ -186,6 +186,58 @@ function tablePanel(parent, spec) {
   for (const [k, v] of spec.rows) { const tr = el("tr", {}, t); el("td", {}, tr, k); el("td", {}, tr, v); }
 }
 
+// ---- the page (both tasks' pages draw it with this code; each passes its own player) ------------------------
+
+async function loadData() {
+  const text = document.getElementById("report-data").textContent.trim();
+  const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
+  return JSON.parse(await new Response(stream).text());
+}
+
+// The overview, the analyses and the notes, then the task's player: makePlayer(data, onGeneration). `describe`
+// ((data, constant) -> text, constant the settings that never changed) is the line under the title, `noAnalysis`
+// (data -> text) the hint when no analysis was found.
+async function showReport(describe, noAnalysis, makePlayer) {
+  const data = await loadData();
+  const run = data.run, games = data.games;
+  const constant = Object.entries(data.history.constant).map(([k, v]) => `${k} ${fmt(v)}`);
+  document.getElementById("meta").textContent = describe(data, constant.length ? `throughout: ${constant.join(", ")} · ` : "");
+  const markers = [];
+  const gens = data.history.generation, xrange = extent([gens]);
+  let player = null;
+  const nearest = g => { const list = games.generations; let best = 0;
+    list.forEach((v, i) => { if (Math.abs(v - g) < Math.abs(list[best] - g)) best = i; }); player.choose(best); };
+  for (const p of data.history.plots)
+    markers.push(linePlot(document.getElementById("history"), { ...p, x: gens, xrange, xlabel: "generation", ylabel: "" }, nearest));
+  const box = document.getElementById("analyses");
+  for (const p of data.panels) {
+    const byGeneration = p.xlabel === "generation" || p.kind === "labels";
+    // Curves over generations share the overview's axis, so they line up with the history.
+    if (p.kind === "lines") { const m = linePlot(box, byGeneration ? { ...p, xrange } : p, byGeneration ? nearest : null);
+                              if (byGeneration) markers.push(m); }
+    else if (p.kind === "labels") markers.push(labelPlot(box, p, xrange, nearest));
+    else if (p.kind === "heatmap") heatmap(box, p);
+    else tablePanel(box, p);
+  }
+  document.getElementById("analyses-hint").textContent = data.panels.length ? `From ${run.analysis}.` : noAnalysis(data);
+  for (const note of data.notes) el("li", {}, document.getElementById("notes"), note);
+  player = makePlayer(data, g => markers.forEach(m => m(g)));
+  window.report = { data, player };
+  document.body.dataset.ready = "true";  // for tests and screenshots: everything is drawn
+}
+
+// Runs the page; whatever fails is said on it.
+function startReport(describe, noAnalysis, makePlayer) {
+  showReport(describe, noAnalysis, makePlayer).catch(err => {
+    const box = document.getElementById("error");
+    box.hidden = false;
+    box.textContent = `The report could not be shown: ${err}` +
+      (typeof DecompressionStream === "undefined" ? " (this browser has no DecompressionStream; use a current one)" : "");
+    throw err;
+  });
+}
+
 // ---- the games -----------------------------------------------------------------------------------------------
 
 // A game from the page's fixed-point, delta-coded form (see tt_jax/report/data.py encode_game).
@@ -409,51 +461,10 @@ class Player {
 
 // ---- the page ------------------------------------------------------------------------------------------------
 
-async function loadData() {
-  const text = document.getElementById("report-data").textContent.trim();
-  const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
-  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
-  return JSON.parse(await new Response(stream).text());
-}
-
-async function main() {
-  const data = await loadData();
-  const run = data.run, games = data.games;
-  const g = data.game, constant = Object.entries(data.history.constant).map(([k, v]) => `${k} ${fmt(v)}`);
-  document.getElementById("meta").textContent =
-    `seed ${run.seed} · ${run.generations} generations archived · rear scope r ${fmt(g.rear_scope_r)}, ` +
-    `half-angle ${fmt(g.rear_scope_phi)} rad · sensor noise ±${fmt(g.sensor_noise)} in evolution · ` +
-    (constant.length ? `throughout: ${constant.join(", ")} · ` : "") +
-    `player: ${games.generations.length} generations' best pairs, ${games.steps} steps each`;
-  const markers = [];
-  const gens = data.history.generation, xrange = extent([gens]);
-  let player = null;
-  const nearest = g => { const list = games.generations; let best = 0;
-    list.forEach((v, i) => { if (Math.abs(v - g) < Math.abs(list[best] - g)) best = i; }); player.choose(best); };
-  for (const p of data.history.plots)
-    markers.push(linePlot(document.getElementById("history"), { ...p, x: gens, xrange, xlabel: "generation", ylabel: "" }, nearest));
-  const box = document.getElementById("analyses");
-  for (const p of data.panels) {
-    const byGeneration = p.xlabel === "generation" || p.kind === "labels";
-    // Curves over generations share the overview's axis, so they line up with the history.
-    if (p.kind === "lines") { const m = linePlot(box, byGeneration ? { ...p, xrange } : p, byGeneration ? nearest : null);
-                              if (byGeneration) markers.push(m); }
-    else if (p.kind === "labels") markers.push(labelPlot(box, p, xrange, nearest));
-    else if (p.kind === "heatmap") heatmap(box, p);
-    else tablePanel(box, p);
-  }
-  document.getElementById("analyses-hint").textContent = data.panels.length ? `From ${run.analysis}.` :
-    `No analysis in ${run.analysis} yet (scripts/classify.py, noise.py, coupling.py ... write their JSON there).`;
-  for (const note of data.notes) el("li", {}, document.getElementById("notes"), note);
-  player = new Player(data, g => markers.forEach(m => m(g)));
-  window.report = { data, player };
-  document.body.dataset.ready = "true";  // for tests and screenshots: everything is drawn
-}
-
-main().catch(err => {
-  const box = document.getElementById("error");
-  box.hidden = false;
-  box.textContent = `The report could not be shown: ${err}` +
-    (typeof DecompressionStream === "undefined" ? " (this browser has no DecompressionStream; use a current one)" : "");
-  throw err;
-});
+startReport(
+  (data, constant) => { const run = data.run, g = data.game;
+    return `seed ${run.seed} · ${run.generations} generations archived · rear scope r ${fmt(g.rear_scope_r)}, ` +
+      `half-angle ${fmt(g.rear_scope_phi)} rad · sensor noise ±${fmt(g.sensor_noise)} in evolution · ` + constant +
+      `player: ${data.games.generations.length} generations' best pairs, ${data.games.steps} steps each`; },
+  data => `No analysis in ${data.run.analysis} yet (scripts/classify.py, noise.py, coupling.py ... write their JSON there).`,
+  (data, onGeneration) => new Player(data, onGeneration));

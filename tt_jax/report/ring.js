@@ -1,6 +1,6 @@
 // The ring player of a perceptual crossing run's report (tt_jax/report/ring.py). This script follows the part of
-// player.js before its games (helpers and plots: el, fmt, extent, ticks, linePlot, ...), which page.py puts in
-// front of it, so that both reports' overviews are drawn by the same code.
+// player.js before its games (helpers, plots and the page: el, fmt, linePlot, startReport, ...), which page.py
+// puts in front of it, so that both reports' overviews are drawn by the same code.
 
 const OBJECT = "#2ca02c";
 const SHADE = { a: "#f4a3a3", b: "#9ecae1" };  // a shadow: its agent's colour, lighter
@@ -249,53 +249,13 @@ class RingPlayer {
   }
 }
 
-// ---- the page ------------------------------------------------------------------------------------------------
+// ---- the page (player.js's showReport draws the overview and analyses) -------------------------------------
 
-async function loadData() {  // as player.js's
-  const text = document.getElementById("report-data").textContent.trim();
-  const bytes = Uint8Array.from(atob(text), c => c.charCodeAt(0));
-  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
-  return JSON.parse(await new Response(stream).text());
-}
-
-async function main() {
-  const data = await loadData();
-  const run = data.run, games = data.games, g = data.game;
-  const constant = Object.entries(data.history.constant).map(([k, v]) => `${k} ${fmt(v)}`);
-  document.getElementById("meta").textContent =
-    `perceptual crossing · seed ${run.seed} · ${run.generations} generations archived · ${g.structure} · ` +
-    `ring ${fmt(g.length)}, touch within ${fmt(g.width)}, ` + (g.no_shadow ? "no shadows" : `shadows ${fmt(g.shadow_delta)} behind`) +
-    ` · ${g.num_trials} trials of ${g.num_steps} steps, ${g.function} aggregated by ${g.aggregation} · ` +
-    (constant.length ? `throughout: ${constant.join(", ")} · ` : "") +
-    `player: ${games.generations.length} generations' best pairs, trials ${games.trials.join(", ")}`;
-  const markers = [];
-  const gens = data.history.generation, xrange = extent([gens]);
-  let player = null;
-  const nearest = x => { const list = games.generations; let best = 0;
-    list.forEach((v, i) => { if (Math.abs(v - x) < Math.abs(list[best] - x)) best = i; }); player.choose(best); };
-  for (const p of data.history.plots)
-    markers.push(linePlot(document.getElementById("history"), { ...p, x: gens, xrange, xlabel: "generation", ylabel: "" }, nearest));
-  const box = document.getElementById("analyses");
-  for (const p of data.panels) {
-    const byGeneration = p.xlabel === "generation" || p.kind === "labels";
-    if (p.kind === "lines") { const m = linePlot(box, byGeneration ? { ...p, xrange } : p, byGeneration ? nearest : null);
-                              if (byGeneration) markers.push(m); }
-    else if (p.kind === "labels") markers.push(labelPlot(box, p, xrange, nearest));
-    else if (p.kind === "heatmap") heatmap(box, p);
-    else tablePanel(box, p);
-  }
-  document.getElementById("analyses-hint").textContent = data.panels.length ? `From ${run.analysis}.` :
-    `No analysis in ${run.analysis} yet.`;
-  for (const note of data.notes) el("li", {}, document.getElementById("notes"), note);
-  player = new RingPlayer(data, x => markers.forEach(m => m(x)));
-  window.report = { data, player };
-  document.body.dataset.ready = "true";  // for tests and screenshots: everything is drawn
-}
-
-main().catch(err => {
-  const box = document.getElementById("error");
-  box.hidden = false;
-  box.textContent = `The report could not be shown: ${err}` +
-    (typeof DecompressionStream === "undefined" ? " (this browser has no DecompressionStream; use a current one)" : "");
-  throw err;
-});
+startReport(
+  (data, constant) => { const run = data.run, g = data.game;
+    return `perceptual crossing · seed ${run.seed} · ${run.generations} generations archived · ${g.structure} · ` +
+      `ring ${fmt(g.length)}, touch within ${fmt(g.width)}, ` + (g.no_shadow ? "no shadows" : `shadows ${fmt(g.shadow_delta)} behind`) +
+      ` · ${g.num_trials} trials of ${g.num_steps} steps, ${g.function} aggregated by ${g.aggregation} · ` + constant +
+      `player: ${data.games.generations.length} generations' best pairs, trials ${data.games.trials.join(", ")}`; },
+  data => `No analysis in ${data.run.analysis} yet.`,
+  (data, onGeneration) => new RingPlayer(data, onGeneration));
