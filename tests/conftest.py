@@ -2,11 +2,47 @@ import hashlib
 import os
 import shutil
 import subprocess
+import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
+import jax
 import pytest
 
 from tt_jax.config import Config
+
+_compile_cache: str | None = None
+
+
+def pytest_configure(config):
+    """The test session shares its compiled programs through a compilation cache of its own.
+
+    Every `evolve` builds a new `Evaluator`, whose `jax.jit` is a new function, and many analyses jit a new
+    lambda per call: without this, each of the suite's tiny evolutions and analysis commands compiles the same
+    program again (seconds of compilation for a fraction of a second of work). JAX's persistent cache, keyed by
+    the compiled program itself, hands back the executable XLA already built. The folder is this session's and
+    is removed at its end, so every `pytest` starts cold, from nothing built before; JAX still traces every
+    call, so the tracing counts of test_traces.py and test_evaluate.py are unchanged, and subprocesses (the slow
+    tests' scripts) compile as a user's run does.
+
+    With JAX_COMPILATION_CACHE_DIR set (`JAX_COMPILATION_CACHE_DIR=~/.cache/tt-jax-xla pytest -m "not slow"`),
+    that folder is used instead and kept: a later run of the fast loop then compiles only the programs that
+    changed (JAX keys each entry by the program, the JAX and XLA versions and flags and the device; keep such a
+    folder on the machine that filled it)."""
+    global _compile_cache
+    if jax.config.jax_compilation_cache_dir is None:
+        _compile_cache = tempfile.mkdtemp(prefix="tt_jax_tests_xla_")
+        jax.config.update("jax_compilation_cache_dir", _compile_cache)
+    # every program, however small (the defaults keep only those that took a second to compile)
+    if "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in os.environ:
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    if "JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES" not in os.environ:
+        jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
+
+
+def pytest_unconfigure(config):
+    if _compile_cache is not None:
+        shutil.rmtree(_compile_cache, ignore_errors=True)
 
 
 def tiny_config(**ga) -> Config:
@@ -81,3 +117,24 @@ def browser():
         chromium = p.chromium.launch(executable_path=str(CHROMIUM))
         yield chromium
         chromium.close()
+
+
+@contextmanager
+def opened_report(browser, run_folder: Path):
+    """A run's report.html opened from disk in the session's browser, once everything is drawn: (tab, errors),
+    errors being the script and console errors the page raised (a test's last line checks them)."""
+    tab = browser.new_page(viewport={"width": 1300, "height": 1000})
+    errors = []
+    tab.on("pageerror", lambda err: errors.append(str(err)))
+    tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
+    try:
+        tab.goto((Path(run_folder) / "report.html").resolve().as_uri())
+        tab.wait_for_selector("body[data-ready]", timeout=30_000)
+        yield tab, errors
+    finally:
+        tab.close()
+
+
+def stat(tab, name: str) -> float:
+    """A number the player shows, at full precision (its data-value)."""
+    return float(tab.get_attribute(f"#stat-{name}", "data-value"))

@@ -69,6 +69,9 @@ def test_pooling_counts_labels_and_tests_the_papers_order():
     assert lo < 18 / 21 < hi
 
 
+@pytest.mark.slow  # the whole command, every analysis compiled for its shapes: the fast loop's slowest test. Its
+# parts run in the fast loop: pool() above, measure/pool_perturbations in test_science_paths.py, the analyses in
+# test_analysis.py and test_lyapunov.py, default_generations below
 def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsys):
     out = tmp_path / "ev"
     argv = [str(FIXTURE), "--out", str(out), "--generations", "all", "--steps", "60", "--transient", "10",
