@@ -75,6 +75,7 @@ def test_trail_statistics():
 # --- live against recorded partner ------------------------------------------------------------------------
 
 @pytest.mark.parametrize("target, unchanged", [("senses", 30), ("trail", 31)])
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_recorded_partner_replays_the_live_game_exactly(run_folder, target, unchanged):
     run = archive.open_run(run_folder)
     a, b = run.elites(7)
@@ -105,6 +106,7 @@ def test_a_recorded_partner_replays_the_live_game_exactly(run_folder, target, un
     assert np.all(result["live"]["max_departure"] > 0)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_recording_ignores_what_a_does_to_b():
     config = CONFIG
     key_a, key_b = jax.random.split(jax.random.PRNGKey(1))
@@ -146,6 +148,7 @@ def test_noise_induced_verdicts():
     assert not v[2]["noise_induced"] and v[2]["critical_noise"] is None
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_noise_sweep_at_zero_noise_is_the_noise_free_game(run_folder):
     run = archive.open_run(run_folder)
     a, b = run.elites(7)
@@ -156,6 +159,7 @@ def test_noise_sweep_at_zero_noise_is_the_noise_free_game(run_folder):
     assert sweep["turn_performance"][0, 0, 0] == pytest.approx(free.turn_performance[0])
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_coupling_matrix_in_batches_equals_one_batch(run_folder):
     run = archive.open_run(run_folder)
     gens = [0, 3, 7]
@@ -176,6 +180,7 @@ SMALL = {"trails": [], "noise": ["--levels", "0:0.2:3", "--repeats", "2"], "pred
 
 
 @pytest.mark.parametrize("name", list(SMALL))
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_every_analysis_writes_its_numbers_and_figure(name, run_folder, tmp_path, capsys):
     assert cli.main(name, [str(run_folder), "--out", str(tmp_path), "--steps", "60", *SMALL[name]]) == 0
     numbers = json.loads((tmp_path / f"{name}.json").read_text())
@@ -184,6 +189,7 @@ def test_every_analysis_writes_its_numbers_and_figure(name, run_folder, tmp_path
     assert "wrote" in capsys.readouterr().out
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_classify_labels_every_chosen_generation(run_folder, tmp_path):
     assert cli.main("classify", [str(run_folder), "--out", str(tmp_path), "--steps", "60", "--generations", "all",
                                  "--transient", "5"]) == 0
@@ -200,6 +206,7 @@ def test_animation_is_written(run_folder, tmp_path):
     assert out.read_bytes()[:3] == b"GIF"
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_figures_renders_a_subset(run_folder, tmp_path, capsys):
     assert cli.figures_main([str(run_folder), "--out", str(tmp_path), "--only", "trails,evolution"]) == 0
     assert {p.name for p in tmp_path.glob("*.png")} >= {"trails.png", "evolution_1.png", "evolution_2.png"}
@@ -227,6 +234,7 @@ def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, caps
         assert_refused(main, argv, words, capsys, tmp_path, run_folder)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_diversity_compares_structures(run_folder, tmp_path):
     other = tmp_path / "one"
     evolve(other, config=tiny_config(generations=8, checkpoint_every=4, structure="one_population"), seed=3)
@@ -238,6 +246,7 @@ def test_diversity_compares_structures(run_folder, tmp_path):
     assert (tmp_path / "d" / "diversity.png").exists()
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_targets_and_exported_pairs_replay(run_folder, tmp_path):
     from tt_jax.analysis import targets
 
@@ -252,6 +261,7 @@ def test_targets_and_exported_pairs_replay(run_folder, tmp_path):
     assert rows[0]["noise_free_switches"] == free.switches[0]
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_analyses_leave_the_callers_matplotlib_backend_alone(tmp_path):
     """Importing and running an analysis in a notebook must not switch the notebook's backend (no
     matplotlib.use, no pyplot state): checked in a fresh interpreter whose backend was chosen first."""

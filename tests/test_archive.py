@@ -115,6 +115,7 @@ def test_archive_is_compact(reference):
     assert per_step * 100 < 2000
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_seeds_batched_in_one_program_write_the_single_seed_archives(reference, tmp_path):
     from tt_jax.run.evolve import evolve_many
 

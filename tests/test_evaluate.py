@@ -11,6 +11,7 @@ summarize = jax.jit(fitness.summarize, static_argnums=(4, 5))  # one compilation
 
 
 @pytest.mark.parametrize("form", ["product", "skill", "log_skill"])
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_evaluation_matches_single_games_and_the_fitness_formula(form):
     config = tiny_config().replace(game={"sensor_noise": 0.0, "episode_lengths": [20, 30]},
                                    fitness={"predict_form": form, "s2": 0.5})
@@ -55,6 +56,7 @@ def test_noise_gives_each_game_its_own_draw():
     assert not np.array_equal(np.array(one.fitness_a), np.array(other.fitness_a))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_staged_games_equal_whole_games_with_the_same_noise():
     """Games of several lengths (unsorted, one repeated) run in stages give what each game run alone gives."""
     from tt_jax.batch.evaluate import play_games

@@ -48,6 +48,7 @@ def test_one_population_plays_itself(tmp_path):
     np.testing.assert_array_equal(pop_a, pop_b)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_same_genome_selects_both_halves_together(tmp_path):
     config = tiny_config(structure="same_genome", population=6, elites=2)
     evolve(tmp_path / "run", config=config, seed=0)
@@ -96,6 +97,7 @@ def test_a_scheduled_s2_rescoring_the_same_games_with_each_generations_weight():
     np.testing.assert_array_equal(record.elites_a, expected.elites_a)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_staged_fitness_switches_the_predict_form_at_its_generation():
     """The paper's product before fitness.stage_begin, the skill form from it on: each generation ranked by the
     form in force then, exactly as a run of that constant form would rank the same games."""

@@ -1,6 +1,7 @@
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 import chex
 
 from tt_jax.config import Config
@@ -32,6 +33,7 @@ def test_noise_free_games_ignore_the_key_and_noise_changes_them():
     assert not np.allclose(np.array(one.a.x), np.array(noisy.a.x))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_no_game_gives_both_agents_the_turn_and_all_stays_finite():
     g_a, g_b = genomes(64, seed=1, scale=3.0), genomes(64, seed=2, scale=3.0)
     keys = jax.random.split(jax.random.PRNGKey(5), 64)

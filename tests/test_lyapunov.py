@@ -97,6 +97,7 @@ def test_against_its_partners_own_trail_each_agent_replays_the_coupled_game_exac
         np.testing.assert_array_equal(np.asarray(own.inputs), np.asarray(trace.inputs_a if i == 0 else trace.inputs_b))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_conditional_exponents_of_a_real_pair_are_finite_and_the_full_window_is_the_whole_orbit(pair):
     steps = 80
     a, b = (jnp.stack([x, y]) for x, y in ((pair[0], pair[1]), (pair[1], pair[0])))
@@ -114,6 +115,7 @@ def test_conditional_exponents_of_a_real_pair_are_finite_and_the_full_window_is_
 
 # --- classify's report -------------------------------------------------------------------------------------
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_classify_reports_the_conditional_exponents(tmp_path, capsys):
     args = [str(FIXTURE), "--out", str(tmp_path), "--steps", "75", "--generations", "0,5", "--transient", "5"]
     assert cli.main("classify", [*args, "--finite-time", "20-75"]) == 0

@@ -50,6 +50,7 @@ def test_the_command_refuses_bad_shifts(tmp_path, capsys, shifts):
     assert_refused(ghost_main, ["--shifts", shifts, "--out", str(tmp_path / "g.json")], "--shifts", capsys, tmp_path)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_command_takes_engine_runs_with_the_seed_as_the_unit(tmp_path, capsys):
     import json
     from pathlib import Path

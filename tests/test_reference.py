@@ -29,6 +29,7 @@ def test_vehicle_matches_reference_for_the_same_forces(integrator):
 
 
 @INTEGRATORS
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_games_match_reference_before_chaos_sets_in(integrator):
     CONFIG = Config().replace(vehicle={"integrator": integrator})
     n, steps = 16, 40

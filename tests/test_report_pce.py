@@ -66,6 +66,7 @@ def ring_gap(p, q, length):
     return np.minimum(d, length - d)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_ring_players_trials_are_the_models(run_folder):
     run, numbers = open_run(run_folder), report_numbers(run_folder)
     params = run.config.pce

@@ -93,6 +93,7 @@ def classified(pairs):
     return rows
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_classifier_gives_the_committed_labels(pairs, classified):
     assert [r["label"] for r in classified] == pairs["label"].tolist()
     lam = np.array([r["lyapunov"] for r in classified])
@@ -108,6 +109,7 @@ def test_the_classifier_gives_the_committed_labels(pairs, classified):
             np.testing.assert_allclose(got, pairs[k], rtol=0.2, err_msg=k)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_batch_of_pairs_is_labelled_pair_by_pair(pairs, classified):
     """measure_seed classifies all of a seed's pairs in one call: each row must be its own pair's (the exponents
     of the batch are matched to the right trail)."""
@@ -154,6 +156,7 @@ def perturbed(pairs, classified):
     return dict(raw=raw, seeds=seeds, out=out)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_measure_perturbations_does_its_main_work_on_the_turn_taking_pairs(pairs, perturbed):
     raw, out = perturbed["raw"], perturbed["out"]
     cases = (1, len(virtual.TARGETS), len(TIMES), len(STRENGTHS), REPEATS)
@@ -183,6 +186,7 @@ def test_measure_perturbations_does_its_main_work_on_the_turn_taking_pairs(pairs
                                                                    1000 // evidence.CURVE_EVERY)
 
 
+@pytest.mark.slow  # needs a fixture of over 5 s on the 2-core machine: the full suite (CI) runs it
 def test_a_perturbation_of_strength_zero_recovers_and_a_strong_one_diverges(pairs, perturbed):
     raw, out = perturbed["raw"], perturbed["out"]
     zero, strong = STRENGTHS.index(0.0), STRENGTHS.index(5.0)
@@ -201,6 +205,7 @@ def test_a_perturbation_of_strength_zero_recovers_and_a_strong_one_diverges(pair
             assert (r[partner]["max_departure"][..., strong, :] > 0).all(), (s, partner)
 
 
+@pytest.mark.slow  # needs a fixture of over 5 s on the 2-core machine: the full suite (CI) runs it
 def test_the_perturbations_are_the_committed_evidences(pairs, perturbed):
     """The random directions depend on (pair id = generation, t0, repeat) only, so a subset of the evidence's
     times, strengths and repeats gives its numbers for those cases."""
@@ -220,6 +225,7 @@ def test_the_perturbations_are_the_committed_evidences(pairs, perturbed):
                 np.testing.assert_array_equal(got, want, err_msg=f"seed {s} {partner} {k}")
 
 
+@pytest.mark.slow  # needs a fixture of over 5 s on the 2-core machine: the full suite (CI) runs it
 def test_pool_perturbations_pools_the_turn_taking_pairs_of_every_seed(pairs, perturbed):
     seeds, out = perturbed["seeds"], perturbed["out"]
     pooled = evidence.pool_perturbations(seeds, out, permutations=20)

@@ -19,6 +19,7 @@ def test_within_and_between_are_mean_distances():
     assert structures.between(a, b) == pytest.approx((0 + 5 + 10) / 3)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_command_measures_each_structure_on_like_quantities(tmp_path, capsys):
     runs = [str(FIXTURES / f"archive_{s}") for s in ("two_populations", "one_population", "same_genome")]
     out = tmp_path / "st"

@@ -51,6 +51,10 @@ def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_on
                                   "--steps", "30"]) == 0
     result = json.loads((tmp_path / "out" / "sweep_windows.json").read_text())
     assert [r["variant"] for r in result["runs"]] == ["variant_a"] and len(result["runs"][0]["windows"]) == 3
+    summary = result["variants"]["variant_a"]
+    assert summary["runs"] == 1 and summary["seeds"] == [3]
+    assert summary["runs_meeting_target"] == int(result["runs"][0]["meets_target"])
+    assert summary["last_2000_both"] == [np.mean([w["both"] for w in result["runs"][0]["windows"][-4:]])]
     assert (tmp_path / "out" / "sweep_windows.png").exists()
     assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "cut"), "--window", "2", "--every", "1",
                                   "--steps", "30", "--generations", "4"]) == 0

@@ -41,6 +41,7 @@ def test_replay_traces_once():
                                          jnp.full(4, 0.01 * seed), CONFIG, 20))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_lyapunov_traces_once():
     exponent = counted(lyapunov._game_lyapunov, ("config", "steps", "transient"))
     for seed in range(3):
@@ -48,6 +49,7 @@ def test_lyapunov_traces_once():
         jax.block_until_ready(exponent(g[:2], g[2:], jax.random.split(jax.random.PRNGKey(seed), 2), CONFIG, 20, 5))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_virtual_traces_once():
     batch = counted(virtual._batch, ("config", "steps", "repeats", "targets"))
     for seed in range(3):

@@ -173,6 +173,7 @@ def test_bootstrap_median_interval_is_95_percent():
     assert low == pytest.approx(ref.low, abs=0.1) and high == pytest.approx(ref.high, abs=0.1)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_rounding_replays_reproduce_the_labels_and_keep_robust_ones():
     """The replays with no offset give the original game's switches, share and lambda; with the +-1e-6 rad
     offsets, the fixture's pairs (chosen far from every threshold) keep their labels."""

@@ -54,6 +54,7 @@ def one_case(target, strength, t0=30, repeat=0, steps=STEPS):
 
 # --- the readings of the perturbation ------------------------------------------------------------------------
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_zero_strength_gives_zero_departure_for_every_target(batch):
     assert batch["targets"] == list(virtual.TARGETS)
     assert np.all(batch["replay_max_deviation"] == 0.0)
@@ -71,6 +72,7 @@ def test_zero_strength_gives_zero_departure_for_every_target(batch):
         assert np.all(batch[partner]["max_departure"][:, :, :, 1].max(-1) > 0), partner
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_perturbations_are_what_the_docstring_says():
     s, t0, radius = 3.0, 30, CONFIG.vehicle.radius
     t = np.arange(STEPS)
@@ -92,6 +94,7 @@ def test_the_perturbations_are_what_the_docstring_says():
     assert np.all(np.asarray(senses.offset) == 0) and np.all(np.asarray(senses.heading) == 0)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_blip_differs_from_the_recording_only_at_t0(genomes):
     agents, _, forces, rec = recording(genomes[0, 0], genomes[1, 0])
     p = one_case("blip", 3.0)
@@ -108,6 +111,7 @@ def test_a_blip_differs_from_the_recording_only_at_t0(genomes):
     assert float(step_31(trail)) > 2.0 > float(step_31(blip))
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_open_loop_with_no_perturbation_replays_b_exactly(genomes):
     agents, _, forces, rec = recording(genomes[0, 0], genomes[1, 0])
     p = one_case("open_loop", 0.0)
@@ -139,6 +143,7 @@ def test_open_loop_bends_b_away_from_its_recording(genomes):
     np.testing.assert_allclose(np.asarray(seen.v), np.asarray(rec.v), atol=1e-4)
 
 
+@pytest.mark.slow  # needs a fixture of over 5 s on the 2-core machine: the full suite (CI) runs it
 def test_a_batch_of_pairs_is_each_pair_alone(genomes, batch):
     for i in range(3):
         alone = virtual.perturbation_batch(genomes[0, i : i + 1], genomes[1, i : i + 1], CONFIG, STEPS, TIMES,
@@ -150,6 +155,7 @@ def test_a_batch_of_pairs_is_each_pair_alone(genomes, batch):
         np.testing.assert_array_equal(alone["unperturbed_switches"][0], batch["unperturbed_switches"][i])
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_turn_taking_pair_recovers_from_nothing_and_the_switches_are_counted_after_settling():
     from tt_jax.analysis import targets, trails
 
@@ -260,6 +266,7 @@ def test_bootstrap_median():
 
 # --- the command line ------------------------------------------------------------------------------------------
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_virtual_command_takes_several_targets(tmp_path, capsys):
     assert cli.VIRTUAL_TARGETS == virtual.TARGETS
     code = cli.main("virtual", [str(FIXTURE), "--out", str(tmp_path), "--steps", "60", "--times", "20",
@@ -276,6 +283,7 @@ def test_the_virtual_command_takes_several_targets(tmp_path, capsys):
                    capsys, FIXTURE)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_one_pair_study_and_the_command_are_the_batch_of_that_pair(tmp_path, capsys):
     """perturbation_study (issue 21: a wrapper, no longer a second implementation) and the command give the
     recovered / broken cases of perturbation_batch on the same pair; generation 3000 of the committed seed-0
