@@ -195,6 +195,28 @@ def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> b
     return bool(both >= fraction)
 
 
+def by_variant(runs: list[dict]) -> dict:
+    """Each variant's runs together (the seeds are the unit): how many, how many meet the target, each seed's
+    fractions over its last 2,000 generations (take turns / both beat persistence / both), and the medians over
+    the seeds of the late pairs' per-neuron skills, turn-taking and not (`late_by_turn_taking`)."""
+    out = {}
+    for name in sorted({r["variant"] for r in runs}):
+        mine = [r for r in runs if r["variant"] == name]
+        row = dict(seeds=[r["seed"] for r in mine], runs=len(mine),
+                   runs_meeting_target=sum(r["meets_target"] for r in mine))
+        for key in ("turn_taking", "both_predict", "both"):
+            row[f"last_2000_{key}"] = [float(np.mean([w[key] for w in r["windows"][-4:]])) for r in mine]
+        for group in ("turn_taking", "not_turn_taking"):
+            for who in ("a", "b"):
+                skills = [r["late"][group][f"median_neuron_skill_{who}"] for r in mine if r["late"][group]["pairs"]]
+                row[f"{group}_median_neuron_skill_{who}"] = np.median(skills, axis=0).tolist() if skills else None
+                shares = [r["late"][group][f"median_wrap_share_persistence_{who}"] for r in mine
+                          if r["late"][group]["pairs"]]
+                row[f"{group}_median_wrap_share_persistence_{who}"] = float(np.median(shares)) if shares else None
+        out[name] = row
+    return out
+
+
 def plot_front(result: dict, last_generations: int = 2000):
     """The trade-off front: per run, the fraction of the last `last_generations` generations' sampled best pairs
     that take turns against the fraction in which both agents beat persistence, one colour per variant."""
