@@ -75,3 +75,18 @@ def test_the_command_takes_engine_runs_with_the_seed_as_the_unit(tmp_path, capsy
     turn_taking = Path(__file__).parent / "fixtures" / "archive_two_populations"
     assert_refused(ghost_main, ["--runs", str(turn_taking), "--out", str(tmp_path / "g2.json")],
                    "is not a perceptual crossing run", capsys, tmp_path)
+
+
+def test_the_seed_level_leaves_out_runs_whose_best_pair_never_crossed():
+    from tt_jax.cli.pce_ghost import crossing_floor, seed_level
+    from tt_jax.pce.config import PCEParams
+
+    floor = crossing_floor(PCEParams())
+    assert floor == 2 * 2 * 4 / 300  # twice what two bodies 4 wide placed at random on a ring of 300 overlap
+    row = lambda live, ghost: {"shifts": [{"best_pair_overlap_live": live, "best_pair_overlap_ghost": ghost}]}
+    results = [dict(run=f"run{i}", **row(live, ghost)) for i, (live, ghost) in
+               enumerate([(0.9, 0.3), (0.5, 0.1), (0.6, 0.2), (0.027, 0.02), (0.026, 0.026)])]
+    level = seed_level(results, [20.0], [floor] * 5)["20"]
+    assert level["runs_without_crossing"] == ["run3", "run4"] and level["effects"]["run3"] is None
+    assert (level["k"], level["n"], level["seeds"]) == (3, 3, 5)
+    assert level["sign_test_p"] == 1 / 8 and level["verdict"] == "partly"  # 3 of 5 runs: short of the rule's 6 of 8

@@ -2,8 +2,8 @@
 (`tt_jax.pce.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE runs
 (one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
 partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
-n runs whose best pair overlaps its live partner more than the ghost, the sign test and the verdict word
-(tt_jax.analysis.verdicts.RULE)."""
+the n runs whose best pair evolved crossing (`crossing_floor`) that overlap their live partner more than the
+ghost, the sign test and the verdict word (tt_jax.analysis.verdicts.RULE)."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ def summarize(study, name: str, recorded) -> dict:
                          per_pair_overlap_live=[round(float(x), 6) for x in live],
                          per_pair_overlap_ghost=[round(float(x), 6) for x in ghost]))
     return dict(run=name, pairs=int(study.overlap_live.shape[0]), trials=int(study.overlap_live.shape[-1]),
-                shifts=rows)
+                best_pair_recorded_performance=float(np.max(recorded)), shifts=rows)
 
 
 def main(argv=None) -> int:
@@ -99,7 +99,8 @@ def main(argv=None) -> int:
                        f"--ghost {args.ghost} --out {args.out}",
             "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
             "ghost_agent": args.ghost, "runs": results,
-            "seed_level": seed_level(results, args.shifts),
+            "crossing_floor": [crossing_floor(run.params) for run in runs],
+            "seed_level": seed_level(results, args.shifts, [crossing_floor(run.params) for run in runs]),
             "runs_with_median_pair_above_with_live_partner": runs_losing,
             "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing, "n_runs": len(results)},
             indent=1) + "\n")
@@ -130,8 +131,17 @@ def engine_runs(paths):
     return out
 
 
-def seed_level(results, shifts) -> dict:
-    """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost; k of n
+def crossing_floor(params) -> float:
+    """Twice the overlap of two bodies placed independently at random on the ring (they overlap when less than
+    `width` apart: a fraction 2 width / length of the time, 8/300 = 0.027 in the toolkit's settings). A best pair
+    that overlaps its live partner no more than this has not evolved crossing: there is no interaction for the
+    ghost to disturb, and the effect is undefined for its run (as the rule's "seeds where the effect is defined")."""
+    return 2 * (2 * params.env.width / params.env.length)
+
+
+def seed_level(results, shifts, floors) -> dict:
+    """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost, defined
+    where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); k of n
     runs above 0, the one-sided binomial test and the verdict word of the project's rule."""
     from tt_jax.analysis import verdicts
 
@@ -139,9 +149,12 @@ def seed_level(results, shifts) -> dict:
     for k, shift in enumerate(shifts):
         if shift == 0:
             continue
-        effects = {r["run"]: r["shifts"][k]["best_pair_overlap_live"] - r["shifts"][k]["best_pair_overlap_ghost"]
-                   for r in results}
+        rows = [r["shifts"][k] for r in results]
+        effects = {r["run"]: (row["best_pair_overlap_live"] - row["best_pair_overlap_ghost"]
+                              if row["best_pair_overlap_live"] > floor else None)
+                   for r, row, floor in zip(results, rows, floors)}
         test = verdicts.across_seeds(effects, 1)
         out[f"{shift:g}"] = dict(effects=effects, **test,
-                                 verdict=verdicts.verdict(test["k"], test["n"], test["seeds"], test["sign_test_p"]))
+                                 verdict=verdicts.verdict(test["k"], test["n"], test["seeds"], test["sign_test_p"]),
+                                 runs_without_crossing=[name for name, e in effects.items() if e is None])
     return out
