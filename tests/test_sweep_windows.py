@@ -54,6 +54,7 @@ def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_on
     summary = result["variants"]["variant_a"]
     assert summary["runs"] == 1 and summary["seeds"] == [3]
     assert summary["runs_meeting_target"] == int(result["runs"][0]["meets_target"])
+    assert summary["runs_meeting_target"] == 0 and summary["verdict"] == "not reproduced"  # a 6-generation run
     assert summary["last_2000_both"] == [np.mean([w["both"] for w in result["runs"][0]["windows"][-4:]])]
     assert (tmp_path / "out" / "sweep_windows.png").exists()
     assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "cut"), "--window", "2", "--every", "1",
@@ -93,3 +94,12 @@ def test_the_late_pairs_are_split_by_turn_taking():
     assert late["turn_taking"]["pairs"] == 2 and late["not_turn_taking"]["pairs"] == 3
     assert late["turn_taking"]["median_neuron_skill_a"] == [0.1, 0.2, 0.3]
     assert late["not_turn_taking"]["median_wrap_share_persistence_b"] == 0.2
+
+
+def test_a_variants_verdict_counts_its_seeds_meeting_the_target():
+    late = {g: {"pairs": 0} for g in ("turn_taking", "not_turn_taking")}
+    window = dict(turn_taking=1.0, both_predict=1.0, both=1.0)
+    runs = lambda met: [dict(variant="v", seed=s, meets_target=s < met, windows=[window] * 4, late=late)
+                        for s in range(4)]
+    verdict = lambda met: calibration.by_variant(runs(met))["v"]["verdict"]
+    assert [verdict(m) for m in range(5)] == ["not reproduced", "not reproduced", "partly", "reproduced", "reproduced"]

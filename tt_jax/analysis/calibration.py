@@ -15,7 +15,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from tt_jax.analysis import common, prediction, targets
+from tt_jax.analysis import common, prediction, targets, verdicts
 from tt_jax.batch import replay
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import archive
@@ -196,7 +196,8 @@ def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> b
 
 
 def by_variant(runs: list[dict]) -> dict:
-    """Each variant's runs together (the seeds are the unit): how many, how many meet the target, each seed's
+    """Each variant's runs together (the seeds are the unit): how many, how many meet the target (and the verdict
+    word of `verdicts.RULE` for a phenomenon that occurs on a seed or not), each seed's
     fractions over its last 2,000 generations (take turns / both beat persistence / both), and the medians over
     the seeds of the late pairs' per-neuron skills, turn-taking and not (`late_by_turn_taking`)."""
     out = {}
@@ -204,6 +205,8 @@ def by_variant(runs: list[dict]) -> dict:
         mine = [r for r in runs if r["variant"] == name]
         row = dict(seeds=[r["seed"] for r in mine], runs=len(mine),
                    runs_meeting_target=sum(r["meets_target"] for r in mine))
+        # "agents predict while they take turns" as a phenomenon that occurs on a seed or not (verdicts.RULE)
+        row["verdict"] = verdicts.verdict(row["runs_meeting_target"], len(mine), len(mine), float("nan"), kind="occurs")
         for key in ("turn_taking", "both_predict", "both"):
             row[f"last_2000_{key}"] = [float(np.mean([w[key] for w in r["windows"][-4:]])) for r in mine]
         for group in ("turn_taking", "not_turn_taking"):

@@ -100,7 +100,7 @@ def windows_main(argv=None) -> int:
                   f"{sum(r['both'] for r in late) / len(late):.2f}", flush=True)
         result["variants"] = calibration.by_variant(result["runs"])
         for name, v in result["variants"].items():
-            print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds")
+            print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds ({v['verdict']})")
         common.write_results(args.out, "sweep_windows", result, calibration.plot_front(result))
         print(f"results in {args.out / 'sweep_windows.json'}")
         return 0
