@@ -186,6 +186,45 @@ function tablePanel(parent, spec) {
   for (const [k, v] of spec.rows) { const tr = el("tr", {}, t); el("td", {}, tr, k); el("td", {}, tr, v); }
 }
 
+// ---- playback (both tasks' players) --------------------------------------------------------------------------
+
+// What both players share: the play, step and back buttons, the time slider, seeking on the strips, the keys
+// and the animation loop. A player sets lastStep (the last step it can show), slider, strips and stripLeft,
+// keeps the step shown in state.s and has seek(s).
+class Playback {
+  wirePlayback() {
+    this.slider.max = this.lastStep;
+    document.getElementById("play").addEventListener("click", () => this.toggle());
+    document.getElementById("step").addEventListener("click", () => { this.pause(); this.seek(this.state.s + 1); });
+    document.getElementById("back").addEventListener("click", () => { this.pause(); this.seek(this.state.s - 1); });
+    this.slider.addEventListener("input", () => this.seek(Number(this.slider.value)));
+    const seekStrip = ev => { if (ev.buttons !== 1 && ev.type !== "click") return;
+      const box = this.strips.getBoundingClientRect(), x = (ev.clientX - box.left) * this.strips.width / box.width;
+      this.seek(Math.round((x - this.stripLeft) / (this.strips.width - this.stripLeft - 8) * this.lastStep)); };
+    this.strips.addEventListener("click", seekStrip); this.strips.addEventListener("mousemove", seekStrip);
+    document.addEventListener("keydown", ev => {
+      // Leave keys to a focused control (a focused button already takes space as a click).
+      if (["SELECT", "BUTTON"].includes(ev.target.tagName) || ev.target.tagName === "INPUT" && ev.target.type !== "range") return;
+      if (ev.key === " ") { ev.preventDefault(); this.toggle(); }
+      if (ev.key === "ArrowRight") this.seek(this.state.s + 1);
+      if (ev.key === "ArrowLeft") this.seek(this.state.s - 1);
+    });
+  }
+
+  toggle() { this.state.playing ? this.pause() : this.play(); }
+  pause() { this.state.playing = false; document.getElementById("play").textContent = "play"; }
+  play() {
+    if (this.state.s >= this.lastStep) this.seek(0);
+    this.state.playing = true; document.getElementById("play").textContent = "pause";
+    const frame = () => {
+      if (!this.state.playing) return;
+      this.seek(this.state.s + Number(document.getElementById("speed").value));
+      if (this.state.s >= this.lastStep) this.pause(); else requestAnimationFrame(frame);
+    };
+    requestAnimationFrame(frame);
+  }
+}
+
 // ---- the page (both tasks' pages draw it with this code; each passes its own player) ------------------------
 
 async function loadData() {
@@ -265,14 +304,15 @@ const flagA = (game, t) => game.flags[t] & 1;
 const flagB = (game, t) => (game.flags[t] >> 1) & 1;
 const holder = (game, t) => t < 0 ? -1 : ((game.flags[t] >> 2) & 3) - 1;
 
-class Player {
+class Player extends Playback {
   constructor(data, onGeneration) {
+    super();
     this.data = data; this.onGeneration = onGeneration;
     this.games = data.games; this.cache = new Map();
     this.state = { index: this.games.generations.length - 1, noisy: false, s: 0, playing: false };
     this.arena = document.getElementById("arena"); this.strips = document.getElementById("strips");
     this.slider = document.getElementById("time"); this.select = document.getElementById("generation");
-    this.slider.max = this.games.steps;
+    this.lastStep = this.games.steps;  // positions 0 .. steps: the start and after each step
     this.games.generations.forEach((g, i) => {
       const label = data.labels[String(g)];
       el("option", { value: g }, this.select, label ? `${g} (${label})` : String(g));
@@ -281,21 +321,7 @@ class Player {
       `with the evolution's noise (±${fmt(this.games.noise)}, noise seed ${this.games.noise_seed})`;
     this.select.addEventListener("change", () => this.choose(this.games.generations.indexOf(Number(this.select.value))));
     document.getElementById("noise").addEventListener("change", ev => { this.state.noisy = ev.target.checked; this.load(); });
-    document.getElementById("play").addEventListener("click", () => this.toggle());
-    document.getElementById("step").addEventListener("click", () => { this.pause(); this.seek(this.state.s + 1); });
-    document.getElementById("back").addEventListener("click", () => { this.pause(); this.seek(this.state.s - 1); });
-    this.slider.addEventListener("input", () => this.seek(Number(this.slider.value)));
-    const seekStrip = ev => { if (ev.buttons !== 1 && ev.type !== "click") return;
-      const box = this.strips.getBoundingClientRect(), x = (ev.clientX - box.left) * this.strips.width / box.width;
-      this.seek(Math.round((x - this.stripLeft) / (this.strips.width - this.stripLeft - 8) * this.games.steps)); };
-    this.strips.addEventListener("click", seekStrip); this.strips.addEventListener("mousemove", seekStrip);
-    document.addEventListener("keydown", ev => {
-      // Leave keys to a focused control (a focused button already takes space as a click).
-      if (["SELECT", "BUTTON"].includes(ev.target.tagName) || ev.target.tagName === "INPUT" && ev.target.type !== "range") return;
-      if (ev.key === " ") { ev.preventDefault(); this.toggle(); }
-      if (ev.key === "ArrowRight") this.seek(this.state.s + 1);
-      if (ev.key === "ArrowLeft") this.seek(this.state.s - 1);
-    });
+    this.wirePlayback();
     this.select.value = String(this.games.generations[this.state.index]);
     this.load();
   }
@@ -334,19 +360,6 @@ class Player {
     this.state.s = Math.max(0, Math.min(this.games.steps, s));
     this.slider.value = this.state.s;
     this.drawArena(); this.drawCursor(); this.showStats();
-  }
-
-  toggle() { this.state.playing ? this.pause() : this.play(); }
-  pause() { this.state.playing = false; document.getElementById("play").textContent = "play"; }
-  play() {
-    if (this.state.s >= this.games.steps) this.seek(0);
-    this.state.playing = true; document.getElementById("play").textContent = "pause";
-    const frame = () => {
-      if (!this.state.playing) return;
-      this.seek(this.state.s + Number(document.getElementById("speed").value));
-      if (this.state.s >= this.games.steps) this.pause(); else requestAnimationFrame(frame);
-    };
-    requestAnimationFrame(frame);
   }
 
   drawArena() {

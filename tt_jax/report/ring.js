@@ -1,5 +1,5 @@
 // The ring player of a perceptual crossing run's report (tt_jax/report/ring.py). This script follows the part of
-// player.js before its games (helpers, plots and the page: el, fmt, linePlot, startReport, ...), which page.py
+// player.js before its games (helpers, plots, playback and the page: el, fmt, linePlot, Playback, startReport, ...), which page.py
 // puts in front of it, so that both reports' overviews are drawn by the same code.
 
 const OBJECT = "#2ca02c";
@@ -44,33 +44,20 @@ function feltText(trial, w, s, data) {
   return sensorOn(trial, w, s, data) ? felt.map(c => names[c]).join(" and ") || "something" : "nothing";
 }
 
-class RingPlayer {
+class RingPlayer extends Playback {
   constructor(data, onGeneration) {
+    super();
     this.data = data; this.onGeneration = onGeneration;
     this.games = data.games; this.cache = new Map();
     this.state = { index: this.games.generations.length - 1, trial: 0, s: 0, playing: false };
     this.ring = document.getElementById("ring"); this.strips = document.getElementById("strips");
     this.slider = document.getElementById("time"); this.select = document.getElementById("generation");
     this.trialSelect = document.getElementById("trial");
-    this.slider.max = this.games.steps - 1;
+    this.lastStep = this.games.steps - 1;  // one position per step
     this.games.generations.forEach(g => el("option", { value: g }, this.select, String(g)));
     this.select.addEventListener("change", () => this.choose(this.games.generations.indexOf(Number(this.select.value))));
     this.trialSelect.addEventListener("change", () => { this.state.trial = Number(this.trialSelect.value); this.load(); });
-    document.getElementById("play").addEventListener("click", () => this.toggle());
-    document.getElementById("step").addEventListener("click", () => { this.pause(); this.seek(this.state.s + 1); });
-    document.getElementById("back").addEventListener("click", () => { this.pause(); this.seek(this.state.s - 1); });
-    this.slider.addEventListener("input", () => this.seek(Number(this.slider.value)));
-    const seekStrip = ev => { if (ev.buttons !== 1 && ev.type !== "click") return;
-      const box = this.strips.getBoundingClientRect(), x = (ev.clientX - box.left) * this.strips.width / box.width;
-      this.seek(Math.round((x - this.stripLeft) / (this.strips.width - this.stripLeft - 8) * (this.games.steps - 1))); };
-    this.strips.addEventListener("click", seekStrip); this.strips.addEventListener("mousemove", seekStrip);
-    document.addEventListener("keydown", ev => {
-      // Leave keys to a focused control (a focused button already takes space as a click).
-      if (["SELECT", "BUTTON"].includes(ev.target.tagName) || ev.target.tagName === "INPUT" && ev.target.type !== "range") return;
-      if (ev.key === " ") { ev.preventDefault(); this.toggle(); }
-      if (ev.key === "ArrowRight") this.seek(this.state.s + 1);
-      if (ev.key === "ArrowLeft") this.seek(this.state.s - 1);
-    });
+    this.wirePlayback();
     this.select.value = String(this.games.generations[this.state.index]);
     this.load();
   }
@@ -102,20 +89,6 @@ class RingPlayer {
     this.state.s = Math.max(0, Math.min(this.games.steps - 1, s));
     this.slider.value = this.state.s;
     this.drawRing(); this.drawCursor(); this.showStats();
-  }
-
-  toggle() { this.state.playing ? this.pause() : this.play(); }
-  pause() { this.state.playing = false; document.getElementById("play").textContent = "play"; }
-  play() {
-    const last = this.games.steps - 1;
-    if (this.state.s >= last) this.seek(0);
-    this.state.playing = true; document.getElementById("play").textContent = "pause";
-    const frame = () => {
-      if (!this.state.playing) return;
-      this.seek(this.state.s + Number(document.getElementById("speed").value));
-      if (this.state.s >= last) this.pause(); else requestAnimationFrame(frame);
-    };
-    requestAnimationFrame(frame);
   }
 
   // Ring position p on the track of radius r: 0 at the top, growing clockwise.
