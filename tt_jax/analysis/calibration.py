@@ -174,14 +174,14 @@ def late_by_turn_taking(samples: dict, last_generations: int = 2000) -> dict:
     median skill per input neuron (y₁ bearing, y₂ distance, y₃ heading; agents A and B), and the median share of
     their error that falls at the bearing's wrap, the agents' and persistence's."""
     late = samples["generation"] >= samples["last"] - last_generations
-    out = {}
-    for name, group in (("turn_taking", late & samples["takes_turns"]), ("not_turn_taking", late & ~samples["takes_turns"])):
+    takes, out = samples["takes_turns"], {}
+    for name, group in (("turn_taking", late & takes), ("not_turn_taking", late & ~takes)):
         row = dict(pairs=int(group.sum()))
         if group.any():
             for who in ("a", "b"):
                 row[f"median_neuron_skill_{who}"] = np.median(samples[f"neuron_skill_{who}"][group], axis=0).tolist()
-                row[f"median_wrap_share_{who}"] = float(np.median(samples[f"wrap_share_{who}"][group]))
-                row[f"median_wrap_share_persistence_{who}"] = float(np.median(samples[f"wrap_share_persistence_{who}"][group]))
+                for key in (f"wrap_share_{who}", f"wrap_share_persistence_{who}"):
+                    row[f"median_{key}"] = float(np.median(samples[key][group]))
         out[name] = row
     return out
 

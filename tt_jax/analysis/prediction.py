@@ -55,8 +55,9 @@ def skill(predictions, targets) -> dict:
 def wrap_error_share(predictions, targets, jump: float = 0.5) -> dict:
     """How much of the error falls at the bearing's wrap: the steps whose target bearing y₁(t+1) is more than
     `jump` from y₁(t) (y₁ = ½ + β/2π jumps by about 1 where β wraps; a change of half a turn in one step
-    otherwise needs a partner passing within a few units). Per game [...]: the fraction of scored steps that wrap, and the share of the agent's and of
-    persistence's squared error (three neurons summed) that falls on them."""
+    otherwise needs a partner passing within a few units). Per game [...]: the fraction of scored steps that
+    wrap, and the share of the agent's and of persistence's squared error (three neurons summed) that falls on
+    them."""
     truth, now = scored(targets), baseline_forecasts(targets)["persistence"]
     wrap = np.abs(truth[..., 0] - now[..., 0]) > jump
     agent = np.sum((scored(predictions) - truth) ** 2, axis=-1)

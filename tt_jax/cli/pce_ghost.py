@@ -89,6 +89,7 @@ def main(argv=None) -> int:
                 print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
                       f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
                       "pairs above with the live partner")
+        floors = [crossing_floor(run.params) for run in runs]
         runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
                        for k, s in enumerate(args.shifts)}
         best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
@@ -99,8 +100,7 @@ def main(argv=None) -> int:
                        f"--ghost {args.ghost} --out {args.out}",
             "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
             "ghost_agent": args.ghost, "runs": results,
-            "crossing_floor": [crossing_floor(run.params) for run in runs],
-            "seed_level": seed_level(results, args.shifts, [crossing_floor(run.params) for run in runs]),
+            "crossing_floor": floors, "seed_level": seed_level(results, args.shifts, floors),
             "runs_with_median_pair_above_with_live_partner": runs_losing,
             "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing, "n_runs": len(results)},
             indent=1) + "\n")

@@ -1,6 +1,6 @@
 // The ring player of a perceptual crossing run's report (tt_jax/report/ring.py). This script follows the part of
-// player.js before its games (helpers, plots, playback and the page: el, fmt, linePlot, Playback, startReport, ...), which page.py
-// puts in front of it, so that both reports' overviews are drawn by the same code.
+// player.js before its games (helpers, plots, playback and the page: el, fmt, linePlot, Playback, startReport,
+// ...), which page.py puts in front of it, so that both reports' overviews are drawn by the same code.
 
 const OBJECT = "#2ca02c";
 const SHADE = { a: "#f4a3a3", b: "#9ecae1" };  // a shadow: its agent's colour, lighter
