@@ -191,17 +191,16 @@ def collect(run, generations, steps: int, noise_seed: int, analysis_folder: Path
     `noise_seed`); a perceptual crossing run's best pairs' `trials` (trial numbers; None: trace.trial_indices'
     default), which play as long as its config says."""
     panels, notes = analyses(analysis_folder)
+    about = dict(path=str(run.path), seed=run.seed, generations=len(run.generations), analysis=str(analysis_folder))
     if tasks.of(run.config) is tasks.PERCEPTUAL_CROSSING:
         chosen = trace.trial_indices(None, run.config.pce) if trials is None else list(trials)
-        return dict(task=run.config.task,
-                    run=dict(path=str(run.path), seed=run.seed, generations=len(run.generations),
-                             analysis=str(analysis_folder)),
+        return dict(task=run.config.task, run=about,
                     scales=dict(position=ring.POSITION_SCALE), game=ring.settings(run.config),
                     history=history(run, ring.HISTORY_PLOTS), panels=panels, notes=notes,
                     games=ring.games(run, generations, chosen))
     g, v = run.config.game, run.config.vehicle
     return dict(
-        run=dict(path=str(run.path), seed=run.seed, generations=len(run.generations), analysis=str(analysis_folder)),
+        run=about,
         scales=dict(position=POSITION_SCALE, heading=HEADING_SCALE, error=ERROR_SCALE),
         game=dict(rear_scope_r=g.rear_scope_r, rear_scope_phi=g.rear_scope_phi, min_turn_hold=g.min_turn_hold,
                   sensor_noise=g.sensor_noise, radius=v.radius, require_facing=g.require_facing),

@@ -18,7 +18,7 @@ from tt_jax.analysis.common import to_jsonable
 from tt_jax.report import data
 
 
-# Where player.js's games begin: the ring page takes the part before (its helpers, plots and page code) so that
+# Where player.js's games begin: the ring page takes the part before (helpers, plots, playback, page code) so that
 # both pages' overviews are drawn by one code, while the turn-taking page stays player.js whole, byte for byte.
 GAMES_SECTION = "\n// ---- the games "
 PLOTS = "player.js:plots"  # the part of player.js before GAMES_SECTION
