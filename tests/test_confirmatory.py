@@ -1,0 +1,196 @@
+"""The confirmatory study's plan and claims (tt_jax.analysis.confirmatory): the registered plan's hash check, the
+claims on constructed seeds (labels at every threshold, matched windows, ties), and the command on a tiny
+archive under a small registered plan."""
+
+import copy
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tt_jax.analysis import confirmatory
+from tt_jax.config import ConfigError
+
+FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
+
+
+def register(plan: dict, folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "plan.json"
+    path.write_text(json.dumps(plan, indent=1))
+    (folder / "plan.sha256").write_text(confirmatory.sha256(path) + "\n")
+    return path
+
+
+def test_the_committed_plan_is_the_registered_one_and_names_the_codes_claims():
+    plan = confirmatory.load_plan()
+    assert plan["sha256"] == (Path(confirmatory.PLAN).with_suffix(".sha256")).read_text().split()[0]
+    assert plan["seeds"]["confirmatory"] == list(range(8, 32)) and plan["seeds"]["exploratory"] == list(range(8))
+    tested = {c["name"] for c in plan["claims"] if c["kind"] != "not tested"}
+    assert tested == set(confirmatory.CLAIMS)
+    assert set(plan["families"]) == {c["family"] for c in plan["claims"] if c["family"]}
+
+
+def test_a_plan_changed_after_registration_is_refused(tmp_path):
+    path = register(json.loads(Path(confirmatory.PLAN).read_text()), tmp_path / "p")
+    confirmatory.load_plan(path)  # registered: accepted
+    changed = json.loads(path.read_text())
+    changed["rule"]["alpha"] = 0.1
+    path.write_text(json.dumps(changed, indent=1))
+    with pytest.raises(ConfigError, match="not the registered plan"):
+        confirmatory.load_plan(path)
+    (tmp_path / "p" / "plan.sha256").unlink()
+    with pytest.raises(ConfigError, match="no registered hash"):
+        confirmatory.load_plan(path)
+
+
+def test_a_plan_naming_other_claims_is_refused(tmp_path):
+    plan = json.loads(Path(confirmatory.PLAN).read_text())
+    plan["claims"] = plan["claims"][1:]
+    with pytest.raises(ConfigError, match="name different claims"):
+        confirmatory.load_plan(register(plan, tmp_path / "p"))
+
+
+# --- claims on a constructed seed -----------------------------------------------------------------------------
+
+def small_plan() -> dict:
+    plan = json.loads(Path(confirmatory.PLAN).read_text())
+    plan["sha256"] = "test"
+    plan["sampling"].update(window=100, half=500)
+    plan["rule"].update(min_pairs=3, bootstrap_resamples=500)
+    return plan
+
+
+def replay(lam, switches=10.0, share=0.5):
+    return dict(lam=[lam] * 5, switches=[switches] * 5, share=[share] * 5)
+
+
+def constructed_seed(chaotic_shift=10.0, regular_shift=1.0, lam_chaotic=0.015) -> dict:
+    """Dense pairs every 10th generation of 0-990: regular (lambda 0.001) below 300, chaotic (lambda_chaotic) from
+    200, none turn-taking from 600; windows of 100: [200, 300) is the one matched window (5 of each label: the
+    regular ones on generations 200-240, the chaotic on 250-290). Trail shifts differ by label only."""
+    dense = {}
+    for g in range(0, 1000, 10):
+        if g < 250:
+            dense[g] = replay(0.001)
+        elif g < 600:
+            dense[g] = replay(lam_chaotic)
+        else:
+            dense[g] = replay(0.5, switches=0.0)
+    matched = {g: dict(trail_centre_shift=regular_shift if g < 250 else chaotic_shift, adaptability=0.2,
+                       adaptability_noisy=0.2, broken_trail_virtual=g >= 250)
+               for g in range(200, 300, 10)}
+    base = [dict(generation=g, skill_a=0.1, skill_b=0.2, predicts=False, switch_ratio=None,
+                 persistence_switch_ratio=None, noise_free_one_sided=False, closed_orbit=False, noise_induced=False,
+                 adaptability_tt_a=g / 1000, adaptability_tt_b=g / 1000, broken_trail_virtual=True,
+                 broken_trail_live=False) for g in range(0, 1000, 100)]
+    tt = np.eye(10, dtype=int)
+    return dict(dense=dense, base=base, matched=dict(pairs=matched, chase=[]),
+                coupling=dict(turn_taking=tt.tolist(), genome_distance_b=np.ones((10, 10)).tolist()),
+                unselected={g: dict(fraction=0.5, pairings=6) for g in range(0, 1000, 100)},
+                history=dict(evolves_fraction=0.9, established_generation=200, generations=1000))
+
+
+def test_claims_on_a_constructed_seed():
+    plan = small_plan()
+    seed = confirmatory.Seed(constructed_seed(), plan, 0.01)
+    trails = confirmatory.CLAIMS["chaotic_trails_move_with_noise"](seed)
+    assert trails["effect"] == pytest.approx(1.0)  # log10(10) - log10(1), the one matched window
+    assert trails["pairs"] == dict(regular=5, chaotic=5, windows=1)
+    breaks = confirmatory.CLAIMS["recording_breaks_chaotic_trail"](seed)
+    assert breaks["effect"] == pytest.approx(1.0)
+    assert confirmatory.CLAIMS["regular_before_chaotic"](seed)["effect"] > 0.4
+    assert confirmatory.CLAIMS["turn_taking_established_late"](seed)["effect"] == pytest.approx(math.log10(0.1))
+    assert confirmatory.CLAIMS["turn_taking_evolves"](seed)["effect"] == 1.0
+    assert confirmatory.CLAIMS["adaptability_rises"](seed)["effect"] == pytest.approx(1.0)
+    assert confirmatory.CLAIMS["new_couplings_worse"](seed)["effect"] == pytest.approx(1.0)
+    assert confirmatory.CLAIMS["new_couplings_worse_than_unselected"](seed)["effect"] == pytest.approx(0.5)
+    assert confirmatory.CLAIMS["live_partner_copes"](seed)["effect"] == pytest.approx(1.0)
+    # base pairs take turns below 600 only: 5 early, 1 late (500)
+    late = confirmatory.CLAIMS["both_predict_late"](seed)
+    assert math.isnan(late["effect"]) and "1 late_turn_taking_pairs" in late["why"]
+
+
+def test_labels_follow_the_threshold():
+    """At lambda 0.02 the 'chaotic' pairs (lambda 0.015) are regular: no chaotic pair, no matched window, and
+    every label row is undefined, with the reason."""
+    seed = confirmatory.Seed(constructed_seed(), small_plan(), 0.02)
+    assert set(seed.labels.values()) == {"regular", "no turn-taking"}
+    for name in ("chaotic_trails_move_with_noise", "regular_before_chaotic", "chaotic_more_adaptable"):
+        r = confirmatory.CLAIMS[name](seed)
+        assert math.isnan(r["effect"]) and r["why"]
+
+
+def test_the_majority_label_decides_over_the_rounding_replays():
+    data = constructed_seed()
+    data["dense"][200] = dict(lam=[0.001, 0.05, 0.05, 0.05, 0.001], switches=[10] * 5, share=[0.5] * 5)
+    assert confirmatory.Seed(data, small_plan(), 0.01).labels[200] == "chaotic"
+
+
+def test_analyse_counts_ties_and_undefined_seeds_and_reads_every_threshold():
+    plan = small_plan()
+    seeds = {s: constructed_seed() for s in range(10)}
+    seeds[0] = constructed_seed(chaotic_shift=1.0)  # no difference: a tie
+    seeds[1] = constructed_seed(lam_chaotic=0.001)  # no chaotic pair: undefined
+    result = confirmatory.analyse(seeds, plan)
+    row = next(r for r in result["claims"] if r["name"] == "chaotic_trails_move_with_noise")
+    assert (row["k"], row["against"], row["ties"], row["undefined"]) == (8, 0, 1, [1])
+    assert row["verdict"] == "reproduced"  # 8 of 8: p = 0.0078, x 5 in family 4.1 = 0.039
+    assert set(row["thresholds"]) == {"0.005", "0.02"}
+    assert row["thresholds"]["0.02"]["verdict"] == "inconclusive (too few seeds)" and row["threshold_dependent"]
+    assert next(r for r in result["claims"] if r["name"] == "three_attractors")["verdict"] == "not tested"
+    table = confirmatory.markdown_table(result)
+    header_bars = table.splitlines()[0].count("|")
+    assert all(line.replace("\\|", "").count("|") == header_bars for line in table.splitlines())
+
+
+# --- the command ------------------------------------------------------------------------------------------------
+
+def tiny_plan(tmp_path) -> Path:
+    plan = json.loads(Path(confirmatory.PLAN).read_text())
+    plan["seeds"].update(confirmatory=[3], exploratory=[0], generations=6)
+    plan["sampling"].update(base_step=1, dense_step=1, steps=60, transient=10, finite_time=[20, 60], window=2, half=3)
+    plan["measures"].update(noise_levels=[0.0, 0.02, 0.1], noise_repeats=2, perturbation_times=[20],
+                            perturbation_repeats=1, permutations=10, established_window=2, evolves_last=3,
+                            established_reference=2)
+    plan["rule"].update(min_pairs=1, bootstrap_resamples=200)
+    return register(plan, tmp_path / "plan")
+
+
+@pytest.mark.slow
+def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
+    from tt_jax.cli import main
+    from conftest import assert_refused
+
+    plan = tiny_plan(tmp_path)
+    out = tmp_path / "out"
+    argv = [str(FIXTURE), "--set", "confirmatory", "--out", str(out), "--plan", str(plan)]
+    assert main("confirm", argv) == 0
+    result = json.loads((out / "results.json").read_text())
+    assert result["plan_sha256"] == confirmatory.sha256(plan) and result["seeds"] == [3]
+    seed = json.loads((out / "seed3.json").read_text())["numbers"]
+    assert sorted(map(int, seed["dense"])) == list(range(6)) and len(seed["base"]) == 6
+    assert all(len(v["lam"]) == 5 for v in seed["dense"].values())
+    assert {r["verdict"] for r in result["claims"]} <= {"inconclusive (too few seeds)", "not tested"}  # one seed
+    capsys.readouterr()
+    assert main("confirm", argv) == 0 and "reused" in capsys.readouterr().out
+    # the matched pairs' outcomes (no pair of a random 6-generation run takes turns, so measured directly)
+    from tt_jax.analysis import confirmatory_measure
+    from tt_jax.run.archive import open_run
+
+    outcomes = confirmatory_measure.matched_outcomes(open_run(FIXTURE), [0, 1, 2, 3], [0, 2, 4],
+                                                     confirmatory.load_plan(plan))
+    assert sorted(outcomes["pairs"]) == [0, 1, 2, 3]
+    assert {"trail_centre_shift", "adaptability", "adaptability_noisy"} <= set(outcomes["pairs"][0])
+    assert all(0 <= p["adaptability"] <= 1 for p in outcomes["pairs"].values())
+    # windows of 2 generations: {0, 1} and {2, 3}, each pair of a window with the other: 4 couplings
+    assert [(c["a_generation"], c["b_generation"]) for c in outcomes["chase"]] == [(0, 1), (1, 0), (2, 3), (3, 2)]
+    assert_refused(lambda a: main("confirm", a), [str(FIXTURE), "--set", "exploratory", "--out", str(out), "--plan",
+                                                  str(plan)], "not in the plan's exploratory set", capsys, out)
+    changed = json.loads(plan.read_text())
+    changed["rule"]["alpha"] = 0.5
+    plan.write_text(json.dumps(changed))
+    assert_refused(lambda a: main("confirm", a), argv, "not the registered plan", capsys, out)

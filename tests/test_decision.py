@@ -1,0 +1,136 @@
+"""The confirmatory decision rule (tt_jax.analysis.decision) and the matched-window comparison
+(tt_jax.analysis.windows) on constructed per-seed effects."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+from tt_jax.analysis import decision, windows
+
+
+def row(name, effects, family="f", direction=1, null=0.0, band=0.05, kind="effect"):
+    return dict(name=name, family=family, null=null, band=band,
+                **decision.summarise(effects, direction, null, kind, resamples=2000))
+
+
+def test_ties_and_undefined_are_dropped_from_n():
+    t = decision.sign_test({0: 0.0, 1: 0.2, 2: 0.3, 3: -0.1, 4: None, 5: float("nan")})
+    assert (t["k"], t["against"], t["ties"], t["n"], t["defined"]) == (2, 1, 1, 3, 4)
+    assert t["undefined"] == [4, 5]
+    assert t["p"] == pytest.approx(sps.binomtest(2, 3, 0.5).pvalue)
+
+
+def test_direction_minus_one_counts_effects_below_the_null():
+    t = decision.sign_test({0: -0.3, 1: -0.2, 2: 0.1}, direction=-1)
+    assert (t["k"], t["against"]) == (2, 1)
+
+
+def test_holm_against_a_hand_computation():
+    # sorted: a 0.01 (x3 = 0.03), c 0.03 (x2 = 0.06), b 0.04 (x1 = 0.04, but not below the step before: 0.06)
+    adjusted = decision.holm({"a": 0.01, "b": 0.04, "c": 0.03, "d": float("nan")})
+    assert adjusted["a"] == pytest.approx(0.03)
+    assert adjusted["c"] == pytest.approx(0.06)
+    assert adjusted["b"] == pytest.approx(0.06)
+    assert math.isnan(adjusted["d"])
+    assert decision.holm({"x": 0.6, "y": 0.7}) == {"x": 1.0, "y": 1.0}
+
+
+def test_n_min_is_the_fewest_seeds_a_unanimous_family_member_needs():
+    for m, n in ((1, 6), (2, 7), (3, 7), (4, 8), (6, 8)):
+        assert decision.n_min(m) == n
+        assert 2 * 0.5 ** n < 0.05 / m <= 2 * 0.5 ** (n - 1)
+
+
+def test_all_zero_effects_are_never_reproduced():
+    rows = decision.decide([row("zero", {s: 0.0 for s in range(24)})])
+    assert rows[0]["n"] == 0 and rows[0]["ties"] == 24
+    assert rows[0]["verdict"] == "no effect"
+    few = decision.decide([row("zero", {s: 0.0 for s in range(3)})])
+    assert few[0]["verdict"] == "inconclusive (too few seeds)"
+
+
+def test_the_words_separate_direction_opposite_no_signal_and_too_few_seeds():
+    rng = np.random.default_rng(1)
+    rows = decision.decide([
+        row("with", {s: 0.2 + 0.01 * s for s in range(24)}),
+        row("against", {s: -0.2 - 0.01 * s for s in range(24)}),
+        row("small", {s: 0.01 * (-1) ** s for s in range(24)}),
+        row("wide", {s: float(rng.normal(0, 0.5)) for s in range(24)}),
+        row("few", {s: 0.3 if s < 5 else None for s in range(24)}),
+    ])
+    words = {r["name"]: r["verdict"] for r in rows}
+    assert words == {"with": "reproduced", "against": "contradicted", "small": "no effect", "wide": "inconclusive",
+                     "few": "inconclusive (too few seeds)"}
+    assert all(r["m"] == 5 and r["n_min"] == 8 for r in rows)
+
+
+def test_holm_decides_within_the_family_only():
+    # 7 of 8 in the direction: p = 0.0703 two-sided, not significant even alone; 8 of 8: p = 0.0078, below
+    # 0.05 / 2 in a family of two but not in a family of seven
+    eight = {s: 0.5 for s in range(8)}
+    alone = decision.decide([row("a", eight, family="x"), row("b", {s: -0.1 if s else 0.1 for s in range(8)}, family="x")])
+    assert alone[0]["verdict"] == "reproduced"
+    crowded = decision.decide([row("a", eight, family="y")] + [row(f"z{i}", {s: 0.1 * (-1) ** s for s in range(8)}, family="y")
+                                                               for i in range(6)])
+    assert crowded[0]["p_corrected"] == pytest.approx(7 * 2 / 256)  # 0.055: not below 0.05
+    assert crowded[0]["n_min"] == 9
+    assert crowded[0]["verdict"] == "inconclusive (too few seeds)"
+
+
+def test_occurs_claims_test_the_fraction_of_seeds_against_one_half():
+    r = decision.decide([row("o", {s: float(s < 20) for s in range(24)}, null=0.5, band=None, kind="occurs")])[0]
+    assert (r["k"], r["against"]) == (20, 4)
+    assert r["summary"] == pytest.approx(20 / 24)
+    assert r["verdict"] == "reproduced"
+    rare = decision.decide([row("o", {s: float(s < 2) for s in range(24)}, null=0.5, band=None, kind="occurs")])[0]
+    assert rare["verdict"] == "contradicted"
+
+
+def test_not_tested_rows_have_no_family():
+    r = decision.decide([dict(name="t", family=None)])[0]
+    assert r["verdict"] == "not tested"
+
+
+def test_bootstrap_interval_needs_two_seeds():
+    assert all(math.isnan(x) for x in decision.bootstrap_interval([0.3]))
+    low, high = decision.bootstrap_interval([0.1, 0.2, 0.3, 0.4], resamples=500)
+    assert 0.1 <= low <= high <= 0.4
+
+
+# --- matched windows ----------------------------------------------------------------------------------------
+
+def test_matched_windows_do_not_extrapolate_where_a_straight_line_does():
+    """Regular pairs only in generations 0-400, chaotic ones from 300 on; the outcome depends on the generation
+    alone (flat, then rising from 1,000) and not on the label. The straight-line adjustment reads the rise as a
+    label effect; within the one window where both labels occur, there is none."""
+    gens = list(range(0, 500, 10)) + list(range(300, 10000, 10))
+    labels = ["regular"] * 50 + ["chaotic"] * len(range(300, 10000, 10))
+    outcome = lambda g: 0.0 if g < 1000 else (g - 1000) / 9000
+    ys = [outcome(g) for g in gens]
+    linear = windows.linear_effect(gens, labels, ys)
+    matched = windows.matched_effect(gens, labels, ys, width=500)
+    assert abs(linear) > 0.05
+    assert matched["effect"] == pytest.approx(0.0)
+    assert [w["window"] for w in matched["windows"]] == [[0, 500]]
+    assert (matched["regular_pairs"], matched["chaotic_pairs"]) == (50, 20)
+
+
+def test_matched_effect_weights_windows_and_needs_enough_pairs():
+    # window 0: 2 regular (0), 2 chaotic (1): d = 1, w = 1; window 1: 4 regular (0), 4 chaotic (0.5): d = 0.5, w = 2
+    gens = [0, 10, 20, 30, 500, 510, 520, 530, 540, 550, 560, 570, 1000]
+    labels = ["regular", "regular", "chaotic", "chaotic"] + ["regular"] * 4 + ["chaotic"] * 4 + ["chaotic"]
+    ys = [0, 0, 1, 1] + [0] * 4 + [0.5] * 4 + [9.0]  # the last is alone in its window: not matched
+    r = windows.matched_effect(gens, labels, ys, width=500)
+    assert r["effect"] == pytest.approx((1 * 1 + 2 * 0.5) / 3)
+    assert (r["regular_pairs"], r["chaotic_pairs"]) == (6, 6)
+    short = windows.matched_effect(gens, labels, ys, width=500, min_pairs=7)
+    assert math.isnan(short["effect"]) and "6 regular and 6 chaotic" in short["why"]
+
+
+def test_a_seed_whose_labels_share_no_window_is_undefined():
+    gens = list(range(0, 500, 10)) + list(range(1000, 2000, 10))
+    labels = ["regular"] * 50 + ["chaotic"] * 100
+    r = windows.matched_effect(gens, labels, np.ones(150), width=500)
+    assert math.isnan(r["effect"]) and r["windows"] == []

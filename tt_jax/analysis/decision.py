@@ -1,0 +1,133 @@
+"""The one decision rule of the confirmatory study (docs/preregistration.md, "The decision rule"): per-seed
+effects in, a verdict word out that tells "the paper's direction" from "the opposite" from "no effect" from
+"too few seeds".
+
+- ties (an effect exactly at the null) are dropped from the sign test's n; undefined seeds (None or nan) from
+  everything;
+- the across-seed summary is the median of the defined effects (the fraction of seeds for "occurs" claims) with
+  a percentile bootstrap interval over seeds;
+- the test is the two-sided exact sign test across seeds, corrected by Holm within the claim's family;
+- the words: reproduced / contradicted (corrected p < alpha, by the side most seeds are on), no effect (the
+  interval inside the negligible band, with enough seeds), inconclusive (too few seeds), inconclusive.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats as sps
+
+ALPHA = 0.05
+RESAMPLES = 10_000
+WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds)", "inconclusive", "not tested")
+
+
+def defined(effects: dict) -> dict:
+    """The seeds whose effect is a number."""
+    return {s: float(e) for s, e in effects.items() if e is not None and not math.isnan(float(e))}
+
+
+def sign_test(effects: dict, direction: int = 1, null: float = 0.0) -> dict:
+    """k seeds on the paper's side of `null` (direction +1: above, -1: below) and `against` on the other; ties
+    (exactly at the null) dropped from n = k + against; the two-sided exact binomial p (nan when n = 0)."""
+    values = defined(effects)
+    side = [np.sign((e - null) * direction) for e in values.values()]
+    k, against = int(sum(x > 0 for x in side)), int(sum(x < 0 for x in side))
+    n = k + against
+    p = float(sps.binomtest(k, n, 0.5, alternative="two-sided").pvalue) if n else float("nan")
+    return dict(k=k, against=against, ties=len(side) - n, n=n, defined=len(values),
+                undefined=sorted(s for s in effects if s not in values), p=p)
+
+
+def bootstrap_interval(values, statistic=np.median, resamples: int = RESAMPLES, seed: int = 0,
+                       confidence: float = 0.95) -> list[float]:
+    """Percentile interval of statistic over resamples of the values (seeds) with replacement; [nan, nan] for
+    fewer than 2 values (one seed says nothing about the spread over seeds)."""
+    v = np.asarray(values, float)
+    if len(v) < 2:
+        return [float("nan"), float("nan")]
+    rng = np.random.default_rng(seed)
+    draws = statistic(v[rng.integers(0, len(v), (resamples, len(v)))], axis=1)
+    alpha = (1 - confidence) / 2
+    return [float(np.quantile(draws, alpha)), float(np.quantile(draws, 1 - alpha))]
+
+
+def holm(pvalues: dict) -> dict:
+    """Holm's step-down adjusted p-values: sorted p_(1) <= ... <= p_(m), adjusted p_(i) = max over j <= i of
+    min(1, (m - j + 1) p_(j)). nan p-values (untestable rows) stay nan and do not count in m."""
+    tested = sorted(((p, name) for name, p in pvalues.items() if not math.isnan(p)))
+    m = len(tested)
+    out = {name: float("nan") for name in pvalues}
+    running = 0.0
+    for i, (p, name) in enumerate(tested):
+        running = max(running, min(1.0, (m - i) * p))
+        out[name] = running
+    return out
+
+
+def n_min(m: int, alpha: float = ALPHA) -> int:
+    """The fewest seeds at which every one on the same side reaches corrected significance in a family of m:
+    the smallest n with 2 * 0.5**n < alpha / m (the two-sided sign test's smallest p, Holm's strictest step)."""
+    n = 1
+    while 2 * 0.5 ** n >= alpha / max(m, 1):
+        n += 1
+    return n
+
+
+def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval, null: float, band, m: int,
+         alpha: float = ALPHA) -> str:
+    """The verdict word of one row (module docstring); `band` None for claims with no negligible band. "Too few
+    seeds" counts the seeds with a defined effect, ties included: many seeds exactly at the null are evidence of
+    no effect, not a lack of seeds."""
+    if not math.isnan(p_corrected) and p_corrected < alpha and k != against:
+        return "reproduced" if k > against else "contradicted"
+    if seeds_defined < n_min(m, alpha):
+        return "inconclusive (too few seeds)"
+    low, high = interval
+    if band is not None and not math.isnan(low) and null - band <= low and high <= null + band:
+        return "no effect"
+    return "inconclusive"
+
+
+def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", seed: int = 0,
+              resamples: int = RESAMPLES) -> dict:
+    """One row's across-seed numbers before correction: the sign test and the summary with its interval. For
+    kind "occurs" the effects are 1 (occurs) or 0 (does not) and the null is 1/2."""
+    test = sign_test(effects, direction, null)
+    values = list(defined(effects).values())
+    statistic = np.mean if kind == "occurs" else np.median
+    summary = float(statistic(values)) if values else float("nan")
+    return dict(**test, summary=summary, summary_of="fraction of seeds" if kind == "occurs" else "median",
+                interval=bootstrap_interval(values, statistic, resamples, seed))
+
+
+def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
+    """Holm within each family, then each row's word. A row: {name, family, null, band, ...summarise(...)};
+    rows with family None are "not tested". Returns the rows with m, n_min, p_corrected and verdict added."""
+    families: dict = {}
+    for r in rows:
+        if r.get("family") is not None:
+            families.setdefault(r["family"], []).append(r)
+    out = []
+    for r in rows:
+        r = dict(r)
+        family = families.get(r.get("family"))
+        if family is None:
+            out.append({**r, "m": 0, "n_min": None, "p_corrected": float("nan"), "verdict": "not tested"})
+            continue
+        adjusted = holm({x["name"]: x["p"] for x in family})
+        m = sum(not math.isnan(x["p"]) for x in family) or len(family)
+        r.update(m=m, n_min=n_min(m, alpha), p_corrected=adjusted[r["name"]])
+        r["verdict"] = word(r["p_corrected"], r["k"], r["against"], r["defined"], r["interval"], r["null"], r.get("band"),
+                            m, alpha)
+        out.append(r)
+    return out
+
+
+def decide_in_place_of(reading: dict, family_rows: list[dict], replaces: str, alpha: float = ALPHA) -> dict:
+    """A sensitivity reading (e.g. another lambda threshold) decided as if it stood in `replaces`'s place in its
+    family: Holm over the family's other rows' p and its own."""
+    others = [x for x in family_rows if x["name"] != replaces]
+    rows = decide([{**x} for x in others] + [{**reading, "name": replaces, "family": family_rows[0]["family"]}], alpha)
+    return {**rows[-1], "name": reading["name"]}

@@ -1,0 +1,85 @@
+"""`scripts/confirm.py RUN... --set confirmatory --out DIR`: the confirmatory study of docs/preregistration.md
+on the exports of one seed set, by the registered plan only (`tt_jax.analysis.confirmatory`).
+
+Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
+long measurement resumes seed by seed), DIR/results.json (every claim: per-seed effects and pairs, the decision
+rule's numbers and the verdict, the plan's SHA-256), DIR/table.md and DIR/per_seed.md."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from tt_jax.analysis import common, confirmatory
+from tt_jax.analysis.confirmatory_measure import measure_seed
+from tt_jax.cli.args import Parser, guarded
+from tt_jax.config import ConfigError
+from tt_jax.run.archive import ArchiveError, open_run
+
+
+def main(argv=None) -> int:
+    p = Parser(prog="confirm.py", description="The confirmatory study (docs/preregistration.md): measure each "
+               "seed's export by the registered plan and decide every claim by its one rule.")
+    p.add_argument("runs", type=Path, nargs="+", help="exports (or run folders), one per seed of the set")
+    p.add_argument("--set", choices=("confirmatory", "exploratory"), required=True,
+                   help="which of the plan's seed sets the runs are (each set is analysed apart, never pooled)")
+    p.add_argument("--out", type=Path, required=True, help="folder of the results")
+    p.add_argument("--plan", type=Path, default=confirmatory.PLAN,
+                   help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
+    p.add_argument("--measure-only", action="store_true",
+                   help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        plan = confirmatory.load_plan(args.plan)
+        runs = [open_run(r) for r in args.runs]
+        seeds = [r.seed for r in runs]
+        wanted = plan["seeds"][args.set]
+        if len(set(seeds)) != len(seeds):
+            raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
+        if not set(seeds) <= set(wanted):
+            raise ConfigError(f"seeds {sorted(set(seeds) - set(wanted))} are not in the plan's {args.set} set "
+                              f"({wanted[0]}-{wanted[-1]}); the sets are analysed apart")
+        if not args.measure_only and sorted(seeds) != sorted(wanted):
+            raise ConfigError(f"the {args.set} set is seeds {wanted[0]}-{wanted[-1]}; missing "
+                              f"{sorted(set(wanted) - set(seeds))} (measure what there is with --measure-only)")
+        last = plan["seeds"]["generations"] - 1
+        for path, run in zip(args.runs, runs):
+            if int(run.generations[-1]) != last:
+                raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
+                                   f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
+        previous = args.out / "results.json"
+        if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
+            raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
+        measured = {}
+        for path, run in zip(args.runs, runs):
+            file = args.out / f"seed{run.seed}.json"
+            kept = json.loads(file.read_text()) if file.exists() else {}
+            if kept.get("plan_sha256") == plan["sha256"] and kept.get("run") == str(path):
+                print(f"seed {run.seed}: reused {file}", flush=True)
+                measured[run.seed] = kept["numbers"]
+                continue
+            start = time.perf_counter()
+            numbers = common.to_jsonable(measure_seed(run, plan))
+            args.out.mkdir(parents=True, exist_ok=True)
+            tmp = file.with_suffix(".json.tmp")
+            tmp.write_text(json.dumps(dict(plan_sha256=plan["sha256"], run=str(path), numbers=numbers)))
+            tmp.replace(file)
+            print(f"seed {run.seed}: measured {len(numbers['dense'])} dense, {len(numbers['base'])} base and "
+                  f"{len(numbers['matched']['pairs'])} matched pairs in {time.perf_counter() - start:.0f} s", flush=True)
+            measured[run.seed] = numbers
+        if args.measure_only:
+            return 0
+        result = confirmatory.analyse(measured, plan)
+        result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan))
+        common.write_results(args.out, "results", result)
+        (args.out / "table.md").write_text(confirmatory.markdown_table(result) + "\n")
+        (args.out / "per_seed.md").write_text(confirmatory.per_seed_table(result) + "\n")
+        for r in result["claims"]:
+            print(f"{r['section']} {r['name']}: {r['verdict']}"
+                  + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {r['p_corrected']:.3g})"))
+        print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
+        return 0
+
+    return guarded("confirm.py", body)
