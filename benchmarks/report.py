@@ -1,6 +1,6 @@
 """Size and build time of a run's HTML report (scripts/report.py), and how long a browser takes to show it.
 
-    python benchmarks/report.py RUN [RUN ...] [--generations every:100] [--steps 1000] [--screenshot docs/report.png]
+    python benchmarks/report.py RUN [RUN ...] [--generations spread:100] [--steps 1000] [--screenshot docs/report.png]
 
 Each run's report is built by scripts/report.py in a child process (so the time is what a user waits: start-up,
 JAX's compilation, the replays and the page), into a temporary file; headless Chromium (playwright, Debian's
@@ -75,7 +75,7 @@ def open_in_browser(path: Path, screenshot: Path | None) -> float:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", type=Path, nargs="+")
-    p.add_argument("--generations", default="every:100", help="scripts/report.py's --generations (default its own)")
+    p.add_argument("--generations", default="spread:100", help="scripts/report.py's --generations (default its own)")
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--screenshot", type=Path, default=None, help="PNG of the first run's report")
     args = p.parse_args()

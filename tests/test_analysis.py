@@ -136,6 +136,21 @@ def test_switch_window_ratio_finds_error_peaks_at_switches():
     assert prediction.switch_window_ratio(error, np.array([], int), 5, 10, rng)["ratio"] is None
 
 
+def test_a_switch_ratio_without_data_is_undefined_and_says_why():
+    """No switch, windows over every step, or no error at all: no ratio (it was None without a reason, inf for
+    0 / 0, and a null draw covering every step counted as a ratio of 1)."""
+    rng = np.random.default_rng(0)
+    error = rng.uniform(0.0, 1.0, 40)
+    cases = ((error, [], "no role switch"), (error, [10, 30], "every step"), (np.zeros(40), [20], "error is 0"))
+    for series, at, why in cases:
+        row = prediction.switch_window_ratio(series, np.array(at, int), 10, 50, rng)
+        assert row["ratio"] is None and row["p_value"] is None and why in row["undefined"], (at, row)
+    # 2 switches with windows of 10 in 42 steps: some random placements cover every step and are left out
+    row = prediction.switch_window_ratio(rng.uniform(0.0, 1.0, 42), np.array([5, 20]), 10, 200, rng)
+    assert row["undefined"] is None and 0 < row["permutations_used"] < 200
+    assert row["p_value"] >= 1 / (1 + row["permutations_used"])
+
+
 def test_noise_induced_verdicts():
     levels = [0.0, 0.1, 0.2]
     # pair 0 takes turns only from noise 0.2; pair 1 always; pair 2 never
@@ -175,8 +190,8 @@ def test_coupling_matrix_in_batches_equals_one_batch(run_folder):
 # --- the command lines --------------------------------------------------------------------------------------
 
 SMALL = {"trails": [], "noise": ["--levels", "0:0.2:3", "--repeats", "2"], "prediction": ["--permutations", "20"],
-         "virtual": ["--times", "20", "--repeats", "2"], "coupling": ["--generations", "every:3"],
-         "classify": ["--generations", "all", "--transient", "5"], "evolution": ["--generations", "every:4"]}
+         "virtual": ["--times", "20", "--repeats", "2"], "coupling": ["--generations", "spread:3"],
+         "classify": ["--generations", "all", "--transient", "5"], "evolution": ["--generations", "spread:4"]}
 
 
 @pytest.mark.parametrize("name", list(SMALL))
@@ -227,7 +242,7 @@ def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, caps
         (lambda a: cli.main("coupling", a), [str(run_folder), "--focus-a", "1", "--generations", "0,2"], "focus"),
         (lambda a: cli.main("classify", a), [str(run_folder), "--steps", "0"], ">= 1"),
         (lambda a: cli.animate_main(a), [str(run_folder), "--out", str(tmp_path / "a.txt")], ".gif or .mp4"),
-        (lambda a: cli.animate_main(a), [str(run_folder), "--generation", "every:3"], "one generation"),
+        (lambda a: cli.animate_main(a), [str(run_folder), "--generation", "spread:3"], "one generation"),
         (lambda a: cli.figures_main(a), [str(run_folder), "--out", str(tmp_path / "f"), "--only", "nope"], "unknown"),
     ]
     for main, argv, words in cases:
@@ -239,11 +254,25 @@ def test_diversity_compares_structures(run_folder, tmp_path):
     other = tmp_path / "one"
     evolve(other, config=tiny_config(generations=8, checkpoint_every=4, structure="one_population"), seed=3)
     assert cli.diversity_main([str(run_folder), str(other), "--out", str(tmp_path / "d"), "--steps", "60",
-                               "--generations", "every:4"]) == 0
+                               "--generations", "spread:4"]) == 0
     result = json.loads((tmp_path / "d" / "diversity.json").read_text())
     assert set(result["by_structure"]) == {"two_populations", "one_population"}
     assert all(r["behavioural_diversity"] >= 0 for r in result["runs"])
     assert (tmp_path / "d" / "diversity.png").exists()
+
+
+def test_the_targets_say_how_many_generations_their_means_cover(run_folder):
+    """A run shorter than the window: the noisy means cover the generations there are, and say how many; the
+    running-mean target is undefined (None), not missed (False)."""
+    from tt_jax.analysis import targets
+
+    run = open_run(run_folder)  # 8 generations
+    short = targets.measure(run, 7, window=50, steps=40)
+    assert short["window_generations"] == 8 and short["tp_target"] is None and short["first_generation_tp_0_5"] is None
+    assert short["turn_performance"] == pytest.approx(np.mean(run.history()["pair_turn_performance"]))
+    full = targets.measure(run, 7, window=4, steps=40)
+    assert full["window_generations"] == 4 and isinstance(full["tp_target"], bool)
+    assert full["turn_performance"] == pytest.approx(np.mean(run.history()["pair_turn_performance"][4:]))
 
 
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
@@ -302,6 +331,34 @@ def test_prediction_skill_is_one_for_a_perfect_predictor_and_zero_for_its_baseli
     ramp = np.linspace(0, 1, 50)[None, :, None].repeat(3, axis=-1)
     lagged = np.concatenate([ramp[:, :1], ramp[:, :-1]], axis=1)
     assert prediction.skill(lagged, ramp)["linear"]["all"][0] < -1e6
+
+
+def test_a_skill_against_a_baseline_that_never_errs_is_not_a_number_from_a_floor():
+    """Constant inputs: persistence is exact. An agent that errs is infinitely worse (-inf), one that does not
+    has an undefined skill (nan), and the share of an error that is 0 throughout is undefined too."""
+    still = np.full((1, 30, 3), 0.25)
+    noisy = still + np.random.default_rng(0).normal(0, 0.01, still.shape)
+    assert prediction.skill(noisy, still)["persistence"]["all"][0] == -np.inf
+    assert np.isnan(prediction.skill(still, still)["persistence"]["all"][0])
+    assert np.isnan(prediction.skill(still, still)["persistence"]["per_neuron"][0]).all()
+    wrap = prediction.wrap_error_share(still, still)
+    assert np.isnan(wrap["agent"][0]) and np.isnan(wrap["persistence"][0]) and wrap["steps"][0] == 0
+
+
+def test_the_switch_steps_of_trails_are_each_games_turn_holder(run_folder):
+    """trails computes every game's switch flags in one compiled call; they are fitness.turn_holder's, game by game."""
+    from tt_jax.model import fitness
+
+    run = open_run(run_folder)
+    a, b = common.best_pairs(run, [3, 5, 7])
+    t = trails.trails(a, b, run.config, 120, 0.2)
+    for name in ("noise_free", "noisy"):
+        for i in range(3):
+            _, switched, _ = fitness.turn_holder(jnp.asarray(t[name]["turn_a"][i]), jnp.asarray(t[name]["turn_b"][i]),
+                                                 run.config.game.min_turn_hold)
+            np.testing.assert_array_equal(t[name]["switch_steps"][i], np.flatnonzero(np.asarray(switched)))
+            np.testing.assert_array_equal(t[name]["switch_steps"][i], trails.switch_steps(
+                t[name]["turn_a"][i], t[name]["turn_b"][i], run.config.game.min_turn_hold))
 
 
 def test_prediction_analysis_reports_skill_and_the_baselines_ratio(run_folder):

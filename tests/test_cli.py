@@ -28,7 +28,10 @@ def existing_run(tmp_path_factory):
 
 def write_config(tmp_path, data):
     path = tmp_path / f"config{len(list(tmp_path.glob('config*.json')))}.json"
-    path.write_text(data if isinstance(data, str) else json.dumps(data))
+    if isinstance(data, bytes):
+        path.write_bytes(data)
+    else:
+        path.write_text(data if isinstance(data, str) else json.dumps(data))
     return path
 
 
@@ -72,6 +75,7 @@ def bad_inputs(tmp_path, existing_run):
         "unknown section": (["--config", write_config(tmp_path, {"arena": {}})], "unknown key"),
         "wrong type": (["--config", write_config(tmp_path, {"ga": {"population": "15"}})], "integer"),
         "not json": (["--config", write_config(tmp_path, "{ga: 1")], "not valid JSON"),
+        "not utf-8": (["--config", write_config(tmp_path, "{}".encode("utf-16"))], "not UTF-8"),  # starts ff fe
         "missing config": (["--config", tmp_path / "nope.json"], "cannot read"),
         "phi too wide": (["--config", write_config(tmp_path, {"game": {"rear_scope_phi": 2.0}})], "rear_scope_phi"),
         "run exists": ([], "already holds a run"),

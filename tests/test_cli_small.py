@@ -41,3 +41,14 @@ def test_the_end_of_a_run_prints_the_next_steps_with_the_folder_as_given(tmp_pat
     assert f"python scripts/figures.py {shlex.quote(run)} --out {shlex.quote(run + '/analysis')}" in out
     assert f"open_run({json.dumps(run)})" in out
     assert str(tmp_path) not in out  # the folder as the user gave it, not resolved
+
+
+def test_a_config_that_is_not_utf8_is_one_line_and_exit_2(tmp_path, capsys):
+    """A UTF-16 file (an editor's, starting with the bytes ff fe) is bad input like any other: one line naming
+    it, exit 2, and nothing written (it was a 24-line UnicodeDecodeError)."""
+    config = tmp_path / "utf16.json"
+    config.write_bytes(json.dumps(tiny_config().to_dict()).encode("utf-16"))
+    assert config.read_bytes()[:2] == b"\xff\xfe"
+    assert_refused(evolve_main, ["--config", str(config), "--out", str(tmp_path / "run")], "not UTF-8", capsys,
+                   tmp_path)
+    assert not (tmp_path / "run").exists()

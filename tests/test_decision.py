@@ -134,3 +134,20 @@ def test_a_seed_whose_labels_share_no_window_is_undefined():
     labels = ["regular"] * 50 + ["chaotic"] * 100
     r = windows.matched_effect(gens, labels, np.ones(150), width=500)
     assert math.isnan(r["effect"]) and r["windows"] == []
+
+
+def test_two_groups_of_runs_decide_by_the_same_words():
+    # 8 runs each, completely separated: exact two-sided p = 2 / C(16, 8); in a family of 6 still significant
+    low, high = [1.0 + 0.01 * i for i in range(8)], [2.0 + 0.01 * i for i in range(8)]
+    row = lambda name, g, r, band=0.1: dict(name=name, family="s", null=0.0, band=band,
+                                            **decision.summarise_two_groups(g, r, 1, resamples=500))
+    rows = decision.decide([row("below", low, high), row("same", high, high), row("few", low[:3], high[:3])]
+                           + [row(f"x{i}", high, high) for i in range(3)])
+    words = {r["name"]: r["verdict"] for r in rows}
+    assert rows[0]["p"] == pytest.approx(2 / 12870)
+    assert rows[0]["summary"] == pytest.approx(-1.0) and words["below"] == "contradicted"  # below the null of 0
+    assert words["same"] == "no effect" and words["few"] == "inconclusive (too few seeds)"
+    lower = decision.decide([dict(name="l", family="t", null=0.0, band=0.1,
+                                  **decision.summarise_two_groups(low, high, -1, resamples=500))])[0]
+    assert lower["verdict"] == "reproduced"  # the paper's direction is "lower"
+    assert decision.two_group_n_min(6) == 5 and 2 / math.comb(10, 5) < 0.05 / 6 <= 2 / math.comb(8, 4)

@@ -29,11 +29,12 @@ def test_the_export_answers_as_the_run_does_for_the_generations_it_keeps(exporte
     for g in (0, 4, 5):  # all elites and fitness values kept
         for got, want in zip(export.elites(g) + export.fitness(g), run.elites(g) + run.fitness(g)):
             np.testing.assert_array_equal(got, want)
-    a, b = export.elites(2)  # the best pair only
-    assert a.shape == (1, run.elites(2)[0].shape[1])
-    np.testing.assert_array_equal(a[0], run.elites(2)[0][0])
-    np.testing.assert_array_equal(b[0], run.elites(2)[1][0])
-    assert export.fitness(2)[0][0] == run.fitness(2)[0][0]
+    a, b = export.best_pair(2)  # the best pair only
+    np.testing.assert_array_equal(a, run.elites(2)[0][0])
+    np.testing.assert_array_equal(b, run.elites(2)[1][0])
+    assert export.best_fitness(2) == (run.fitness(2)[0][0], run.fitness(2)[1][0])
+    for g in (0, 4, 5):  # the best pair of a generation whose elites are kept is their first
+        np.testing.assert_array_equal(export.best_pair(g)[0], run.best_pair(g)[0])
     ours, theirs = export.history(), run.history()
     assert list(ours) == list(theirs)
     for name in theirs:  # float32 precision is kept exactly
@@ -45,8 +46,17 @@ def test_generations_are_chosen_among_those_kept_and_others_refused_in_one_line(
     export = open_run(exported)
     assert common.parse_generations("all", export) == [0, 2, 4, 5]
     assert common.parse_generations("last", export) == [5]
-    assert common.parse_generations("every:2", export) == [0, 5]
+    assert common.parse_generations("spread:2", export) == [0, 5]  # 2 evenly spaced, first and last included
+    assert common.parse_generations("spread:9", export) == [0, 2, 4, 5]
+    assert common.parse_generations("step:4", export) == [0, 4]  # every 4th: the kept multiples of 4
+    assert common.parse_generations("step:2", export) == [0, 2, 4]
     assert common.parse_generations("0-4:2", export) == [0, 2, 4]
+    for old in ("every:2", "every:100"):  # it read as step:K but meant spread:K: refused, naming both
+        with pytest.raises(ArchiveError, match="no longer accepted.*step:S.*spread:K"):
+            common.parse_generations(old, export)
+    for bad in ("step:0", "spread:0", "step:x"):
+        with pytest.raises(ArchiveError, match="expected 'last', 'all', 'step:S', 'spread:K'"):
+            common.parse_generations(bad, export)
     with pytest.raises(ArchiveError, match="generation 3 is not in the export .* every 2 generations"):
         common.parse_generations("3", export)
     with pytest.raises(ArchiveError, match="resume the run folder runs/fixture"):
@@ -82,3 +92,71 @@ def test_bad_exports_are_refused_in_one_line_and_nothing_is_lost(exported, tmp_p
         open_run(exported)
     assert_refused(lambda argv: main("trails", argv), [str(exported), "--out", str(tmp_path / "t")],
                    "not a readable tt-jax export", capsys, exported)
+
+
+def test_the_export_refuses_the_elites_and_fitness_it_does_not_keep(exported):
+    """At a generation whose best pair alone is kept, elites and fitness are refused in one line naming the
+    generations that keep them; they used to come back as the best pair, one genome per population, and a
+    diversity of it was 0."""
+    run, export = open_run(FIXTURE), open_run(exported)
+    assert export.elite_generations.tolist() == [0, 4, 5] and export.best_pair_generations.tolist() == [0, 2, 4, 5]
+    assert run.elite_generations.tolist() == run.best_pair_generations.tolist() == list(range(6))
+    for read in (export.elites, export.fitness, export.check_elites):
+        with pytest.raises(ArchiveError, match="generation 2 of the export .* keeps only the best pair.*"
+                                               "generations 0, 4, 5 .*step:4.*runs/fixture"):
+            read(2)
+    with pytest.raises(ArchiveError, match="generation 3 is not in the export"):
+        export.best_pair(3)
+    assert common.elite_generations([0, 4, 5], export) == [0, 4, 5]
+    with pytest.raises(ArchiveError, match="generation 2 .* keeps only the best pair"):
+        common.elite_generations([0, 2], export)
+    assert common.elite_generations([1, 2, 3], run) == [1, 2, 3]  # a run folder keeps every generation's
+
+
+def test_the_best_pair_of_an_elite_generation_the_best_pairs_skip(tmp_path):
+    """best_every 3, elites_every 4: generation 4 is kept in elites.npz only; its best pair is their first."""
+    run = open_run(FIXTURE)
+    write_export(run, tmp_path / "e", best_every=3, elites_every=4)
+    export = open_run(tmp_path / "e")
+    assert export.generations.tolist() == [0, 3, 4, 5]
+    for g in (0, 3, 4, 5):
+        for got, want in zip(export.best_pair(g), run.best_pair(g)):
+            np.testing.assert_array_equal(got, want)
+        assert export.best_fitness(g) == run.best_fitness(g)
+    np.testing.assert_array_equal(common.best_pairs(export, [3, 4])[1], common.best_pairs(run, [3, 4])[1])
+
+
+def test_a_metrics_file_cut_short_is_refused_not_read_as_a_shorter_run(exported, tmp_path):
+    path = exported / "metrics.jsonl"
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:4]))
+    with pytest.raises(ArchiveError, match="metrics.jsonl holds 4 generations' lines, not the 6"):
+        open_run(exported).history()
+    folder = tmp_path / "run"
+    shutil.copytree(FIXTURE, folder)
+    path = folder / "metrics.jsonl"
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:3]))
+    with pytest.raises(ArchiveError, match="holds 3 generations' lines for the 6 archived generations.*--resume"):
+        open_run(folder).history()
+
+
+def test_a_measure_of_the_elites_reads_the_elites_asked_for(exported, capsys):
+    """The structures' bug, as a test: genotypic diversity of an export at the generations that keep the elites
+    equals the mean pairwise distance of exactly those elites, and a generation that keeps only the best pair is
+    refused (by the analysis and by its command) instead of measured as 0."""
+    from tt_jax.analysis import structures
+
+    export = open_run(exported)
+    gens = common.parse_generations("step:4", export)
+    result = structures.genotypic(export, gens)
+    assert [r["generation"] for r in result["per_generation"]] == [4]  # generation 0 is reported apart
+    a, b = export.elites(4)
+    pairwise = lambda x: np.mean([np.linalg.norm(x[i] - x[j]) for i in range(len(x)) for j in range(i + 1, len(x))])
+    row = result["per_generation"][0]
+    assert row["elites"] == 2 and row["within_a"] == pytest.approx(pairwise(a)) and row["within_b"] == pytest.approx(pairwise(b))
+    assert result["within"] == pytest.approx((pairwise(a) + pairwise(b)) / 2) and result["within"] > 0
+    assert result["generation_0"]["within_a"] == pytest.approx(pairwise(export.elites(0)[0]))
+    with pytest.raises(ArchiveError, match="keeps only the best pair"):
+        structures.genotypic(export, common.parse_generations("all", export))
+    assert_refused(lambda argv: main("structures", argv), [str(exported), "--out", str(exported / "st"),
+                                                           "--generations", "spread:4"],
+                   "generation 2 of the export", capsys, exported)

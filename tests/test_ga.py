@@ -5,6 +5,7 @@ import pytest
 
 from tt_jax import ga
 from tt_jax.config import Config, ConfigError, GAParams
+from tt_jax.model.task import fitness_at, s2_schedule  # the turn-taking task's schedule
 from tt_jax.run import archive
 from tt_jax.run.evolve import evolve
 
@@ -79,19 +80,19 @@ def test_a_scheduled_s2_rescoring_the_same_games_with_each_generations_weight():
 
     config = tiny_config().replace(fitness={"s2": 0.1, "s2_schedule": "linear", "s2_end": 1.1,
                                             "s2_schedule_begin": 10, "s2_schedule_steps": 100})
-    s2 = lambda g: float(ga.s2_schedule(config.fitness)(g))
+    s2 = lambda g: float(s2_schedule(config.fitness)(g))
     assert s2(0) == pytest.approx(0.1) and s2(10) == pytest.approx(0.1)
     assert s2(60) == pytest.approx(0.6) and s2(110) == pytest.approx(1.1) and s2(500) == pytest.approx(1.1)
-    assert ga.fitness_at(60, config).fitness.s2 == pytest.approx(0.6)
+    assert fitness_at(60, config).fitness.s2 == pytest.approx(0.6)
     constant = tiny_config()
-    assert ga.fitness_at(60, constant) is constant
+    assert fitness_at(60, constant) is constant
 
     pops = network.random_genomes(jax.random.PRNGKey(0), 8, config.network)
     state = ga.GAState(60, pops[None, :4], pops[None, 4:], np.asarray(jax.random.PRNGKey(1))[None])
     keys = ga.generation_keys(state)
     ev = Evaluator(config)(state.pops_a, state.pops_b, keys[:, 0])
     _, record = ga.tell(state, keys, ev, config)
-    at_60 = ga.fitness_at(60, config)
+    at_60 = fitness_at(60, config)
     _, expected = ga.tell(state, keys, Evaluator(at_60)(state.pops_a, state.pops_b, keys[:, 0]), at_60)
     np.testing.assert_allclose(record.fitness_a, expected.fitness_a, rtol=1e-6)
     np.testing.assert_array_equal(record.elites_a, expected.elites_a)
@@ -108,9 +109,9 @@ def test_a_staged_fitness_switches_the_predict_form_at_its_generation():
     from conftest import tiny_config
 
     config = tiny_config().replace(fitness={"s2": 0.5, "stage_form": "skill", "stage_begin": 30})
-    assert ga.fitness_at(29, config).fitness.predict_form == "product"
-    assert ga.fitness_at(30, config).fitness.predict_form == "skill"
-    assert ga.fitness_at(30, config).fitness.stage_form == "none"
+    assert fitness_at(29, config).fitness.predict_form == "product"
+    assert fitness_at(30, config).fitness.predict_form == "skill"
+    assert fitness_at(30, config).fitness.stage_form == "none"
     assert fitness.reads_persistence(config.fitness) and not fitness.reads_persistence(tiny_config().fitness)
     with pytest.raises(ConfigError, match="fitness.stage_form"):
         tiny_config().replace(fitness={"stage_form": "skil"})

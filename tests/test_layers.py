@@ -1,6 +1,8 @@
-"""The layers of docs/DESIGN.md as the imports show them: model -> batch -> tasks -> GA -> run -> analysis -> cli, arrows
-pointing left only, and no import cycle between modules. Read from the source (ast), imports inside functions
-included, so a late import cannot hide an upward arrow or a circle."""
+"""The layers of README's Layout and docs/extending.md as the imports show them: model -> batch -> tasks -> GA -> run ->
+analysis -> cli, arrows pointing left only, and no import cycle between modules. A model's task module
+(tt_jax/model/task.py, tt_jax/pce/task.py) lives in its model's folder but in the tasks layer, above the batch
+layer it calls. Read from the source (ast), imports inside functions included, so a late import cannot hide an
+upward arrow or a circle."""
 
 from __future__ import annotations
 
@@ -16,7 +18,8 @@ LAYERS = {
     "tt_jax.model": 0,
     "tt_jax.pce": 0,  # the perceptual crossing model: config, model, its evaluation and the published runs
     "tt_jax.batch": 1,
-    "tt_jax.tasks": 2,  # each model's face to the layers above: the GA, run loop and archive take a task
+    "tt_jax.tasks": 2,  # the task protocol and the registry: the GA, run loop and archive take a task
+    "tt_jax.model.task": 2,  # the turn-taking task, beside its model (each model's face to the layers above)
     "tt_jax.pce.task": 2,  # the perceptual crossing task, beside its model
     "tt_jax.ga": 3,
     "tt_jax.run": 4,
@@ -65,6 +68,12 @@ def imports(module: str) -> set[str]:
 
 
 GRAPH = {module: imports(module) for module in MODULES}
+
+# a model registered in tt_jax.tasks needs no line in LAYERS: its folder is in the model layer, its task.py in
+# the task layer (docs/extending.md: a new model is one folder and its entry in the registry)
+for _task in sorted(m for m in GRAPH["tt_jax.tasks"] if m.endswith(".task")):
+    LAYERS.setdefault(_task.rpartition(".")[0], 0)
+    LAYERS.setdefault(_task, 2)
 
 
 def test_every_module_has_a_layer():
@@ -120,6 +129,9 @@ def test_the_checks_catch_what_they_are_for():
     assert find_cycle({"a": {"b"}, "b": set()}) is None
     assert layer("tt_jax.run.distributed") == 4 and layer("tt_jax.batch") == 1 and layer("tt_jax.report.page") == 6
     assert layer("tt_jax.pce.task") == 2 and layer("tt_jax.pce.model") == 0
+    assert layer("tt_jax.model.task") == 2 and layer("tt_jax.model.game") == 0
+    # each model's task is written beside its model, and the registry imports them all
+    assert {"tt_jax.model.task", "tt_jax.pce.task"} <= GRAPH["tt_jax.tasks"]
     # the GA and the run loop reach a model only through the task layer
     for module in ("tt_jax.ga", "tt_jax.run.evolve"):
         assert not {m for m in GRAPH[module] if m.startswith(("tt_jax.model", "tt_jax.pce"))}, module

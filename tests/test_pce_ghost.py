@@ -2,6 +2,7 @@
 its recording whatever the live agent does; the command refuses bad shifts."""
 
 import dataclasses
+import json
 
 import jax
 import jax.numpy as jnp
@@ -70,7 +71,8 @@ def test_the_command_takes_engine_runs_with_the_seed_as_the_unit(tmp_path, capsy
     result = json.loads(out.read_text())
     assert [r["pairs"] for r in result["runs"]] == [2, 2]  # each run's E elite pairs
     level = result["seed_level"]["10"]
-    assert level["seeds"] == 2 and level["verdict"] == "not tested"  # fewer than 3 seeds
+    assert level["defined"] + len(level["undefined"]) == 2
+    assert level["verdict"] == "inconclusive (too few seeds)"  # 2 runs can never reach significance
     assert "0" not in result["seed_level"]  # shift 0 is the check, not a measurement
     turn_taking = Path(__file__).parent / "fixtures" / "archive_two_populations"
     assert_refused(ghost_main, ["--runs", str(turn_taking), "--out", str(tmp_path / "g2.json")],
@@ -88,5 +90,20 @@ def test_the_seed_level_leaves_out_runs_whose_best_pair_never_crossed():
                enumerate([(0.9, 0.3), (0.5, 0.1), (0.6, 0.2), (0.027, 0.02), (0.026, 0.026)])]
     level = seed_level(results, [20.0], [floor] * 5)["20"]
     assert level["runs_without_crossing"] == ["run3", "run4"] and level["effects"]["run3"] is None
-    assert (level["k"], level["n"], level["seeds"]) == (3, 3, 5)
-    assert level["sign_test_p"] == 1 / 8 and level["verdict"] == "partly"  # 3 of 5 runs: short of the rule's 6 of 8
+    assert (level["k"], level["n"], level["undefined"]) == (3, 3, ["run3", "run4"])
+    assert level["p"] == 1 / 4  # two-sided: 2 x (1/2)^3
+    assert level["verdict"] == "inconclusive (too few seeds)"  # 3 defined runs: short of n_min = 6 for one shift
+
+
+def test_rescoring_an_earlier_study_decides_it_again_from_its_own_numbers(tmp_path):
+    """The committed 8-seed study: 5 runs crossed, all 5 overlap the live partner more at every shift; by the
+    confirmatory rule (two-sided, Holm over the 3 shifts) 5 of 5 is p = 0.1875: too few seeds, not 'partly'."""
+    from tt_jax.cli.pce_ghost import main as ghost_main
+
+    out = tmp_path / "rescored.json"
+    assert ghost_main(["--rescore", "docs/results/pce/ghost_seeds.json", "--out", str(out)]) == 0
+    level = json.loads(out.read_text())["seed_level"]
+    assert sorted(level) == ["20", "5", "75"]
+    assert all((r["k"], r["n"], r["m"]) == (5, 5, 3) for r in level.values())
+    assert all(r["p_corrected"] == pytest.approx(3 * 2 / 32) for r in level.values())
+    assert {r["verdict"] for r in level.values()} == {"inconclusive (too few seeds)"}

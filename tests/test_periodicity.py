@@ -152,10 +152,12 @@ def test_batched_matches_one_by_one():
     assert rows[3]["period"] == pytest.approx(120, abs=1e-6)
 
 
-def test_on_model_output(capsys):
+def test_on_model_output():
     """Best pairs of the committed export docs/runs/seed0, replayed noise-free for 1000 steps: some pairs that
-    the evidence rows call one-sided without noise and noise-induced, and some chaotic turn-takers. Only checks
-    that the measure runs and gives finite numbers; what it says is printed (pytest -s)."""
+    the evidence rows call one-sided without noise and noise-induced, and some chaotic turn-takers. The one
+    closed orbit among them is generation 6600's circle of the module docstring (R = 0.7 at lag 111, period
+    110.27, 7.9 units without the phase slack); the others return nowhere near the tolerance. The table is
+    printed for a reader (pytest -s), and kept by pytest otherwise."""
     from tt_jax.analysis import trails
     from tt_jax.analysis.common import best_pairs
     from tt_jax.run.archive import open_run
@@ -166,18 +168,29 @@ def test_on_model_output(capsys):
     a, b = best_pairs(run, generations)
     t = trails.trails(a, b, run.config, 1000, 0.0, 0)["noise_free"]
     assert t["a"].shape == (len(generations), 1001, 2)
-    rows = closed_orbits(t["a"], t["b"], t["theta_a"], t["theta_b"])
-    rows_positions = closed_orbits(t["a"], t["b"])
-    for g, r, rp in zip(generations, rows, rows_positions):
-        for row in (r, rp):
-            assert isinstance(row["periodic"], bool)
+    rows = dict(zip(generations, closed_orbits(t["a"], t["b"], t["theta_a"], t["theta_b"])))
+    positions = dict(zip(generations, closed_orbits(t["a"], t["b"])))
+    for g in generations:
+        for row in (rows[g], positions[g]):
             for k in ("return_distance", "return_distance_exact", "drift", "separation_mean", "separation_std",
                       "radius_mean", "turns_a", "turns_b", "extent"):
                 assert np.isfinite(row[k]), (g, k, row[k])
-            assert row["period"] is None or row["period"] > 1
-        with capsys.disabled():
-            kind = "one-sided, noise-induced" if g in one_sided_induced else "chaotic"
-            period = "-" if rp["candidate_period"] is None else f"{rp['candidate_period']:.2f}"
-            print(f"\n  seed0 gen {g} ({kind}): {rp['kind']}{', circling' if rp['circling'] else ''}, period {period}, "
-                  f"R {rp['return_distance']:.2f}, exact {rp['return_distance_exact']:.2f}, drift {rp['drift']:.1f}; "
-                  f"with headings: {r['kind']}", end="\n" if g == generations[-1] else "")
+        kind = "one-sided, noise-induced" if g in one_sided_induced else "chaotic"
+        rp, r = positions[g], rows[g]
+        period = "-" if rp["candidate_period"] is None else f"{rp['candidate_period']:.2f}"
+        print(f"  seed0 gen {g} ({kind}): {rp['kind']}{', circling' if rp['circling'] else ''}, period {period}, "
+              f"R {rp['return_distance']:.2f}, exact {rp['return_distance_exact']:.2f}, drift {rp['drift']:.1f}; "
+              f"with headings: {r['kind']}")
+    closed = positions[6600]
+    assert closed["kind"] == "closed" and closed["periodic"] and closed["circling"] and closed["lag"] == 111
+    assert closed["period"] == pytest.approx(110.27, abs=0.05)
+    assert closed["return_distance"] == pytest.approx(0.71, abs=0.05)  # within the tolerance with the slack,
+    assert closed["return_distance_exact"] == pytest.approx(7.94, abs=0.1)  # far outside it without
+    assert closed["drift"] < 0.5
+    assert rows[6600]["kind"] == "closed" and rows[6600]["period"] == pytest.approx(110.26, abs=0.05)
+    # every other pair is open (it never comes back within the tolerance), with or without the headings
+    assert {g: (positions[g]["kind"], rows[g]["kind"]) for g in generations if g != 6600} == {
+        g: ("open", "open") for g in (5600, 7200, 7700, 1000, 3000)}
+    assert all(positions[g]["return_distance"] > 3 * periodicity.TOLERANCE for g in (5600, 7200, 7700, 1000, 3000))
+    # the two late one-sided pairs circle a centre that stays put without closing; the rest wander off
+    assert {g for g in generations if positions[g]["circling"]} == {6600, 7200, 7700}

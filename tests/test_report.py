@@ -139,7 +139,8 @@ def test_bad_inputs(run_folder, tmp_path, capsys):
     run = str(run_folder)
     cases = [([str(tmp_path / "empty")], "run.json"),
              ([run, "--generations", "99"], "generation 99 is not archived"),
-             ([run, "--generations", "every:x"], "--generations"),
+             ([run, "--generations", "spread:x"], "--generations"),
+             ([run, "--generations", "every:100"], "spread:K"),
              ([run, "--out", str(tmp_path)], "is a folder"),
              ([run, "--out", str(tmp_path / "file" / "report.html")], "cannot write there"),
              ([run, "--steps", "0"], "--steps")]

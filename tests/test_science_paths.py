@@ -128,9 +128,9 @@ class PairsRun:
 
     def __init__(self, a, b, generations):
         self.config = Config()
-        self._pairs = {int(g): (a[i:i + 1], b[i:i + 1]) for i, g in enumerate(generations)}
+        self._pairs = {int(g): (a[i], b[i]) for i, g in enumerate(generations)}
 
-    def elites(self, generation):
+    def best_pair(self, generation):  # the best pair alone: no elites to answer for
         return self._pairs[int(generation)]
 
 

@@ -17,8 +17,8 @@ class PairsAsRun:
     config = Config()
     generations = np.arange(len(PAIRS["a"]))
 
-    def elites(self, g):
-        return PAIRS["a"][g][None], PAIRS["b"][g][None]
+    def best_pair(self, g):  # it holds the best pairs alone: no elites to answer for
+        return PAIRS["a"][g], PAIRS["b"][g]
 
 
 def test_windows_count_turn_taking_and_prediction_of_the_sampled_pairs():
@@ -54,7 +54,7 @@ def test_the_command_scores_every_run_of_a_sweep_folder_and_refuses_a_missing_on
     summary = result["variants"]["variant_a"]
     assert summary["runs"] == 1 and summary["seeds"] == [3]
     assert summary["runs_meeting_target"] == int(result["runs"][0]["meets_target"])
-    assert summary["runs_meeting_target"] == 0 and summary["verdict"] == "not reproduced"  # a 6-generation run
+    assert summary["runs_meeting_target"] == 0 and summary["verdict"] == "inconclusive (too few seeds)"  # one run
     assert summary["last_2000_both"] == [np.mean([w["both"] for w in result["runs"][0]["windows"][-4:]])]
     assert (tmp_path / "out" / "sweep_windows.png").exists()
     assert main("sweep_windows", [str(sweep), "--out", str(tmp_path / "cut"), "--window", "2", "--every", "1",
@@ -80,7 +80,8 @@ def test_the_wrap_share_is_the_error_at_the_bearings_jumps():
     expected = (truth[5] - now[5]) ** 2 / np.sum((truth - now) ** 2)  # the scored step whose target is step 7
     assert share["steps"] == 1 / (T - 2) and np.isclose(share["persistence"], expected) and share["persistence"] > 0.99
     assert np.isclose(share["agent"], share["persistence"])  # the same forecast, the same share
-    assert prediction.wrap_error_share(targets, targets)["agent"] == 0.0  # a perfect predictor errs nowhere
+    # a perfect predictor errs nowhere: no error has no share at the wrap (undefined, not 0)
+    assert np.isnan(prediction.wrap_error_share(targets, targets)["agent"])
 
 
 def test_the_late_pairs_are_split_by_turn_taking():
@@ -97,9 +98,11 @@ def test_the_late_pairs_are_split_by_turn_taking():
 
 
 def test_a_variants_verdict_counts_its_seeds_meeting_the_target():
+    """By the decision rule a variant is a family of one: 4 seeds can never decide (n_min = 6), 6 of 6 can."""
     late = {g: {"pairs": 0} for g in ("turn_taking", "not_turn_taking")}
     window = dict(turn_taking=1.0, both_predict=1.0, both=1.0)
-    runs = lambda met: [dict(variant="v", seed=s, meets_target=s < met, windows=[window] * 4, late=late)
-                        for s in range(4)]
-    verdict = lambda met: calibration.by_variant(runs(met))["v"]["verdict"]
-    assert [verdict(m) for m in range(5)] == ["not reproduced", "not reproduced", "partly", "reproduced", "reproduced"]
+    runs = lambda met, seeds=4: [dict(variant="v", seed=s, meets_target=s < met, windows=[window] * 4, late=late)
+                                 for s in range(seeds)]
+    verdict = lambda met, seeds=4: calibration.by_variant(runs(met, seeds))["v"]["verdict"]
+    assert {verdict(m) for m in range(5)} == {"inconclusive (too few seeds)"}
+    assert verdict(6, seeds=6) == "reproduced" and verdict(0, seeds=6) == "contradicted"

@@ -153,11 +153,16 @@ def parse_json(text: str) -> dict:
 
 
 def read_text(path) -> str:
+    # UTF-8 whatever the locale: JSON is UTF-8 (RFC 8259), and a file in another encoding (a UTF-16 file from
+    # an editor starts with the bytes ff fe) is bad input, one line like any other, not a traceback
     try:
-        with open(path) as handle:
+        with open(path, encoding="utf-8") as handle:
             return handle.read()
     except OSError as err:
         raise ConfigError(f"cannot read config file {path}: {err.strerror}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"config file {path} is not UTF-8 text (byte {err.object[err.start]:#04x} at position "
+                          f"{err.start}); save it as UTF-8 JSON") from None
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,6 @@ import optax
 from tt_jax import tasks
 from tt_jax.batch.evaluate import Evaluation
 from tt_jax.config import Config, GAParams
-from tt_jax.tasks import fitness_at, s2_schedule  # noqa: F401  (the turn-taking schedule, importable from here)
 
 
 class GAState(NamedTuple):

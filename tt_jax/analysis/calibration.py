@@ -15,7 +15,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from tt_jax.analysis import common, prediction, targets, verdicts
+from tt_jax.analysis import common, decision, prediction, targets
 from tt_jax.batch import replay
 from tt_jax.config import Config, ConfigError
 from tt_jax.run import archive
@@ -53,6 +53,7 @@ def score_run(path, window: int = 50, steps: int = 1000) -> dict:
     return dict(
         seed=m["seed"],
         generations=last + 1,
+        window_generations=m["window_generations"],  # the generations behind the noisy means (fewer: a short run)
         pair_turn_performance=m["turn_performance"],
         best_pair_turn_performance=float(np.max(h["pair_turn_performance"])),
         pair_switches=float(np.mean(h["pair_switches"][recent])),
@@ -67,8 +68,8 @@ def score_run(path, window: int = 50, steps: int = 1000) -> dict:
 def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
     """Skill of both agents of the generation's best pair against persistence, overall and on the bearing
     neuron y_1, in their noise-free game (`analysis.prediction.skill`); `predicts`: both overall skills > 0."""
-    a, b = run.elites(generation)
-    trace = replay.play_pairs(a[:1], b[:1], jax.random.split(jax.random.PRNGKey(0), 1), np.zeros(1, np.float32),
+    a, b = run.best_pair(generation)
+    trace = replay.play_pairs(a[None], b[None], jax.random.split(jax.random.PRNGKey(0), 1), np.zeros(1, np.float32),
                               run.config, steps, record=True)
     out = {}
     for who in ("a", "b"):
@@ -76,7 +77,7 @@ def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
         out[f"skill_{who}"] = float(s["persistence"]["all"][0])
         out[f"skill_bearing_{who}"] = float(s["persistence"]["per_neuron"][0][0])
         out[f"prediction_mse_{who}"] = float(np.sum(s["agent_mse"][0]))
-    out["predicts"] = bool(min(out["skill_a"], out["skill_b"]) > 0)
+    out["predicts"] = bool(out["skill_a"] > 0 and out["skill_b"] > 0)  # a nan (undefined) skill beats nothing
     return out
 
 
@@ -197,7 +198,7 @@ def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> b
 
 def by_variant(runs: list[dict]) -> dict:
     """Each variant's runs together (the seeds are the unit): how many, how many meet the target (and the verdict
-    word of `verdicts.RULE` for a phenomenon that occurs on a seed or not), each seed's
+    word of the decision rule, tt_jax.analysis.decision, for a phenomenon that occurs on a seed or not), each seed's
     fractions over its last 2,000 generations (take turns / both beat persistence / both), and the medians over
     the seeds of the late pairs' per-neuron skills, turn-taking and not (`late_by_turn_taking`)."""
     out = {}
@@ -205,8 +206,11 @@ def by_variant(runs: list[dict]) -> dict:
         mine = [r for r in runs if r["variant"] == name]
         row = dict(seeds=[r["seed"] for r in mine], runs=len(mine),
                    runs_meeting_target=sum(r["meets_target"] for r in mine))
-        # "agents predict while they take turns" as a phenomenon that occurs on a seed or not (verdicts.RULE)
-        row["verdict"] = verdicts.verdict(row["runs_meeting_target"], len(mine), len(mine), float("nan"), kind="occurs")
+        # "agents predict while they take turns" as a phenomenon that occurs on a seed or not, by the decision
+        # rule of docs/preregistration.md (each variant a family of one): with 4 seeds always "too few seeds"
+        occurs = {r["seed"]: float(r["meets_target"]) for r in mine}
+        row["verdict"] = decision.decide([dict(name=name, family=name, null=0.5, band=None,
+                                               **decision.summarise(occurs, 1, 0.5, "occurs"))])[0]["verdict"]
         for key in ("turn_taking", "both_predict", "both"):
             row[f"last_2000_{key}"] = [float(np.mean([w[key] for w in r["windows"][-4:]])) for r in mine]
         for group in ("turn_taking", "not_turn_taking"):

@@ -342,6 +342,7 @@ def markdown_table(rows: list[dict]) -> str:
             (f" (occurs on a seed where {side}{null:g})" if r.get("kind") == "occurs" else f" (paper: {side}{null:g})")
         p = r["sign_test_p"] if r.get("kind") != "occurs" else float("nan")
         k_of_n = f"{r['k']} of {r['seeds']}" if r.get("kind") == "occurs" else f"{r['k']} of {r['n']}"
-        lines.append(f"| {r['section']} | {r['paper']} | {r['measure']}{what} | " + " | ".join(effects) +
+        cell = lambda text: str(text).replace("|", "\\|")  # a bare | would end the cell and shift the row
+        lines.append(f"| {r['section']} | {cell(r['paper'])} | {cell(r['measure'] + what)} | " + " | ".join(effects) +
                      f" | {k_of_n if r['seeds'] else '—'} | {'—' if p != p else f'{p:.2g}'} | **{r['verdict']}** |")
     return "\n".join(lines)

@@ -22,6 +22,12 @@ from tt_jax.batch import replay
 
 BATCH = 250  # dense pairs per compiled call: one shape for every seed
 GAMES = 2048  # games per compiled call of `takes_turns_in`: one shape whatever the number of pairings
+BUCKET = 64  # the matched pairs' batches are padded to a multiple of this: few compiled shapes over many seeds
+
+
+def padded(generations: list[int]) -> list[int]:
+    """The list repeated at its last entry up to a multiple of BUCKET (callers drop the copies)."""
+    return list(generations) + [generations[-1]] * (-len(generations) % BUCKET)
 
 
 def takes_turns_in(genomes_a, genomes_b, config, steps: int, amplitude: float = 0.0, repeats: int = 1,
@@ -52,8 +58,8 @@ def dense_replays(run, generations, plan: dict) -> dict:
     gens = list(generations)
     for start in range(0, len(gens), BATCH):
         chunk = gens[start:start + BATCH]
-        padded = chunk + [chunk[-1]] * (BATCH - len(chunk))  # same shape, no recompilation
-        a, b = best_pairs(run, padded)
+        filled = chunk + [chunk[-1]] * (BATCH - len(chunk))  # same shape, no recompilation
+        a, b = best_pairs(run, filled)
         keys = jax.random.split(jax.random.PRNGKey(run.seed), len(gens) + BATCH)[start:start + BATCH]
         lam, switches, share = (np.asarray(x) for x in evidence._rounding_replays(
             jnp.asarray(a), jnp.asarray(b), keys, offsets, run.config, s["steps"], s["transient"]))
@@ -125,11 +131,13 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
         return dict(pairs={}, chase=[])
     s, m = plan["sampling"], plan["measures"]
     config, steps, seed = run.config, s["steps"], run.seed
-    a, b = best_pairs(run, generations)
+    a, b = best_pairs(run, padded(generations))
     t = trails.trails(a, b, config, steps, config.game.sensor_noise, seed)
+    a, b = a[:len(generations)], b[:len(generations)]
     centre = lambda r, i: np.concatenate([r["a"][i], r["b"][i]]).mean(axis=0)
     shift = [float(np.linalg.norm(centre(t["noise_free"], i) - centre(t["noisy"], i))) for i in range(len(a))]
-    rows = [dict(generation=int(g), label="turn-taking") for g in generations]
+    # the copies of the last pair have its generation as pair id: the same random directions, the same flags
+    rows = [dict(generation=int(g), label="turn-taking") for g in padded(generations)]
     perturbed = evidence.measure_perturbations(run, rows, steps, tuple(m["perturbation_times"]),
                                                (m["perturbation_strength"],), m["perturbation_repeats"], seed)
     broken = claims._broken_by_generation(perturbed)

@@ -76,13 +76,13 @@ def n_min(m: int, alpha: float = ALPHA) -> int:
 
 
 def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval, null: float, band, m: int,
-         alpha: float = ALPHA) -> str:
+         alpha: float = ALPHA, least: int | None = None) -> str:
     """The verdict word of one row (module docstring); `band` None for claims with no negligible band. "Too few
     seeds" counts the seeds with a defined effect, ties included: many seeds exactly at the null are evidence of
     no effect, not a lack of seeds."""
     if not math.isnan(p_corrected) and p_corrected < alpha and k != against:
         return "reproduced" if k > against else "contradicted"
-    if seeds_defined < n_min(m, alpha):
+    if seeds_defined < (n_min(m, alpha) if least is None else least):
         return "inconclusive (too few seeds)"
     low, high = interval
     if band is not None and not math.isnan(low) and null - band <= low and high <= null + band:
@@ -118,9 +118,10 @@ def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
             continue
         adjusted = holm({x["name"]: x["p"] for x in family})
         m = sum(not math.isnan(x["p"]) for x in family) or len(family)
-        r.update(m=m, n_min=n_min(m, alpha), p_corrected=adjusted[r["name"]])
+        least = two_group_n_min(m, alpha) if r.get("test") == "two groups" else n_min(m, alpha)
+        r.update(m=m, n_min=least, p_corrected=adjusted[r["name"]])
         r["verdict"] = word(r["p_corrected"], r["k"], r["against"], r["defined"], r["interval"], r["null"], r.get("band"),
-                            m, alpha)
+                            m, alpha, least)
         out.append(r)
     return out
 
@@ -131,3 +132,34 @@ def decide_in_place_of(reading: dict, family_rows: list[dict], replaces: str, al
     others = [x for x in family_rows if x["name"] != replaces]
     rows = decide([{**x} for x in others] + [{**reading, "name": replaces, "family": family_rows[0]["family"]}], alpha)
     return {**rows[-1], "name": reading["name"]}
+
+
+# --- two groups of runs (population structures: runs of two structures are not paired) ----------------------
+
+def two_group_n_min(m: int, alpha: float = ALPHA) -> int:
+    """The smallest group size g at which two groups of g runs, completely separated, reach corrected
+    significance in the two-sided exact Mann-Whitney test: 2 / C(2g, g) < alpha / m."""
+    g = 1
+    while 2 / math.comb(2 * g, g) >= alpha / max(m, 1):
+        g += 1
+    return g
+
+
+def summarise_two_groups(group, reference, direction: int = 1, resamples: int = RESAMPLES, seed: int = 0) -> dict:
+    """A row's numbers for `group` against `reference` (runs as the unit, unpaired): the difference of their
+    medians with a percentile bootstrap interval (runs resampled within each group), the two-sided exact
+    Mann-Whitney p (scipy), and, for `word`, the side the difference is on (k = 1 on the paper's side, given by
+    `direction` as for sign_test; against = 1 on the other) and the smaller group's size as the runs defined."""
+    g, r = np.asarray(group, float), np.asarray(reference, float)
+    g, r = g[~np.isnan(g)], r[~np.isnan(r)]
+    if len(g) == 0 or len(r) == 0:
+        return dict(k=0, against=0, ties=0, n=0, defined=0, undefined=[], p=float("nan"), summary=float("nan"),
+                    summary_of="difference of medians", interval=[float("nan"), float("nan")], test="two groups")
+    difference = float(np.median(g) - np.median(r))
+    rng = np.random.default_rng(seed)
+    draws = (np.median(g[rng.integers(0, len(g), (resamples, len(g)))], axis=1)
+             - np.median(r[rng.integers(0, len(r), (resamples, len(r)))], axis=1))
+    p = float(sps.mannwhitneyu(g, r, alternative="two-sided", method="exact").pvalue)
+    return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1, defined=int(min(len(g), len(r))),
+                undefined=[], p=p, summary=difference, summary_of="difference of medians",
+                interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))], test="two groups")

@@ -40,15 +40,15 @@ def scored(series):
 def skill(predictions, targets) -> dict:
     """Prediction skill 1 - MSE(agent) / MSE(baseline) against each baseline, per input neuron [..., 3] and over
     the three together ('all' [...]): 1 for a perfect predictor, 0 for one as good as the baseline, < 0 worse.
-    Also the mean squared errors themselves."""
+    Where the baseline never errs, -inf for an agent that does and nan where neither does (0 / 0: undefined, not
+    the large number a floor under the baseline's error made of it). Also the mean squared errors themselves."""
     truth = scored(targets)
     mse = lambda forecast: np.mean((forecast - truth) ** 2, axis=-2)
     agent = mse(scored(predictions))
     out = dict(agent_mse=agent)
     for name, forecast in baseline_forecasts(targets).items():
         base = mse(forecast)
-        out[name] = dict(per_neuron=1 - agent / np.maximum(base, 1e-30),
-                         all=1 - agent.sum(-1) / np.maximum(base.sum(-1), 1e-30), mse=base)
+        out[name] = dict(per_neuron=1 - _ratio(agent, base), all=1 - _ratio(agent.sum(-1), base.sum(-1)), mse=base)
     return out
 
 
@@ -57,12 +57,12 @@ def wrap_error_share(predictions, targets, jump: float = 0.5) -> dict:
     `jump` from y₁(t) (y₁ = ½ + β/2π jumps by about 1 where β wraps; a change of half a turn in one step
     otherwise needs a partner passing within a few units). Per game [...]: the fraction of scored steps that
     wrap, and the share of the agent's and of persistence's squared error (three neurons summed) that falls on
-    them."""
+    them (nan for an error that is 0 throughout: no error has a share)."""
     truth, now = scored(targets), baseline_forecasts(targets)["persistence"]
     wrap = np.abs(truth[..., 0] - now[..., 0]) > jump
     agent = np.sum((scored(predictions) - truth) ** 2, axis=-1)
     persist = np.sum((now - truth) ** 2, axis=-1)
-    share = lambda e: np.sum(e * wrap, axis=-1) / np.maximum(np.sum(e, axis=-1), 1e-30)
+    share = lambda e: _ratio(np.sum(e * wrap, axis=-1), np.sum(e, axis=-1))
     return dict(steps=wrap.mean(axis=-1), agent=share(agent), persistence=share(persist))
 
 
@@ -100,7 +100,8 @@ def prediction_at_switches(genomes_a, genomes_b, config, steps: int, window: int
                                               per_neuron=skills[who][name]["per_neuron"][i].tolist())
                                    for name in BASELINES}
             row[f"mse_{who}"] = skills[who]["agent_mse"][i].tolist()
-        row["predicts"] = bool(min(row["skill_a"]["persistence"]["all"], row["skill_b"]["persistence"]["all"]) > 0)
+        # both beat persistence; an undefined skill (nan: persistence never errs) beats nothing
+        row["predicts"] = bool(row["skill_a"]["persistence"]["all"] > 0 and row["skill_b"]["persistence"]["all"] > 0)
         rows.append(row)
     return dict(per_pair=rows, error_a=np.asarray(trace.prediction_error_a), error_b=np.asarray(trace.prediction_error_b),
                 baseline_error=baseline,
@@ -108,21 +109,38 @@ def prediction_at_switches(genomes_a, genomes_b, config, steps: int, window: int
                 switch_steps=[np.flatnonzero(np.asarray(s)) for s in switched])
 
 
+def _ratio(num, den):
+    """num / den: inf where only den is 0, nan where both are (elementwise)."""
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.where(num > 0, np.inf, np.nan))
+
+
 def switch_window_ratio(error, at, window: int, permutations: int, rng) -> dict:
     """Mean of error [steps] within `window` steps of the switch steps `at`, over its mean elsewhere, and the
-    one-sided permutation p-value of that ratio (switch times drawn at random, as many as there are)."""
+    one-sided permutation p-value of that ratio (switch times drawn at random, as many as there are; a draw
+    whose windows cover every step, or whose ratio is 0 / 0, has no ratio and is left out of the null, the
+    p-value counting the draws that have one: `permutations_used`). Where there is no ratio, `undefined` says
+    why."""
     steps = len(error)
-    row = dict(switches=int(len(at)), near=None, elsewhere=None, ratio=None, p_value=None)
+    row = dict(switches=int(len(at)), near=None, elsewhere=None, ratio=None, p_value=None, undefined=None)
     mask = _near(at, steps, window)
-    if not len(at) or mask.all():
-        return row
+    if not len(at):
+        return {**row, "undefined": "no role switch"}
+    if mask.all():
+        return {**row, "undefined": f"the steps within {window} of a switch are every step"}
     near, far = error[mask].mean(), error[~mask].mean()
-    ratio = near / far if far > 0 else np.inf
-    null = np.empty(permutations)
+    ratio = float(_ratio(near, far))
+    if np.isnan(ratio):
+        return {**row, "undefined": "the error is 0 near the switches and elsewhere"}
+    null = np.full(permutations, np.nan)
     for k in range(permutations):
         m = _near(rng.choice(steps, size=len(at), replace=False), steps, window)
-        null[k] = error[m].mean() / max(error[~m].mean(), 1e-30) if not m.all() else 1.0
-    row.update(near=near, elsewhere=far, ratio=ratio, p_value=(1 + np.sum(null >= ratio)) / (1 + permutations))
+        if not m.all():
+            null[k] = _ratio(error[m].mean(), error[~m].mean())
+    null = null[~np.isnan(null)]
+    row.update(near=near, elsewhere=far, ratio=ratio, p_value=(1 + np.sum(null >= ratio)) / (1 + len(null)),
+               permutations_used=len(null))
     return row
 
 
@@ -152,7 +170,7 @@ def plot(result: dict, generations, window: int):
         skills = (f"skill vs persistence A {r['skill_a']['persistence']['all']:.2f}, "
                   f"B {r['skill_b']['persistence']['all']:.2f}")
         if r["ratio"] is None:
-            verdict = "no switch to compare"
+            verdict = f"no switch ratio: {r['undefined']}"
         elif not r["predicts"]:
             verdict = "no switch ratio: an agent does not beat persistence"
         else:

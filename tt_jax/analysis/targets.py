@@ -41,16 +41,17 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
     tp = h["pair_turn_performance"][: generation + 1]
     running = np.convolve(tp, np.ones(window) / window, mode="valid") if len(tp) >= window else np.array([])
     reached = np.flatnonzero(running >= 0.5)
-    a, b = run.elites(generation)
-    free = replay.best_pair_statistics(a[0], b[0], run.config, steps=steps)
+    a, b = run.best_pair(generation)
+    free = replay.best_pair_statistics(a, b, run.config, steps=steps)
     share = float(free.turn_share_a[0])
-    noisy = replay.best_pair_statistics(a[0], b[0], run.config, steps, run.config.game.sensor_noise, NOISY_REPEATS)
+    noisy = replay.best_pair_statistics(a, b, run.config, steps, run.config.game.sensor_noise, NOISY_REPEATS)
     last = slice(max(0, generation + 1 - window), generation + 1)
     evolved_switches = float(np.mean(h["pair_switches"][last]))
     evolved_share = float(np.mean(h["pair_turn_share_a"][last]))
     return dict(
         seed=run.seed, generation=generation,
         turn_performance=float(np.mean(tp[-window:])),  # noisy, as evolved: mean of the last `window` generations
+        window_generations=int(last.stop - last.start),  # the generations averaged: fewer in a shorter run
         first_generation_tp_0_5=int(reached[0] + window - 1) if len(reached) else None,
         noise_free_turn_performance=float(free.turn_performance[0]),
         noise_free_switches=float(free.switches[0]),
@@ -62,7 +63,7 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
         noisy_turn_taking=float(np.mean(takes_turns(noisy.switches, noisy.turn_share_a))),  # fraction of the seeds
         evolved_switches=evolved_switches, evolved_turn_share_a=evolved_share,
         evolved_turn_taking=float(np.mean(takes_turns(h["pair_switches"][last], h["pair_turn_share_a"][last]))),
-        tp_target=bool(len(reached)),
+        tp_target=bool(len(reached)) if len(tp) >= window else None,  # undefined before one full window
         switch_target=bool(free.switches[0] >= MIN_SWITCHES),
         share_target=bool(balanced(share)),
     )
@@ -70,9 +71,9 @@ def measure(run, generation: int, window: int = 50, steps: int = 1000) -> dict:
 
 def export_pairs(run, generations, path) -> None:
     """The best pair of each generation, the config and the seed, in one small .npz (see load_pairs)."""
-    pairs = [run.elites(g) for g in generations]
-    np.savez_compressed(path, generations=np.asarray(generations), genomes_a=np.stack([a[0] for a, _ in pairs]),
-                        genomes_b=np.stack([b[0] for _, b in pairs]), config=np.asarray(run.config.to_json()),
+    pairs = [run.best_pair(g) for g in generations]
+    np.savez_compressed(path, generations=np.asarray(generations), genomes_a=np.stack([a for a, _ in pairs]),
+                        genomes_b=np.stack([b for _, b in pairs]), config=np.asarray(run.config.to_json()),
                         seed=np.asarray(run.seed))
 
 

@@ -3,6 +3,8 @@ overlaid, with the points where the turn changes hands marked."""
 
 from __future__ import annotations
 
+import functools
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -14,8 +16,14 @@ from tt_jax.model import fitness
 
 def switch_steps(turn_a, turn_b, min_hold: int) -> np.ndarray:
     """Steps at which the turn changed hands (held for min_hold steps), of one game."""
-    _, switched, _ = fitness.turn_holder(jnp.asarray(turn_a), jnp.asarray(turn_b), min_hold)
-    return np.flatnonzero(np.asarray(switched))
+    return np.flatnonzero(_switched(jnp.asarray(turn_a)[None], jnp.asarray(turn_b)[None], min_hold)[0])
+
+
+@functools.partial(jax.jit, static_argnames="min_hold")
+def _switched(turn_a, turn_b, min_hold: int):
+    """fitness.turn_holder's switch flags of games [G, steps], in one compiled call: game by game, its scan ran
+    op by op and compiled again for every game (nine tenths of the time of a batch of trails)."""
+    return jax.vmap(lambda a, b: fitness.turn_holder(a, b, min_hold)[1])(turn_a, turn_b)
 
 
 def trails(genomes_a, genomes_b, config, steps: int, noise_amplitude: float, noise_seed: int = 0) -> dict:
@@ -34,13 +42,14 @@ def trails(genomes_a, genomes_b, config, steps: int, noise_amplitude: float, noi
     xa, xb = pos(trace.a, *start.start_a), pos(trace.b, *start.start_b)
     heading = lambda s, h0: np.concatenate([np.full((2 * G, 1), h0), np.asarray(s.theta)], axis=1)
     ha, hb = heading(trace.a, start.heading_a), heading(trace.b, start.heading_b)
+    switched = np.asarray(_switched(trace.turn_a, trace.turn_b, config.game.min_turn_hold))
     out = {}
     for name, rows in (("noise_free", slice(0, G)), ("noisy", slice(G, 2 * G))):
         ta, tb = np.asarray(trace.turn_a[rows]), np.asarray(trace.turn_b[rows])
         out[name] = dict(
             a=xa[rows], b=xb[rows], theta_a=ha[rows], theta_b=hb[rows], turn_a=ta, turn_b=tb,
             **{k: v[rows] for k, v in stats._asdict().items()},
-            switch_steps=[switch_steps(ta[i], tb[i], config.game.min_turn_hold) for i in range(G)],
+            switch_steps=[np.flatnonzero(s) for s in switched[rows]],
         )
     return out
 

@@ -21,7 +21,8 @@ def _parser(name: str, description: str, generations_default: str) -> argparse.A
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, default=None, help="folder for the results (default RUN/analysis)")
     p.add_argument("--generations", default=generations_default,
-                   help=f"archived generations: last, all, every:K, A-B:S or a list (default {generations_default})")
+                   help=f"archived generations: last, all, step:S (the multiples of S), spread:K (K evenly spaced), "
+                        f"A-B:S or a list (default {generations_default})")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the analysis's own randomness")
     return p
@@ -75,11 +76,11 @@ def prediction(run, args):
     pairs = result["per_pair"]
     skill = lambda who: np.median([r[f"skill_{who}"]["persistence"]["all"] for r in pairs])
     rows = [r for r in pairs if r["ratio"] is not None and r["predicts"]]
+    own = [np.nan if r["persistence"]["ratio"] is None else r["persistence"]["ratio"] for r in rows]  # nan: 0 / 0
     line = (f"skill against persistence (median over {len(pairs)} pairs): A {skill('a'):.2f}, B {skill('b'):.2f}; "
             f"{sum(r['predicts'] for r in pairs)} pairs where both agents beat it; ")
     line += (f"on those with switches, error near switches / elsewhere: median ratio "
-             f"{np.median([r['ratio'] for r in rows]):.2f} (persistence's own "
-             f"{np.median([r['persistence']['ratio'] for r in rows]):.2f}), "
+             f"{np.median([r['ratio'] for r in rows]):.2f} (persistence's own {np.median(own):.2f}), "
              f"{sum(r['p_value'] < 0.05 for r in rows)} of {len(rows)} significant at p < 0.05"
              if rows else "no switch ratio reported (it needs both agents to beat persistence, and switches)")
     return numbers, p.plot(result, gens[:6], args.window), line
@@ -246,7 +247,7 @@ ANALYSES = {
                            p.add_argument("--settle", type=non_negative_int, default=100,
                                           help="steps after the kick before role switches count towards "
                                                "recovery (default 100)"))),
-    "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "every:50",
+    "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "spread:50",
                  lambda p: (p.add_argument("--generations-b", default=None,
                                            help="B's generations (default: as --generations)"),
                             p.add_argument("--focus-a", type=non_negative_int, default=None,
@@ -258,7 +259,7 @@ ANALYSES = {
                                            help="noise seeds per pairing (default 1)"))),
     "classify": (classify, "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
                  "of the coupled system, switch-interval CV, area covered); beside it the conditional exponents "
-                 "lambda_A|B and lambda_B|A (each agent against the other's recorded trail).", "every:50",
+                 "lambda_A|B and lambda_B|A (each agent against the other's recorded trail).", "spread:50",
                  lambda p: (p.add_argument("--transient", type=non_negative_int, default=200,
                                            help="steps before the exponent is measured (default 200)"),
                             p.add_argument("--min-switches", type=non_negative_float, default=targets_.MIN_SWITCHES,
@@ -271,7 +272,7 @@ ANALYSES = {
                                                 "are averaged, inside --steps (default 340-1000, left out when "
                                                 "the game is shorter)"))),
     "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",
-                  "every:8", lambda p: None),
+                  "spread:8", lambda p: None),
 }
 
 
@@ -378,8 +379,9 @@ def _runs_parser(prog: str, description: str, writes: str) -> Parser:
 def diversity_main(argv=None) -> int:
     p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
                      "structures (ga.structure), on one common scale.", "diversity.json and diversity.png")
-    p.add_argument("--generations", default="every:20",
-                   help="generations of each run whose best pairs are described (default every:20)")
+    p.add_argument("--generations", default="spread:20",
+                   help="generations of each run whose best pairs are described; the last must hold the elites, "
+                        "whose genotypic diversity is reported (default spread:20)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     args = p.parse_args(argv)
 
@@ -402,26 +404,46 @@ def structures_main(argv=None) -> int:
                      "genotypic diversity within and between populations, behavioural diversity and switch rates, "
                      "and turn-taking with the own lineage's relatives against other lineages.",
                      "structures.json and structures.png")
-    p.add_argument("--generations", default="every:100",
-                   help="generations whose elites and best pairs are measured (default every:100)")
-    p.add_argument("--self-generations", default="every:1000",
-                   help="generations of the relatives-against-others games (default every:1000)")
+    p.add_argument("--generations", default="step:100",
+                   help="generations whose elites and best pairs are measured, each holding the elites (default "
+                        "step:100: every 100th, as an export keeps them)")
+    p.add_argument("--self-generations", default="step:1000",
+                   help="generations of the relatives-against-others games, each holding the elites (default "
+                        "step:1000: every 1,000th)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    p.add_argument("--rescore", action="store_true",
+                   help="decide the claims again by the current rule from OUT/structures.json (an earlier call on "
+                        "the same runs), without replaying any game")
     args = p.parse_args(argv)
 
     def body() -> int:
+        import json
+
         from tt_jax.analysis import structures
 
-        runs = [open_run(path) for path in args.runs]
-        result = structures.compare(runs, args.generations, args.self_generations, args.steps)
-        result["options"] = options_record(args)
-        paths = common.write_results(args.out, "structures", result, structures.plot(result))
+        if args.rescore:
+            kept = args.out / "structures.json"
+            if not kept.is_file():
+                raise ConfigError(f"--rescore: no {kept}; run without --rescore first")
+            result = json.loads(kept.read_text())
+            measured = sorted(r["run"] for g in result["structures"].values() for r in g["runs"])
+            if measured != sorted(str(path) for path in args.runs):
+                raise ConfigError(f"--rescore: {kept} was measured on other runs than those given")
+            result["tests"] = structures.tests(result["structures"])
+            paths = common.write_results(args.out, "structures", result)
+        else:
+            runs = [open_run(path) for path in args.runs]
+            result = structures.compare(runs, args.generations, args.self_generations, args.steps)
+            result["options"] = options_record(args)
+            paths = common.write_results(args.out, "structures", result, structures.plot(result))
         (args.out / "structures.md").write_text(structures.markdown(result))
         paths.append(args.out / "structures.md")
         for name, group in result["structures"].items():
             print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "
                   f"{np.median([r['genotypic']['within'] for r in group['runs']]):.2f}, behavioural "
                   f"{np.median([r['behavioural_diversity'] for r in group['runs']]):.2f} (medians)")
+        for name, test in result["tests"].items():
+            print(f"{name}: {test['verdict']} (p = {test['p_corrected']:.3g} after Holm)")
         print("wrote " + ", ".join(map(str, paths)))
         return 0
 
@@ -433,7 +455,8 @@ def targets_main(argv=None) -> int:
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz")
     p.add_argument("--generation", type=non_negative_int, default=None,
                    help="generation to measure (default each run's last)")
-    p.add_argument("--export", default="every:8", help="generations whose best pairs are exported (default every:8)")
+    p.add_argument("--export", default="spread:8",
+                   help="generations whose best pairs are exported (default spread:8: 8 evenly spaced)")
     args = p.parse_args(argv)
 
     def body() -> int:

@@ -69,9 +69,22 @@ def windows_main(argv=None) -> int:
     p.add_argument("--generations", type=positive_int, default=None,
                    help="score each run's first N generations only, e.g. 5000 to score a sweep at its screening "
                         "length after some runs were extended (default: every generation of each run)")
+    p.add_argument("--rescore", action="store_true",
+                   help="take the runs' scores from OUT/sweep_windows.json (an earlier call) instead of the run "
+                        "folders, and only summarise the variants again by the current rule (no games)")
     args = p.parse_args(argv)
 
     def body() -> int:
+        if args.rescore:
+            kept = args.out / "sweep_windows.json"
+            if not kept.is_file():
+                raise ConfigError(f"--rescore: no {kept} to summarise again; run without --rescore first")
+            result = json.loads(kept.read_text())
+            result["variants"] = calibration.by_variant(result["runs"])
+            for name, v in result["variants"].items():
+                print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds ({v['verdict']})")
+            common.write_results(args.out, "sweep_windows", result)
+            return 0
         if not args.sweep_out.is_dir():
             raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of scripts/calibrate.py")
         runs = sorted(d for d in args.sweep_out.glob("*/seed*") if archive.is_run(d))

@@ -3,7 +3,8 @@
 (one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
 partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
 the n runs whose best pair evolved crossing (`crossing_floor`) that overlap their live partner more than the
-ghost, the sign test and the verdict word (tt_jax.analysis.verdicts.RULE)."""
+ghost, the sign test and the verdict word (the confirmatory study's rule, tt_jax.analysis.decision).
+`--rescore JSON` decides an earlier study's seed level again from its own numbers."""
 
 from __future__ import annotations
 
@@ -71,9 +72,18 @@ def main(argv=None) -> int:
                    help="tt-jax PCE run folders or exports (scripts/evolve.py --config configs/pce_cs2.json) instead "
                         "of the published runs: each run's elite pairs at its last generation")
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
+    p.add_argument("--rescore", type=Path, default=None, metavar="JSON",
+                   help="decide an earlier study's seed-level block again by the current rule (no games), into --out")
     args = p.parse_args(argv)
 
     def body() -> int:
+        if args.rescore is not None:
+            rescored = dict(rescore(args.rescore),
+                            seed_level_command=f"python scripts/pce_ghost.py --rescore {args.rescore} --out {args.out}")
+            args.out.write_text(json.dumps(rescored, indent=1) + "\n")
+            for shift, row in rescored["seed_level"].items():
+                print(f"shift {shift}: {row['k']} of {row['n']} runs, p (Holm) = {row['p_corrected']:.3g}: {row['verdict']}")
+            return 0
         if args.runs is not None and args.fixtures is not None:
             raise ConfigError("give either a fixture folder or --runs, not both")
         named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
@@ -139,22 +149,37 @@ def crossing_floor(params) -> float:
     return 2 * (2 * params.env.width / params.env.length)
 
 
+BAND = 0.05  # a negligible difference of two overlap fractions: the plan's band for fractions
+
+
 def seed_level(results, shifts, floors) -> dict:
     """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost, defined
-    where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); k of n
-    runs above 0, the one-sided binomial test and the verdict word of the project's rule."""
-    from tt_jax.analysis import verdicts
+    where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); then
+    the confirmatory study's one rule (docs/preregistration.md, tt_jax.analysis.decision): k of n runs above 0
+    (ties dropped), the median with its bootstrap interval, the two-sided sign test, Holm over the shifts and
+    the verdict word."""
+    from tt_jax.analysis import decision
 
-    out = {}
+    rows = []
     for k, shift in enumerate(shifts):
         if shift == 0:
             continue
-        rows = [r["shifts"][k] for r in results]
         effects = {r["run"]: (row["best_pair_overlap_live"] - row["best_pair_overlap_ghost"]
                               if row["best_pair_overlap_live"] > floor else None)
-                   for r, row, floor in zip(results, rows, floors)}
-        test = verdicts.across_seeds(effects, 1)
-        out[f"{shift:g}"] = dict(effects=effects, **test,
-                                 verdict=verdicts.verdict(test["k"], test["n"], test["seeds"], test["sign_test_p"]),
-                                 runs_without_crossing=[name for name, e in effects.items() if e is None])
-    return out
+                   for r, row, floor in zip(results, [r["shifts"][k] for r in results], floors)}
+        rows.append(dict(name=f"{shift:g}", family="ghost shifts", null=0.0, band=BAND, effects=effects,
+                         runs_without_crossing=[name for name, e in effects.items() if e is None],
+                         **decision.summarise(effects, 1, 0.0)))
+    return {r["name"]: r for r in decision.decide(rows)}
+
+
+def rescore(path: Path) -> dict:
+    """An earlier ghost study's JSON with its seed-level block decided again by the current rule, from the
+    per-run numbers it holds (no game is replayed)."""
+    try:
+        study = json.loads(path.read_text(encoding="utf-8"))
+        results, floors = study["runs"], study["crossing_floor"]
+        shifts = [row["shift"] for row in results[0]["shifts"]]
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as err:
+        raise ConfigError(f"--rescore {path}: not a ghost study's JSON ({type(err).__name__}: {err})") from None
+    return dict(study, seed_level=seed_level(results, shifts, floors))  # the rest as the study wrote it

@@ -14,8 +14,8 @@ from tt_jax.config import ConfigError
 from tt_jax.pce import trace
 from tt_jax.run.archive import open_run
 
-# At most 100 generations' games (every:K gives K evenly spaced ones): about 2.5 MB whatever the run's length.
-GENERATIONS = "every:100"
+# At most 100 generations' games (spread:K gives K evenly spaced ones): about 2.5 MB whatever the run's length.
+GENERATIONS = "spread:100"
 STEPS, NOISE_SEED = 1000, 0  # a turn-taking run's defaults; a perceptual crossing trial is as long as its config says
 
 
@@ -27,7 +27,8 @@ def parser() -> Parser:
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, default=None, help="the HTML file (default RUN/report.html)")
     p.add_argument("--generations", default=GENERATIONS,
-                   help=f"generations in the player: last, all, every:K, A-B:S or a list (default {GENERATIONS})")
+                   help=f"generations in the player: last, all, step:S (the multiples of S), spread:K (K evenly "
+                        f"spaced), A-B:S or a list (default {GENERATIONS})")
     p.add_argument("--steps", type=positive_int, default=None,
                    help=f"steps of each game (default {STEPS}; turn-taking runs only)")
     p.add_argument("--noise-seed", type=non_negative_int, default=None,

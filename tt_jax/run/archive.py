@@ -273,6 +273,20 @@ class Run:
         chunk = self._cache[1]
         return chunk, generation - int(np.asarray(chunk["generation"])[0])
 
+    # A run folder holds everything of every archived generation; an export (tt_jax.run.export) keeps the elites
+    # more sparsely than the best pair, so an analysis asks which generations hold what, the same way of both.
+    @property
+    def elite_generations(self) -> np.ndarray:
+        """The generations whose elites and fitness values are all archived: every one."""
+        return self.generations
+
+    @property
+    def best_pair_generations(self) -> np.ndarray:
+        return self.generations
+
+    def check_elites(self, generation: int) -> None:
+        self.check_generation(generation)
+
     def elites(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
         """The E best genomes of populations A and B at `generation`, best first: ([E, D], [E, D])."""
         chunk, i = self._chunk(generation)
@@ -283,9 +297,25 @@ class Run:
         chunk, i = self._chunk(generation)
         return np.asarray(chunk["fitness_a"][i]), np.asarray(chunk["fitness_b"][i])
 
+    def best_pair(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
+        """The best genome of A and of B at `generation`: ([D], [D])."""
+        a, b = self.elites(generation)
+        return a[0], b[0]
+
+    def best_fitness(self, generation: int) -> tuple[float, float]:
+        """The best fitness of A and of B at `generation`."""
+        fa, fb = self.fitness(generation)
+        return float(fa[0]), float(fb[0])
+
     def history(self) -> dict[str, np.ndarray]:
-        """Per-generation metrics as arrays, one entry per archived generation."""
-        return read_metrics(self.path, len(self.generations))
+        """Per-generation metrics as arrays, one entry per archived generation (a metrics.jsonl shorter than
+        the steps, which a crash can leave and a resume rebuilds, is refused, not read as a shorter run)."""
+        history = read_metrics(self.path, len(self.generations))
+        if len(history["generation"]) != len(self.generations):
+            raise ArchiveError(f"{self.path}/{METRICS} holds {len(history['generation'])} generations' lines for the "
+                               f"{len(self.generations)} archived generations; if it is being written, open it again "
+                               f"in a moment, else python scripts/evolve.py --resume --out {self.path} rebuilds it")
+        return history
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
         """The populations the run would evaluate next (its resume state)."""

@@ -8,8 +8,10 @@
     EXPORT/elites.npz       all elites and all fitness values of every `elites_every`-th generation and the last
 
 `open_run` opens an export wherever it opens a run folder; an `Export` answers the same questions as a
-`Run` (config, generations, elites, fitness, history) for the generations it keeps, and says which it keeps
-when asked for another. It holds no resume state: a run is extended from its own folder.
+`Run` (config, generations, best_pair, best_fitness, elites, fitness, history) for the generations it keeps, and
+says which it keeps when asked for another: the best pair of every kept generation, but the elites and fitness
+values only of `elite_generations` (elites of another generation are refused, never answered with the best
+pair alone). It holds no resume state: a run is extended from its own folder.
 """
 
 from __future__ import annotations
@@ -39,6 +41,12 @@ def kept_generations(last: int, every: int) -> np.ndarray:
     return np.union1d(np.arange(0, last + 1, every), [last]).astype(int)
 
 
+def listing(generations) -> str:
+    """Generations for a message: all of a few, else the first three and the last."""
+    g = [int(x) for x in generations]
+    return ", ".join(map(str, g)) if len(g) <= 4 else f"{g[0]}, {g[1]}, {g[2]}, ..., {g[-1]}"
+
+
 def write_export(run, out: Path, best_every: int = 10, elites_every: int = 100, source: str | None = None,
                  overwrite: bool = False) -> dict:
     """Write the export of `run` (an opened run folder, tt_jax.run.archive.Run) to folder `out`; returns its
@@ -57,17 +65,17 @@ def write_export(run, out: Path, best_every: int = 10, elites_every: int = 100, 
     last = int(run.generations[-1])
     best_gens, elite_gens = kept_generations(last, best_every), kept_generations(last, elites_every)
 
-    best = [run.elites(g) for g in best_gens]
-    best_fitness = [run.fitness(g) for g in best_gens]
+    best = [run.best_pair(g) for g in best_gens]
+    best_fitness = [run.best_fitness(g) for g in best_gens]
     elites = [run.elites(g) for g in elite_gens]
     fitness = [run.fitness(g) for g in elite_gens]
     history = run.history()
 
     out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out / "best_pairs.npz", generations=best_gens,
-                        genomes_a=np.stack([a[0] for a, _ in best]), genomes_b=np.stack([b[0] for _, b in best]),
-                        fitness_a=np.float32([fa[0] for fa, _ in best_fitness]),
-                        fitness_b=np.float32([fb[0] for _, fb in best_fitness]))
+                        genomes_a=np.stack([a for a, _ in best]), genomes_b=np.stack([b for _, b in best]),
+                        fitness_a=np.float32([fa for fa, _ in best_fitness]),
+                        fitness_b=np.float32([fb for _, fb in best_fitness]))
     np.savez_compressed(out / "elites.npz", generations=elite_gens,
                         elites_a=np.stack([a for a, _ in elites]), elites_b=np.stack([b for _, b in elites]),
                         fitness_a=np.stack([fa for fa, _ in fitness]), fitness_b=np.stack([fb for _, fb in fitness]))
@@ -112,13 +120,13 @@ class Export:
             self.config = read_config(self.path)
         except ArchiveError as err:
             self._refuse(f"config.json is unreadable ({err})")
-        except ValueError as err:  # Config.load lets a UnicodeDecodeError through
+        except ValueError as err:  # any other damage the config reader lets through, worded the same way
             self._refuse(f"config.json is unreadable ({type(err).__name__}: {err})")
         if not (self.path / METRICS).is_file():
             self._refuse(f"{METRICS} is missing")
-        self._best = self._arrays("best_pairs.npz", BEST_KEYS)
+        self._best_arrays = self._arrays("best_pairs.npz", BEST_KEYS)
         self._elites = self._arrays("elites.npz", ELITE_KEYS)
-        self._best_index = {int(g): i for i, g in enumerate(self._best["generations"])}
+        self._best_index = {int(g): i for i, g in enumerate(self._best_arrays["generations"])}
         self._elite_index = {int(g): i for i, g in enumerate(self._elites["generations"])}
         self.generations = np.array(sorted(set(self._best_index) | set(self._elite_index)))
 
@@ -165,37 +173,76 @@ class Export:
                 f"{i['elites_every']} (0, {i['best_every']}, ... and 0, {i['elites_every']}, ...), each with the last, "
                 f"{last}; for any other, use the run folder {i['source']}")
 
+    @property
+    def elite_generations(self) -> np.ndarray:
+        """The generations whose elites and fitness values are all kept (elites.npz)."""
+        return np.array(sorted(self._elite_index), dtype=int)
+
+    @property
+    def best_pair_generations(self) -> np.ndarray:
+        """The generations whose best pair is kept: best_pairs.npz's and elites.npz's (all of them)."""
+        return self.generations
+
     def check_generation(self, generation: int) -> None:
         if int(generation) not in self._best_index and int(generation) not in self._elite_index:
             raise ArchiveError(f"generation {generation} is not in the export {self.path}: {self._describe()}")
 
-    def _kept(self, generation: int, elite_keys, best_keys) -> tuple[np.ndarray, np.ndarray]:
-        """The pair of arrays kept for `generation`: from elites.npz where it keeps that generation (all of
-        them), else from best_pairs.npz (the best one, as a leading axis of 1)."""
+    def check_elites(self, generation: int) -> None:
+        """Refuse, in one line, a generation whose elites the export does not keep: a measure of the elites
+        asked for such a generation would otherwise measure the best pair alone (one genome per population)."""
         self.check_generation(generation)
-        g = int(generation)
-        if g in self._elite_index:
-            i = self._elite_index[g]
-            return tuple(self._elites[k][i] for k in elite_keys)
-        i = self._best_index[g]
-        return tuple(self._best[k][i][None] for k in best_keys)
+        if int(generation) not in self._elite_index:
+            raise ArchiveError(
+                f"generation {generation} of the export {self.path} keeps only the best pair, not the elites and "
+                f"fitness values: those are kept at generations {listing(self.elite_generations)} (every "
+                f"{self.info['elites_every']} generations and the last: choose them with --generations "
+                f"step:{self.info['elites_every']}); for any other, use the run folder {self.info['source']}")
 
     def elites(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
-        """All E elites ([E, D] each) where the export keeps them, else the best pair alone ([1, D] each)."""
-        return self._kept(generation, ("elites_a", "elites_b"), ("genomes_a", "genomes_b"))
+        """All E elites ([E, D] each, best first) of a generation whose elites the export keeps; any other is
+        refused (check_elites): its best pair alone is `best_pair`."""
+        self.check_elites(generation)
+        i = self._elite_index[int(generation)]
+        return self._elites["elites_a"][i], self._elites["elites_b"][i]
 
     def fitness(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
-        """All P fitness values (best first) where the export keeps the elites, else the best one ([1])."""
-        return self._kept(generation, ("fitness_a", "fitness_b"), ("fitness_a", "fitness_b"))
+        """All P fitness values ([P] each, best first) of a generation whose elites the export keeps; any other
+        is refused (check_elites): its best fitness values are `best_fitness`."""
+        self.check_elites(generation)
+        i = self._elite_index[int(generation)]
+        return self._elites["fitness_a"][i], self._elites["fitness_b"][i]
+
+    def _best(self, generation: int, keys, elite_keys):
+        """The best entry of A and of B: from best_pairs.npz where it keeps the generation, else the first of
+        elites.npz (an export whose elites_every is not a multiple of best_every)."""
+        self.check_generation(generation)
+        g = int(generation)
+        if g in self._best_index:
+            return tuple(self._best_arrays[k][self._best_index[g]] for k in keys)
+        return tuple(self._elites[k][self._elite_index[g]][0] for k in elite_keys)
+
+    def best_pair(self, generation: int) -> tuple[np.ndarray, np.ndarray]:
+        """The best genome of A and of B ([D] each) of any kept generation."""
+        return self._best(generation, ("genomes_a", "genomes_b"), ("elites_a", "elites_b"))
+
+    def best_fitness(self, generation: int) -> tuple[float, float]:
+        """The best fitness of A and of B of any kept generation."""
+        fa, fb = self._best(generation, ("fitness_a", "fitness_b"), ("fitness_a", "fitness_b"))
+        return float(fa), float(fb)
 
     def history(self) -> dict[str, np.ndarray]:
-        """Every generation's metrics as arrays (the export keeps all of them)."""
+        """Every generation's metrics as arrays (the export keeps all of them; a file cut short is refused, not
+        read as a shorter run)."""
         try:
-            return read_metrics(self.path)
+            history = read_metrics(self.path)
         except FileNotFoundError:
             self._refuse(f"{METRICS} is missing")
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
             self._refuse(f"{METRICS} is unreadable ({type(err).__name__}: {err})")
+        if len(history["generation"]) != self.info["generations"]:
+            self._refuse(f"{METRICS} holds {len(history['generation'])} generations' lines, not the "
+                         f"{self.info['generations']} of the run")
+        return history
 
     def population(self):
         raise ArchiveError(f"{self.path} is an export and holds no resume state; resume the run folder "
