@@ -36,20 +36,22 @@ class PairStatistics(NamedTuple):
 
 def pair_statistics(trace: game.Trace, config: Config) -> PairStatistics:
     """Statistics of games traced over their whole length (fields [..., steps])."""
-    return PairStatistics(*(np.asarray(x) for x in _statistics(trace.turn_a, trace.turn_b, trace.prediction_error_a,
-                                                               trace.prediction_error_b, config)))
+    s = _summaries(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b, config)
+    # the ratios op by op, as they always were: fused into one compiled call they may round differently
+    return PairStatistics(*(np.asarray(x) for x in (fitness.turn_performance(s), s.switches,
+                                                    fitness.turn_share_a(s), fitness.mean_hold(s))))
 
 
 @functools.partial(jax.jit, static_argnames="config")
-def _statistics(turn_a, turn_b, prediction_error_a, prediction_error_b, config: Config):
-    """pair_statistics' numbers in one compiled call. Op by op, the role switches' scan was traced and compiled
-    again at every call (a new closure each time): most of the time of a coupling matrix's batches."""
+def _summaries(turn_a, turn_b, prediction_error_a, prediction_error_b, config: Config):
+    """fitness.summarize of every game in one compiled call (counts of steps and switches: exact whatever the
+    fusion). Op by op, the role switches' scan was traced and compiled again at every call (a new closure each
+    time): most of the time of a coupling matrix's batches."""
     steps = turn_a.shape[-1]
     summarize = lambda ta, tb, pa, pb: fitness.summarize(ta, tb, pa, pb, steps, config.game.min_turn_hold)
     for _ in range(turn_a.ndim - 1):
         summarize = jax.vmap(summarize)
-    s = summarize(turn_a, turn_b, prediction_error_a, prediction_error_b)
-    return fitness.turn_performance(s), s.switches, fitness.turn_share_a(s), fitness.mean_hold(s)
+    return summarize(turn_a, turn_b, prediction_error_a, prediction_error_b)
 
 
 def best_pair_statistics(genome_a, genome_b, config: Config, steps: int = 1000, noise_amplitude: float = 0.0,
