@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from tt_jax.analysis import targets, verdicts
+from tt_jax.analysis.common import cell
 from tt_jax.analysis.verdicts import claim, label_effect, median_or_nan, not_tested, order_auc, spearman_rho
 
 TT = ("regular", "chaotic")
@@ -342,7 +343,6 @@ def markdown_table(rows: list[dict]) -> str:
             (f" (occurs on a seed where {side}{null:g})" if r.get("kind") == "occurs" else f" (paper: {side}{null:g})")
         p = r["sign_test_p"] if r.get("kind") != "occurs" else float("nan")
         k_of_n = f"{r['k']} of {r['seeds']}" if r.get("kind") == "occurs" else f"{r['k']} of {r['n']}"
-        cell = lambda text: str(text).replace("|", "\\|")  # a bare | would end the cell and shift the row
         lines.append(f"| {r['section']} | {cell(r['paper'])} | {cell(r['measure'] + what)} | " + " | ".join(effects) +
                      f" | {k_of_n if r['seeds'] else '—'} | {'—' if p != p else f'{p:.2g}'} | **{r['verdict']}** |")
     return "\n".join(lines)

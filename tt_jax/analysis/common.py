@@ -69,6 +69,11 @@ def best_pairs(run: Run, generations) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([a for a, _ in pairs]), np.stack([b for _, b in pairs])
 
 
+def cell(text) -> str:
+    """A markdown table cell: `|` escaped, so that a cell cannot end early and shift its row's columns."""
+    return str(text).replace("|", "\\|")
+
+
 def to_jsonable(value):
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}

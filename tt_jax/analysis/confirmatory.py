@@ -9,6 +9,7 @@ not measure (or the converse), and label constants that differ from the code's.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import numpy as np
 from scipy import stats as sps
 
 from tt_jax.analysis import decision, targets, windows
+from tt_jax.analysis.common import cell
 from tt_jax.analysis.confirmatory_measure import labels_at
 from tt_jax.analysis.verdicts import median_or_nan, spearman_rho
 from tt_jax.config import ConfigError
@@ -32,8 +34,6 @@ def sha256(path: Path) -> str:
 
 def load_plan(path: Path = PLAN) -> dict:
     """The plan, after checking it is the registered one (module docstring)."""
-    import json
-
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"no plan at {path}; pass --plan PATH (the registered one is {PLAN})")
@@ -355,11 +355,6 @@ def analyse(seeds: dict, plan: dict) -> dict:
 
 
 # --- the page -------------------------------------------------------------------------------------------------
-
-def cell(text) -> str:
-    """A markdown table cell: `|` escaped, so that a cell cannot shift the row's columns."""
-    return str(text).replace("|", "\\|")
-
 
 def _fmt(x, digits: int = 3) -> str:
     return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
