@@ -145,6 +145,37 @@ def test_analyse_counts_ties_and_undefined_seeds_and_reads_every_threshold():
     table = confirmatory.markdown_table(result)
     header_bars = table.splitlines()[0].count("|")
     assert all(line.replace("\\|", "").count("|") == header_bars for line in table.splitlines())
+    earlier = dict(claims=[dict(name="chaotic_trails_move_with_noise", verdict="partly", k=3, n=6),
+                           dict(name="three_attractors", verdict="not tested", k=0, n=0)])
+    lines = {line.split(" | ")[1]: line for line in confirmatory.comparison_table(result, earlier).splitlines()[2:]}
+    assert lines[row["paper"]].endswith("| partly (3 of 6) | — | reproduced (8 of 8) | no |")
+    assert lines[next(r["paper"] for r in result["claims"] if r["name"] == "three_attractors")].endswith(
+        "| not tested | — | not tested | yes |")
+
+
+def test_takes_turns_in_plays_the_games_replay_plays():
+    """The measurement's games (evolution's layout, the batch trailing) give replay.play_pairs' switches and turn
+    shares exactly, noise-free and with each repeat's noise."""
+    import jax
+    from tt_jax.analysis import targets
+    from tt_jax.analysis.confirmatory_measure import takes_turns_in
+    from tt_jax.batch import replay
+    from tt_jax.model import network
+    from conftest import tiny_config
+
+    config = tiny_config()
+    a = np.asarray(network.random_genomes(jax.random.PRNGKey(0), 6, config.network))
+    b = np.asarray(network.random_genomes(jax.random.PRNGKey(1), 6, config.network))
+    for amplitude, repeats in ((0.0, 1), (0.1, 3)):
+        keys = np.asarray(jax.random.split(jax.random.PRNGKey(7), repeats))
+        pair, rep = np.repeat(np.arange(6), repeats), np.tile(np.arange(repeats), 6)
+        trace = replay.play_pairs(a[pair], b[pair], keys[rep], np.full(6 * repeats, amplitude, np.float32), config,
+                                  80, record=False)
+        stats = replay.pair_statistics(trace, config)
+        switches, share = (x.reshape(6, repeats).mean(1) for x in (stats.switches, stats.turn_share_a))
+        tt, measured = takes_turns_in(a, b, config, 80, amplitude, repeats, seed=7)
+        np.testing.assert_array_equal(measured, switches)
+        np.testing.assert_array_equal(tt, targets.takes_turns(switches, share))
 
 
 # --- the command ------------------------------------------------------------------------------------------------
@@ -177,6 +208,14 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     assert {r["verdict"] for r in result["claims"]} <= {"inconclusive (too few seeds)", "not tested"}  # one seed
     capsys.readouterr()
     assert main("confirm", argv) == 0 and "reused" in capsys.readouterr().out
+    earlier = tmp_path / "evidence.json"
+    earlier.write_text(json.dumps(dict(claims=[dict(name="turn_taking_evolves", verdict="reproduced", k=8, n=8)])))
+    assert main("confirm", argv + ["--compare", str(earlier)]) == 0
+    evolves = next(r for r in result["claims"] if r["name"] == "turn_taking_evolves")
+    assert (f"| reproduced (8 of 8) | — | {evolves['verdict']} ({evolves['k']} of {evolves['n']}) | no |"
+            in (out / "comparison.md").read_text())
+    assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "none.json")],
+                   "no such file", capsys, out)
     # the matched pairs' outcomes (no pair of a random 6-generation run takes turns, so measured directly)
     from tt_jax.analysis import confirmatory_measure
     from tt_jax.run.archive import open_run

@@ -167,7 +167,7 @@ def read_text(path) -> str:
 
 @dataclass(frozen=True)
 class Config(Sections):
-    """The turn-taking task's config (tt_jax.tasks.turn_taking)."""
+    """The turn-taking task's config (tt_jax.model.task, registered in tt_jax.tasks)."""
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     network: NetworkParams = field(default_factory=NetworkParams)

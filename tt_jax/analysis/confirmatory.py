@@ -407,3 +407,24 @@ def per_seed_table(result: dict) -> str:
         values = [r["per_seed"].get(s, r["per_seed"].get(str(s)))["effect"] for s in seeds]
         lines.append(f"| {r['name']} | " + " | ".join(_fmt(v) for v in values) + " |")
     return "\n".join(lines)
+
+
+def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None = None) -> str:
+    """Per claim, its verdict on the exploratory seeds under the earlier rule (`earlier`: evidence.json), under
+    the plan's rule on the same seeds (`exploratory`: their results.json, where measured) and on the
+    confirmatory seeds; "same word" compares the confirmatory verdict with the earlier one."""
+    def said(result, name):
+        r = next((r for r in result["claims"] if r["name"] == name), None) if result else None
+        if r is None:
+            return "—"
+        counted = "" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']})"
+        return f"{r['verdict']}{counted}"
+
+    lines = ["| § | claim | exploratory, earlier rule | exploratory, plan's rule | confirmatory | same word |",
+             "|" + "---|" * 6]
+    for r in confirmatory["claims"]:
+        before = next((e for e in earlier["claims"] if e["name"] == r["name"]), None)
+        same = "—" if before is None else ("yes" if before["verdict"] == r["verdict"] else "no")
+        lines.append(f"| {r['section']} | {cell(r['paper'])} | {said(earlier, r['name'])} | "
+                     f"{said(exploratory, r['name'])} | {said(confirmatory, r['name'])} | {same} |")
+    return "\n".join(lines)

@@ -29,6 +29,11 @@ def main(argv=None) -> int:
                    help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
     p.add_argument("--measure-only", action="store_true",
                    help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
+    p.add_argument("--compare", type=Path, metavar="EVIDENCE_JSON",
+                   help="also write DIR/comparison.md: each claim's verdict beside the earlier rule's (scripts/evidence.py's "
+                        "evidence.json on the exploratory seeds)")
+    p.add_argument("--compare-exploratory", type=Path, metavar="RESULTS_JSON",
+                   help="with --compare: also the exploratory set's verdicts under the plan (its results.json)")
     args = p.parse_args(argv)
 
     def body() -> int:
@@ -49,6 +54,14 @@ def main(argv=None) -> int:
             if int(run.generations[-1]) != last:
                 raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
                                    f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
+        if args.compare_exploratory and not args.compare:
+            raise ConfigError("--compare-exploratory goes with --compare EVIDENCE_JSON (the earlier rule's verdicts)")
+        compared = []
+        for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
+            if file is not None and not file.is_file():
+                raise ArchiveError(f"{option} {file}: no such file")
+            if file is not None:
+                compared.append(json.loads(file.read_text()))
         previous = args.out / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
@@ -76,6 +89,8 @@ def main(argv=None) -> int:
         common.write_results(args.out, "results", result)
         (args.out / "table.md").write_text(confirmatory.markdown_table(result) + "\n")
         (args.out / "per_seed.md").write_text(confirmatory.per_seed_table(result) + "\n")
+        if compared:
+            (args.out / "comparison.md").write_text(confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:
             print(f"{r['section']} {r['name']}: {r['verdict']}"
                   + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {r['p_corrected']:.3g})"))
