@@ -12,16 +12,13 @@
 
 from __future__ import annotations
 
-import functools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from tt_jax.analysis import claims, evidence, lyapunov, targets, trails, windows
 from tt_jax.analysis.common import best_pairs
-from tt_jax.batch import evaluate
-from tt_jax.model import fitness
+from tt_jax.batch import replay
 
 BATCH = 250  # dense pairs per compiled call: one shape for every seed
 GAMES = 2048  # games per compiled call of `takes_turns_in`: one shape whatever the number of pairings
@@ -33,13 +30,6 @@ def padded(generations: list[int]) -> list[int]:
     return list(generations) + [generations[-1]] * (-len(generations) % BUCKET)
 
 
-@functools.partial(jax.jit, static_argnames="config")
-def _summaries(genomes_a, genomes_b, keys, config):
-    """Summaries of the row pairs' games, the batch on the trailing axis as in evolution (3x faster on CPU
-    than replay.play_pairs' vmap); each game's noise is that of its key, bit for bit as play_pairs draws it."""
-    return evaluate.play_games(genomes_a, genomes_b, keys[None], config)
-
-
 def takes_turns_in(genomes_a, genomes_b, config, steps: int, amplitude: float = 0.0, repeats: int = 1,
                    seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Whether each pairing (rows of genomes_a, genomes_b [N, D]) takes turns, from the mean switches and turn
@@ -48,15 +38,9 @@ def takes_turns_in(genomes_a, genomes_b, config, steps: int, amplitude: float = 
     n = len(genomes_a) * repeats
     pair, rep = np.arange(n) // repeats, np.arange(n) % repeats
     keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), repeats))[rep]
-    games = config.replace(game={"episode_lengths": [steps], "sensor_noise": amplitude})
-    switches, share = np.empty(n), np.empty(n)
-    for start in range(0, n, GAMES):
-        rows = np.arange(start, start + GAMES) % n
-        s = jax.tree.map(lambda x: x[0], _summaries(genomes_a[pair[rows]], genomes_b[pair[rows]], keys[rows], games))
-        keep = slice(0, min(GAMES, n - start))
-        switches[rows[keep]] = np.asarray(s.switches)[keep]
-        share[rows[keep]] = np.asarray(fitness.turn_share_a(s))[keep]
-    switches, share = switches.reshape(-1, repeats).mean(1), share.reshape(-1, repeats).mean(1)
+    stats = replay.statistics(np.asarray(genomes_a)[pair], np.asarray(genomes_b)[pair], keys, amplitude, config,
+                              steps, GAMES)
+    switches, share = (x.reshape(-1, repeats).mean(1) for x in (stats.switches, stats.turn_share_a))
     return targets.takes_turns(switches, share), switches
 
 

@@ -20,16 +20,8 @@ def coupling_matrix(best_a, best_b, config, steps: int, noise_amplitude: float, 
     index = np.arange(n)
     ia, ib = index // (GB * repeats), (index // repeats) % GB
     keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), repeats))[index % repeats]
-    size = min(batch, n)
-    tp, sw, share = (np.empty(n) for _ in range(3))
-    for start in range(0, n, size):
-        rows = np.arange(start, start + size) % n  # the last batch wraps round: same shape, no recompilation
-        trace = replay.play_pairs(best_a[ia[rows]], best_b[ib[rows]], keys[rows],
-                                  np.full(size, noise_amplitude, np.float32), config, steps, record=False)
-        stats = replay.pair_statistics(trace, config)
-        keep = slice(0, min(size, n - start))
-        for out, value in ((tp, stats.turn_performance), (sw, stats.switches), (share, stats.turn_share_a)):
-            out[rows[keep]] = value[keep]
+    stats = replay.statistics(best_a[ia], best_b[ib], keys, noise_amplitude, config, steps, min(batch, n))
+    tp, sw, share = stats.turn_performance, stats.switches, stats.turn_share_a
     shape = (GA, GB, repeats)
     return dict(turn_performance=tp.reshape(shape).mean(-1), switches=sw.reshape(shape).mean(-1),
                 turn_share_a=share.reshape(shape).mean(-1), games=n)

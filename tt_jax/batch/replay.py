@@ -13,6 +13,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from tt_jax.batch import evaluate
 from tt_jax.config import Config
 from tt_jax.model import fitness, game
 
@@ -52,6 +53,32 @@ def _summaries(turn_a, turn_b, prediction_error_a, prediction_error_b, config: C
     for _ in range(turn_a.ndim - 1):
         summarize = jax.vmap(summarize)
     return summarize(turn_a, turn_b, prediction_error_a, prediction_error_b)
+
+
+@functools.partial(jax.jit, static_argnames="config")
+def _trailing_summaries(genomes_a, genomes_b, keys, config: Config):
+    return evaluate.play_games(genomes_a, genomes_b, keys[None], config)
+
+
+def statistics(genomes_a, genomes_b, keys, noise_amplitude: float, config: Config, steps: int,
+               batch: int) -> PairStatistics:
+    """PairStatistics of the row pairs' games (rows of genomes_a, genomes_b [N, D], keys [N]: one game each),
+    in compiled calls of `batch` games whatever N (the last call wraps round to the first rows: one shape).
+
+    The games are those play_pairs plays, key for key, but laid out as evolution plays them (the batch on the
+    trailing axis, noise drawn step by step: evaluate.play_games), which XLA:CPU runs about 3x faster; every
+    statistic is a count or a ratio of counts, so equal to pair_statistics' (tests/test_replay.py)."""
+    n = len(genomes_a)
+    games = config.replace(game={"episode_lengths": [steps], "sensor_noise": float(noise_amplitude)})
+    out = [np.empty(n) for _ in PairStatistics._fields]
+    for start in range(0, n, batch):
+        rows = np.arange(start, start + batch) % n
+        s = jax.tree.map(lambda x: x[0], _trailing_summaries(genomes_a[rows], genomes_b[rows], keys[rows], games))
+        keep = slice(0, min(batch, n - start))
+        values = (fitness.turn_performance(s), s.switches, fitness.turn_share_a(s), fitness.mean_hold(s))
+        for o, v in zip(out, values):
+            o[rows[keep]] = np.asarray(v)[keep]
+    return PairStatistics(*out)
 
 
 def best_pair_statistics(genome_a, genome_b, config: Config, steps: int = 1000, noise_amplitude: float = 0.0,
