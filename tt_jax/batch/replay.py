@@ -67,8 +67,8 @@ def statistics(genomes_a, genomes_b, keys, noise_amplitude: float, config: Confi
 
     The games are those play_pairs plays, key for key, but laid out as evolution plays them (the batch on the
     trailing axis, noise drawn step by step: evaluate.play_games), which XLA:CPU runs faster (timed by
-    benchmarks/replay_layout.py); every
-    statistic is a count or a ratio of counts, so equal to pair_statistics' (tests/test_replay.py)."""
+    benchmarks/replay_layout.py); every statistic is a count or a ratio of counts, so equal to pair_statistics'
+    (tests/test_replay.py)."""
     n = len(genomes_a)
     games = config.replace(game={"episode_lengths": [steps], "sensor_noise": float(noise_amplitude)})
     out = [np.empty(n) for _ in PairStatistics._fields]
