@@ -216,6 +216,9 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
             in (out / "comparison.md").read_text())
     assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "none.json")],
                    "no such file", capsys, out)
+    (tmp_path / "broken.json").write_text('{"claims": [')
+    assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "broken.json")],
+                   "not a readable results JSON", capsys, out)
     # the matched pairs' outcomes (no pair of a random 6-generation run takes turns, so measured directly)
     from tt_jax.analysis import confirmatory_measure
     from tt_jax.run.archive import open_run

@@ -37,7 +37,11 @@ class PairStatistics(NamedTuple):
 
 def pair_statistics(trace: game.Trace, config: Config) -> PairStatistics:
     """Statistics of games traced over their whole length (fields [..., steps])."""
-    s = _summaries(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b, config)
+    return _of_summaries(_summaries(trace.turn_a, trace.turn_b, trace.prediction_error_a,
+                                    trace.prediction_error_b, config))
+
+
+def _of_summaries(s: fitness.GameSummary) -> PairStatistics:
     # the ratios op by op, as they always were: fused into one compiled call they may round differently
     return PairStatistics(*(np.asarray(x) for x in (fitness.turn_performance(s), s.switches,
                                                     fitness.turn_share_a(s), fitness.mean_hold(s))))
@@ -76,9 +80,8 @@ def statistics(genomes_a, genomes_b, keys, noise_amplitude: float, config: Confi
         rows = np.arange(start, start + batch) % n
         s = jax.tree.map(lambda x: x[0], _trailing_summaries(genomes_a[rows], genomes_b[rows], keys[rows], games))
         keep = slice(0, min(batch, n - start))
-        values = (fitness.turn_performance(s), s.switches, fitness.turn_share_a(s), fitness.mean_hold(s))
-        for o, v in zip(out, values):
-            o[rows[keep]] = np.asarray(v)[keep]
+        for o, v in zip(out, _of_summaries(s)):
+            o[rows[keep]] = v[keep]
     return PairStatistics(*out)
 
 

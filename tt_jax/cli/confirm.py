@@ -58,10 +58,17 @@ def main(argv=None) -> int:
             raise ConfigError("--compare-exploratory goes with --compare EVIDENCE_JSON (the earlier rule's verdicts)")
         compared = []
         for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
-            if file is not None and not file.is_file():
-                raise ArchiveError(f"{option} {file}: no such file")
-            if file is not None:
-                compared.append(json.loads(file.read_text()))
+            if file is None:
+                continue
+            try:
+                compared.append(json.loads(file.read_text(encoding="utf-8")))
+            except FileNotFoundError:
+                raise ArchiveError(f"{option} {file}: no such file") from None
+            except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+                raise ArchiveError(f"{option} {file}: not a readable results JSON ({err})") from None
+            if not isinstance(compared[-1], dict) or not isinstance(compared[-1].get("claims"), list):
+                raise ArchiveError(f"{option} {file}: no 'claims' list (pass evidence.json of scripts/evidence.py "
+                                   "or results.json of scripts/confirm.py)")
         previous = args.out / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
