@@ -373,6 +373,11 @@ def _pairs_text(per_seed: dict) -> str:
                      for k, v in counts.items()) or "—"
 
 
+def _claim_text(r: dict) -> str:
+    """The paper's claim with the plan's name of the row (the readings of 4.3 share one claim)."""
+    return f"{r['paper']} (`{r['name']}`)"
+
+
 def markdown_table(result: dict) -> str:
     """The confirmatory table: per claim the across-seed effect with its interval, k of n (ties and undefined
     seeds), the corrected p, the verdict and the pairs per seed."""
@@ -381,7 +386,7 @@ def markdown_table(result: dict) -> str:
     lines = [head, "|" + "---|" * 8]
     for r in result["claims"]:
         if r["verdict"] == "not tested":
-            lines.append(f"| {r['section']} | {cell(r['paper'])} | {cell(r['measure'])} | — | — | — | **not tested** | — |")
+            lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |")
             continue
         side = {1: "> ", -1: "< "}[r["direction"]]
         what = f"occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
@@ -391,8 +396,10 @@ def markdown_table(result: dict) -> str:
         p = f"{_fmt(r['p_corrected'], 2)} ({r['family']}, m = {r['m']})"
         verdict = f"**{r['verdict']}**"
         if r.get("thresholds"):
+            # the plan: the verdict is the primary threshold's; where another threshold's word differs, say so
+            verdict += ", threshold-dependent" if r.get("threshold_dependent") else ""
             verdict += " (λ " + ", ".join(f"{t}: {v['verdict']}" for t, v in r["thresholds"].items()) + ")"
-        lines.append(f"| {r['section']} | {cell(r['paper'])} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
+        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
                      f"{verdict} | {cell(_pairs_text(r['per_seed']))} |")
     return "\n".join(lines)
 
@@ -425,6 +432,6 @@ def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None
     for r in confirmatory["claims"]:
         before = next((e for e in earlier["claims"] if e["name"] == r["name"]), None)
         same = "—" if before is None else ("yes" if before["verdict"] == r["verdict"] else "no")
-        lines.append(f"| {r['section']} | {cell(r['paper'])} | {said(earlier, r['name'])} | "
+        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {said(earlier, r['name'])} | "
                      f"{said(exploratory, r['name'])} | {said(confirmatory, r['name'])} | {same} |")
     return "\n".join(lines)
