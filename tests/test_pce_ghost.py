@@ -107,3 +107,18 @@ def test_rescoring_an_earlier_study_decides_it_again_from_its_own_numbers(tmp_pa
     assert all((r["k"], r["n"], r["m"]) == (5, 5, 3) for r in level.values())
     assert all(r["p_corrected"] == pytest.approx(3 * 2 / 32) for r in level.values())
     assert {r["verdict"] for r in level.values()} == {"inconclusive (too few seeds)"}
+
+
+@pytest.mark.slow  # two runs' ghost studies at the CS2 settings (30 trials of 2,000 steps): about 5 s
+def test_the_committed_seed_study_recomputes_from_the_committed_exports(tmp_path):
+    """docs/results/pce/ghost_seeds.json comes from the exports docs/runs/pce/seed<N> by the page's command: a run
+    that evolved crossing (seed 0) and one that did not (seed 3) give their committed numbers exactly."""
+    committed = json.loads(open("docs/results/pce/ghost_seeds.json").read())
+    runs = ["docs/runs/pce/seed0", "docs/runs/pce/seed3"]
+    out = tmp_path / "ghost.json"
+    assert ghost_main(["--runs", *runs, "--shifts", "0,5,20,75", "--ghost", "1", "--out", str(out)]) == 0
+    again = {r["run"]: r for r in json.loads(out.read_text())["runs"]}
+    kept = {r["run"]: r for r in committed["runs"]}
+    assert set(again) == {"docs/runs/pce/seed0 (seed 0, generation 1999)", "docs/runs/pce/seed3 (seed 3, generation 1999)"}
+    for name, r in again.items():
+        assert r == kept[name]
