@@ -356,7 +356,8 @@ def analyse(seeds: dict, plan: dict) -> dict:
 
 # --- the page -------------------------------------------------------------------------------------------------
 
-def _fmt(x, digits: int = 3) -> str:
+def fmt(x, digits: int = 3) -> str:
+    """A number as the tables print it; None or nan (undefined) as —."""
     return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
 
 
@@ -391,9 +392,9 @@ def markdown_table(result: dict) -> str:
         side = {1: "> ", -1: "< "}[r["direction"]]
         what = f"occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
         low, high = r["interval"]
-        effect = f"{r['summary_of']} {_fmt(r['summary'])} [{_fmt(low)}, {_fmt(high)}]"
+        effect = f"{r['summary_of']} {fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]"
         kn = f"{r['k']} of {r['n']} ({r['ties']}; {len(r['undefined'])})"
-        p = f"{_fmt(r['p_corrected'], 2)} ({r['family']}, m = {r['m']})"
+        p = f"{fmt(r['p_corrected'], 2)} ({r['family']}, m = {r['m']})"
         verdict = f"**{r['verdict']}**"
         if r.get("thresholds"):
             # the plan: the verdict is the primary threshold's; where another threshold's word differs, say so
@@ -412,7 +413,7 @@ def per_seed_table(result: dict) -> str:
         if not r["per_seed"]:
             continue
         values = [r["per_seed"].get(s, r["per_seed"].get(str(s)))["effect"] for s in seeds]
-        lines.append(f"| {r['name']} | " + " | ".join(_fmt(v) for v in values) + " |")
+        lines.append(f"| {r['name']} | " + " | ".join(fmt(v) for v in values) + " |")
     return "\n".join(lines)
 
 

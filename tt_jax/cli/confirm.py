@@ -100,7 +100,7 @@ def main(argv=None) -> int:
             (args.out / "comparison.md").write_text(confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:
             print(f"{r['section']} {r['name']}: {r['verdict']}"
-                  + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {confirmatory._fmt(r['p_corrected'])})"))
+                  + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"))
         print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
         return 0
 
