@@ -47,6 +47,62 @@ def test_a_plan_changed_after_registration_is_refused(tmp_path):
         confirmatory.load_plan(path)
 
 
+def register_addendum(addendum: dict, folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "addendum.json"
+    path.write_text(json.dumps(addendum, indent=1))
+    (folder / "addendum.sha256").write_text(confirmatory.sha256(path) + "\n")
+    return path
+
+
+def test_the_committed_addendum_is_registered_for_the_plan_and_refused_on_change(tmp_path):
+    plan = confirmatory.load_plan()
+    addendum = confirmatory.load_addendum(confirmatory.ADDENDUM, plan)
+    assert addendum["claim"]["name"] == "three_attractors" and addendum["claim"]["family"] not in plan["families"]
+    path = register_addendum(json.loads(confirmatory.ADDENDUM.read_text()), tmp_path / "a")
+    confirmatory.load_addendum(path, plan)
+    changed = json.loads(path.read_text())
+    changed["measure"]["steps"] = 3000
+    path.write_text(json.dumps(changed, indent=1))
+    with pytest.raises(ConfigError, match="not the registered addendum"):
+        confirmatory.load_addendum(path, plan)
+    other = register_addendum({**changed, "plan_sha256": "0" * 64}, tmp_path / "b")
+    with pytest.raises(ConfigError, match="adds to the plan 000000000000"):
+        confirmatory.load_addendum(other, plan)
+    tested = register_addendum({**changed, "claim": {**changed["claim"], "name": "turn_taking_evolves"}}, tmp_path / "c")
+    with pytest.raises(ConfigError, match="no untested claim 'turn_taking_evolves'"):
+        confirmatory.load_addendum(tested, plan)
+
+
+def test_the_addendums_row_is_decided_in_its_own_family():
+    """three_attractors: occurs where a base pair has three attractors and transitions; decided by the occurs rule
+    with m = 1, every other row's family and m unchanged; the existence reading counts pairs and seeds."""
+    plan = small_plan()
+    plan["sha256"] = "x"
+    addendum = dict(json.loads(confirmatory.ADDENDUM.read_text()), sha256="y")
+    seeds = {s: constructed_seed() for s in range(10)}
+
+    def pairs(n_three):
+        row = lambda three: dict(attractors=3 if three else 1, multistable=three, three_attractors=three,
+                                 transitions=three, three_with_transitions=three,
+                                 noisy={"0.02": dict(visited=["a_chases"])})
+        return dict(pairs=[row(i < n_three) for i in range(5)])
+
+    added = {s: pairs(2 if s == 0 else 0) for s in seeds}
+    with_row = confirmatory.analyse(seeds, plan, addendum, added)
+    without = confirmatory.analyse(seeds, plan)
+    row = next(r for r in with_row["claims"] if r["name"] == "three_attractors")
+    assert (row["family"], row["m"], row["n_min"], row["k"], row["n"]) == ("4.1 addendum", 1, 6, 1, 10)
+    assert row["verdict"] == "contradicted"  # 1 of 10: p = 0.021, on the other side of one half
+    assert row["per_seed"][0]["pairs"]["three_with_transitions"] == 2
+    assert row["existence"]["pairs"]["three_with_transitions"] == 2 and row["existence"]["seeds"]["three"] == 1
+    others = lambda result: [(r["name"], r.get("m"), str(r.get("p_corrected"))) for r in result["claims"]
+                             if r["name"] != "three_attractors"]
+    assert others(with_row) == others(without) and with_row["addendum_sha256"] == "y"
+    with pytest.raises(ConfigError, match="addendum's measure covers seeds"):
+        confirmatory.analyse(seeds, plan, addendum, {0: added[0]})
+
+
 def test_a_plan_naming_other_claims_is_refused(tmp_path):
     plan = json.loads(Path(confirmatory.PLAN).read_text())
     plan["claims"] = plan["claims"][1:]
@@ -194,6 +250,14 @@ def tiny_plan(tmp_path) -> Path:
     return register(plan, tmp_path / "plan")
 
 
+def tiny_addendum(plan: Path) -> Path:
+    addendum = json.loads(confirmatory.ADDENDUM.read_text())
+    addendum["plan_sha256"] = confirmatory.sha256(plan)
+    addendum["measure"].update(headings=[0.0, 3.14], distances=[100.0], steps=60, transient=30, orbit_games=1,
+                               orbit_max_period=10, noisy_repeats=1, noisy_steps=100, noisy_window=50)
+    return register_addendum(addendum, plan.parent)
+
+
 @pytest.mark.slow
 def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     from tt_jax.cli import main
@@ -201,16 +265,20 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
 
     plan = tiny_plan(tmp_path)
     out = tmp_path / "out"
-    argv = [str(FIXTURE), "--set", "confirmatory", "--out", str(out), "--plan", str(plan)]
+    argv = [str(FIXTURE), "--set", "confirmatory", "--out", str(out), "--plan", str(plan), "--addendum",
+            str(tiny_addendum(plan))]
     assert main("confirm", argv) == 0
     result = json.loads((out / "results.json").read_text())
     assert result["plan_sha256"] == confirmatory.sha256(plan) and result["seeds"] == [3]
     seed = json.loads((out / "seed3.json").read_text())["numbers"]
     assert sorted(map(int, seed["dense"])) == list(range(6)) and len(seed["base"]) == 6
     assert all(len(v["lam"]) == 5 for v in seed["dense"].values())
-    assert {r["verdict"] for r in result["claims"]} <= {"inconclusive (too few seeds)", "not tested"}  # one seed
+    assert {r["verdict"] for r in result["claims"]} <= {"inconclusive (too few seeds)"}  # one seed
+    added = json.loads((out / "attractors" / "seed3.json").read_text())
+    assert added["addendum_sha256"] == result["addendum_sha256"] and len(added["numbers"]["pairs"]) == 6
+    assert next(r for r in result["claims"] if r["name"] == "three_attractors")["per_seed"]["3"]["pairs"]["pairs"] == 6
     capsys.readouterr()
-    assert main("confirm", argv) == 0 and "reused" in capsys.readouterr().out
+    assert main("confirm", argv) == 0 and capsys.readouterr().out.count("reused") == 2
     earlier = tmp_path / "evidence.json"
     earlier.write_text(json.dumps(dict(claims=[dict(name="turn_taking_evolves", verdict="reproduced", k=8, n=8)])))
     assert main("confirm", argv + ["--compare", str(earlier)]) == 0
@@ -234,7 +302,8 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     # windows of 2 generations: {0, 1} and {2, 3}, each pair of a window with the other: 4 couplings
     assert [(c["a_generation"], c["b_generation"]) for c in outcomes["chase"]] == [(0, 1), (1, 0), (2, 3), (3, 2)]
     assert_refused(lambda a: main("confirm", a), [str(FIXTURE), "--set", "exploratory", "--out", str(out), "--plan",
-                                                  str(plan)], "not in the plan's exploratory set", capsys, out)
+                                                  str(plan), "--addendum", argv[-1]],
+                   "not in the plan's exploratory set", capsys, out)
     changed = json.loads(plan.read_text())
     changed["rule"]["alpha"] = 0.5
     plan.write_text(json.dumps(changed))

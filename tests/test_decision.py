@@ -29,12 +29,38 @@ def test_direction_minus_one_counts_effects_below_the_null():
 
 def test_holm_against_a_hand_computation():
     # sorted: a 0.01 (x3 = 0.03), c 0.03 (x2 = 0.06), b 0.04 (x1 = 0.04, but not below the step before: 0.06)
-    adjusted = decision.holm({"a": 0.01, "b": 0.04, "c": 0.03, "d": float("nan")})
+    adjusted = decision.holm({"a": 0.01, "b": 0.04, "c": 0.03})
     assert adjusted["a"] == pytest.approx(0.03)
     assert adjusted["c"] == pytest.approx(0.06)
     assert adjusted["b"] == pytest.approx(0.06)
-    assert math.isnan(adjusted["d"])
     assert decision.holm({"x": 0.6, "y": 0.7}) == {"x": 1.0, "y": 1.0}
+
+
+def test_an_untestable_row_counts_in_its_familys_m():
+    # d has no p (no seed defined): it still counts, as if p = 1, so m = 4: a x4, c x3, b x2
+    adjusted = decision.holm({"a": 0.01, "b": 0.04, "c": 0.03, "d": float("nan")})
+    assert adjusted["a"] == pytest.approx(0.04)
+    assert adjusted["c"] == pytest.approx(0.09)
+    assert adjusted["b"] == pytest.approx(0.09)
+    assert math.isnan(adjusted["d"])
+    with pytest.raises(ValueError):
+        decision.holm({"a": 0.01, "b": 0.02}, m=1)
+
+
+def test_a_family_with_an_untestable_row_is_corrected_with_its_registered_size():
+    # section 4.2 of the plan: 4 rows, one of which no seed defines; m is 4, not the 3 rows that have a p
+    seven = {s: 0.2 if s < 7 else None for s in range(24)}  # 7 of 7 seeds: p = 0.0156, the family's least
+    mixed = {s: (-1) ** s * 0.1 for s in range(20)}
+    rows = decision.decide([row("late", mixed), row("gap", seven), row("worse", mixed),
+                            row("switches", {s: None for s in range(24)})])
+    by = {r["name"]: r for r in rows}
+    assert all(r["m"] == 4 and r["n_min"] == 8 for r in rows)
+    assert math.isnan(by["switches"]["p"]) and by["switches"]["verdict"] == "inconclusive (too few seeds)"
+    assert by["gap"]["p_corrected"] == pytest.approx(4 * by["gap"]["p"])  # 0.0625
+    assert by["gap"]["verdict"] == "inconclusive (too few seeds)"
+    # the reading that leaves the untestable row out (m = 3: 0.047, n_min 7) would have said "reproduced"
+    three = decision.decide([row("late", mixed), row("gap", seven), row("worse", mixed)])
+    assert {r["name"]: r["verdict"] for r in three}["gap"] == "reproduced"
 
 
 def test_n_min_is_the_fewest_seeds_a_unanimous_family_member_needs():

@@ -16,13 +16,14 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sps
 
-from tt_jax.analysis import decision, targets, windows
+from tt_jax.analysis import attractors, decision, targets, windows
 from tt_jax.analysis.common import cell
 from tt_jax.analysis.confirmatory_measure import labels_at
 from tt_jax.analysis.verdicts import median_or_nan, spearman_rho
 from tt_jax.config import ConfigError
 
 PLAN = Path("docs/results/confirmatory/plan.json")
+ADDENDUM = Path("docs/results/confirmatory/addendum.json")
 TT = ("regular", "chaotic")
 
 
@@ -32,24 +33,31 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def load_plan(path: Path = PLAN) -> dict:
-    """The plan, after checking it is the registered one (module docstring)."""
+def _registered(path: Path, what: str) -> tuple[dict, str]:
+    """The JSON at `path` and its SHA-256, after checking it is the one registered beside it (`.sha256`)."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"no plan at {path}; pass --plan PATH (the registered one is {PLAN})")
+        raise ConfigError(f"no {what} at {path}; pass --{what} PATH (the registered one is "
+                          f"{PLAN if what == 'plan' else ADDENDUM})")
     registered = path.with_suffix(".sha256")
     if not registered.is_file():
-        raise ConfigError(f"{path} has no registered hash beside it ({registered}); a plan is registered by "
-                          f"committing its SHA-256 there before any confirmatory result")
+        article = "an" if what[0] in "aeiou" else "a"
+        raise ConfigError(f"{path} has no registered hash beside it ({registered}); {article} {what} is registered "
+                          f"by committing its SHA-256 there before any confirmatory result")
     want, have = registered.read_text().split()[0], sha256(path)
     if want != have:
-        raise ConfigError(f"{path} is not the registered plan (SHA-256 {have[:12]}..., registered {want[:12]}...); "
+        raise ConfigError(f"{path} is not the registered {what} (SHA-256 {have[:12]}..., registered {want[:12]}...); "
                           f"restore it with git, or record the change under 'Deviations from the plan' and register "
-                          f"a new plan")
+                          f"a new {what}")
     try:
-        plan = json.loads(path.read_text(encoding="utf-8"))
+        return json.loads(path.read_text(encoding="utf-8")), have
     except (ValueError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path} is not a JSON plan: {err}") from None
+        raise ConfigError(f"{path} is not a JSON {what}: {err}") from None
+
+
+def load_plan(path: Path = PLAN) -> dict:
+    """The plan, after checking it is the registered one (module docstring)."""
+    plan, have = _registered(path, "plan")
     names = [c["name"] for c in plan["claims"] if c["kind"] != "not tested"]
     if sorted(names) != sorted(CLAIMS):
         raise ConfigError(f"{path} and tt_jax.analysis.confirmatory name different claims: only in the plan "
@@ -60,6 +68,27 @@ def load_plan(path: Path = PLAN) -> dict:
                           f"differ from tt_jax.analysis.targets ({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
     plan["sha256"] = have
     return plan
+
+
+def load_addendum(path: Path, plan: dict) -> dict:
+    """An addendum to `plan` (docs/preregistration-addendum.md), after checking it is the registered one, that it
+    adds to this plan, and that its claim is one the plan left untested."""
+    addendum, have = _registered(path, "addendum")
+    if addendum.get("plan_sha256") != plan["sha256"]:
+        raise ConfigError(f"{path} adds to the plan {str(addendum.get('plan_sha256'))[:12]}..., not to "
+                          f"{plan['sha256'][:12]}...; pass the plan it was registered for")
+    name = addendum["claim"]["name"]
+    if not any(c["name"] == name and c["kind"] == "not tested" for c in plan["claims"]):
+        raise ConfigError(f"{path}: the plan has no untested claim {name!r} for the addendum to measure")
+    addendum["sha256"] = have
+    return addendum
+
+
+def addendum_effect(measured: dict) -> dict:
+    """The addendum's row on one seed: occurs (1) when a base pair has three attractors and noise-driven
+    transitions, with the seed's pair counts."""
+    counts = attractors.seed_counts(measured)
+    return _result(float(counts["three_with_transitions"] >= 1), counts)
 
 
 # --- one seed's view ----------------------------------------------------------------------------------------
@@ -310,9 +339,11 @@ def _(s: Seed) -> dict:
 
 # --- across seeds ---------------------------------------------------------------------------------------------
 
-def analyse(seeds: dict, plan: dict) -> dict:
+def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict | None = None) -> dict:
     """Every claim of the plan over `seeds` ({seed: measure_seed's dict}): per seed its effect and pairs, across
-    seeds the decision rule, and for label rows the readings at the other thresholds."""
+    seeds the decision rule, and for label rows the readings at the other thresholds. With an `addendum` and its
+    measurements `added` ({seed: attractors.measure_seed's dict}), the claim it registers is decided in its own
+    family instead of standing "not tested"."""
     rule, lab = plan["rule"], plan["labels"]
     views = {t: {s: Seed(d, plan, t) for s, d in seeds.items()} for t in lab["thresholds"]}
 
@@ -331,9 +362,13 @@ def analyse(seeds: dict, plan: dict) -> dict:
     tested = [c for c in plan["claims"] if c["family"] is not None]
     rows = decision.decide([row(c, primary) for c in tested], rule["alpha"])
     for c in plan["claims"]:
-        if c["family"] is None:
-            rows.append(dict(name=c["name"], section=c["section"], family=None, kind=c["kind"], paper=c["paper"],
-                             measure=c["measure"], per_seed={}, verdict="not tested"))
+        if c["family"] is not None:
+            continue
+        if addendum is not None and c["name"] == addendum["claim"]["name"]:
+            rows.append(_added_row(addendum, added, set(seeds), rule))
+            continue
+        rows.append(dict(name=c["name"], section=c["section"], family=None, kind=c["kind"], paper=c["paper"],
+                         measure=c["measure"], per_seed={}, verdict="not tested"))
     by_family: dict = {}
     for r in rows:
         by_family.setdefault(r["family"], []).append(r)
@@ -351,7 +386,28 @@ def analyse(seeds: dict, plan: dict) -> dict:
         r["threshold_dependent"] = any(v["verdict"] != r["verdict"] for v in readings.values())
     order = [c["name"] for c in plan["claims"]]
     rows.sort(key=lambda r: order.index(r["name"]))
-    return dict(plan_sha256=plan["sha256"], seeds=sorted(int(s) for s in seeds), claims=rows)
+    out = dict(plan_sha256=plan["sha256"], seeds=sorted(int(s) for s in seeds), claims=rows)
+    if addendum is not None:
+        out["addendum_sha256"] = addendum["sha256"]
+    return out
+
+
+def _added_row(addendum: dict, added: dict, seeds: set, rule: dict) -> dict:
+    """The addendum's claim decided by the plan's rule in its own family, with the existence reading beside it."""
+    spec = addendum["claim"]
+    if added is None or set(added) != seeds:
+        raise ConfigError(f"the addendum's measure covers seeds {sorted(added or [])}, the plan's {sorted(seeds)}")
+    per_seed = {s: addendum_effect(added[s]) for s in sorted(seeds)}
+    effects = {s: v["effect"] for s, v in per_seed.items()}
+    row = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
+               paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
+               band=spec["band"], threshold=None, per_seed=per_seed, registered="addendum",
+               **decision.summarise(effects, spec["direction"], spec["null"], spec["kind"], rule["bootstrap_seed"],
+                                    rule["bootstrap_resamples"]))
+    totals = {k: sum(v["pairs"][k] for v in per_seed.values()) for k in next(iter(per_seed.values()))["pairs"]}
+    row["existence"] = dict(pairs=totals, seeds={k: sum(v["pairs"][k] > 0 for v in per_seed.values())
+                                                 for k in totals if k != "pairs"})
+    return decision.decide([row], rule["alpha"])[0]
 
 
 # --- the page -------------------------------------------------------------------------------------------------

@@ -53,11 +53,16 @@ def bootstrap_interval(values, statistic=np.median, resamples: int = RESAMPLES, 
     return [float(np.quantile(draws, alpha)), float(np.quantile(draws, 1 - alpha))]
 
 
-def holm(pvalues: dict) -> dict:
-    """Holm's step-down adjusted p-values: sorted p_(1) <= ... <= p_(m), adjusted p_(i) = max over j <= i of
-    min(1, (m - j + 1) p_(j)). nan p-values (untestable rows) stay nan and do not count in m."""
+def holm(pvalues: dict, m: int | None = None) -> dict:
+    """Holm's step-down adjusted p-values: sorted p_(1) <= ... <= p_(k) of the rows that have one, adjusted
+    p_(i) = max over j <= i of min(1, (m - j + 1) p_(j)). m is the family's registered size, by default every row
+    given, nan p-values included: a row the data cannot test (its p nan) still counts in m, as if its p were 1
+    (the plan corrects within the family it registered, not within the rows that happen to have a p). nan
+    p-values stay nan."""
     tested = sorted(((p, name) for name, p in pvalues.items() if not math.isnan(p)))
-    m = len(tested)
+    m = len(pvalues) if m is None else m
+    if m < len(tested):
+        raise ValueError(f"a family of {m} cannot hold {len(tested)} tested rows")
     out = {name: float("nan") for name in pvalues}
     running = 0.0
     for i, (p, name) in enumerate(tested):
@@ -104,7 +109,9 @@ def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = 
 
 def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
     """Holm within each family, then each row's word. A row: {name, family, null, band, ...summarise(...)};
-    rows with family None are "not tested". Returns the rows with m, n_min, p_corrected and verdict added."""
+    rows with family None are "not tested". Every row of a family counts in its m, whether or not its p is
+    defined: m is the family's registered size (the plan's "Families"), for Holm and for n_min alike. Returns the
+    rows with m, n_min, p_corrected and verdict added."""
     families: dict = {}
     for r in rows:
         if r.get("family") is not None:
@@ -116,8 +123,8 @@ def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
         if family is None:
             out.append({**r, "m": 0, "n_min": None, "p_corrected": float("nan"), "verdict": "not tested"})
             continue
-        adjusted = holm({x["name"]: x["p"] for x in family})
-        m = sum(not math.isnan(x["p"]) for x in family) or len(family)
+        m = len(family)
+        adjusted = holm({x["name"]: x["p"] for x in family}, m)
         least = two_group_n_min(m, alpha) if r.get("test") == "two groups" else n_min(m, alpha)
         r.update(m=m, n_min=least, p_corrected=adjusted[r["name"]])
         r["verdict"] = word(r["p_corrected"], r["k"], r["against"], r["defined"], r["interval"], r["null"], r.get("band"),

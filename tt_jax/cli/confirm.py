@@ -2,7 +2,8 @@
 on the exports of one seed set, by the registered plan only (`tt_jax.analysis.confirmatory`).
 
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
-long measurement resumes seed by seed), DIR/results.json (every claim: per-seed effects and pairs, the decision
+long measurement resumes seed by seed), DIR/attractors/seed<N>.json (the addendum's measure of the seed, reused
+likewise under the same addendum), DIR/results.json (every claim: per-seed effects and pairs, the decision
 rule's numbers and the verdict, the plan's SHA-256), DIR/table.md and DIR/per_seed.md."""
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.analysis import common, confirmatory
+from tt_jax.analysis import attractors, common, confirmatory
 from tt_jax.analysis.confirmatory_measure import measure_seed
 from tt_jax.cli.args import Parser, guarded
 from tt_jax.config import ConfigError
@@ -27,6 +28,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
     p.add_argument("--plan", type=Path, default=confirmatory.PLAN,
                    help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
+    p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
+                   help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"
+                        "addendum.md; its SHA-256 must match addendum.sha256 beside it): three attractors")
     p.add_argument("--measure-only", action="store_true",
                    help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
     p.add_argument("--compare", type=Path, metavar="EVIDENCE_JSON",
@@ -38,6 +42,7 @@ def main(argv=None) -> int:
 
     def body() -> int:
         plan = confirmatory.load_plan(args.plan)
+        addendum = confirmatory.load_addendum(args.addendum, plan)
         runs = [open_run(r) for r in args.runs]
         seeds = [r.seed for r in runs]
         wanted = plan["seeds"][args.set]
@@ -72,27 +77,20 @@ def main(argv=None) -> int:
         previous = args.out / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
-        measured = {}
+        measured, added = {}, {}
         for path, run in zip(args.runs, runs):
-            file = args.out / f"seed{run.seed}.json"
-            kept = json.loads(file.read_text()) if file.exists() else {}
-            if kept.get("plan_sha256") == plan["sha256"] and kept.get("run") == str(path):
-                print(f"seed {run.seed}: reused {file}", flush=True)
-                measured[run.seed] = kept["numbers"]
-                continue
-            start = time.perf_counter()
-            numbers = common.to_jsonable(measure_seed(run, plan))
-            args.out.mkdir(parents=True, exist_ok=True)
-            tmp = file.with_suffix(".json.tmp")
-            tmp.write_text(json.dumps(dict(plan_sha256=plan["sha256"], run=str(path), numbers=numbers)))
-            tmp.replace(file)
-            print(f"seed {run.seed}: measured {len(numbers['dense'])} dense, {len(numbers['base'])} base and "
-                  f"{len(numbers['matched']['pairs'])} matched pairs in {time.perf_counter() - start:.0f} s", flush=True)
-            measured[run.seed] = numbers
+            measured[run.seed] = _measured(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
+                                           lambda: measure_seed(run, plan), run.seed, "the plan",
+                                           lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and "
+                                                     f"{len(n['matched']['pairs'])} matched pairs")
+            added[run.seed] = _measured(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
+                                        "addendum_sha256", path,
+                                        lambda: attractors.measure_seed(run, plan, addendum["measure"]), run.seed,
+                                        "the addendum", lambda n: f"{len(n['pairs'])} base pairs' attractors")
         if args.measure_only:
             return 0
-        result = confirmatory.analyse(measured, plan)
-        result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan))
+        result = confirmatory.analyse(measured, plan, addendum, added)
+        result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan), addendum=str(args.addendum))
         common.write_results(args.out, "results", result)
         (args.out / "table.md").write_text(confirmatory.markdown_table(result) + "\n")
         (args.out / "per_seed.md").write_text(confirmatory.per_seed_table(result) + "\n")
@@ -105,3 +103,20 @@ def main(argv=None) -> int:
         return 0
 
     return guarded("confirm.py", body)
+
+
+def _measured(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
+    """A seed's numbers: reused from `file` when it was measured under the same plan (or addendum, `sha` under
+    `key`) from the same run path, else measured and written atomically."""
+    kept = json.loads(file.read_text()) if file.exists() else {}
+    if kept.get(key) == sha and kept.get("run") == str(path):
+        print(f"seed {seed}: reused {file}", flush=True)
+        return kept["numbers"]
+    start = time.perf_counter()
+    numbers = common.to_jsonable(measure())
+    file.parent.mkdir(parents=True, exist_ok=True)
+    tmp = file.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps({key: sha, "run": str(path), "numbers": numbers}))
+    tmp.replace(file)
+    print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)
+    return numbers
