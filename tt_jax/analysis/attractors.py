@@ -260,3 +260,87 @@ def seed_counts(measured: dict) -> dict:
                 three_with_transitions=sum(r["three_with_transitions"] for r in rows),
                 noisy_visits_three=sum(any(len(v["visited"]) == len(CHASES) for v in r["noisy"].values())
                                        for r in rows))
+
+
+# --- the figure ---------------------------------------------------------------------------------------------------
+
+LABELS = {A_CHASES: "A chases B", B_CHASES: "B chases A", MUTUAL: "mutual chase", TURN_TAKING: "turn-taking",
+          OTHER: "other"}
+
+
+def pair_figure(genome_a, genome_b, config: Config, p: dict, seed: int, title: str):
+    """The paper's kind of figure for one pair: for each chase class, the settled noise-free trail of the first
+    start (in grid order, among the `orbit_games` the measure checks) that settles on it as a closed orbit, else
+    of the first that settles on it; below, the class of every window of the noisy
+    game (of the registered levels and repeats) with the most changes of chase class. Returns (figure, numbers)."""
+    from tt_jax.analysis.common import figure
+
+    start = start_grid(config, p["headings"], p["distances"])
+    K, T, t0 = start.shape[1], p["steps"], p["transient"]
+    a, b = np.repeat(np.asarray(genome_a)[None], K, 0), np.repeat(np.asarray(genome_b)[None], K, 0)
+    r = play_from(a, b, start, np.zeros((K, 2), np.uint32), config, T, 0.0, BATCH)
+    middle = (t0 + T) // 2
+    whole, first, second = (classify(window_numbers(r, s, e), p) for s, e in ((t0, T), (t0, middle), (middle, T)))
+    settled = (whole == first) & (first == second)
+    fig, axes = figure(2, 3, figsize=(13, 8.5), gridspec_kw=dict(height_ratios=[3, 1.4]))
+    numbers = dict(title=title, noise_free={}, noisy=None)
+    for ax, c in zip(axes[0], CHASES):
+        chosen = np.flatnonzero(settled & (whole == c))
+        ax.set_aspect("equal")
+        ax.set_xticks([]), ax.set_yticks([])
+        if not len(chosen):
+            ax.set_title(f"{LABELS[c]}: no start settles here", fontsize=10)
+            numbers["noise_free"][c] = dict(starts=0)
+            continue
+        window = slice(t0 - 1, T)
+        for k in chosen[:p["orbit_games"]]:  # the games the measure checks: the first closed one, else the first
+            orbit = periodicity.closed_orbit(np.stack([r.xa[window, k], r.ya[window, k]], -1),
+                                             np.stack([r.xb[window, k], r.yb[window, k]], -1), r.ha[window, k],
+                                             r.hb[window, k], transient=0, tolerance=p["orbit_tolerance"],
+                                             max_period=p["orbit_max_period"])
+            if orbit["periodic"]:
+                break
+        else:
+            k = int(chosen[0])
+            orbit = periodicity.closed_orbit(np.stack([r.xa[window, k], r.ya[window, k]], -1),
+                                             np.stack([r.xb[window, k], r.yb[window, k]], -1), r.ha[window, k],
+                                             r.hb[window, k], transient=0, tolerance=p["orbit_tolerance"],
+                                             max_period=p["orbit_max_period"])
+        k = int(k)
+        ax.plot(r.xa[window, k], r.ya[window, k], lw=0.8, color="tab:blue", label="A")
+        ax.plot(r.xb[window, k], r.yb[window, k], lw=0.8, color="tab:orange", label="B")
+        shape = (f"closed orbit, period {orbit['period']:.1f} steps" if orbit["periodic"]
+                 else f"not closed ({orbit['kind']})")
+        heading = lambda h: f"{np.degrees(h):.0f}°"
+        ax.set_title(f"{LABELS[c]}: {len(chosen)} of {K} starts\n{shape}\nstart: A {heading(start[2, k])}, "
+                     f"B {heading(start[5, k])}, {start[3, k] - start[0, k]:.0f} apart", fontsize=9)
+        ax.legend(fontsize=8, loc="upper right")
+        numbers["noise_free"][c] = dict(starts=len(chosen), shown=k, periodic=orbit["periodic"],
+                                        period=orbit["period"], kind=orbit["kind"])
+    # the noisy game with the most changes of chase class
+    g, R, w = config.game, p["noisy_repeats"], p["noisy_window"]
+    levels = [g.sensor_noise if x == "evolution" else float(x) for x in p["noise_levels"]]
+    one = np.asarray([[*g.start_a, g.heading_a, *g.start_b, g.heading_b]], np.float32).T
+    keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), R))
+    best = None
+    for level in levels:
+        n = play_from(a[:R], b[:R], np.tile(one, R), keys, config, p["noisy_steps"], level, NOISY_BATCH)
+        seqs = np.stack([classify(window_numbers(n, s, s + w), p) for s in range(0, p["noisy_steps"] - w + 1, w)], 1)
+        for i, seq in enumerate(seqs):
+            chased = [c for c in seq if c in CHASES]
+            changes = sum(x != y for x, y in zip(chased, chased[1:]))
+            if best is None or changes > best[0]:
+                best = (changes, level, i, seq)
+    changes, level, i, seq = best
+    axes[1, 0].remove(), axes[1, 2].remove()
+    ax = axes[1, 1]
+    ax.set_position([0.08, 0.08, 0.86, 0.22])
+    order = [A_CHASES, B_CHASES, MUTUAL, TURN_TAKING, OTHER]
+    y = [order.index(c) for c in seq]
+    ax.step(np.arange(len(seq) + 1) * w, y + y[-1:], where="post", color="k", lw=1)
+    ax.set_yticks(range(len(order)), [LABELS[c] for c in order], fontsize=8)
+    ax.set_xlabel("step of the noisy game (class of each window of %d steps)" % w)
+    ax.set_title(f"noise {level:g}, game {i + 1} of {R}: {changes} changes of chase class", fontsize=9)
+    fig.suptitle(title, fontsize=11)
+    numbers["noisy"] = dict(level=level, game=i, changes=int(changes), classes="".join(CODES[c] for c in seq))
+    return fig, numbers
