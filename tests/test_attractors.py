@@ -67,6 +67,7 @@ def test_the_start_grid_holds_every_combination_and_the_evolutions_start():
     assert sorted(set(np.round(grid[3] - grid[0]).tolist())) == [50, 100]
 
 
+@pytest.mark.slow
 def test_the_measures_games_are_the_engines_games():
     """From the evolution's start, `play_from`'s turn flags and trails equal `game.play`'s, noise-free and with
     noise keyed as the replays key it, batched or one by one."""
@@ -89,6 +90,7 @@ def test_the_measures_games_are_the_engines_games():
         np.testing.assert_allclose(r.yb, np.asarray(trace.b.y).T, atol=1e-3)
 
 
+@pytest.mark.slow
 def test_a_seed_is_measured_and_counted(tmp_path):
     """The whole measure on a tiny archive's base pairs: one row per pair, 'classes' one letter per start, every
     count in range; the row's counts follow from the rows."""
