@@ -164,29 +164,64 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
     return dict(pairs=pairs, chase=chase)
 
 
-def measure_seed(run, plan: dict) -> dict:
-    """Everything the confirmatory analysis reads of one seed (module docstring)."""
+STAGES = ("dense replays", "base pairs", "supplement", "section 4.3", "unselected pairings", "matched pairs")
+
+
+class _Silent:
+    def set_postfix_str(self, text):
+        pass
+
+    def update(self, n=1):
+        pass
+
+    def close(self):
+        pass
+
+
+def measure_seed(run, plan: dict, bar=None) -> dict:
+    """Everything the confirmatory analysis reads of one seed (module docstring). `bar`: a tqdm of len(STAGES)
+    steps that each stage advances (None: silent)."""
+    bar = _Silent() if bar is None else bar
+    stages = iter(STAGES)
+
+    def stage():
+        bar.set_postfix_str(next(stages))
+        return bar
     s, lab, m = plan["sampling"], plan["labels"], plan["measures"]
     last = int(run.generations[-1])
     base_gens = list(range(0, last + 1, s["base_step"]))
     dense_gens = list(range(0, last + 1, s["dense_step"]))
+    stage()
     dense = dense_replays(run, dense_gens, plan)
+    bar.update()
     primary = labels_at(dense, lab["primary_threshold"], plan)
+    stage()
     rows = evidence.measure_seed(run, base_gens, s["steps"], s["transient"], tuple(s["finite_time"]),
                                  lab["primary_threshold"], tuple(m["noise_levels"]), m["noise_repeats"],
                                  m["switch_window"], m["permutations"], seed=run.seed)
+    bar.update()
     for r in rows:
         r["label_classify"], r["label"] = r["label"], primary[r["generation"]]
+    stage()
     supplement = evidence.measure_supplement(run, rows, s["steps"], s["transient"], lab["primary_threshold"],
                                              m["evolution_noise_repeats"], seed=run.seed)
+    bar.update()
+    stage()
     perturbed = evidence.measure_perturbations(run, rows, s["steps"], tuple(m["perturbation_times"]),
                                                (m["perturbation_strength"],), m["perturbation_repeats"], run.seed)
+    bar.update()
     base = claims.merge(rows, supplement, perturbed)
     for r in base:
         r.pop("labels_rounding", None), r.pop("label_majority", None)  # the dense replays label every pair
     matched = matched_generations(dense, plan)
     c = supplement["coupling"]
+    stage()
+    unselected = unselected_pairings(run, base_gens, plan)
+    bar.update()
+    stage()
+    outcomes = matched_outcomes(run, matched, base_gens, plan)
+    bar.update()
+    bar.close()
     return dict(seed=run.seed, last_generation=last, base_generations=base_gens, dense=dense, base=base,
                 coupling=dict(turn_taking=c["turn_taking"], genome_distance_b=c["genome_distance_b"]),
-                unselected=unselected_pairings(run, base_gens, plan),
-                matched=matched_outcomes(run, matched, base_gens, plan), history=history_measures(run, plan))
+                unselected=unselected, matched=outcomes, history=history_measures(run, plan))

@@ -12,15 +12,16 @@ from tt_jax.batch import replay
 
 
 def coupling_matrix(best_a, best_b, config, steps: int, noise_amplitude: float, repeats: int, seed: int = 0,
-                    batch: int = 4096) -> dict:
+                    batch: int = 4096, progress=None) -> dict:
     """Turn performance and switches of best_a[i] against best_b[j] for all i, j: [GA, GB] (mean over
-    `repeats` noise seeds). Games go in batches of at most `batch` (one compiled shape, the last padded)."""
+    `repeats` noise seeds). Games go in batches of at most `batch` (one compiled shape, the last padded), each
+    batch a step of `progress` (iterable, total, desc), e.g. a tqdm."""
     GA, GB = len(best_a), len(best_b)
     n = GA * GB * repeats
     index = np.arange(n)
     ia, ib = index // (GB * repeats), (index // repeats) % GB
     keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), repeats))[index % repeats]
-    stats = replay.statistics(best_a[ia], best_b[ib], keys, noise_amplitude, config, steps, min(batch, n))
+    stats = replay.statistics(best_a[ia], best_b[ib], keys, noise_amplitude, config, steps, min(batch, n), progress)
     tp, sw, share = stats.turn_performance, stats.switches, stats.turn_share_a
     shape = (GA, GB, repeats)
     return dict(turn_performance=tp.reshape(shape).mean(-1), switches=sw.reshape(shape).mean(-1),

@@ -122,8 +122,10 @@ def _play(a, b, config, steps: int, batch: int = 4096):
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(2))
 
 
-def compare(runs, generations: str, self_generations: str, steps: int) -> dict:
-    """Every run's numbers, grouped by structure, and the run-level tests of the paper's claims."""
+def compare(runs, generations: str, self_generations: str, steps: int, progress=None) -> dict:
+    """Every run's numbers, grouped by structure, and the run-level tests of the paper's claims. `progress`
+    (iterable, total, desc) wraps the loops over runs and structures (e.g. tt_jax.cli.args.progress)."""
+    progress = progress or (lambda iterable, total, desc: iterable)
     by_structure: dict[str, list] = {}
     for run in runs:
         by_structure.setdefault(run.config.ga.structure, []).append(run)
@@ -132,11 +134,12 @@ def compare(runs, generations: str, self_generations: str, steps: int) -> dict:
         if len(chosen[id(run)]) < 2:
             raise ConfigError(f"--generations {generations}: {run.path} gives {len(chosen[id(run)])} generation; "
                               f"the diversities over generations need at least 2")
-    described = {id(run): diversity.descriptors(run, chosen[id(run)], steps) for run in runs}
+    described = {id(run): diversity.descriptors(run, chosen[id(run)], steps)
+                 for run in progress(runs, len(runs), "runs' descriptors")}
     scale = diversity.common_scale(described.values())
     result = dict(features=list(diversity.FEATURES), scale=dict(zip(diversity.FEATURES, scale.tolist())),
                   structures={})
-    for structure, group in by_structure.items():
+    for structure, group in progress(list(by_structure.items()), len(by_structure), "structures' relatives"):
         self_gens = common.parse_generations(self_generations, group[0])
         selfplay = self_turn_taking(group, self_gens, steps)
         rows = []

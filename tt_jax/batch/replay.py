@@ -65,18 +65,19 @@ def _trailing_summaries(genomes_a, genomes_b, keys, config: Config):
 
 
 def statistics(genomes_a, genomes_b, keys, noise_amplitude: float, config: Config, steps: int,
-               batch: int) -> PairStatistics:
+               batch: int, progress=None) -> PairStatistics:
     """PairStatistics of the row pairs' games (rows of genomes_a, genomes_b [N, D], keys [N]: one game each),
     in compiled calls of `batch` games whatever N (the last call wraps round to the first rows: one shape).
 
     The games are those play_pairs plays, key for key, but laid out as evolution plays them (the batch on the
     trailing axis, noise drawn step by step: evaluate.play_games), which XLA:CPU runs faster (timed by
     benchmarks/replay_layout.py); every statistic is a count or a ratio of counts, so equal to pair_statistics'
-    (tests/test_replay.py)."""
+    (tests/test_replay.py). `progress` (iterable, total, desc) wraps the loop over the calls, e.g. a tqdm."""
     n = len(genomes_a)
     games = config.replace(game={"episode_lengths": [steps], "sensor_noise": float(noise_amplitude)})
     out = [np.empty(n) for _ in PairStatistics._fields]
-    for start in range(0, n, batch):
+    starts = range(0, n, batch)
+    for start in (starts if progress is None else progress(starts, len(starts), "games")):
         rows = np.arange(start, start + batch) % n
         s = jax.tree.map(lambda x: x[0], _trailing_summaries(genomes_a[rows], genomes_b[rows], keys[rows], games))
         keep = slice(0, min(batch, n - start))

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.analysis import common, targets as targets_
-from tt_jax.cli.args import Parser, floats, guarded, ints, non_negative_float, non_negative_int, options_record, positive_int
+from tt_jax.cli.args import Parser, add_progress, progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
 
@@ -25,6 +25,7 @@ def _parser(name: str, description: str, generations_default: str) -> argparse.A
                         f"A-B:S or a list (default {generations_default})")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the analysis's own randomness")
+    add_progress(p)
     return p
 
 
@@ -152,7 +153,8 @@ def coupling(run, args):
                            f"B: {gb[0]}..{gb[-1]})")
     best_a, _ = common.best_pairs(run, ga)
     _, best_b = common.best_pairs(run, gb)
-    result = c.coupling_matrix(best_a, best_b, run.config, args.steps, args.noise, args.repeats, args.seed)
+    result = c.coupling_matrix(best_a, best_b, run.config, args.steps, args.noise, args.repeats, args.seed,
+                               progress=lambda it, total, desc: progress(it, total, desc, not args.no_progress))
     numbers = dict(generations_a=ga, generations_b=gb, noise=args.noise, repeats=args.repeats, **result)
     diag = np.diag(result["turn_performance"]) if ga == gb else None
     line = (f"{result['games']} games ({len(ga)} x {len(gb)} generations); mean tp {result['turn_performance'].mean():.3f}"
@@ -411,6 +413,7 @@ def structures_main(argv=None) -> int:
                    help="generations of the relatives-against-others games, each holding the elites (default "
                         "step:1000: every 1,000th)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
+    add_progress(p)
     p.add_argument("--rescore", action="store_true",
                    help="decide the claims again by the current rule from OUT/structures.json (an earlier call on "
                         "the same runs), without replaying any game")
@@ -433,10 +436,12 @@ def structures_main(argv=None) -> int:
             paths = common.write_results(args.out, "structures", result)
         else:
             runs = [open_run(path) for path in args.runs]
-            result = structures.compare(runs, args.generations, args.self_generations, args.steps)
-            result["options"] = options_record(args)
+            result = structures.compare(runs, args.generations, args.self_generations, args.steps,
+                                        lambda it, total, desc: progress(it, total, desc, not args.no_progress))
+            # --rescore is how the command was asked, not what it measured (a rescore keeps these options)
+            result["options"] = {k: v for k, v in options_record(args).items() if k != "rescore"}
             paths = common.write_results(args.out, "structures", result, structures.plot(result))
-        (args.out / "structures.md").write_text(structures.markdown(result))
+        common.write_text(args.out / "structures.md", structures.markdown(result))
         paths.append(args.out / "structures.md")
         for name, group in result["structures"].items():
             print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "

@@ -4,6 +4,7 @@ one wrapper that turns tt-jax's errors into one line and an exit code (2 for bad
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from typing import Callable
 
@@ -19,12 +20,32 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None) -> int:
+DISK_FULL = 4  # exit code: a write failed because the disk (or the quota) is full; nothing written before is lost
+FULL = (errno.ENOSPC, errno.EDQUOT)
+
+
+def disk_full(err: BaseException) -> OSError | None:
+    """The OSError of a full disk or quota in err's chain of causes (orbax and tensorstore wrap the one that
+    their writer got), else None."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        seen.add(id(err))
+        if isinstance(err, OSError) and err.errno in FULL:
+            return err
+        if "No space left on device" in str(err) or "Disk quota exceeded" in str(err):
+            return OSError(errno.ENOSPC, "No space left on device", getattr(err, "filename", None))
+        err = err.__cause__ or err.__context__
+    return None
+
+
+def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None,
+            full: Callable[[OSError], str] | None = None) -> int:
     """body() under tt-jax's contract: a ConfigError or ArchiveError (bad input) is one line on stderr and exit
-    code 2, an EvolutionError (the run cannot go on) one line and 1; Ctrl-C prints `interrupted` and gives 130
-    where the command says what it means, else it propagates."""
+    code 2, an EvolutionError (the run cannot go on) one line and 1, a full disk one line and DISK_FULL (4), its
+    text from `full` where the command says what to do (else: run the command again); Ctrl-C prints
+    `interrupted` and gives 130 where the command says what it means, else it propagates."""
     try:
-        return body()
+        return _body(prog, body, full)
     except (ConfigError, ArchiveError) as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return 2
@@ -36,6 +57,33 @@ def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None) 
             raise
         print(interrupted, file=sys.stderr)
         return 130
+
+
+def _body(prog: str, body: Callable[[], int], full: Callable[[OSError], str] | None) -> int:
+    try:
+        return body()
+    except Exception as err:
+        cause = disk_full(err)
+        if cause is None:
+            raise
+        where = f" writing {cause.filename}" if cause.filename else ""
+        what = full(cause) if full is not None else ("every file is written whole or not at all, so nothing "
+                                                     "written before is lost; free space and run the command again")
+        print(f"{prog}: {cause.strerror.lower() if cause.strerror else 'no space left on device'}{where}; {what}",
+              file=sys.stderr)
+        return DISK_FULL
+
+
+def add_progress(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (on stderr: done/total and time left)")
+
+
+def progress(iterable, total: int, desc: str, enabled: bool = True, unit: str = "it"):
+    """tqdm over `iterable` on stderr, done/total with the time left; a log file (a workflow's) keeps its lines."""
+    from tqdm import tqdm
+
+    return tqdm(iterable, total=total, desc=desc, unit=unit, file=sys.stderr, disable=not enabled, mininterval=1.0,
+                dynamic_ncols=True)
 
 
 def _whole_number(text: str, least: int) -> int:
@@ -111,9 +159,10 @@ def ints(text: str) -> list[int]:
 
 
 def options_record(args) -> dict:
-    """The parsed options as JSON-ready values, paths as the user gave them."""
+    """The parsed options as JSON-ready values, paths as the user gave them; --no-progress is how the command
+    talks, not what it computes, and is left out."""
     def plain(v):
         if isinstance(v, list):
             return [plain(x) for x in v]
         return str(v) if not isinstance(v, (int, float, str, bool, type(None))) else v
-    return {k: plain(v) for k, v in vars(args).items()}
+    return {k: plain(v) for k, v in vars(args).items() if k != "no_progress"}

@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 
 from tt_jax.analysis import attractors, common, confirmatory
-from tt_jax.analysis.confirmatory_measure import measure_seed
-from tt_jax.cli.args import Parser, guarded
+from tt_jax.analysis.confirmatory_measure import STAGES, measure_seed
+from tt_jax.cli.args import Parser, add_progress, guarded, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
 
@@ -31,6 +31,7 @@ def main(argv=None) -> int:
     p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
                    help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"
                         "addendum.md; its SHA-256 must match addendum.sha256 beside it): three attractors")
+    add_progress(p)
     p.add_argument("--measure-only", action="store_true",
                    help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
     p.add_argument("--compare", type=Path, metavar="EVIDENCE_JSON",
@@ -78,9 +79,11 @@ def main(argv=None) -> int:
         if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
         measured, added = {}, {}
-        for path, run in zip(args.runs, runs):
+        shown = not args.no_progress
+        for path, run in progress(list(zip(args.runs, runs)), len(runs), "seeds", shown, "seed"):
+            stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
             measured[run.seed] = _measured(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
-                                           lambda: measure_seed(run, plan), run.seed, "the plan",
+                                           lambda: measure_seed(run, plan, stages()), run.seed, "the plan",
                                            lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and "
                                                      f"{len(n['matched']['pairs'])} matched pairs")
             added[run.seed] = _measured(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
@@ -92,10 +95,10 @@ def main(argv=None) -> int:
         result = confirmatory.analyse(measured, plan, addendum, added)
         result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan), addendum=str(args.addendum))
         common.write_results(args.out, "results", result)
-        (args.out / "table.md").write_text(confirmatory.markdown_table(result) + "\n")
-        (args.out / "per_seed.md").write_text(confirmatory.per_seed_table(result) + "\n")
+        common.write_text(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
+        common.write_text(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
         if compared:
-            (args.out / "comparison.md").write_text(confirmatory.comparison_table(result, *compared) + "\n")
+            common.write_text(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:
             print(f"{r['section']} {r['name']}: {r['verdict']}"
                   + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"))
@@ -115,8 +118,6 @@ def _measured(file: Path, sha: str, key: str, path: Path, measure, seed: int, un
     start = time.perf_counter()
     numbers = common.to_jsonable(measure())
     file.parent.mkdir(parents=True, exist_ok=True)
-    tmp = file.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps({key: sha, "run": str(path), "numbers": numbers}))
-    tmp.replace(file)
+    common.write_text(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
     print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)
     return numbers

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from tt_jax.analysis import claims, common, evidence, verdicts
-from tt_jax.cli.args import Parser, guarded, non_negative_float, options_record, positive_int
+from tt_jax.cli.args import Parser, add_progress, guarded, non_negative_float, options_record, positive_int, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
 
@@ -29,6 +29,7 @@ def main(argv=None) -> int:
                "sampled generation of each run and pool them over the runs with statistics.")
     p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
+    add_progress(p)
     p.add_argument("--generations", default=None,
                    help="generations of each run, as for the analyses (default: every 100th from 0 to the run's "
                         "last, 0-9999:100 for a 10,000-generation run; each must be archived)")
@@ -58,7 +59,7 @@ def main(argv=None) -> int:
         supplement_options = dict(steps=args.steps, transient=args.transient, lambda_threshold=args.lambda_threshold,
                                   rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
         measured, perturbations, supplements = {}, {}, {}
-        for path, run in zip(args.runs, runs):
+        for path, run in progress(list(zip(args.runs, runs)), len(runs), "seeds", not args.no_progress, "seed"):
             spec = args.generations or default_generations(run)
             gens = common.parse_generations(spec, run)
             file = args.out / f"seed{run.seed}.json"

@@ -150,7 +150,21 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     return guarded("evolve.py", body, interrupted="\nevolve.py: stopped at once; resume with --resume "
-                                                  "(work since the last step is recomputed)")
+                                                  "(work since the last step is recomputed)",
+                   full=lambda err: disk_full_advice(args, argv))
+
+
+def disk_full_advice(args, argv: list[str]) -> str:
+    """What a full disk leaves and how to go on: each run folder's newest complete step (a save cut short is an
+    orbax temporary folder, which the archive ignores) and the command that resumes them all."""
+    _, outs = run_folders(args)
+    held = []
+    for out in outs:
+        steps = [int(p.name) for p in (Path(out) / "steps").glob("*") if p.is_dir() and p.name.isdigit()]
+        held.append(f"{out} up to generation {max(steps) - 1}" if steps else f"{out} holds no generation yet")
+    again = " ".join(shlex.quote(a) for a in argv if a != "--resume")
+    return (f"the archive is intact ({'; '.join(held)}); free space and resume with: python scripts/evolve.py "
+            f"--resume {again}").rstrip()
 
 
 def supervised(args, argv: list[str]) -> int:

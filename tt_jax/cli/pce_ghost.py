@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.cli.args import Parser, guarded
+from tt_jax.cli.args import Parser, add_progress, guarded, progress
 from tt_jax.config import ConfigError
 
 
@@ -72,6 +72,7 @@ def main(argv=None) -> int:
                    help="tt-jax PCE run folders or exports (scripts/evolve.py --config configs/pce_cs2.json) instead "
                         "of the published runs: each run's elite pairs at its last generation")
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
+    add_progress(p)
     p.add_argument("--rescore", type=Path, default=None, metavar="JSON",
                    help="decide an earlier study's seed-level block again by the current rule (no games), into --out")
     args = p.parse_args(argv)
@@ -92,7 +93,7 @@ def main(argv=None) -> int:
         if not args.out.parent.is_dir():
             raise ConfigError(f"no folder {args.out.parent} for --out")
         results = []
-        for run in runs:
+        for run in progress(runs, len(runs), "runs", not args.no_progress, "run"):
             study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
             results.append(summarize(study, run.name, run.recorded))
             for row in results[-1]["shifts"]:

@@ -1,0 +1,87 @@
+# The studies of docs/results.md, as data: the workflow (workflow/Snakefile) reads only this file.
+# A study is the runs of one config over some seeds: each seed is evolved (runs/), exported (exports/, committed),
+# and, where the study has a plan, measured and decided by scripts/confirm.py.
+# Paths of outputs are relative to the folder snakemake runs in (the repository's root, by default).
+
+# Seeds evolved in one program, one job: several seeds cost about half as much each here (0.034 against
+# 0.071 s per seed-generation, README "Performance"); on a cluster, 1 gives a job a seed.
+group_size: 4
+
+# false: where a study's export exists (the committed docs/runs/...), start from it; evolve and export run
+# only for seeds whose export is missing. true: evolve (resuming a run folder that exists) and export again.
+rerun_evolution: false
+
+# which studies and analyses `snakemake` (the default target) makes
+targets:
+  studies: [exploratory, confirmatory, one_population, same_genome, pce]
+  analyses: [evidence, structures, ghost, reference_figures]
+
+studies:
+  exploratory:
+    config: ""                 # "": the default config (tt_jax.config.Config())
+    seeds: "0-7"
+    generations: 10000
+    runs: checkpoints/exploratory
+    exports: docs/runs
+    export_options: ""         # scripts/export.py's defaults: best pair of every 10th generation, elites of every 100th
+    plan:
+      set: exploratory
+      file: docs/results/confirmatory/plan.json
+      addendum: docs/results/confirmatory/addendum.json
+      results: docs/results/confirmatory/exploratory
+  confirmatory:
+    config: ""
+    seeds: "8-31"
+    generations: 10000
+    runs: checkpoints/confirmatory
+    exports: docs/runs
+    plan:
+      set: confirmatory
+      file: docs/results/confirmatory/plan.json
+      addendum: docs/results/confirmatory/addendum.json
+      results: docs/results/confirmatory
+      compare: docs/results/evidence/evidence.json
+      compare_exploratory: exploratory   # the study whose results.json the comparison reads
+  one_population:
+    config: configs/one_population.json
+    seeds: "0-7"
+    generations: 10000
+    runs: checkpoints/structures/one_population
+    exports: docs/runs/structures/one_population
+  same_genome:
+    config: configs/same_genome.json
+    seeds: "0-7"
+    generations: 10000
+    runs: checkpoints/structures/same_genome
+    exports: docs/runs/structures/same_genome
+  pce:
+    config: configs/pce_cs2.json
+    seeds: "0-7"
+    generations: 2000
+    runs: checkpoints/pce
+    exports: docs/runs/pce
+
+analyses:
+  evidence:          # the exploratory page's measurements (scripts/evidence.py)
+    studies: [exploratory]
+    out: docs/results/evidence
+  structures:        # population structures, the run as the unit (scripts/structures.py)
+    studies: [exploratory, one_population, same_genome]
+    out: docs/results/structures
+  ghost:             # perceptual crossing: live partner against its recorded ghost (scripts/pce_ghost.py)
+    studies: [pce]
+    shifts: "0,5,20,75"
+    ghost: 1
+    out: docs/results/pce/ghost_seeds.json
+  reference_figures: # the paper's fitness figure on the reference seed (scripts/figures.py --only evolution)
+    study: exploratory
+    seed: 5
+    out: docs/results/seed5
+
+# cluster resources per rule (minutes, MB): the SLURM profile reads them; measured on the 2-core machine
+resources:
+  evolve: {runtime: 120, mem_mb: 4000, cpus_per_task: 2}      # 4 seeds x 10,000 generations: about 25 min here
+  export: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  measure: {runtime: 60, mem_mb: 8000, cpus_per_task: 2}      # 87-485 s a seed here, plus the addendum's ~40 s
+  decide: {runtime: 10, mem_mb: 4000, cpus_per_task: 1}
+  analysis: {runtime: 120, mem_mb: 8000, cpus_per_task: 2}

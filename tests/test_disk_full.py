@@ -1,0 +1,73 @@
+"""A full disk while writing: one line, exit code 4, the resume command; nothing written before is lost, and the
+resumed archive is the one an uninterrupted run writes. ENOSPC is injected into the archive's writer (as the OS
+raises it, and wrapped as orbax wraps its writer's errors)."""
+
+import errno
+import shlex
+
+import pytest
+
+from tt_jax.cli import main
+from tt_jax.cli.args import DISK_FULL
+from tt_jax.run import archive
+
+from conftest import tiny_config
+from test_archive import contents
+
+
+def full_at(monkeypatch, step: int, wrapped: bool):
+    """Writer.save raises ENOSPC when it comes to `step` (generations completed), before writing anything."""
+    save = archive.Writer.save
+
+    def failing(self, s, resume, chunk):
+        if s == step:
+            err = OSError(errno.ENOSPC, "No space left on device", str(self.path / "steps" / str(s)))
+            if wrapped:
+                raise ValueError("Failed to write checkpoint") from err
+            raise err
+        return save(self, s, resume, chunk)
+    monkeypatch.setattr(archive.Writer, "save", failing)
+
+
+@pytest.mark.parametrize("wrapped", [False, True], ids=["oserror", "wrapped"])
+def test_a_full_disk_is_one_line_and_the_resume_gives_the_uninterrupted_archive(tmp_path, monkeypatch, capsys,
+                                                                                  wrapped):
+    config = tmp_path / "tiny.json"
+    config.write_text(tiny_config().to_json())
+    args = ["--config", str(config), "--seed", "3", "--generations", "10", "--no-progress"]
+    assert main("evolve", args + ["--out", str(tmp_path / "whole")]) == 0
+    capsys.readouterr()
+
+    run = tmp_path / "full"
+    with monkeypatch.context() as m:
+        full_at(m, 8, wrapped)
+        assert main("evolve", args + ["--out", str(run)]) == DISK_FULL
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith(f"evolve.py: no space left on device writing {run}/steps/8; the archive is intact ({run} "
+                          "up to generation 3); free space and resume with: python scripts/evolve.py --resume ")
+    before = contents(run)
+    assert before["generations"] == [0, 1, 2, 3]  # step 4 kept, nothing lost
+    # the printed command, as printed, resumes the run
+    command = shlex.split(err.split("resume with: ", 1)[1])
+    assert command[:3] == ["python", "scripts/evolve.py", "--resume"]
+    assert main("evolve", command[2:]) == 0
+    assert contents(run) == contents(tmp_path / "whole")
+
+
+def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, capsys):
+    """Any command: the wrapper turns a full disk into one line and exit code 4, other errors pass through."""
+    from tt_jax.cli.args import guarded
+
+    def body():
+        raise OSError(errno.ENOSPC, "No space left on device", "out/results.json")
+
+    assert guarded("confirm.py", body) == DISK_FULL
+    err = capsys.readouterr().err
+    assert err.startswith("confirm.py: no space left on device writing out/results.json; ") and err.count("\n") == 1
+
+    def other():
+        raise OSError(errno.EACCES, "Permission denied", "out")
+
+    with pytest.raises(PermissionError):
+        guarded("confirm.py", other)

@@ -1,0 +1,17 @@
+# A SLURM cluster: `snakemake --profile workflow/profiles/slurm` (pip install -e '.[workflow]' installs the
+# executor plugin, snakemake-executor-plugin-slurm). One job per rule instance, submitted with sbatch; each
+# rule's runtime (minutes), mem_mb and cpus_per_task come from config/config.yaml's `resources`.
+# Set your account and partition here or on the command line (--default-resources slurm_account=...).
+executor: slurm
+jobs: 100                # jobs queued at once
+latency-wait: 60         # seconds to wait for a shared filesystem to show a job's outputs
+retries: 1               # a preempted job is submitted once more; evolve resumes its run folders
+default-resources:
+  slurm_account: ""
+  slurm_partition: ""
+  runtime: 60
+  mem_mb: 4000
+  cpus_per_task: 1
+# the group size: one seed a job, so 24 seeds run at once (config/config.yaml's group_size)
+config:
+  - group_size=1

@@ -1,0 +1,52 @@
+# evolve: one job per group of seeds (scripts/evolve.py --seeds), resuming the run folders where they exist;
+# export: one job per seed (scripts/export.py). Where a study's export exists and rerun_evolution is false, the
+# export has no input, so neither rule runs for that seed.
+
+for _name, _study in STUDIES.items():
+    for _g, _seeds in enumerate(groups(_name)):
+
+        rule:
+            name:
+                f"evolve_{_name}_{_g}"
+            output:
+                [evolved(_name, s) for s in _seeds],
+            params:
+                script=SCRIPTS / "evolve.py",
+                seeds=",".join(map(str, _seeds)),
+                out=_study["runs"],
+                first=run_dir(_name, _seeds[0]),
+                generations=_study["generations"],
+                config=f"--config {repo_file(_study['config'])}" if _study["config"] else "",
+            log:
+                f"logs/evolve/{_name}_group{_g}.log",
+            threads: resources_of("evolve")["cpus_per_task"]
+            resources:
+                **resources_of("evolve"),
+            shell:
+                # a run folder that exists is resumed: a failed or killed job goes on where its archive stopped
+                "resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
+                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} "
+                "{params.config} $resume > {log} 2>&1 && touch {output}"
+
+    rule:
+        name:
+            f"export_{_name}"
+        input:
+            lambda w, name=_name: export_input(name, w.seed),
+        output:
+            f"{_study['exports']}/seed{{seed,{one_of(seed_list(_study['seeds']))}}}/export.json",
+        params:
+            script=SCRIPTS / "export.py",
+            run=lambda w, name=_name: run_dir(name, w.seed),
+            out=lambda w, name=_name: export_dir(name, w.seed),
+            options=_study.get("export_options", ""),
+        log:
+            f"logs/export/{_name}_seed{{seed}}.log",
+        resources:
+            **resources_of("export"),
+        shell:
+            # into a new folder, then swapped in: a failed export leaves the earlier one's files in place (Snakemake
+            # removes a job's declared output, export.json, before it runs; the next run exports again)
+            "rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
+            "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
+            "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old"
