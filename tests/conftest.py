@@ -86,6 +86,7 @@ def damage_step(run: Path, step: int, how: str = "garbage") -> None:
 
 def assert_refused(main, argv, words: str, capsys, *watched: Path) -> None:
     """main(argv) is bad input: exit code 2, one line on stderr naming `words`, no file under `watched` changed."""
+    capsys.readouterr()  # what earlier calls printed (a successful run's progress bars) is not this call's
     before = [snapshot(w) for w in watched]
     try:
         code = main(argv)

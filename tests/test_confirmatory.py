@@ -285,6 +285,7 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     evolves = next(r for r in result["claims"] if r["name"] == "turn_taking_evolves")
     assert (f"| reproduced (8 of 8) | — | {evolves['verdict']} ({evolves['k']} of {evolves['n']}) | no |"
             in (out / "comparison.md").read_text())
+    capsys.readouterr()  # the progress bars of the calls before
     assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "none.json")],
                    "no such file", capsys, out)
     (tmp_path / "broken.json").write_text('{"claims": [')
