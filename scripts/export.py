@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""python scripts/trails.py ...: see --help (tt_jax/cli/)."""
+"""python scripts/export.py ...: see --help (tt_jax/cli/)."""
 
 import sys
 

@@ -92,3 +92,12 @@ def test_table_rows_have_the_headers_cells(page):
     bad = ragged_rows(page.read_text(encoding="utf-8"))
     assert not bad, f"{page.name}: table rows with another number of cells than their header (escape | as \\|):\n" + \
         "\n".join(bad)
+
+
+def test_every_script_names_itself():
+    """Each shim's docstring names its own script (a copied docstring named another one)."""
+    import ast
+
+    for script in sorted((ROOT / "scripts").glob("*.py")):
+        doc = ast.get_docstring(ast.parse(script.read_text())) or ""
+        assert f"scripts/{script.name}" in doc, f"{script.name}: {doc!r}"
