@@ -163,9 +163,18 @@ def classify(numbers: dict, p: dict) -> np.ndarray:
 
 # --- one seed's base pairs ---------------------------------------------------------------------------------------
 
-def noise_free_games(genomes_a, genomes_b, config: Config, p: dict) -> list[dict]:
-    """Per pair (rows of genomes_a, genomes_b [M, D]): every start's class, whether it settled or changed
-    attractor, and which chase classes are closed-orbit attractors (module docstring)."""
+class Calm(NamedTuple):
+    """The noise-free games of every pair from every start (pair-major: game m K + k is pair m from start k)."""
+
+    start: np.ndarray  # the start grid [6, K]
+    record: Record
+    whole: np.ndarray  # each game's class over the window after the transient
+    settled: np.ndarray  # the same class in both halves of the window and in the whole
+    changes: np.ndarray  # the halves in two different chase classes
+
+
+def calm_games(genomes_a, genomes_b, config: Config, p: dict) -> Calm:
+    """Every pair (rows of genomes_a, genomes_b [M, D]) from every start of the grid, noise-free, classed."""
     start = start_grid(config, p["headings"], p["distances"])
     K, M, T, t0 = start.shape[1], len(genomes_a), p["steps"], p["transient"]
     pair = np.repeat(np.arange(M), K)
@@ -173,8 +182,26 @@ def noise_free_games(genomes_a, genomes_b, config: Config, p: dict) -> list[dict
     r = play_from(genomes_a[pair], genomes_b[pair], np.tile(start, M), keys, config, T, 0.0, BATCH)
     middle = (t0 + T) // 2
     whole, first, second = (classify(window_numbers(r, s, e), p) for s, e in ((t0, T), (t0, middle), (middle, T)))
-    settled = (whole == first) & (first == second)
-    changes = np.isin(first, CHASES) & np.isin(second, CHASES) & (first != second)
+    return Calm(start, r, whole, (whole == first) & (first == second),
+                np.isin(first, CHASES) & np.isin(second, CHASES) & (first != second))
+
+
+def orbits_of(r: Record, games, p: dict) -> list[dict]:
+    """`periodicity.closed_orbits` of the games (indices into r) over the window after the transient, with the
+    step before it, so that it has steps - transient + 1 points as a trail from the start has."""
+    t0 = p["transient"]
+    trail = lambda x, y: np.stack([x[t0 - 1:, games], y[t0 - 1:, games]], -1).transpose(1, 0, 2)
+    return periodicity.closed_orbits(trail(r.xa, r.ya), trail(r.xb, r.yb), r.ha[t0 - 1:, games].T,
+                                     r.hb[t0 - 1:, games].T, transient=0, tolerance=p["orbit_tolerance"],
+                                     max_period=p["orbit_max_period"])
+
+
+def noise_free_games(genomes_a, genomes_b, config: Config, p: dict) -> list[dict]:
+    """Per pair (rows of genomes_a, genomes_b [M, D]): every start's class, whether it settled or changed
+    attractor, and which chase classes are closed-orbit attractors (module docstring)."""
+    calm = calm_games(genomes_a, genomes_b, config, p)
+    K, M = calm.start.shape[1], len(genomes_a)
+    whole, settled, changes = calm.whole, calm.settled, calm.changes
     out = []
     for m in range(M):
         games = slice(m * K, (m + 1) * K)
@@ -183,11 +210,7 @@ def noise_free_games(genomes_a, genomes_b, config: Config, p: dict) -> list[dict
             chosen = np.flatnonzero(settled[games] & (whole[games] == c))[:p["orbit_games"]] + m * K
             if not len(chosen):
                 continue
-            trail = lambda x, y: np.stack([x[t0 - 1:, chosen], y[t0 - 1:, chosen]], -1).transpose(1, 0, 2)
-            # the window with the step before it, so that it has T - t0 + 1 points as a trail from the start has
-            found = periodicity.closed_orbits(trail(r.xa, r.ya), trail(r.xb, r.yb), r.ha[t0 - 1:, chosen].T,
-                                              r.hb[t0 - 1:, chosen].T, transient=0, tolerance=p["orbit_tolerance"],
-                                              max_period=p["orbit_max_period"])
+            found = orbits_of(calm.record, chosen, p)
             orbits[c] = [dict(start=int(g - m * K), period=f["period"], kind=f["kind"]) for g, f in zip(chosen, found)]
             if any(f["periodic"] for f in found):
                 attractors.append(c)
@@ -198,23 +221,39 @@ def noise_free_games(genomes_a, genomes_b, config: Config, p: dict) -> list[dict
     return out
 
 
-def noisy_games(genomes_a, genomes_b, config: Config, p: dict, amplitude: float, seed: int) -> list[dict]:
-    """Per pair: the class of each window of each game with sensor noise of `amplitude`, and whether noise carried
-    it from one chase class to another within a game (module docstring)."""
+def noise_levels(config: Config, p: dict) -> list[float]:
+    """The registered noise levels, "evolution" read as the config's sensor noise."""
+    return [config.game.sensor_noise if x == "evolution" else float(x) for x in p["noise_levels"]]
+
+
+def noisy_classes(genomes_a, genomes_b, config: Config, p: dict, amplitude: float, seed: int) -> np.ndarray:
+    """The class of each window [M R, windows] of `noisy_repeats` games per pair (pair-major) from the evolution's
+    start with sensor noise of `amplitude`, keyed by `seed`."""
     R, M, T, w = p["noisy_repeats"], len(genomes_a), p["noisy_steps"], p["noisy_window"]
     g = config.game
     start = np.tile(np.asarray([[*g.start_a, g.heading_a, *g.start_b, g.heading_b]], np.float32).T, M * R)
     pair = np.repeat(np.arange(M), R)
     keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), M * R))
     r = play_from(genomes_a[pair], genomes_b[pair], start, keys, config, T, amplitude, NOISY_BATCH)
-    classes = np.stack([classify(window_numbers(r, s, s + w), p) for s in range(0, T - w + 1, w)], 1)  # [M R, W]
+    return np.stack([classify(window_numbers(r, s, s + w), p) for s in range(0, T - w + 1, w)], 1)
+
+
+def chase_moves(sequence) -> list[tuple[str, str]]:
+    """The changes of chase class along a game's windows: successive windows among those in a chase class (the
+    others skipped) that are in two different chase classes."""
+    chased = [c for c in sequence if c in CHASES]
+    return [(x, y) for x, y in zip(chased, chased[1:]) if x != y]
+
+
+def noisy_games(genomes_a, genomes_b, config: Config, p: dict, amplitude: float, seed: int) -> list[dict]:
+    """Per pair: the class of each window of each game with sensor noise of `amplitude`, and whether noise carried
+    it from one chase class to another within a game (module docstring)."""
+    R = p["noisy_repeats"]
+    classes = noisy_classes(genomes_a, genomes_b, config, p, amplitude, seed)
     out = []
-    for m in range(M):
+    for m in range(len(genomes_a)):
         sequences = classes[m * R:(m + 1) * R]
-        moves = []
-        for seq in sequences:
-            chased = [c for c in seq if c in CHASES]
-            moves.append(sorted({f"{x}->{y}" for x, y in zip(chased, chased[1:]) if x != y}))
+        moves = [sorted({f"{x}->{y}" for x, y in chase_moves(seq)}) for seq in sequences]
         visited = sorted({c for c in sequences.ravel() if c in CHASES})
         out.append(dict(windows={c: int(np.sum(sequences == c)) for c in CLASSES}, visited=visited,
                         transitions=sorted({t for game_moves in moves for t in game_moves}),
@@ -227,7 +266,7 @@ def measure_pairs(genomes_a, genomes_b, generations, config: Config, p: dict, se
     pair's verdicts (multistable: >= 2 attractors; three: all three and no game changes attractor;
     transitions; three_with_transitions)."""
     calm = noise_free_games(genomes_a, genomes_b, config, p)
-    levels = [config.game.sensor_noise if x == "evolution" else float(x) for x in p["noise_levels"]]
+    levels = noise_levels(config, p)
     noisy = [noisy_games(genomes_a, genomes_b, config, p, level, seed) for level in levels]
     rows = []
     for i, (g, c) in enumerate(zip(generations, calm)):
@@ -275,13 +314,10 @@ def pair_figure(genome_a, genome_b, config: Config, p: dict, seed: int, title: s
     game (of the registered levels and repeats) with the most changes of chase class. Returns (figure, numbers)."""
     from tt_jax.analysis.common import figure
 
-    start = start_grid(config, p["headings"], p["distances"])
-    K, T, t0 = start.shape[1], p["steps"], p["transient"]
-    a, b = np.repeat(np.asarray(genome_a)[None], K, 0), np.repeat(np.asarray(genome_b)[None], K, 0)
-    r = play_from(a, b, start, np.zeros((K, 2), np.uint32), config, T, 0.0, BATCH)
-    middle = (t0 + T) // 2
-    whole, first, second = (classify(window_numbers(r, s, e), p) for s, e in ((t0, T), (t0, middle), (middle, T)))
-    settled = (whole == first) & (first == second)
+    a, b = np.asarray(genome_a)[None], np.asarray(genome_b)[None]
+    calm = calm_games(a, b, config, p)
+    start, r, whole, settled = calm.start, calm.record, calm.whole, calm.settled
+    K, t0 = start.shape[1], p["transient"]
     fig, axes = figure(2, 3, figsize=(13, 8.5), gridspec_kw=dict(height_ratios=[3, 1.4]))
     numbers = dict(title=title, noise_free={}, noisy=None)
     for ax, c in zip(axes[0], CHASES):
@@ -292,21 +328,11 @@ def pair_figure(genome_a, genome_b, config: Config, p: dict, seed: int, title: s
             ax.set_title(f"{LABELS[c]}: no start settles here", fontsize=10)
             numbers["noise_free"][c] = dict(starts=0)
             continue
-        window = slice(t0 - 1, T)
-        for k in chosen[:p["orbit_games"]]:  # the games the measure checks: the first closed one, else the first
-            orbit = periodicity.closed_orbit(np.stack([r.xa[window, k], r.ya[window, k]], -1),
-                                             np.stack([r.xb[window, k], r.yb[window, k]], -1), r.ha[window, k],
-                                             r.hb[window, k], transient=0, tolerance=p["orbit_tolerance"],
-                                             max_period=p["orbit_max_period"])
-            if orbit["periodic"]:
-                break
-        else:
-            k = int(chosen[0])
-            orbit = periodicity.closed_orbit(np.stack([r.xa[window, k], r.ya[window, k]], -1),
-                                             np.stack([r.xb[window, k], r.yb[window, k]], -1), r.ha[window, k],
-                                             r.hb[window, k], transient=0, tolerance=p["orbit_tolerance"],
-                                             max_period=p["orbit_max_period"])
-        k = int(k)
+        checked = chosen[:p["orbit_games"]]  # the games the measure checks: the first closed one, else the first
+        found = orbits_of(r, checked, p)
+        i = next((i for i, f in enumerate(found) if f["periodic"]), 0)
+        k, orbit = int(checked[i]), found[i]
+        window = slice(t0 - 1, p["steps"])
         ax.plot(r.xa[window, k], r.ya[window, k], lw=0.8, color="tab:blue", label="A")
         ax.plot(r.xb[window, k], r.yb[window, k], lw=0.8, color="tab:orange", label="B")
         shape = (f"closed orbit, period {orbit['period']:.1f} steps" if orbit["periodic"]
@@ -318,17 +344,11 @@ def pair_figure(genome_a, genome_b, config: Config, p: dict, seed: int, title: s
         numbers["noise_free"][c] = dict(starts=len(chosen), shown=k, periodic=orbit["periodic"],
                                         period=orbit["period"], kind=orbit["kind"])
     # the noisy game with the most changes of chase class
-    g, R, w = config.game, p["noisy_repeats"], p["noisy_window"]
-    levels = [g.sensor_noise if x == "evolution" else float(x) for x in p["noise_levels"]]
-    one = np.asarray([[*g.start_a, g.heading_a, *g.start_b, g.heading_b]], np.float32).T
-    keys = np.asarray(jax.random.split(jax.random.PRNGKey(seed), R))
+    R, w = p["noisy_repeats"], p["noisy_window"]
     best = None
-    for level in levels:
-        n = play_from(a[:R], b[:R], np.tile(one, R), keys, config, p["noisy_steps"], level, NOISY_BATCH)
-        seqs = np.stack([classify(window_numbers(n, s, s + w), p) for s in range(0, p["noisy_steps"] - w + 1, w)], 1)
-        for i, seq in enumerate(seqs):
-            chased = [c for c in seq if c in CHASES]
-            changes = sum(x != y for x, y in zip(chased, chased[1:]))
+    for level in noise_levels(config, p):
+        for i, seq in enumerate(noisy_classes(a, b, config, p, level, seed)):
+            changes = len(chase_moves(seq))
             if best is None or changes > best[0]:
                 best = (changes, level, i, seq)
     changes, level, i, seq = best
