@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.run.archive import ArchiveError, Run
+from tt_jax.run.archive import ArchiveError, Run, write_atomic
 
 
 def parse_generations(text: str, run: Run) -> list[int]:
@@ -90,23 +90,11 @@ def to_jsonable(value):
     return value
 
 
-def write_text(path: Path, text: str) -> None:
-    """Write a file whole or not at all (a temporary file beside it, then renamed): a full disk leaves the earlier
-    file as it was."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        tmp.write_text(text)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 def write_results(out: Path, name: str, numbers: dict, figure=None) -> list[Path]:
     """OUT/name.json (and OUT/name.png); returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{name}.json"]
-    write_text(paths[0], json.dumps(to_jsonable(numbers), indent=1))
+    write_atomic(paths[0], json.dumps(to_jsonable(numbers), indent=1))
     if figure is not None:
         paths.append(write_figure(out, name, figure))
     return paths

@@ -13,7 +13,7 @@ import numpy as np
 from tt_jax.analysis import common, targets as targets_
 from tt_jax.cli.args import Parser, add_progress, progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record, positive_int
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
@@ -441,7 +441,7 @@ def structures_main(argv=None) -> int:
             # --rescore is how the command was asked, not what it measured (a rescore keeps these options)
             result["options"] = {k: v for k, v in options_record(args).items() if k != "rescore"}
             paths = common.write_results(args.out, "structures", result, structures.plot(result))
-        common.write_text(args.out / "structures.md", structures.markdown(result))
+        write_atomic(args.out / "structures.md", structures.markdown(result))
         paths.append(args.out / "structures.md")
         for name, group in result["structures"].items():
             print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "

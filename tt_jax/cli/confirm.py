@@ -16,7 +16,7 @@ from tt_jax.analysis import attractors, common, confirmatory
 from tt_jax.analysis.confirmatory_measure import STAGES, measure_seed
 from tt_jax.cli.args import Parser, add_progress, guarded, progress
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 
 
 def main(argv=None) -> int:
@@ -95,10 +95,10 @@ def main(argv=None) -> int:
         result = confirmatory.analyse(measured, plan, addendum, added)
         result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan), addendum=str(args.addendum))
         common.write_results(args.out, "results", result)
-        common.write_text(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
-        common.write_text(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
+        write_atomic(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
+        write_atomic(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
         if compared:
-            common.write_text(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
+            write_atomic(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:
             print(f"{r['section']} {r['name']}: {r['verdict']}"
                   + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"))
@@ -118,6 +118,6 @@ def _measured(file: Path, sha: str, key: str, path: Path, measure, seed: int, un
     start = time.perf_counter()
     numbers = common.to_jsonable(measure())
     file.parent.mkdir(parents=True, exist_ok=True)
-    common.write_text(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
+    write_atomic(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
     print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)
     return numbers

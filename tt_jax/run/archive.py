@@ -26,7 +26,7 @@ import numpy as np
 from tt_jax.config import Config
 from tt_jax.run import export
 from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-exported: importable from here)
-    FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics)
+    FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics, write_atomic)
 
 # What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/model/noise.py) and the
 # elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
@@ -41,12 +41,6 @@ def _ocp():
     import orbax.checkpoint as ocp  # imported late: it is slow to import and only the archive needs it
 
     return ocp
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _manager(path: Path, read_only: bool):
@@ -74,7 +68,7 @@ def _describe(machine: dict) -> str:
 
 
 def _write_manifest(path: Path, manifest: dict) -> None:
-    _write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
+    write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
 
 
 class RunLock:
@@ -125,7 +119,7 @@ class Writer:
     @classmethod
     def create(cls, path: Path, config: Config, seed: int, genome_size: int) -> "Writer":
         path.mkdir(parents=True, exist_ok=True)
-        _write_atomic(path / "config.json", config.to_json() + "\n")
+        write_atomic(path / "config.json", config.to_json() + "\n")
         manifest = dict(format=FORMAT, version=VERSION, engine=ENGINE, seed=seed, genome_size=genome_size,
                         computed_on=[dict(from_generation=0, **computed_on())])
         _write_manifest(path, manifest)
@@ -200,11 +194,11 @@ class Writer:
             text = "".join(lines[:count])
         else:
             text = "".join(_metrics_lines(_restore(self._manager, s, self.path)["chunk"]) for s in steps)
-        _write_atomic(path, text)
+        write_atomic(path, text)
 
     def update_config(self, config: Config) -> None:
         """Record run-control changes on resume (generations, checkpoint_every); the model is unchanged."""
-        _write_atomic(self.path / "config.json", config.to_json() + "\n")
+        write_atomic(self.path / "config.json", config.to_json() + "\n")
         self.config = config
 
     def close(self) -> None:

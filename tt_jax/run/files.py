@@ -22,6 +22,18 @@ class ArchiveError(Exception):
     """A run folder that cannot be used as asked; the message says what is wrong and how to fix it."""
 
 
+def write_atomic(path: Path, text: str) -> None:
+    """Write a file whole or not at all (a temporary file beside it, then renamed): a crash or a full disk leaves
+    the earlier file as it was, and no temporary file behind."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        tmp.write_text(text)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def is_run(path) -> bool:
     return (Path(path) / "run.json").exists()
 
