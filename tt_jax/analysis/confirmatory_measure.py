@@ -15,6 +15,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 import numpy as np
+from tqdm import tqdm
 
 from tt_jax.analysis import claims, evidence, lyapunov, targets, trails, windows
 from tt_jax.analysis.common import best_pairs
@@ -167,60 +168,40 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
 STAGES = ("dense replays", "base pairs", "supplement", "section 4.3", "unselected pairings", "matched pairs")
 
 
-class _Silent:
-    def set_postfix_str(self, text):
-        pass
-
-    def update(self, n=1):
-        pass
-
-    def close(self):
-        pass
-
-
 def measure_seed(run, plan: dict, bar=None) -> dict:
     """Everything the confirmatory analysis reads of one seed (module docstring). `bar`: a tqdm of len(STAGES)
-    steps that each stage advances (None: silent)."""
-    bar = _Silent() if bar is None else bar
-    stages = iter(STAGES)
+    steps, each stage named on it and counted when done (None: silent)."""
+    bar = tqdm(total=len(STAGES), disable=True) if bar is None else bar
+    names = iter(STAGES)
 
-    def stage():
-        bar.set_postfix_str(next(stages))
-        return bar
+    def stage(compute, *args, **kwargs):
+        bar.set_postfix_str(next(names))
+        out = compute(*args, **kwargs)
+        bar.update()
+        return out
+
     s, lab, m = plan["sampling"], plan["labels"], plan["measures"]
     last = int(run.generations[-1])
     base_gens = list(range(0, last + 1, s["base_step"]))
     dense_gens = list(range(0, last + 1, s["dense_step"]))
-    stage()
-    dense = dense_replays(run, dense_gens, plan)
-    bar.update()
+    dense = stage(dense_replays, run, dense_gens, plan)
     primary = labels_at(dense, lab["primary_threshold"], plan)
-    stage()
-    rows = evidence.measure_seed(run, base_gens, s["steps"], s["transient"], tuple(s["finite_time"]),
-                                 lab["primary_threshold"], tuple(m["noise_levels"]), m["noise_repeats"],
-                                 m["switch_window"], m["permutations"], seed=run.seed)
-    bar.update()
+    rows = stage(evidence.measure_seed, run, base_gens, s["steps"], s["transient"], tuple(s["finite_time"]),
+                 lab["primary_threshold"], tuple(m["noise_levels"]), m["noise_repeats"], m["switch_window"],
+                 m["permutations"], seed=run.seed)
     for r in rows:
         r["label_classify"], r["label"] = r["label"], primary[r["generation"]]
-    stage()
-    supplement = evidence.measure_supplement(run, rows, s["steps"], s["transient"], lab["primary_threshold"],
-                                             m["evolution_noise_repeats"], seed=run.seed)
-    bar.update()
-    stage()
-    perturbed = evidence.measure_perturbations(run, rows, s["steps"], tuple(m["perturbation_times"]),
-                                               (m["perturbation_strength"],), m["perturbation_repeats"], run.seed)
-    bar.update()
+    supplement = stage(evidence.measure_supplement, run, rows, s["steps"], s["transient"], lab["primary_threshold"],
+                       m["evolution_noise_repeats"], seed=run.seed)
+    perturbed = stage(evidence.measure_perturbations, run, rows, s["steps"], tuple(m["perturbation_times"]),
+                      (m["perturbation_strength"],), m["perturbation_repeats"], run.seed)
     base = claims.merge(rows, supplement, perturbed)
     for r in base:
         r.pop("labels_rounding", None), r.pop("label_majority", None)  # the dense replays label every pair
     matched = matched_generations(dense, plan)
     c = supplement["coupling"]
-    stage()
-    unselected = unselected_pairings(run, base_gens, plan)
-    bar.update()
-    stage()
-    outcomes = matched_outcomes(run, matched, base_gens, plan)
-    bar.update()
+    unselected = stage(unselected_pairings, run, base_gens, plan)
+    outcomes = stage(matched_outcomes, run, matched, base_gens, plan)
     bar.close()
     return dict(seed=run.seed, last_generation=last, base_generations=base_gens, dense=dense, base=base,
                 coupling=dict(turn_taking=c["turn_taking"], genome_distance_b=c["genome_distance_b"]),
