@@ -17,11 +17,12 @@ from tt_jax.config import ConfigError
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
 
 
-def register(plan: dict, folder: Path) -> Path:
+def register(plan: dict, folder: Path, name: str = "plan") -> Path:
+    """folder/NAME.json with its SHA-256 registered beside it (NAME.sha256): a plan, or an addendum."""
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "plan.json"
+    path = folder / f"{name}.json"
     path.write_text(json.dumps(plan, indent=1))
-    (folder / "plan.sha256").write_text(confirmatory.sha256(path) + "\n")
+    (folder / f"{name}.sha256").write_text(confirmatory.sha256(path) + "\n")
     return path
 
 
@@ -47,29 +48,22 @@ def test_a_plan_changed_after_registration_is_refused(tmp_path):
         confirmatory.load_plan(path)
 
 
-def register_addendum(addendum: dict, folder: Path) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "addendum.json"
-    path.write_text(json.dumps(addendum, indent=1))
-    (folder / "addendum.sha256").write_text(confirmatory.sha256(path) + "\n")
-    return path
-
-
 def test_the_committed_addendum_is_registered_for_the_plan_and_refused_on_change(tmp_path):
     plan = confirmatory.load_plan()
     addendum = confirmatory.load_addendum(confirmatory.ADDENDUM, plan)
     assert addendum["claim"]["name"] == "three_attractors" and addendum["claim"]["family"] not in plan["families"]
-    path = register_addendum(json.loads(confirmatory.ADDENDUM.read_text()), tmp_path / "a")
+    path = register(json.loads(confirmatory.ADDENDUM.read_text()), tmp_path / "a", "addendum")
     confirmatory.load_addendum(path, plan)
     changed = json.loads(path.read_text())
     changed["measure"]["steps"] = 3000
     path.write_text(json.dumps(changed, indent=1))
     with pytest.raises(ConfigError, match="not the registered addendum"):
         confirmatory.load_addendum(path, plan)
-    other = register_addendum({**changed, "plan_sha256": "0" * 64}, tmp_path / "b")
+    other = register({**changed, "plan_sha256": "0" * 64}, tmp_path / "b", "addendum")
     with pytest.raises(ConfigError, match="adds to the plan 000000000000"):
         confirmatory.load_addendum(other, plan)
-    tested = register_addendum({**changed, "claim": {**changed["claim"], "name": "turn_taking_evolves"}}, tmp_path / "c")
+    tested = register({**changed, "claim": {**changed["claim"], "name": "turn_taking_evolves"}}, tmp_path / "c",
+                      "addendum")
     with pytest.raises(ConfigError, match="no untested claim 'turn_taking_evolves'"):
         confirmatory.load_addendum(tested, plan)
 
@@ -255,7 +249,7 @@ def tiny_addendum(plan: Path) -> Path:
     addendum["plan_sha256"] = confirmatory.sha256(plan)
     addendum["measure"].update(headings=[0.0, 3.14], distances=[100.0], steps=60, transient=30, orbit_games=1,
                                orbit_max_period=10, noisy_repeats=1, noisy_steps=100, noisy_window=50)
-    return register_addendum(addendum, plan.parent)
+    return register(addendum, plan.parent, "addendum")
 
 
 @pytest.mark.slow
