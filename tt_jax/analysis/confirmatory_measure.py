@@ -129,8 +129,7 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
     a, b = best_pairs(run, padded(generations))
     t = trails.trails(a, b, config, steps, config.game.sensor_noise, seed)
     a, b = a[:len(generations)], b[:len(generations)]
-    centre = lambda r, i: np.concatenate([r["a"][i], r["b"][i]]).mean(axis=0)
-    shift = [float(np.linalg.norm(centre(t["noise_free"], i) - centre(t["noisy"], i))) for i in range(len(a))]
+    shift = [trails.centre_shift(t["noise_free"], t["noisy"], i) for i in range(len(a))]
     # the copies of the last pair have its generation as pair id: the same random directions, the same flags
     rows = [dict(generation=int(g), label="turn-taking") for g in padded(generations)]
     perturbed = evidence.measure_perturbations(run, rows, steps, tuple(m["perturbation_times"]),

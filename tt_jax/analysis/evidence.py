@@ -108,7 +108,6 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
     evolution_noise = config.game.sensor_noise
     t = trails.trails(a, b, config, steps, evolution_noise, seed)
     nf, noisy = t["noise_free"], t["noisy"]
-    centre = lambda r, i: np.concatenate([r["a"][i], r["b"][i]]).mean(axis=0)
 
     pred = prediction.prediction_at_switches(a, b, config, steps, switch_window, permutations, seed)["per_pair"]
 
@@ -123,7 +122,7 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
                    critical_noise=v["critical_noise"], noise_free_one_sided=v["noise_free_one_sided"])
         if small is not None:
             row["turn_taking_at_noise_0.02"] = bool(tp[i, small] >= 0.1 and targets.takes_turns(sw[i, small], share[i, small], min_switches))
-        row["trail_centre_shift"] = float(np.linalg.norm(centre(nf, i) - centre(noisy, i)))  # "the same place"
+        row["trail_centre_shift"] = trails.centre_shift(nf, noisy, i)
         row["trail_median_distance_a"] = float(np.median(np.linalg.norm(nf["a"][i] - noisy["a"][i], axis=-1)))
         row["noisy_switches"] = float(noisy["switches"][i])
         p = pred[i]

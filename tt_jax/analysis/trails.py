@@ -26,6 +26,16 @@ def _switched(turn_a, turn_b, min_hold: int):
     return jax.vmap(lambda a, b: fitness.turn_holder(a, b, min_hold)[1])(turn_a, turn_b)
 
 
+def centre_shift(noise_free: dict, noisy: dict, i: int) -> float:
+    """How far pair i's trail moves its centre (the mean of both agents' positions) when noise is added: "the
+    same place" of section 4.1. Written out as sqrt(dx*dx + dy*dy), each operation rounded as IEEE 754 says, so
+    every machine gives the same last bit: np.linalg.norm goes through the machine's BLAS, whose kernel (with
+    or without fused multiply-add) depends on the CPU."""
+    centre = lambda r: np.concatenate([r["a"][i], r["b"][i]]).mean(axis=0)
+    dx, dy = centre(noise_free) - centre(noisy)
+    return float(np.sqrt(dx * dx + dy * dy))
+
+
 def trails(genomes_a, genomes_b, config, steps: int, noise_amplitude: float, noise_seed: int = 0) -> dict:
     """Every pair (rows of genomes_a, genomes_b [G, D]) played noise-free and with noise of the given amplitude;
     one batch of 2G games. Positions are [G, steps + 1] with the start first."""
