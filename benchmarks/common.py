@@ -51,8 +51,8 @@ def time_generations(config, seeds: int, repeats: int) -> dict:
     # A --baseline revision may predate the layers as folders (issue 13). Decided by the files of the tt_jax
     # that was imported, not by trying imports: the editable install's finder would supply this tree's modules.
     if (Path(tt_jax.__file__).parent / "batch").is_dir():
-        from tt_jax.batch.evaluate import Evaluator
-        from tt_jax.model import network
+        from tt_jax.run.evaluator import Evaluator
+        from tt_jax.turn_taking.model import network
     else:
         from tt_jax import network
         from tt_jax.evaluate import Evaluator

@@ -1,4 +1,4 @@
-"""The engine against the plain NumPy reference (tt_jax/model/reference.py) on one generation's games.
+"""The engine against the plain NumPy reference (tt_jax/turn_taking/model/reference.py) on one generation's games.
 
     python benchmarks/engine_vs_numpy.py [--population 15] [--repeats 5]
 
@@ -18,9 +18,9 @@ import jax
 import numpy as np
 
 from common import machine, timed, write
-from tt_jax.batch.evaluate import Evaluator
-from tt_jax.config import Config
-from tt_jax.model import network, reference
+from tt_jax.run.evaluator import Evaluator
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model import network, reference
 
 
 def main() -> None:

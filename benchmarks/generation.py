@@ -36,7 +36,7 @@ def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
     import tt_jax  # noqa: F401  (before any JAX computation: picks the number of CPU devices)
 
     import jax
-    from tt_jax.config import Config
+    from tt_jax.turn_taking.config import Config
 
     sys.path.insert(0, str(Path(__file__).parent))
     from common import time_generations

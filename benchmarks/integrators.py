@@ -21,10 +21,10 @@ import jax
 import numpy as np
 
 from common import write
-from tt_jax.batch.evaluate import Evaluator
-from tt_jax.config import Config
-from tt_jax.model import network
 from tt_jax.run import archive
+from tt_jax.run.evaluator import Evaluator
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model import network
 
 
 def one_generation(P: int) -> dict:

@@ -8,7 +8,7 @@ The settings are those of the published run in tests/fixtures/pce_pub_data/RUN.j
 self-paired population of 48, so 48 pairs, each playing 30 trials of 2,000 steps, DISTANCE performance, MIN
 over trials), and the population is that run's last one (generation 2000).
 
-- tt-jax: `tt_jax.pce.evaluate.evaluate_pairs` of the 48 pairs (float64), the median of `repeats` calls after
+- tt-jax: `tt_jax.pce.batch.evaluate.evaluate_pairs` of the 48 pairs (float64), the median of `repeats` calls after
   one call that compiles. As it is, it runs on one XLA CPU device (one core); the benchmark also times the
   same pairs split into one share per CPU device (tt_jax makes one per core), each evaluated by its own thread
   under `jax.default_device`: the benchmark's own split, not an API of tt_jax.pce. tt-jax has no PCE GA: its
@@ -214,8 +214,8 @@ def run_tt_jax(fixture: Path, repeats: int) -> dict:
     import jax
     import numpy as np
 
-    from tt_jax.pce.evaluate import evaluate_pairs
-    from tt_jax.pce.pubdata import load_run
+    from tt_jax.pce.analysis.pubdata import load_run
+    from tt_jax.pce.batch.evaluate import evaluate_pairs
 
     run = load_run(fixture)
     params, ga, gb = run.params, run.genotypes_a, run.genotypes_b

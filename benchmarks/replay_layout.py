@@ -18,9 +18,9 @@ import jax
 import numpy as np
 
 from common import machine, timed, write
-from tt_jax.analysis.common import best_pairs
-from tt_jax.batch import replay
 from tt_jax.run.archive import open_run
+from tt_jax.study.common import best_pairs
+from tt_jax.turn_taking.batch import replay
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from common import machine, result_path, time_generations, write
-from tt_jax.config import Config
+from tt_jax.turn_taking.config import Config
 
 
 def seconds_per_generation(config: Config, repeats: int) -> dict:

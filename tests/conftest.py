@@ -9,7 +9,7 @@ from pathlib import Path
 import jax
 import pytest
 
-from tt_jax.config import Config
+from tt_jax.turn_taking.config import Config
 
 _compile_cache: str | None = None
 

@@ -9,13 +9,14 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.analysis import common, coupling, lyapunov, noise, prediction, trails, virtual
 from tt_jax.cli import analysis as cli
-from tt_jax.batch import replay
-from tt_jax.model import game, network, vehicle
 from tt_jax.run import archive
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
+from tt_jax.study import common
+from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, trails, virtual
+from tt_jax.turn_taking.batch import replay
+from tt_jax.turn_taking.model import game, network, vehicle
 
 from conftest import assert_refused, damage_step, tiny_config
 
@@ -264,7 +265,7 @@ def test_diversity_compares_structures(run_folder, tmp_path):
 def test_the_targets_say_how_many_generations_their_means_cover(run_folder):
     """A run shorter than the window: the noisy means cover the generations there are, and say how many; the
     running-mean target is undefined (None), not missed (False)."""
-    from tt_jax.analysis import targets
+    from tt_jax.turn_taking.analysis import targets
 
     run = open_run(run_folder)  # 8 generations
     short = targets.measure(run, 7, window=50, steps=40)
@@ -277,7 +278,7 @@ def test_the_targets_say_how_many_generations_their_means_cover(run_folder):
 
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_targets_and_exported_pairs_replay(run_folder, tmp_path):
-    from tt_jax.analysis import targets
+    from tt_jax.turn_taking.analysis import targets
 
     assert cli.targets_main([str(run_folder), "--out", str(tmp_path), "--export", "0,7"]) == 0
     rows = json.loads((tmp_path / "targets.json").read_text())
@@ -297,9 +298,9 @@ def test_analyses_leave_the_callers_matplotlib_backend_alone(tmp_path):
     script = f"""
 import matplotlib
 matplotlib.use("svg")
-import tt_jax.analysis.trails as t, tt_jax.analysis.common as common, jax
-from tt_jax.config import Config
-from tt_jax.model import network
+import tt_jax.turn_taking.analysis.trails as t, tt_jax.study.common as common, jax
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model import network
 import sys
 config = Config().replace(vehicle={{"substeps": 10}})
 g = network.random_genomes(jax.random.PRNGKey(0), 2, config.network)
@@ -347,7 +348,7 @@ def test_a_skill_against_a_baseline_that_never_errs_is_not_a_number_from_a_floor
 
 def test_the_switch_steps_of_trails_are_each_games_turn_holder(run_folder):
     """trails computes every game's switch flags in one compiled call; they are fitness.turn_holder's, game by game."""
-    from tt_jax.model import fitness
+    from tt_jax.turn_taking.model import fitness
 
     run = open_run(run_folder)
     a, b = common.best_pairs(run, [3, 5, 7])

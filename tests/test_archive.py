@@ -5,10 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tt_jax.model import network
 from tt_jax.run import archive
 from tt_jax.run.archive import ArchiveError
 from tt_jax.run.evolve import evolve
+from tt_jax.turn_taking.model import network
 
 from conftest import damage_step, tiny_config
 

@@ -1,4 +1,4 @@
-"""The three-attractor measure of the addendum (tt_jax.analysis.attractors): the classes of a stretch of game on
+"""The three-attractor measure of the addendum (tt_jax.turn_taking.analysis.attractors): the classes of a stretch of game on
 constructed numbers and trails, the start grid, and the measure's games against the engine's own."""
 
 import json
@@ -8,7 +8,7 @@ import jax
 import numpy as np
 import pytest
 
-from tt_jax.analysis import attractors as at
+from tt_jax.turn_taking.analysis import attractors as at
 
 P = dict(turn_taking_switches=6, chase_turn_time=0.5, chase_share=0.9, chase_max_switches=1, mutual_turn_time=0.1,
          circle_revolutions=1)
@@ -55,7 +55,7 @@ def test_mutual_chase_means_one_centre_not_two_spinners():
 
 
 def test_the_start_grid_holds_every_combination_and_the_evolutions_start():
-    from tt_jax.config import Config
+    from tt_jax.turn_taking.config import Config
 
     config = Config()
     grid = at.start_grid(config, [0, math.pi / 2], [50, 100])
@@ -72,8 +72,8 @@ def test_the_measures_games_are_the_engines_games():
     """From the evolution's start, `play_from`'s turn flags and trails equal `game.play`'s, noise-free and with
     noise keyed as the replays key it, batched or one by one."""
     from conftest import tiny_config
-    from tt_jax.batch import replay
-    from tt_jax.model import network
+    from tt_jax.turn_taking.batch import replay
+    from tt_jax.turn_taking.model import network
 
     config = tiny_config()
     a = np.asarray(network.random_genomes(jax.random.PRNGKey(0), 3, config.network))
@@ -95,8 +95,8 @@ def test_a_seed_is_measured_and_counted(tmp_path):
     """The whole measure on a tiny archive's base pairs: one row per pair, 'classes' one letter per start, every
     count in range; the row's counts follow from the rows."""
     from conftest import tiny_config
-    from tt_jax.run.evolve import evolve
     from tt_jax.run.archive import open_run
+    from tt_jax.run.evolve import evolve
 
     config = tiny_config(generations=3)
     evolve(tmp_path / "run", config=config, seed=0)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tt_jax.analysis import calibration
+from tt_jax.turn_taking.analysis import calibration
 
 from conftest import snapshot, tiny_config
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from tt_jax.run import archive
 from tt_jax.cli.evolve import main
+from tt_jax.run import archive
 from tt_jax.run.evolve import evolve
 
 from conftest import assert_refused, snapshot, tiny_config

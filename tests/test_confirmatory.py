@@ -1,4 +1,4 @@
-"""The confirmatory study's plan and claims (tt_jax.analysis.confirmatory): the registered plan's hash check, the
+"""The confirmatory study's plan and claims (tt_jax.turn_taking.analysis.confirmatory): the registered plan's hash check, the
 claims on constructed seeds (labels at every threshold, matched windows, ties), and the command on a tiny
 archive under a small registered plan."""
 
@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tt_jax.analysis import confirmatory
 from tt_jax.config import ConfigError
+from tt_jax.study.plan import ADDENDUM, load_addendum, sha256
+from tt_jax.turn_taking.analysis import confirmatory
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
 
@@ -22,7 +23,7 @@ def register(plan: dict, folder: Path, name: str = "plan") -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.json"
     path.write_text(json.dumps(plan, indent=1))
-    (folder / f"{name}.sha256").write_text(confirmatory.sha256(path) + "\n")
+    (folder / f"{name}.sha256").write_text(sha256(path) + "\n")
     return path
 
 
@@ -50,22 +51,22 @@ def test_a_plan_changed_after_registration_is_refused(tmp_path):
 
 def test_the_committed_addendum_is_registered_for_the_plan_and_refused_on_change(tmp_path):
     plan = confirmatory.load_plan()
-    addendum = confirmatory.load_addendum(confirmatory.ADDENDUM, plan)
+    addendum = load_addendum(ADDENDUM, plan)
     assert addendum["claim"]["name"] == "three_attractors" and addendum["claim"]["family"] not in plan["families"]
-    path = register(json.loads(confirmatory.ADDENDUM.read_text()), tmp_path / "a", "addendum")
-    confirmatory.load_addendum(path, plan)
+    path = register(json.loads(ADDENDUM.read_text()), tmp_path / "a", "addendum")
+    load_addendum(path, plan)
     changed = json.loads(path.read_text())
     changed["measure"]["steps"] = 3000
     path.write_text(json.dumps(changed, indent=1))
     with pytest.raises(ConfigError, match="not the registered addendum"):
-        confirmatory.load_addendum(path, plan)
+        load_addendum(path, plan)
     other = register({**changed, "plan_sha256": "0" * 64}, tmp_path / "b", "addendum")
     with pytest.raises(ConfigError, match="adds to the plan 000000000000"):
-        confirmatory.load_addendum(other, plan)
+        load_addendum(other, plan)
     tested = register({**changed, "claim": {**changed["claim"], "name": "turn_taking_evolves"}}, tmp_path / "c",
                       "addendum")
     with pytest.raises(ConfigError, match="no untested claim 'turn_taking_evolves'"):
-        confirmatory.load_addendum(tested, plan)
+        load_addendum(tested, plan)
 
 
 def test_the_addendums_row_is_decided_in_its_own_family():
@@ -73,7 +74,7 @@ def test_the_addendums_row_is_decided_in_its_own_family():
     with m = 1, every other row's family and m unchanged; the existence reading counts pairs and seeds."""
     plan = small_plan()
     plan["sha256"] = "x"
-    addendum = dict(json.loads(confirmatory.ADDENDUM.read_text()), sha256="y")
+    addendum = dict(json.loads(ADDENDUM.read_text()), sha256="y")
     seeds = {s: constructed_seed() for s in range(10)}
 
     def pairs(n_three):
@@ -210,10 +211,10 @@ def test_takes_turns_in_plays_the_games_replay_plays():
     """The measurement's games (evolution's layout, the batch trailing) give replay.play_pairs' switches and turn
     shares exactly, noise-free and with each repeat's noise."""
     import jax
-    from tt_jax.analysis import targets
-    from tt_jax.analysis.confirmatory_measure import takes_turns_in
-    from tt_jax.batch import replay
-    from tt_jax.model import network
+    from tt_jax.turn_taking.analysis import targets
+    from tt_jax.turn_taking.analysis.confirmatory_measure import takes_turns_in
+    from tt_jax.turn_taking.batch import replay
+    from tt_jax.turn_taking.model import network
     from conftest import tiny_config
 
     config = tiny_config()
@@ -245,8 +246,8 @@ def tiny_plan(tmp_path) -> Path:
 
 
 def tiny_addendum(plan: Path) -> Path:
-    addendum = json.loads(confirmatory.ADDENDUM.read_text())
-    addendum["plan_sha256"] = confirmatory.sha256(plan)
+    addendum = json.loads(ADDENDUM.read_text())
+    addendum["plan_sha256"] = sha256(plan)
     addendum["measure"].update(headings=[0.0, 3.14], distances=[100.0], steps=60, transient=30, orbit_games=1,
                                orbit_max_period=10, noisy_repeats=1, noisy_steps=100, noisy_window=50)
     return register(addendum, plan.parent, "addendum")
@@ -263,7 +264,7 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
             str(tiny_addendum(plan))]
     assert main("confirm", argv) == 0
     result = json.loads((out / "results.json").read_text())
-    assert result["plan_sha256"] == confirmatory.sha256(plan) and result["seeds"] == [3]
+    assert result["plan_sha256"] == sha256(plan) and result["seeds"] == [3]
     seed = json.loads((out / "seed3.json").read_text())["numbers"]
     assert sorted(map(int, seed["dense"])) == list(range(6)) and len(seed["base"]) == 6
     assert all(len(v["lam"]) == 5 for v in seed["dense"].values())
@@ -286,8 +287,8 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "broken.json")],
                    "not a readable results JSON", capsys, out)
     # the matched pairs' outcomes (no pair of a random 6-generation run takes turns, so measured directly)
-    from tt_jax.analysis import confirmatory_measure
     from tt_jax.run.archive import open_run
+    from tt_jax.turn_taking.analysis import confirmatory_measure
 
     outcomes = confirmatory_measure.matched_outcomes(open_run(FIXTURE), [0, 1, 2, 3], [0, 2, 4],
                                                      confirmatory.load_plan(plan))

@@ -1,5 +1,5 @@
-"""The confirmatory decision rule (tt_jax.analysis.decision) and the matched-window comparison
-(tt_jax.analysis.windows) on constructed per-seed effects."""
+"""The confirmatory decision rule (tt_jax.study.decision) and the matched-window comparison
+(tt_jax.study.windows) on constructed per-seed effects."""
 
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from tt_jax.analysis import decision, windows
+from tt_jax.study import decision, windows
 
 
 def row(name, effects, family="f", direction=1, null=0.0, band=0.05, kind="effect"):

@@ -17,8 +17,8 @@ import json, sys
 sys.path.insert(0, "tests")
 import tt_jax, jax, numpy as np
 from conftest import tiny_config
-from tt_jax.batch.evaluate import Evaluator
-from tt_jax.model import network
+from tt_jax.run.evaluator import Evaluator
+from tt_jax.turn_taking.model import network
 config = tiny_config().replace(ga={"population": 5, "elites": 2})  # 25 pairings: padded on 2 devices
 pops = network.random_genomes(jax.random.PRNGKey(0), 10, config.network)
 ev = Evaluator(config)(pops[:5], pops[5:], jax.random.PRNGKey(1))

@@ -2,8 +2,8 @@ import jax
 import numpy as np
 import pytest
 
-from tt_jax.batch.evaluate import Evaluator
-from tt_jax.model import fitness, game, network
+from tt_jax.run.evaluator import Evaluator
+from tt_jax.turn_taking.model import fitness, game, network
 
 from conftest import tiny_config
 
@@ -59,7 +59,7 @@ def test_noise_gives_each_game_its_own_draw():
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_staged_games_equal_whole_games_with_the_same_noise():
     """Games of several lengths (unsorted, one repeated) run in stages give what each game run alone gives."""
-    from tt_jax.batch.evaluate import play_games
+    from tt_jax.turn_taking.batch.evaluate import play_games
 
     config = tiny_config().replace(game={"episode_lengths": [30, 10, 20, 20]}, ga={"population": 3, "elites": 1})
     pop_a = network.random_genomes(jax.random.PRNGKey(0), 3, config.network)

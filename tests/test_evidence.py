@@ -1,4 +1,4 @@
-"""The pooled section-4 evidence (`tt_jax.analysis.evidence`, scripts/evidence.py): its tests of order and of
+"""The pooled section-4 evidence (`tt_jax.turn_taking.analysis.evidence`, scripts/evidence.py): its tests of order and of
 association on cases with known answers, the pooling on made-up rows, and the command on a tiny archive."""
 
 import json
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import assert_refused
-from tt_jax.analysis import evidence
 from tt_jax.cli import main
+from tt_jax.turn_taking.analysis import evidence
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
 
@@ -101,9 +101,9 @@ def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsy
 
 def test_without_generations_the_command_takes_what_a_short_run_has():
     """Every 100th generation from 0 to the run's last: a 6-generation run gives [0], and the spec parses."""
-    from tt_jax.analysis import common
     from tt_jax.cli.evidence import default_generations
     from tt_jax.run.archive import open_run
+    from tt_jax.study import common
 
     run = open_run(FIXTURE)
     assert default_generations(run) == "0-5:100" and common.parse_generations(default_generations(run), run) == [0]

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from conftest import assert_refused, snapshot
-from tt_jax.analysis import common
 from tt_jax.cli import main
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import Export, write_export
+from tt_jax.study import common
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"  # 6 generations, 2 elites
 
@@ -143,7 +143,7 @@ def test_a_measure_of_the_elites_reads_the_elites_asked_for(exported, capsys):
     """The structures' bug, as a test: genotypic diversity of an export at the generations that keep the elites
     equals the mean pairwise distance of exactly those elites, and a generation that keeps only the best pair is
     refused (by the analysis and by its command) instead of measured as 0."""
-    from tt_jax.analysis import structures
+    from tt_jax.turn_taking.analysis import structures
 
     export = open_run(exported)
     gens = common.parse_generations("step:4", export)

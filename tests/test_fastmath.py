@@ -1,7 +1,7 @@
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax.model import fastmath
+from tt_jax.turn_taking.model import fastmath
 
 
 def test_sincos_matches_numpy_to_float32_accuracy():

@@ -94,9 +94,9 @@ def test_non_finite_fitness_stops_the_run_without_archiving_it(process, tmp_path
     id > 0), which once raised an IndexError instead (its list of writers is empty)."""
     import numpy as np
 
-    from tt_jax.batch import evaluate
     from tt_jax.cli.evolve import main
     from tt_jax.run import distributed
+    from tt_jax.turn_taking.batch import evaluate
 
     if process == "non-writer":
         monkeypatch.setattr(distributed, "is_writer", lambda: False)

@@ -2,8 +2,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.config import FitnessParams
-from tt_jax.model import fitness
+from tt_jax.turn_taking.config import FitnessParams
+from tt_jax.turn_taking.model import fitness
 
 
 def flags(text):
@@ -70,8 +70,8 @@ def test_mean_hold_and_share():
 
 def test_the_sum_form_of_f_predict_sees_both_agents():
     """With the paper's product one perfect predictor zeroes F_predict whatever the other does; the sum does not."""
-    from tt_jax.config import FitnessParams
-    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness
+    from tt_jax.turn_taking.config import FitnessParams
+    from tt_jax.turn_taking.model.fitness import game_score, GameSummary, predict_fitness
 
     summary = lambda pa, pb: GameSummary(*(np.float32(x) for x in (0, 0, pa, pb, 0, 0, 100)))
     assert predict_fitness(summary(0.0, 50.0)) == 0.0
@@ -83,8 +83,8 @@ def test_the_sum_form_of_f_predict_sees_both_agents():
 def test_the_skill_form_of_f_predict_is_relative_to_persistence():
     """rho = Q / (P + Q): 1 for a perfect predictor, 1/2 for one as good as persistence, -> 0 for a hopeless one;
     F_predict = rho_a x rho_b, which no normalisation per length rescales."""
-    from tt_jax.config import FitnessParams
-    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness, relative_precision
+    from tt_jax.turn_taking.config import FitnessParams
+    from tt_jax.turn_taking.model.fitness import game_score, GameSummary, predict_fitness, relative_precision
 
     assert float(relative_precision(np.float32(0.0), np.float32(4.0))) == pytest.approx(1.0)
     assert float(relative_precision(np.float32(4.0), np.float32(4.0))) == pytest.approx(0.5)
@@ -105,8 +105,8 @@ def test_the_skill_form_of_f_predict_is_relative_to_persistence():
 def test_the_log_forms_of_f_predict_reward_relative_improvements():
     """"log": -(log(mean P_a + floor) + log(mean P_b + floor)) / 2, the log of eq. (10) per step; "log_skill": the
     same against persistence, 0 at persistence level. Halving an error earns log 2 / 2 wherever it starts."""
-    from tt_jax.config import FitnessParams
-    from tt_jax.model.fitness import GameSummary, game_score, predict_fitness
+    from tt_jax.turn_taking.config import FitnessParams
+    from tt_jax.turn_taking.model.fitness import game_score, GameSummary, predict_fitness
 
     summary = lambda pa, pb, qa, qb: GameSummary(*(np.float32(x) for x in (0, 0, pa, pb, 0, 0, 100, qa, qb)))
     half = lambda form, p: float(predict_fitness(summary(p / 2, 10.0, 5.0, 5.0), form, 1e-9)
@@ -124,8 +124,8 @@ def test_the_log_forms_of_f_predict_reward_relative_improvements():
 
 
 def test_bearing_wrap_moves_the_jump_of_y1_from_behind_to_the_right_side():
-    from tt_jax.config import NetworkParams
-    from tt_jax.model import sensors, vehicle
+    from tt_jax.turn_taking.config import NetworkParams
+    from tt_jax.turn_taking.model import sensors, vehicle
 
     me = vehicle.initial_state(0.0, 0.0, 0.0)  # facing +x: left is +y
     at = lambda x, y: vehicle.initial_state(x, y, 0.0)

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from tt_jax import ga
-from tt_jax.config import Config, ConfigError, GAParams
-from tt_jax.model.task import fitness_at, s2_schedule  # the turn-taking task's schedule
+from tt_jax.config import ConfigError, GAParams
 from tt_jax.run import archive
 from tt_jax.run.evolve import evolve
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.task import fitness_at, s2_schedule  # the turn-taking task's schedule
 
 from conftest import tiny_config
 
@@ -74,8 +75,8 @@ def test_a_scheduled_s2_rescoring_the_same_games_with_each_generations_weight():
     """s2 held until s2_schedule_begin, then moved linearly to s2_end; a generation is ranked by its own s2."""
     import jax
 
-    from tt_jax.batch.evaluate import Evaluator
-    from tt_jax.model import network
+    from tt_jax.run.evaluator import Evaluator
+    from tt_jax.turn_taking.model import network
     from conftest import tiny_config
 
     config = tiny_config().replace(fitness={"s2": 0.1, "s2_schedule": "linear", "s2_end": 1.1,
@@ -104,8 +105,8 @@ def test_a_staged_fitness_switches_the_predict_form_at_its_generation():
     form in force then, exactly as a run of that constant form would rank the same games."""
     import jax
 
-    from tt_jax.batch.evaluate import Evaluator
-    from tt_jax.model import fitness, network
+    from tt_jax.run.evaluator import Evaluator
+    from tt_jax.turn_taking.model import fitness, network
     from conftest import tiny_config
 
     config = tiny_config().replace(fitness={"s2": 0.5, "stage_form": "skill", "stage_begin": 30})

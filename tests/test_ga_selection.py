@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from tt_jax import ga
-from tt_jax.batch.evaluate import Evaluation, pair_scores
-from tt_jax.config import Config
-from tt_jax.model.fitness import GameSummary
+from tt_jax.protocol import Evaluation
+from tt_jax.turn_taking.batch.evaluate import pair_scores
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model.fitness import GameSummary
 
 P, E, D, LENGTH = 6, 2, 40, 128.0  # T = 128: every score below is a binary fraction, exact in float32
 SIGMA, RATE = 0.3, 0.1

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import chex
 
-from tt_jax.config import Config
-from tt_jax.model import game, network
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model import game, network
 
 CONFIG = Config().replace(vehicle={"substeps": 20})
 

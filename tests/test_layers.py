@@ -1,8 +1,8 @@
-"""The layers of README's Layout and docs/extending.md as the imports show them: model -> batch -> tasks -> GA -> run ->
-analysis -> cli, arrows pointing left only, and no import cycle between modules. A model's task module
-(tt_jax/model/task.py, tt_jax/pce/task.py) lives in its model's folder but in the tasks layer, above the batch
-layer it calls. Read from the source (ast), imports inside functions included, so a late import cannot hide an
-upward arrow or a circle."""
+"""The layers of docs/extending.md as the imports show them, with no exception: every import of tt_jax points to
+its own layer or a lower one, no model imports another, the model-free layers import no model (the registry
+only each model's task), every model's folder has the same shape, and no two modules import each other in a
+circle. Read from the source (ast), imports inside functions included, so a late import cannot hide an upward
+arrow or a circle."""
 
 from __future__ import annotations
 
@@ -11,26 +11,27 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "tt_jax"
 
-# the longest matching prefix decides a module's layer; every module of tt_jax must match one
-LAYERS = {
-    "tt_jax": 0,  # the package root: only the CPU device count, before JAX starts
-    "tt_jax.config": 0,
-    "tt_jax.model": 0,
-    "tt_jax.pce": 0,  # the perceptual crossing model: config, model, its evaluation and the published runs
-    "tt_jax.batch": 1,
-    "tt_jax.tasks": 2,  # the task protocol and the registry: the GA, run loop and archive take a task
-    "tt_jax.model.task": 2,  # the turn-taking task, beside its model (each model's face to the layers above)
-    "tt_jax.pce.task": 2,  # the perceptual crossing task, beside its model
-    "tt_jax.ga": 3,
-    "tt_jax.run": 4,
-    "tt_jax.analysis": 5,
-    "tt_jax.report": 6,
-    "tt_jax.cli": 6,
+# lowest first. A model's folder spans four of them (ROLES); everything else is model-free (SHARED)
+ORDER = ("base", "model", "batch", "task", "registry", "GA", "run", "study", "analysis", "front")
+ROLES = {  # the parts of a model's folder, the same for every model
+    "config": "model",  # every number of the model
+    "model": "model",  # the equations
+    "batch": "batch",  # its games in compiled batches
+    "task": "task",  # its face to the engine (tt_jax.protocol)
+    "analysis": "analysis",  # its re-analyses of archived runs
 }
-NAMES = ("model", "batch", "tasks", "GA", "run", "analysis", "cli")
-
-# (importer, imported) pairs allowed although they point up: none today. Add one only with the reason beside it.
-KNOWN_UPWARD: set[tuple[str, str]] = set()
+SHARED = {  # the longest matching prefix decides
+    "tt_jax": "base",  # the package root: only the CPU device count, before JAX starts
+    "tt_jax.config": "base",  # what every task's config shares
+    "tt_jax.protocol": "base",  # the Task protocol and the Evaluation record
+    "tt_jax.placement": "base",  # arrays over devices and processes
+    "tt_jax.tasks": "registry",  # one line per model
+    "tt_jax.ga": "GA",
+    "tt_jax.run": "run",  # the run loop, the evaluator, the archive, export
+    "tt_jax.study": "study",  # the plan, the decision rule, windows, statistics, what analyses write
+    "tt_jax.report": "front",
+    "tt_jax.cli": "front",
+}
 
 
 def module_name(path: Path) -> str:
@@ -39,12 +40,24 @@ def module_name(path: Path) -> str:
 
 
 MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+# a model is a folder of tt_jax with a task.py: its own name, nothing to add here
+MODEL_FOLDERS = sorted(p.parent.name for p in PACKAGE.glob("*/task.py"))
+
+
+def model_of(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in MODEL_FOLDERS else None
 
 
 def layer(module: str) -> int:
-    matches = [prefix for prefix in LAYERS if module == prefix or module.startswith(prefix + ".")]
-    assert matches, f"{module} is in no layer of LAYERS; add its package there"
-    return LAYERS[max(matches, key=len)]
+    if model_of(module):
+        parts = module.split(".")
+        role = parts[2] if len(parts) > 2 else "model"  # the folder's __init__: its docstring
+        assert role in ROLES, f"{module}: a model's folder holds only {', '.join(ROLES)} (docs/extending.md)"
+        return ORDER.index(ROLES[role])
+    matches = [prefix for prefix in SHARED if module == prefix or module.startswith(prefix + ".")]
+    assert matches, f"{module} is in no layer; add its package to SHARED"
+    return ORDER.index(SHARED[max(matches, key=len)])
 
 
 def imports(module: str) -> set[str]:
@@ -69,31 +82,51 @@ def imports(module: str) -> set[str]:
 
 GRAPH = {module: imports(module) for module in MODULES}
 
-# a model registered in tt_jax.tasks needs no line in LAYERS: its folder is in the model layer, its task.py in
-# the task layer (docs/extending.md: a new model is one folder and its entry in the registry)
-for _task in sorted(m for m in GRAPH["tt_jax.tasks"] if m.endswith(".task")):
-    LAYERS.setdefault(_task.rpartition(".")[0], 0)
-    LAYERS.setdefault(_task, 2)
+
+def upward(graph: dict[str, set[str]]) -> list[str]:
+    return sorted(f"{module} ({ORDER[layer(module)]}) imports {target} ({ORDER[layer(target)]})"
+                  for module, targets in graph.items() for target in targets if layer(target) > layer(module))
+
+
+def crossings(graph: dict[str, set[str]]) -> list[str]:
+    """Imports from one model into another, and from a model-free module into a model (the registry may import
+    each model's task, nothing else of it; the front end, cli and report, may use any)."""
+    found = []
+    for module, targets in graph.items():
+        for target in targets:
+            home, there = model_of(module), model_of(target)
+            if there is None or home == there or layer(module) == ORDER.index("front"):
+                continue
+            if home is None and module == "tt_jax.tasks" and target == f"tt_jax.{there}.task":
+                continue
+            found.append(f"{module} imports {target}")
+    return sorted(found)
 
 
 def test_every_module_has_a_layer():
     for module in MODULES:
         layer(module)
-    assert {"tt_jax.batch.evaluate", "tt_jax.tasks", "tt_jax.ga", "tt_jax.run.archive", "tt_jax.cli.evolve"} <= set(MODULES)
+    assert {"tt_jax.turn_taking.batch.evaluate", "tt_jax.tasks", "tt_jax.ga", "tt_jax.run.archive",
+            "tt_jax.cli.evolve", "tt_jax.study.decision"} <= set(MODULES)
+    assert MODEL_FOLDERS == ["pce", "turn_taking"]
 
 
 def test_imports_point_to_the_same_or_a_lower_layer():
-    upward = sorted(
-        f"{module} ({NAMES[layer(module)]}) imports {target} ({NAMES[layer(target)]})"
-        for module, targets in GRAPH.items() for target in targets
-        if layer(target) > layer(module) and (module, target) not in KNOWN_UPWARD
-    )
-    assert not upward, "imports from a higher layer:\n" + "\n".join(upward)
+    found = upward(GRAPH)
+    assert not found, "imports from a higher layer:\n" + "\n".join(found)
 
 
-def test_known_upward_imports_are_still_there():
-    stale = sorted(f"{a} -> {b}" for a, b in KNOWN_UPWARD if b not in GRAPH.get(a, ()))
-    assert not stale, f"remove from KNOWN_UPWARD, they are gone: {stale}"
+def test_models_are_apart_and_the_engine_is_model_free():
+    found = crossings(GRAPH)
+    assert not found, "imports across a model's folder:\n" + "\n".join(found)
+
+
+def test_every_model_has_the_same_shape():
+    for name in MODEL_FOLDERS:
+        folder = PACKAGE / name
+        have = {p.stem for p in folder.glob("*.py") if p.stem != "__init__"} | {
+            p.name for p in folder.iterdir() if p.is_dir() and (p / "__init__.py").is_file()}
+        assert have == set(ROLES), f"tt_jax/{name}: {sorted(have)}, expected {sorted(ROLES)}"
 
 
 def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -127,23 +160,29 @@ def test_no_import_cycle():
 def test_the_checks_catch_what_they_are_for():
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b"}, "b": set()}) is None
-    assert layer("tt_jax.run.distributed") == 4 and layer("tt_jax.batch") == 1 and layer("tt_jax.report.page") == 6
-    assert layer("tt_jax.pce.task") == 2 and layer("tt_jax.pce.model") == 0
-    assert layer("tt_jax.model.task") == 2 and layer("tt_jax.model.game") == 0
+    assert [ORDER[layer(m)] for m in ("tt_jax.turn_taking.model.game", "tt_jax.pce.model.dynamics",
+                                       "tt_jax.turn_taking.config", "tt_jax.pce.batch.evaluate", "tt_jax.pce.task",
+                                       "tt_jax.run.evaluator", "tt_jax.study.plan",
+                                       "tt_jax.turn_taking.analysis.evidence", "tt_jax.cli.confirm")] == [
+        "model", "model", "model", "batch", "task", "run", "study", "analysis", "front"]
+    # what the two rules refuse
+    assert upward({"tt_jax.turn_taking.model.game": {"tt_jax.turn_taking.batch.replay"}})
+    assert upward({"tt_jax.turn_taking.task": {"tt_jax.protocol"}, "tt_jax.protocol": {"tt_jax.tasks"}})
+    assert crossings({"tt_jax.pce.task": {"tt_jax.turn_taking.task"}})
+    assert crossings({"tt_jax.run.evolve": {"tt_jax.turn_taking.config"}})
+    assert crossings({"tt_jax.tasks": {"tt_jax.pce.model.dynamics"}})
+    assert not crossings({"tt_jax.tasks": {"tt_jax.pce.task"}, "tt_jax.cli.report": {"tt_jax.pce.batch.trace"}})
     # each model's task is written beside its model, and the registry imports them all
-    assert {"tt_jax.model.task", "tt_jax.pce.task"} <= GRAPH["tt_jax.tasks"]
-    # the GA and the run loop reach a model only through the task layer
-    for module in ("tt_jax.ga", "tt_jax.run.evolve"):
-        assert not {m for m in GRAPH[module] if m.startswith(("tt_jax.model", "tt_jax.pce"))}, module
-    # the two moves that keep the layers: the batch layer's placement helpers and the run folder's plain files
-    assert "tt_jax.run.distributed" not in GRAPH["tt_jax.batch.evaluate"]
-    assert "tt_jax.batch.placement" in GRAPH["tt_jax.run.distributed"]
+    assert {"tt_jax.turn_taking.task", "tt_jax.pce.task"} <= GRAPH["tt_jax.tasks"]
+    # the two moves that keep the layers: the placement helpers and the run folder's plain files
+    assert "tt_jax.run.distributed" not in GRAPH["tt_jax.turn_taking.batch.evaluate"]
+    assert "tt_jax.placement" in GRAPH["tt_jax.run.distributed"]
     assert "tt_jax.run.archive" not in GRAPH["tt_jax.run.export"]
     assert {"tt_jax.run.export", "tt_jax.run.files"} <= GRAPH["tt_jax.run.archive"]
 
 
 def test_public_names_stay_where_they_were():
-    from tt_jax.batch import placement
+    from tt_jax import placement
     from tt_jax.run import archive, distributed, export, files
 
     assert (distributed.global_input, distributed.to_host, distributed.multi) == (

@@ -9,10 +9,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.analysis import lyapunov
 from tt_jax.cli import analysis as cli
-from tt_jax.model import game, network
 from tt_jax.run.archive import open_run
+from tt_jax.turn_taking.analysis import lyapunov
+from tt_jax.turn_taking.model import game, network
 
 from conftest import assert_refused, tiny_config
 

@@ -2,8 +2,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax.config import NetworkParams, VehicleParams
-from tt_jax.model import network
+from tt_jax.turn_taking.config import NetworkParams, VehicleParams
+from tt_jax.turn_taking.model import network
 
 
 def test_paper_genome_size():

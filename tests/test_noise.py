@@ -4,7 +4,7 @@ import jax
 import numpy as np
 import pytest
 
-from tt_jax.model import game, noise
+from tt_jax.turn_taking.model import game, noise
 
 N = 1_000_000
 

@@ -9,12 +9,14 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.config import ConfigError, NetworkParams
-from tt_jax.model import network
-from tt_jax.pce import model, pubdata, trials
-from tt_jax.pce.config import PCEParams
-from tt_jax.pce.evaluate import evaluate_pairs
 from tt_jax.cli.pce_replay import main as replay_main
+from tt_jax.config import ConfigError
+from tt_jax.pce.analysis import pubdata
+from tt_jax.pce.batch.evaluate import evaluate_pairs
+from tt_jax.pce.config import PCEParams
+from tt_jax.pce.model import dynamics, trials
+from tt_jax.turn_taking.config import NetworkParams
+from tt_jax.turn_taking.model import network
 
 from conftest import assert_refused
 
@@ -58,7 +60,7 @@ def test_recorded_performances_are_sorted_and_pairs_unsorted():
 def touch(pos, objects=(150.0, 150.0), **env):
     params = PCEParams.from_dict({"env": env})
     with jax.enable_x64(True):
-        return np.asarray(model.touch(jnp.array(pos, jnp.float64), jnp.array(objects, jnp.float64), params.env))
+        return np.asarray(dynamics.touch(jnp.array(pos, jnp.float64), jnp.array(objects, jnp.float64), params.env))
 
 
 def test_sensor_touches_partner_within_width_on_the_ring():
@@ -94,8 +96,8 @@ def test_ctrnn_euler_step_by_hand():
     expected_y = [y[j] + h * (1 / tau) * (-y[j] + o[0] * W[0][j] + o[1] * W[1][j] + inputs[j]) for j in range(2)]
     expected_o = [1 / (1 + math.exp(-gain * (v + bias))) for v in expected_y]
     with jax.enable_x64(True):
-        ph = model.Phenotype(*[None] * 10)._replace(tau=tau, bias=bias, gain=gain, weights=jnp.array(W, jnp.float64))
-        new_y, new_o = model.ctrnn_step(jnp.array(y, jnp.float64), jnp.array(o, jnp.float64),
+        ph = dynamics.Phenotype(*[None] * 10)._replace(tau=tau, bias=bias, gain=gain, weights=jnp.array(W, jnp.float64))
+        new_y, new_o = dynamics.ctrnn_step(jnp.array(y, jnp.float64), jnp.array(o, jnp.float64),
                                         jnp.array(inputs, jnp.float64), ph, h)
         new_y, new_o = np.asarray(new_y), np.asarray(new_o)
     assert np.allclose(new_y, expected_y, rtol=0, atol=1e-15)
@@ -105,8 +107,8 @@ def test_ctrnn_euler_step_by_hand():
 def test_genotype_maps_onto_the_toolkit_structure():
     """gen_structure.build_structure(num_neurons=2): 20 genes; gene -1 -> low end, +1 -> high end, 0 -> middle."""
     params = PCEParams.from_dict({"agent": {"num_neurons": 2}}).agent
-    assert model.genotype_size(1) == 10 and model.genotype_size(3) == 24 and model.genotype_size(4) == 34
-    g = np.zeros(model.genotype_size(2))
+    assert dynamics.genotype_size(1) == 10 and dynamics.genotype_size(3) == 24 and dynamics.genotype_size(4) == 34
+    g = np.zeros(dynamics.genotype_size(2))
     g[0], g[1] = 1.0, -1.0  # sensor gain [1, 10], sensor bias [-3, 3]
     g[2:4] = [0.5, -0.5]  # sensor weights [-8, 8]
     g[4], g[5] = -1.0, 1.0  # tau [1, 2], bias [-3, 3]
@@ -114,7 +116,7 @@ def test_genotype_maps_onto_the_toolkit_structure():
     g[10], g[11] = 0.0, 1.0  # motor gain [1, 10], motor bias [-3, 3]
     g[12:16] = [1.0, -1.0, 0.0, 0.5]  # motor weights [n, 2]
     with jax.enable_x64(True):
-        ph = jax.tree.map(np.asarray, model.phenotype(jnp.array(g), params))
+        ph = jax.tree.map(np.asarray, dynamics.phenotype(jnp.array(g), params))
     assert (ph.sensor_gain, ph.sensor_bias, ph.tau, ph.bias, ph.gain) == (10.0, -3.0, 1.0, 3.0, 1.0)
     assert ph.sensor_weights.tolist() == [4.0, -4.0]
     assert ph.weights.tolist() == [[2.0, 0.0], [0.0, 8.0]]
@@ -138,7 +140,7 @@ def test_a_pair_that_never_moves_scores_its_start_distance():
     """Motor gains at their low end and both motors equal: no velocity, so DISTANCE = 1 - d / 150 per trial."""
     params = PCEParams.from_dict({"agent": {"num_neurons": 1}, "trials": {"num_steps": 20, "num_trials": 3},
                                   "performance": {"function": "DISTANCE", "aggregation": "MEAN"}})
-    g = np.zeros((1, model.genotype_size(1)))  # motor weights 0 -> both motors expit(bias) x gain: equal
+    g = np.zeros((1, dynamics.genotype_size(1)))  # motor weights 0 -> both motors expit(bias) x gain: equal
     out = evaluate_pairs(params, g, g)
     s = trials.starts(params)
     d = np.abs(s.agents[:, 1] - s.agents[:, 0])
@@ -157,7 +159,7 @@ def test_pce_float64_does_not_leak_into_the_turn_taking_model():
 
     dtype_before, before = turn_taking()
     params = PCEParams.from_dict({"trials": {"num_steps": 10, "num_trials": 2}})
-    g = np.zeros((2, model.genotype_size(2)))
+    g = np.zeros((2, dynamics.genotype_size(2)))
     out = evaluate_pairs(params, g, g)
     assert out.performance.dtype == np.float64
     dtype_after, after = turn_taking()

@@ -1,4 +1,4 @@
-"""The ghost study (tt_jax.pce.ghost): a ghost that replays an unchanged game is the live game; a ghost follows
+"""The ghost study (tt_jax.pce.analysis.ghost): a ghost that replays an unchanged game is the live game; a ghost follows
 its recording whatever the live agent does; the command refuses bad shifts."""
 
 import dataclasses
@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from tt_jax.cli.pce_ghost import main as ghost_main
-from tt_jax.pce import ghost, model, pubdata, trials
+from tt_jax.pce.analysis import ghost, pubdata
+from tt_jax.pce.model import dynamics, trials
 
 from conftest import assert_refused
 
@@ -35,10 +36,10 @@ def test_the_ghost_moves_as_recorded_whatever_the_live_agent_does(cs2):
     p = cs2.params
     start = trials.starts(p)
     with jax.enable_x64(True):
-        ph = jax.vmap(model.phenotype, in_axes=(0, None))(
+        ph = jax.vmap(dynamics.phenotype, in_axes=(0, None))(
             jnp.asarray(np.stack([cs2.genotypes_a[0], cs2.genotypes_b[0]])), p.agent)
         agents, objects, reverse = (jnp.asarray(x[0]) for x in start)
-        live = model.trial(ph, agents, objects, reverse, p)
+        live = dynamics.trial(ph, agents, objects, reverse, p)
         replay = ghost.trial_with_ghost(ph, agents, objects, reverse, p, 1, live[:, 1])
         np.testing.assert_array_equal(np.asarray(replay), np.asarray(live))  # unchanged: the live game itself
         moved = ghost.trial_with_ghost(ph, agents.at[0].add(30.0), objects, reverse, p, 1, live[:, 1])

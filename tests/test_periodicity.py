@@ -1,12 +1,12 @@
-"""tt_jax.analysis.periodicity: the closed-orbit measure on orbits whose answer is known, and on model output."""
+"""tt_jax.turn_taking.analysis.periodicity: the closed-orbit measure on orbits whose answer is known, and on model output."""
 
 import math
 
 import numpy as np
 import pytest
 
-from tt_jax.analysis import periodicity
-from tt_jax.analysis.periodicity import closed_orbit, closed_orbits
+from tt_jax.turn_taking.analysis import periodicity
+from tt_jax.turn_taking.analysis.periodicity import closed_orbit, closed_orbits
 
 T = 1001  # a 1000-step game with its start
 CENTRE = np.array([600.0, 300.0])
@@ -158,9 +158,9 @@ def test_on_model_output():
     closed orbit among them is generation 6600's circle of the module docstring (R = 0.7 at lag 111, period
     110.27, 7.9 units without the phase slack); the others return nowhere near the tolerance. The table is
     printed for a reader (pytest -s), and kept by pytest otherwise."""
-    from tt_jax.analysis import trails
-    from tt_jax.analysis.common import best_pairs
     from tt_jax.run.archive import open_run
+    from tt_jax.study.common import best_pairs
+    from tt_jax.turn_taking.analysis import trails
 
     run = open_run("docs/runs/seed0")
     one_sided_induced, chaotic = [5600, 6600, 7200, 7700], [1000, 3000]  # from docs/results/evidence/seed0.json

@@ -5,8 +5,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.config import Config
-from tt_jax.model import game, network, reference, vehicle
+from tt_jax.turn_taking.config import Config
+from tt_jax.turn_taking.model import game, network, reference, vehicle
 
 INTEGRATORS = pytest.mark.parametrize("integrator", ["rk4", "exact"])  # the reference is textbook RK4
 

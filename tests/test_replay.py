@@ -4,8 +4,8 @@ import jax
 import numpy as np
 
 from conftest import tiny_config
-from tt_jax.batch import replay
-from tt_jax.model import network
+from tt_jax.turn_taking.batch import replay
+from tt_jax.turn_taking.model import network
 
 
 def test_statistics_equal_play_pairs_game_for_game():

@@ -16,11 +16,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.batch import replay
 from tt_jax.cli import main
 from tt_jax.report import data, page
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
+from tt_jax.turn_taking.batch import replay
 
 from conftest import assert_refused, opened_report, stat, tiny_config
 

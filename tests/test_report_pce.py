@@ -1,5 +1,5 @@
 """scripts/report.py on a perceptual crossing run: the ring player's numbers against the model's own trial
-(`tt_jax.pce.model.trial` and `touch`, computed here independently), its bad inputs (one line, exit 2, nothing
+(`tt_jax.pce.dynamics.agents.trial` and `touch`, computed here independently), its bad inputs (one line, exit 2, nothing
 written), the turn-taking page still made of its own template and script whole, and the ring page in a real
 browser (headless Chromium from the file system), where that is installed."""
 
@@ -14,7 +14,8 @@ import pytest
 from tt_jax import tasks
 from tt_jax.cli import main
 from tt_jax.config import ConfigError
-from tt_jax.pce import model, performance, trace, trials
+from tt_jax.pce.batch import trace
+from tt_jax.pce.model import dynamics, performance, trials
 from tt_jax.report import page, ring
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
@@ -55,8 +56,8 @@ def reference_trials(run, generation: int) -> tuple[np.ndarray, trials.Starts]:
     a, b = run.elites(generation)
     start = trials.starts(params)
     with jax.enable_x64(True):
-        pair = jax.vmap(model.phenotype, in_axes=(0, None))(jnp.asarray(np.stack([a[0], b[0]])), params.agent)
-        positions = [model.trial(pair, jnp.asarray(start.agents[k]), jnp.asarray(start.objects[k]),
+        pair = jax.vmap(dynamics.phenotype, in_axes=(0, None))(jnp.asarray(np.stack([a[0], b[0]])), params.agent)
+        positions = [dynamics.trial(pair, jnp.asarray(start.agents[k]), jnp.asarray(start.objects[k]),
                                  jnp.asarray(start.reverse[k]), params) for k in range(params.trials.num_trials)]
         return np.asarray(jnp.stack(positions)), start
 
@@ -95,10 +96,10 @@ def test_the_ring_players_trials_are_the_models(run_folder):
             for w, who in enumerate("ab"):
                 pos = positions[k, :, w]
                 assert ring_gap(decoded(t[who], L), pos, L).max() <= HALF_UNIT + 1e-9, (g, k, who)
-                shadow = np.mod(pos - env.shadow_delta, L)  # where model.touch looks for it
+                shadow = np.mod(pos - env.shadow_delta, L)  # where dynamics.touch looks for it
                 assert ring_gap(decoded(t[f"shadow_{who}"], L), shadow, L).max() <= HALF_UNIT + 1e-9, (g, k, who)
             with jax.enable_x64(True):
-                sensor = np.asarray(jax.vmap(model.touch, in_axes=(0, None, None))(
+                sensor = np.asarray(jax.vmap(dynamics.touch, in_axes=(0, None, None))(
                     jnp.asarray(positions[k]), jnp.asarray(start.objects[k]), env)).astype(int)
             flags = np.asarray(t["flags"])
             for w in range(2):

@@ -1,6 +1,6 @@
 """Every row of the committed confirmatory tables (the confirmatory seeds and the exploratory twin) recomputed from
 its per-seed effects under the plan's wording (docs/preregistration.md, "The decision rule"), by code written
-here from that wording and not by tt_jax.analysis.decision: the sign test, Holm within the family at its
+here from that wording and not by tt_jax.study.decision: the sign test, Holm within the family at its
 registered size (the plan's rows per family, the addendum's row in a family of its own), n_min, the bootstrap
 interval and the words."""
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tt_jax.analysis import evidence, lyapunov, targets, virtual
-from tt_jax.config import Config
 from tt_jax.run import archive
+from tt_jax.turn_taking.analysis import evidence, lyapunov, targets, virtual
+from tt_jax.turn_taking.config import Config
 
 HERE = Path(__file__).parent
 ROOT = HERE.parent

@@ -5,8 +5,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.config import GameParams, NetworkParams
-from tt_jax.model import sensors, vehicle
+from tt_jax.turn_taking.config import GameParams, NetworkParams
+from tt_jax.turn_taking.model import sensors, vehicle
 
 G = GameParams(rear_scope_r=50.0, rear_scope_phi=math.pi / 4)  # the points below are placed for these
 B = vehicle.initial_state(0.0, 0.0, 0.0)  # the partner, at the origin, facing +x

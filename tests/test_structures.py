@@ -1,4 +1,4 @@
-"""Population structures compared on like quantities (tt_jax.analysis.structures, scripts/structures.py)."""
+"""Population structures compared on like quantities (tt_jax.turn_taking.analysis.structures, scripts/structures.py)."""
 
 import json
 from pathlib import Path
@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tt_jax.analysis import diversity, structures
 from tt_jax.cli import main
 from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.turn_taking.analysis import diversity, structures
 
 FIXTURES = Path(__file__).parent / "fixtures"
 

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.analysis import calibration, prediction, targets
-from tt_jax.batch import replay
-from tt_jax.config import Config
+from tt_jax.turn_taking.analysis import calibration, prediction, targets
+from tt_jax.turn_taking.batch import replay
+from tt_jax.turn_taking.config import Config
 
 PAIRS = np.load(Path(__file__).parent / "fixtures" / "turn_taking_pairs.npz")
 

@@ -10,13 +10,14 @@ import numpy as np
 import pytest
 
 from tt_jax import ga, tasks
-from tt_jax.batch.evaluate import Evaluator
 from tt_jax.cli.evolve import main as evolve_main
-from tt_jax.config import Config, ConfigError
+from tt_jax.config import ConfigError
+from tt_jax.pce.batch.evaluate import evaluate_pairs
 from tt_jax.pce.config import PCEConfig
-from tt_jax.pce.evaluate import evaluate_pairs
 from tt_jax.run import archive
+from tt_jax.run.evaluator import Evaluator
 from tt_jax.run.evolve import evolve
+from tt_jax.turn_taking.config import Config
 
 from conftest import assert_refused
 
@@ -129,7 +130,7 @@ def test_the_command_line_evolves_a_pce_config_and_refuses_vehicle_options(tmp_p
 def test_the_cs2_config_is_the_published_cs2_run():
     from pathlib import Path
 
-    from tt_jax.pce import pubdata
+    from tt_jax.pce.analysis import pubdata
 
     config = tasks.load_config(Path(__file__).parents[1] / "configs" / "pce_cs2.json")
     cs2 = [r for r in pubdata.load_runs() if "/CS2/" in r.name][0]

@@ -7,9 +7,9 @@ import jax
 import jax.numpy as jnp
 import pytest
 
-from tt_jax.analysis import lyapunov, virtual
-from tt_jax.batch import replay
-from tt_jax.model import game, network
+from tt_jax.turn_taking.analysis import lyapunov, virtual
+from tt_jax.turn_taking.batch import replay
+from tt_jax.turn_taking.model import game, network
 
 from conftest import tiny_config
 

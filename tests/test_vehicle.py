@@ -3,8 +3,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tt_jax.config import VehicleParams
-from tt_jax.model import vehicle
+from tt_jax.turn_taking.config import VehicleParams
+from tt_jax.turn_taking.model import vehicle
 
 P = VehicleParams()
 

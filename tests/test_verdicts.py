@@ -1,5 +1,5 @@
-"""The seed-level statistics and the verdict rule (tt_jax.analysis.verdicts, claims), and the hand-written
-statistics of tt_jax.analysis.stats and evidence checked against scipy's."""
+"""The seed-level statistics and the verdict rule (tt_jax.turn_taking.analysis.verdicts, claims), and the hand-written
+statistics of tt_jax.study.stats and evidence checked against scipy's."""
 
 import math
 
@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from tt_jax.analysis import claims, evidence, stats, verdicts
+from tt_jax.study import stats
+from tt_jax.turn_taking.analysis import claims, evidence, verdicts
 
 
 def test_across_seeds_counts_the_paper_side_and_gives_scipys_binomial_p():
@@ -182,7 +183,7 @@ def test_rounding_replays_reproduce_the_labels_and_keep_robust_ones():
     import jax
     import jax.numpy as jnp
 
-    from tt_jax.config import Config
+    from tt_jax.turn_taking.config import Config
 
     pairs = np.load(Path(__file__).parent / "fixtures" / "turn_taking_pairs.npz")
     a, b = pairs["a"], pairs["b"]

@@ -1,6 +1,6 @@
-"""Section 4.3 over many pairs (tt_jax.analysis.virtual.perturbation_batch): the six readings of the
+"""Section 4.3 over many pairs (tt_jax.turn_taking.analysis.virtual.perturbation_batch): the six readings of the
 perturbation, exactness where nothing is perturbed, batching, the break summary and its statistics
-(tt_jax.analysis.stats), and the one-pair wrapper perturbation_study with the command on top of it. That A
+(tt_jax.study.stats), and the one-pair wrapper perturbation_study with the command on top of it. That A
 against B's unperturbed recording replays the live game exactly is tests/test_analysis.py's
 test_a_recorded_partner_replays_the_live_game_exactly (and here every batch's replay_max_deviation is 0)."""
 
@@ -12,10 +12,11 @@ import jax
 import numpy as np
 import pytest
 
-from tt_jax.analysis import stats, virtual
 from tt_jax.cli import analysis as cli
 from tt_jax.config import ConfigError
-from tt_jax.model import game, network, vehicle
+from tt_jax.study import stats
+from tt_jax.turn_taking.analysis import virtual
+from tt_jax.turn_taking.model import game, network, vehicle
 
 from conftest import assert_refused, tiny_config
 
@@ -157,7 +158,7 @@ def test_a_batch_of_pairs_is_each_pair_alone(genomes, batch):
 
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_a_turn_taking_pair_recovers_from_nothing_and_the_switches_are_counted_after_settling():
-    from tt_jax.analysis import targets, trails
+    from tt_jax.turn_taking.analysis import targets, trails
 
     export = targets.load_pairs(Path(__file__).parents[1] / "docs/results/best_pairs_seed0_every100.npz")
     a, b, config = export["genomes_a"][1:2], export["genomes_b"][1:2], export["config"]  # generation 101: regular
@@ -288,8 +289,8 @@ def test_the_one_pair_study_and_the_command_are_the_batch_of_that_pair(tmp_path,
     """perturbation_study (issue 21: a wrapper, no longer a second implementation) and the command give the
     recovered / broken cases of perturbation_batch on the same pair; generation 3000 of the committed seed-0
     export turn-takes, and at these strengths some cases break (live and virtual differ)."""
-    from tt_jax.analysis import common
     from tt_jax.run.archive import open_run
+    from tt_jax.study import common
 
     run_dir = Path(__file__).parents[1] / "docs/runs/seed0"
     run = open_run(run_dir)

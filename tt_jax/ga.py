@@ -26,8 +26,8 @@ import numpy as np
 import optax
 
 from tt_jax import tasks
-from tt_jax.batch.evaluate import Evaluation
-from tt_jax.config import Config, GAParams
+from tt_jax.config import GAParams, Sections
+from tt_jax.protocol import Evaluation
 
 
 class GAState(NamedTuple):
@@ -86,7 +86,7 @@ def run_keys(seed: int) -> tuple[jax.Array, jax.Array]:
     return jax.random.fold_in(root, 0), jax.random.fold_in(root, 1)
 
 
-def initial_populations(seed: int, config: Config, task=None) -> tuple[jax.Array, jax.Array]:
+def initial_populations(seed: int, config: Sections, task=None) -> tuple[jax.Array, jax.Array]:
     task = task or tasks.of(config)
     key_a, key_b = jax.random.split(run_keys(seed)[0])
     P = config.ga.population
@@ -94,7 +94,7 @@ def initial_populations(seed: int, config: Config, task=None) -> tuple[jax.Array
     return (pop_a, pop_a) if config.ga.structure == "one_population" else (pop_a, pop_b)
 
 
-def init(seeds, config: Config, generation: int = 0, pops=None, task=None) -> GAState:
+def init(seeds, config: Sections, generation: int = 0, pops=None, task=None) -> GAState:
     """The state of runs with these seeds: at generation 0 from their random populations, or, to resume, at
     `generation` with the populations `pops` = (pops_a, pops_b) [S, P, D] restored from their archives."""
     if pops is None:
@@ -110,7 +110,7 @@ def generation_keys(state: GAState) -> np.ndarray:
                      for k in state.evolution_keys])
 
 
-def selection_fitness(ev: Evaluation, config: Config, task=None) -> tuple[np.ndarray, np.ndarray]:
+def selection_fitness(ev: Evaluation, config: Sections, task=None) -> tuple[np.ndarray, np.ndarray]:
     """The fitness each population is ranked by, for the population structures of paper section 4.1:
     - two_populations (the paper's): F_a of eq. (7) for A, and likewise for B;
     - one_population: one population plays itself (A = B, self-play included); an agent's fitness is the
@@ -143,7 +143,7 @@ def generation_metrics(ev: Evaluation, sigma: float, task=None) -> dict[str, flo
     )
 
 
-def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config,
+def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Sections,
          task=None) -> tuple[GAState, GenerationRecord]:
     """Generation g's evaluation [S, ...] of state's populations turned into the state of generation g + 1 and
     the record of generation g: rank by the structure's selection fitness, keep the elites, breed the rest.
@@ -153,7 +153,7 @@ def tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config,
         return _tell(state, keys, ev, config, task)
 
 
-def _tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Config, task) -> tuple[GAState, GenerationRecord]:
+def _tell(state: GAState, keys: np.ndarray, ev: Evaluation, config: Sections, task) -> tuple[GAState, GenerationRecord]:
     sigma = float(mutation_schedule(config.ga)(state.generation))
     rate, E, bounds = config.ga.mutation_rate, config.ga.elites, task.gene_bounds(config)
     scored_by = task.scored_by(state.generation, config)

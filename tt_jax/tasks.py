@@ -1,21 +1,5 @@
-"""Tasks: what the GA, the run loop and the archive need to know of a model, and nothing more.
-
-This module holds the protocol a task follows (`Task`) and the registry of tasks (`TASKS`); each model writes
-its task beside itself: `tt_jax/model/task.py` the turn-taking model's, `tt_jax/pce/task.py` perceptual
-crossing's. A new model is its folder and its entry here (its task's import, and its instance in `TASKS`).
-
-A task (gymnax's environment, evosax's problem) gives
-- its config class (a `tt_jax.config.Sections`, with a `ga` section of `GAParams`) and its genome size;
-- `random_genomes`: generation 0's genomes, and `gene_bounds`: the interval mutated genes are clipped to
-  (None: unbounded);
-- `play_generation(pops_a, pops_b, keys, config, mesh)`: every game that generation's selection needs, for
-  S runs at once, as one traced function (the `Evaluator` of `tt_jax.batch.evaluate` compiles it once);
-- `score(games, config)`: the `Evaluation` (each agent's fitness and the games), on the host;
-  `aligned_scores(games, config)`: the score of pair (A_i, B_i) for the "same_genome" structure;
-- `scored_by(generation, config)`: the config a generation is ranked by (a fitness schedule; else config);
-- `metrics(games, ia, ib)`: the task's columns of metrics.jsonl for the best pair (ia, ib) of one run;
-- `x64`: whether its games need float64 (`jax.enable_x64` is scoped to the task's run, so a float32 task is
-  computed exactly as without the task layer).
+"""The registry of tasks (`TASKS`): one line per model, each task imported from its model's folder. A new model
+is its folder and its line here (docs/extending.md); what a task is, the protocol, is `tt_jax.protocol`.
 
 The config file names its task (`"task": "perceptual_crossing"`); a config without one is the turn-taking
 model's, so that every config and archive written before tasks existed still loads, byte for byte.
@@ -23,29 +7,10 @@ model's, so that every config and archive written before tasks existed still loa
 
 from __future__ import annotations
 
-from typing import Protocol
-
-import numpy as np
-
-from tt_jax.batch import evaluate
-from tt_jax.config import ConfigError, Sections, parse_json, read_text
-from tt_jax.model.task import TurnTaking
+from tt_jax.config import ConfigError, parse_json, read_text, Sections
 from tt_jax.pce.task import PerceptualCrossing
-
-
-class Task(Protocol):
-    name: str
-    config_class: type
-    x64: bool
-
-    def genome_size(self, config) -> int: ...
-    def random_genomes(self, key, n: int, config): ...
-    def gene_bounds(self, config) -> tuple[float, float] | None: ...
-    def play_generation(self, pops_a, pops_b, keys, config, mesh=None): ...
-    def score(self, games, config) -> evaluate.Evaluation: ...
-    def aligned_scores(self, games, config) -> np.ndarray: ...
-    def scored_by(self, generation: int, config): ...
-    def metrics(self, games, ia: int, ib: int) -> dict[str, float]: ...
+from tt_jax.protocol import Task
+from tt_jax.turn_taking.task import TurnTaking
 
 
 # the registry: one task per model, each imported above from its model's folder

@@ -10,10 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.analysis import common, targets as targets_
-from tt_jax.cli.args import Parser, add_progress, progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record, positive_int
+from tt_jax.cli.args import add_progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record, Parser, positive_int, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.study import common
+from tt_jax.turn_taking.analysis import targets as targets_
 
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
@@ -32,7 +33,7 @@ def _parser(name: str, description: str, generations_default: str) -> argparse.A
 # --- the analyses: each takes (run, options) and returns (numbers, figure, summary line) ---------------------
 
 def trails(run, args):
-    from tt_jax.analysis import trails as t
+    from tt_jax.turn_taking.analysis import trails as t
 
     gens = common.parse_generations(args.generations, run)
     noise = run.config.game.sensor_noise if args.noise is None else args.noise
@@ -48,7 +49,7 @@ def trails(run, args):
 
 
 def noise(run, args):
-    from tt_jax.analysis import noise as n
+    from tt_jax.turn_taking.analysis import noise as n
 
     gens = common.parse_generations(args.generations, run)
     levels = sorted(set([0.0] + list(args.levels)))
@@ -67,7 +68,7 @@ def noise(run, args):
 
 
 def prediction(run, args):
-    from tt_jax.analysis import prediction as p
+    from tt_jax.turn_taking.analysis import prediction as p
 
     gens = common.parse_generations(args.generations, run)
     a, b = common.best_pairs(run, gens)
@@ -104,7 +105,7 @@ def virtual(run, args):
     """The live/virtual study of the best pair of one generation (virtual.perturbation_study, i.e.
     perturbation_batch of that pair): every chosen target, strengths in distance units, but kick sizes on A's
     inputs with --target senses alone."""
-    from tt_jax.analysis import virtual as v
+    from tt_jax.turn_taking.analysis import virtual as v
 
     gens = common.parse_generations(args.generations, run)
     if len(gens) != 1:
@@ -142,7 +143,7 @@ def virtual(run, args):
 
 
 def coupling(run, args):
-    from tt_jax.analysis import coupling as c
+    from tt_jax.turn_taking.analysis import coupling as c
 
     ga = common.parse_generations(args.generations, run)
     gb = common.parse_generations(args.generations_b or args.generations, run)
@@ -163,7 +164,7 @@ def coupling(run, args):
 
 
 def classify(run, args):
-    from tt_jax.analysis import lyapunov as ly
+    from tt_jax.turn_taking.analysis import lyapunov as ly
 
     # --finite-time A-B: steps [A, B) of the game; the default 340-1000 only where the game is that long
     text = args.finite_time or "340-1000"
@@ -194,8 +195,8 @@ def classify(run, args):
 
 
 def evolution(run, args):
-    from tt_jax.analysis import evolution as e
-    from tt_jax.analysis import trails as t
+    from tt_jax.turn_taking.analysis import evolution as e
+    from tt_jax.turn_taking.analysis import trails as t
 
     gens = common.parse_generations(args.generations, run)
     a, b = common.best_pairs(run, gens)
@@ -233,7 +234,7 @@ ANALYSES = {
                            p.add_argument("--target", type=_virtual_targets, default="trail",
                                           help="trail: displace B (live) / its recorded trail (virtual), the "
                                                "paper's; senses: kick A's inputs; or blip, noise, heading, "
-                                               "open_loop (tt_jax.analysis.virtual), a comma list or all: "
+                                               "open_loop (tt_jax.turn_taking.analysis.virtual), a comma list or all: "
                                                "every target of the list at once (default trail)"),
                            p.add_argument("--strengths", type=floats, default=None,
                                           help="displacements of B in distance units (default 0.1,1,5), or kick "
@@ -322,7 +323,7 @@ def animate_main(argv=None) -> int:
     args = p.parse_args(argv)
 
     def body() -> int:
-        from tt_jax.analysis import animate, trails
+        from tt_jax.turn_taking.analysis import animate, trails
 
         if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
             raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
@@ -388,7 +389,7 @@ def diversity_main(argv=None) -> int:
     args = p.parse_args(argv)
 
     def body() -> int:
-        from tt_jax.analysis import diversity
+        from tt_jax.turn_taking.analysis import diversity
 
         runs = [open_run(path) for path in args.runs]
         result = diversity.compare(runs, args.generations, args.steps)
@@ -422,7 +423,7 @@ def structures_main(argv=None) -> int:
     def body() -> int:
         import json
 
-        from tt_jax.analysis import structures
+        from tt_jax.turn_taking.analysis import structures
 
         if args.rescore:
             kept = args.out / "structures.json"

@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tt_jax.analysis.calibration import load_sweep, markdown_table, run_variant
-from tt_jax.cli.args import Parser, guarded, positive_int, seed_list
+from tt_jax.cli.args import guarded, Parser, positive_int, seed_list
 from tt_jax.cli.evolve import ProgressBar
 from tt_jax.config import ConfigError
+from tt_jax.turn_taking.analysis.calibration import load_sweep, markdown_table, run_variant
 
 
 def main(argv=None) -> int:
@@ -55,8 +55,9 @@ def main(argv=None) -> int:
 
 def windows_main(argv=None) -> int:
     """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (issue 20)."""
-    from tt_jax.analysis import calibration, common
     from tt_jax.run import archive
+    from tt_jax.study import common
+    from tt_jax.turn_taking.analysis import calibration
 
     p = Parser(prog="sweep_windows.py", description="Score every run of a calibration sweep's folder by windows of "
                "generations: turn-taking, both agents beating persistence, and both, of the sampled best pairs; "

@@ -1,5 +1,5 @@
 """`scripts/confirm.py RUN... --set confirmatory --out DIR`: the confirmatory study of docs/preregistration.md
-on the exports of one seed set, by the registered plan only (`tt_jax.analysis.confirmatory`).
+on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking.analysis.confirmatory`).
 
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
 long measurement resumes seed by seed), DIR/attractors/seed<N>.json (the addendum's measure of the seed, reused
@@ -12,11 +12,13 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.analysis import attractors, common, confirmatory
-from tt_jax.analysis.confirmatory_measure import STAGES, measure_seed
-from tt_jax.cli.args import Parser, add_progress, guarded, progress
+from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.study import common
+from tt_jax.study.plan import ADDENDUM, load_addendum
+from tt_jax.turn_taking.analysis import attractors, confirmatory
+from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
 
 
 def main(argv=None) -> int:
@@ -28,8 +30,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
     p.add_argument("--plan", type=Path, default=confirmatory.PLAN,
                    help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
-    p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
-                   help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"
+    p.add_argument("--addendum", type=Path, default=ADDENDUM,
+                   help=f"the registered addendum to the plan (default {ADDENDUM}, docs/preregistration-"
                         "addendum.md; its SHA-256 must match addendum.sha256 beside it): three attractors")
     add_progress(p)
     p.add_argument("--measure-only", action="store_true",
@@ -43,7 +45,7 @@ def main(argv=None) -> int:
 
     def body() -> int:
         plan = confirmatory.load_plan(args.plan)
-        addendum = confirmatory.load_addendum(args.addendum, plan)
+        addendum = load_addendum(args.addendum, plan)
         runs = [open_run(r) for r in args.runs]
         seeds = [r.seed for r in runs]
         wanted = plan["seeds"][args.set]

@@ -1,5 +1,5 @@
 """`scripts/evidence.py RUN... --out DIR`: the section-4 claims measured on every sampled generation's best pair of
-each run (or export) and pooled over the runs with statistics (`tt_jax.analysis.evidence`).
+each run (or export) and pooled over the runs with statistics (`tt_jax.turn_taking.analysis.evidence`).
 
 Writes DIR/seed<N>.json (one row of numbers per pair; kept and reused by a later call with the same options,
 so a long measurement resumes seed by seed), DIR/evidence.json (every pooled number, with n, intervals and
@@ -12,10 +12,11 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.analysis import claims, common, evidence, verdicts
-from tt_jax.cli.args import Parser, add_progress, guarded, non_negative_float, options_record, positive_int, progress
+from tt_jax.cli.args import add_progress, guarded, non_negative_float, options_record, Parser, positive_int, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.study import common
+from tt_jax.turn_taking.analysis import claims, evidence, verdicts
 
 
 def default_generations(run) -> str:

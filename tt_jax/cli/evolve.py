@@ -7,13 +7,14 @@ import shlex
 import sys
 from pathlib import Path
 
-from tt_jax.cli import supervise
-from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int, seed_list
 from tt_jax import tasks
-from tt_jax.config import Config, ConfigError
+from tt_jax.cli import supervise
+from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int, seed_list
+from tt_jax.config import ConfigError
 from tt_jax.run import distributed
 from tt_jax.run.evolve import evolve_many
 from tt_jax.run.files import read_config
+from tt_jax.turn_taking.config import Config
 
 
 def parser() -> Parser:

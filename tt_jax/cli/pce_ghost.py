@@ -1,9 +1,9 @@
 """`scripts/pce_ghost.py [FIXTURE_DIR]` or `scripts/pce_ghost.py --runs RUN...`: the ghost study
-(`tt_jax.pce.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE runs
+(`tt_jax.pce.analysis.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE runs
 (one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
 partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
 the n runs whose best pair evolved crossing (`crossing_floor`) that overlap their live partner more than the
-ghost, the sign test and the verdict word (the confirmatory study's rule, tt_jax.analysis.decision).
+ghost, the sign test and the verdict word (the confirmatory study's rule, tt_jax.study.decision).
 `--rescore JSON` decides an earlier study's seed level again from its own numbers."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.cli.args import Parser, add_progress, guarded, progress
+from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 
 
@@ -57,7 +57,7 @@ def summarize(study, name: str, recorded) -> dict:
 
 
 def main(argv=None) -> int:
-    from tt_jax.pce import ghost, pubdata  # jax only once the arguments are good
+    from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
 
     p = Parser(prog="pce_ghost.py", description="The ghost study on the PCE toolkit's published runs: each "
                "pair's live agent started SHIFT units further on, against the live partner and against the "
@@ -124,8 +124,8 @@ def main(argv=None) -> int:
 def engine_runs(paths):
     """tt-jax PCE runs as `pubdata.PublishedRun` records: each run's E elite pairs (A_i, B_i) at its last
     generation, with their archived fitness standing for the recorded performance (the best pair first)."""
+    from tt_jax.pce.analysis.pubdata import PublishedRun
     from tt_jax.pce.config import PCEConfig
-    from tt_jax.pce.pubdata import PublishedRun
     from tt_jax.run.archive import ArchiveError, open_run
 
     out = []
@@ -156,10 +156,10 @@ BAND = 0.05  # a negligible difference of two overlap fractions: the plan's band
 def seed_level(results, shifts, floors) -> dict:
     """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost, defined
     where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); then
-    the confirmatory study's one rule (docs/preregistration.md, tt_jax.analysis.decision): k of n runs above 0
+    the confirmatory study's one rule (docs/preregistration.md, tt_jax.study.decision): k of n runs above 0
     (ties dropped), the median with its bootstrap interval, the two-sided sign test, Holm over the shifts and
     the verdict word."""
-    from tt_jax.analysis import decision
+    from tt_jax.study import decision
 
     rows = []
     for k, shift in enumerate(shifts):

@@ -1,17 +1,17 @@
 """`scripts/pce_replay.py [FIXTURE_DIR]`: replay every pair of the PCE toolkit's published runs in tt-jax
-(`tt_jax.pce.pubdata`) and compare with the performance the toolkit recorded for each."""
+(`tt_jax.pce.analysis.pubdata`) and compare with the performance the toolkit recorded for each."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from tt_jax.cli.args import Parser, guarded, non_negative_float
+from tt_jax.cli.args import guarded, non_negative_float, Parser
 from tt_jax.config import ConfigError
 
 
 def main(argv=None) -> int:
-    from tt_jax.pce import pubdata  # jax only once the arguments are good
+    from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
 
     p = Parser(prog="pce_replay.py", description="Replay the PCE toolkit's published runs (their final "
                "populations, every pair, every trial) in tt-jax in float64 and compare with the performances the "

@@ -8,11 +8,11 @@ import os
 from pathlib import Path
 
 from tt_jax import tasks
-from tt_jax.analysis import common
-from tt_jax.cli.args import Parser, guarded, non_negative_int, positive_int
+from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int
 from tt_jax.config import ConfigError
-from tt_jax.pce import trace
+from tt_jax.pce.batch import trace
 from tt_jax.run.archive import open_run
+from tt_jax.study import common
 
 # At most 100 generations' games (spread:K gives K evenly spaced ones): about 2.5 MB whatever the run's length.
 GENERATIONS = "spread:100"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from tt_jax.config import ConfigError, GAParams, Sections, _build, validate_ga  # the strict JSON loader
+from tt_jax.config import _build, ConfigError, GAParams, Sections, validate_ga  # the strict JSON loader
 
 Range = tuple[float, float]
 

@@ -3,7 +3,7 @@ archive, resume and export.
 
 A generation plays the pairs its structure needs, every pair the same trials (the toolkit's fixed start
 positions, `trials.starts`: a pair's performance does not depend on the generation's key), in float64
-(`x64`), with the performance of `tt_jax.pce.evaluate.play_pairs`, the function that replays the toolkit's
+(`x64`), with the performance of `tt_jax.pce.batch.evaluate.play_pairs`, the function that replays the toolkit's
 published runs, so an archived fitness is what a replay of its pair gives.
 - "same_genome" (the default, the toolkit's aligned populations): pair (A_i, B_i) only; games [S, P];
 - "two_populations": every (A_i, B_j); games [S, P, P]; an agent's fitness is its mean over partners
@@ -18,10 +18,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax.batch.evaluate import Evaluation  # the record every task's score returns
-from tt_jax.pce import model, trials
+from tt_jax.pce.batch.evaluate import play_pairs
 from tt_jax.pce.config import PCEConfig
-from tt_jax.pce.evaluate import play_pairs
+from tt_jax.pce.model import dynamics, trials
+from tt_jax.protocol import Evaluation  # the record every task's score returns
 
 
 class Games(NamedTuple):
@@ -35,7 +35,7 @@ class PerceptualCrossing:
     x64 = True  # the toolkit's performances need float64 (float32 moves them by up to 2.3e-4)
 
     def genome_size(self, config: PCEConfig) -> int:
-        return model.genotype_size(config.pce.agent.num_neurons)
+        return dynamics.genotype_size(config.pce.agent.num_neurons)
 
     def random_genomes(self, key, n: int, config: PCEConfig):
         """pyevolver's get_random_genotype: every gene uniform on the gene range."""

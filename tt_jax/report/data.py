@@ -13,11 +13,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from tt_jax import tasks
-from tt_jax.analysis import common
-from tt_jax.batch import replay
-from tt_jax.model import fitness
-from tt_jax.pce import trace
+from tt_jax.pce.batch import trace
 from tt_jax.report import ring
+from tt_jax.study import common
+from tt_jax.turn_taking.batch import replay
+from tt_jax.turn_taking.model import fitness
 
 # Fixed-point scales of what the page stores: positions to 0.1 distance units, headings to 1 mrad, prediction
 # errors (0 to 3: three inputs in [0, 1]) to 0.001. Whole numbers, delta-coded where they change slowly,

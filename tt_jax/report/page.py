@@ -14,8 +14,8 @@ import zlib
 from importlib import resources
 from pathlib import Path
 
-from tt_jax.analysis.common import to_jsonable
 from tt_jax.report import data
+from tt_jax.study.common import to_jsonable
 
 
 # Where player.js's games begin: the ring page takes the part before (helpers, plots, playback, page code) so that

@@ -293,7 +293,7 @@ function decodeGame(g, scales) {
     turnA += flags[t] & 1; turnB += (flags[t] >> 1) & 1; errA += game.errorA[t]; errB += game.errorB[t];
     game.switchesBefore[t + 1] = game.switchesBefore[t] + ((flags[t] >> 4) & 1);
   }
-  // The statistics of tt_jax.batch.replay.pair_statistics, from the per-step flags.
+  // The statistics of tt_jax.turn_taking.batch.replay.pair_statistics, from the per-step flags.
   game.stats = { turnPerformance: turnA * turnB / ((T / 2) * (T / 2)), switches: game.switchesBefore[T],
                  turnShareA: turnA + turnB > 0 ? turnA / (turnA + turnB) : 0.5, meanErrorA: errA / T, meanErrorB: errB / T };
   return game;

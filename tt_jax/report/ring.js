@@ -17,7 +17,7 @@ function decodeRing(deltas, scale, length) {
   return out;
 }
 
-// The shorter way round the ring (tt_jax.pce.model.ring_distance).
+// The shorter way round the ring (tt_jax.pce.model.dynamics.ring_distance).
 function ringDistance(p, q, length) { const d = Math.abs(p - q); return Math.min(length - d, d); }
 
 function decodeTrial(t, data) {

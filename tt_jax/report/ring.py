@@ -1,6 +1,6 @@
 """The numbers of a perceptual crossing run's ring player (tt_jax.tasks.PERCEPTUAL_CROSSING), as plain
 JSON-ready values: for the best pair of each chosen generation, its aggregate and per-trial performance and some
-of its trials step by step (`tt_jax.pce.trace`: the agents, their shadows, the objects and what each sensor
+of its trials step by step (`tt_jax.pce.batch.trace`: the agents, their shadows, the objects and what each sensor
 touched), for the page's ring.js. The history and the analyses are the turn-taking report's
 (`tt_jax.report.data.collect`, which dispatches on the run's task and calls `games` here)."""
 
@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tt_jax.analysis import common
-from tt_jax.pce import evaluate, trace
+from tt_jax.pce.batch import evaluate, trace
+from tt_jax.study import common
 
 # Positions to 0.01 of a unit (the ring is 300 long, bodies touch within 4): a step's move (a difference of two
 # motor outputs, at most 9 with the default gains) stays readable, and whole numbers compress well.

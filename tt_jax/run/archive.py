@@ -1,7 +1,7 @@
 """The run folder: config, metrics log, and an orbax CheckpointManager holding elites and the resume state.
 
     RUN/run.json        format, version, engine, seed, genome size, and the machines that computed it (computed_on)
-    RUN/config.json     the Config the run was made with
+    RUN/config.json     the config the run was made with
     RUN/metrics.jsonl   one line of metrics per generation (pandas.read_json(path, lines=True))
     RUN/steps/<N>/      one orbax step after N generations: the populations to resume from, plus the elites,
                         fitness and metrics of every generation since the previous step
@@ -23,12 +23,12 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from tt_jax.config import Config
+from tt_jax.config import Sections
 from tt_jax.run import export
 from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-exported: importable from here)
     FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics, write_atomic)
 
-# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/model/noise.py) and the
+# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/turn_taking/model/noise.py) and the
 # elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
 # analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
 ENGINE = 2
@@ -58,7 +58,7 @@ def _manager(path: Path, read_only: bool):
 def computed_on() -> dict:
     """What a resumed run must run on to stay bitwise equal to an uninterrupted one: XLA compiles the same
     program to different arithmetic for another platform or device, and JAX versions change the compiled code.
-    (The number of devices and processes does not matter: see tt_jax.batch.evaluate.)"""
+    (The number of devices and processes does not matter: see tt_jax.turn_taking.batch.evaluate.)"""
     device = jax.devices()[0]
     return dict(platform=device.platform, device_kind=device.device_kind, jax=jax.__version__)
 
@@ -112,12 +112,12 @@ def probe_lock(path: Path) -> None:
 class Writer:
     """Appends generations to a run folder. Construct with `create` (new run) or `resume` (existing run)."""
 
-    def __init__(self, path: Path, config: Config, seed: int):
+    def __init__(self, path: Path, config: Sections, seed: int):
         self.path, self.config, self.seed = Path(path), config, seed
         self._manager = _manager(self.path, read_only=False)
 
     @classmethod
-    def create(cls, path: Path, config: Config, seed: int, genome_size: int) -> "Writer":
+    def create(cls, path: Path, config: Sections, seed: int, genome_size: int) -> "Writer":
         path.mkdir(parents=True, exist_ok=True)
         write_atomic(path / "config.json", config.to_json() + "\n")
         manifest = dict(format=FORMAT, version=VERSION, engine=ENGINE, seed=seed, genome_size=genome_size,
@@ -196,7 +196,7 @@ class Writer:
             text = "".join(_metrics_lines(_restore(self._manager, s, self.path)["chunk"]) for s in steps)
         write_atomic(path, text)
 
-    def update_config(self, config: Config) -> None:
+    def update_config(self, config: Sections) -> None:
         """Record run-control changes on resume (generations, checkpoint_every); the model is unchanged."""
         write_atomic(self.path / "config.json", config.to_json() + "\n")
         self.config = config

@@ -5,7 +5,7 @@ On one machine: start N copies of the same command with `--coordinator 127.0.0.1
 --process-id I` (CPU collectives over gloo). On a cluster: one process per host, the coordinator's address
 reachable by all, the run folder on a filesystem process 0 can write (the others never read or write it:
 process 0 sends them the resume state). With one process every function here is the identity. The placement
-of a generation's arrays (`global_input`, `to_host`, `multi`) lives below, in tt_jax.batch.placement, where
+of a generation's arrays (`global_input`, `to_host`, `multi`) lives below, in tt_jax.placement, where
 the batch evaluation uses it; they are importable from here as before.
 """
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-from tt_jax.batch.placement import global_input, multi, to_host  # noqa: F401  (re-exported: the batch layer's)
+from tt_jax.placement import global_input, multi, to_host  # noqa: F401  (re-exported: the batch layer's)
 
 
 def initialize(coordinator: str, num_processes: int, process_id: int, heartbeat_timeout: int = 100) -> None:

@@ -1,6 +1,6 @@
 """The host loop of a run: evaluate, let the GA step (`tt_jax.ga.tell`), archive, report and handle signals.
 
-The loop owns only I/O: the GA state and its pure step live in `tt_jax.ga`, the games in `tt_jax.batch`, the
+The loop owns only I/O: the GA state and its pure step live in `tt_jax.ga`, the games in `tt_jax.turn_taking.batch`, the
 run folder in `tt_jax.run.archive`, the command line in `tt_jax.cli.evolve`. Progress goes to an optional
 `on_generation(done, total, metrics)` callback (brax's `progress_fn`): the command line passes a tqdm bar.
 """
@@ -17,10 +17,10 @@ import jax
 import numpy as np
 
 from tt_jax import ga, tasks
-from tt_jax.batch.evaluate import Evaluator
-from tt_jax.config import Config, ConfigError
+from tt_jax.config import ConfigError, Sections
 from tt_jax.run import archive, distributed
 from tt_jax.run.archive import ArchiveError
+from tt_jax.run.evaluator import Evaluator
 
 # Run control: may change when a run is resumed, since they do not change what a generation computes.
 RUN_CONTROL = ("generations", "checkpoint_every")
@@ -68,14 +68,14 @@ def _in_main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _model_part(config: Config) -> dict:
+def _model_part(config: Sections) -> dict:
     data = config.to_dict()
     for name in RUN_CONTROL:
         data["ga"].pop(name)
     return data
 
 
-def open_for_writing(out: Path, config: Config | None, seed: int | None, resume: bool, overrides: dict):
+def open_for_writing(out: Path, config: Sections | None, seed: int | None, resume: bool, overrides: dict):
     """Check the request against the folder before touching anything; returns (config, seed).
 
     `overrides` maps config sections to changed fields (from command-line options). Raises ArchiveError or
@@ -102,12 +102,12 @@ def open_for_writing(out: Path, config: Config | None, seed: int | None, resume:
             raise ArchiveError(f"{out} already holds a run; pass --resume to continue it, or choose another --out")
         if out.exists() and (not out.is_dir() or any(out.iterdir())):
             raise ArchiveError(f"{out} exists and is not an empty folder; choose another --out")
-        config, seed = (config or Config()).replace(**overrides), 0 if seed is None else seed
+        config, seed = (config or tasks.TURN_TAKING.config_class()).replace(**overrides), 0 if seed is None else seed
     archive.probe_lock(out)
     return config, seed
 
 
-def evolve(out, *, config: Config | None = None, seed: int | None = None, resume: bool = False,
+def evolve(out, *, config: Sections | None = None, seed: int | None = None, resume: bool = False,
            generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
            on_generation: OnGeneration | None = None) -> EvolutionResult:
     """Evolve (or continue) the run in folder `out` up to `generations` generations."""
@@ -115,7 +115,7 @@ def evolve(out, *, config: Config | None = None, seed: int | None = None, resume
                        checkpoint_every=checkpoint_every, integrator=integrator, on_generation=on_generation)[0]
 
 
-def evolve_many(outs, *, config: Config | None = None, seeds=None, resume: bool = False,
+def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: bool = False,
                 generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
                 on_generation: OnGeneration | None = None) -> list[EvolutionResult]:
     """Evolve several independent runs (one folder and seed each) in the same compiled calls: their populations
@@ -157,7 +157,7 @@ def evolve_many(outs, *, config: Config | None = None, seeds=None, resume: bool 
             lock.release()
 
 
-def _start(writers: list[archive.Writer], config: Config, seeds: list[int], task) -> ga.GAState:
+def _start(writers: list[archive.Writer], config: Sections, seeds: list[int], task) -> ga.GAState:
     """The GA state to go on from: the writer's newest intact step (sent to every process), or generation 0."""
     def warn(line):
         print(f"evolve.py: {line}", file=sys.stderr)
@@ -182,7 +182,7 @@ def _start(writers: list[archive.Writer], config: Config, seeds: list[int], task
     return state._replace(generation=int(start), pops_a=pops_a, pops_b=pops_b)
 
 
-def _loop(writers: list[archive.Writer], outs: list[Path], config: Config, seeds: list[int], task,
+def _loop(writers: list[archive.Writer], outs: list[Path], config: Sections, seeds: list[int], task,
           on_generation: OnGeneration | None) -> list[EvolutionResult]:
     """The generations. `writers` is empty on every process but the writer (see tt_jax.run.distributed)."""
     state = _start(writers, config, seeds, task)

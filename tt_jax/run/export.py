@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.run import files
-from tt_jax.run.files import METRICS, ArchiveError, read_config, read_manifest, read_metrics
+from tt_jax.run.files import ArchiveError, METRICS, read_config, read_manifest, read_metrics
 
 FORMAT = "tt-jax-export"
 VERSION = 1

@@ -1,8 +1,0 @@
-"""The model: one game of two agents, each equation of the paper in one place (`docs/model.md` maps them).
-
-fastmath (vectorised sin, cos, atan2) -> vehicle (eqs. 1-2) -> network (eqs. 3-6) -> sensors (inputs, rear
-scope, eq. 9) -> noise (counter-based sensor noise) -> fitness (eqs. 7-11) -> game (one game as a lax.scan);
-reference is a plain NumPy game, the oracle of the tests. Every function broadcasts over trailing batch axes.
-task (the model as a task of the engine, registered in tt_jax.tasks) belongs to the task layer: it calls
-tt_jax.batch, and no other module here imports it.
-"""

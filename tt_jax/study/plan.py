@@ -1,0 +1,56 @@
+"""A registered plan: a JSON file whose SHA-256 was committed beside it (`.sha256`) before any result it
+decides. `registered` refuses a file whose hash differs, with one line saying how to restore or register it;
+`load_addendum` adds an addendum to a plan (docs/preregistration-addendum.md). A model's study checks its
+plan's claims against its own code on top of these (e.g. `tt_jax.turn_taking.analysis.confirmatory.load_plan`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from tt_jax.config import ConfigError
+
+ADDENDUM = Path("docs/results/confirmatory/addendum.json")
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
+    """The JSON at `path` and its SHA-256, after checking it is the one registered beside it (`.sha256`); `what`
+    names it in the messages ("plan", "addendum"), `default` is the registered one's path."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"no {what} at {path}; pass --{what} PATH (the registered one is "
+                          f"{default})")
+    registered = path.with_suffix(".sha256")
+    if not registered.is_file():
+        article = "an" if what[0] in "aeiou" else "a"
+        raise ConfigError(f"{path} has no registered hash beside it ({registered}); {article} {what} is registered "
+                          f"by committing its SHA-256 there before any confirmatory result")
+    want, have = registered.read_text().split()[0], sha256(path)
+    if want != have:
+        raise ConfigError(f"{path} is not the registered {what} (SHA-256 {have[:12]}..., registered {want[:12]}...); "
+                          f"restore it with git, or record the change under 'Deviations from the plan' and register "
+                          f"a new {what}")
+    try:
+        return json.loads(path.read_text(encoding="utf-8")), have
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path} is not a JSON {what}: {err}") from None
+
+
+def load_addendum(path: Path, plan: dict) -> dict:
+    """An addendum to `plan` (docs/preregistration-addendum.md), after checking it is the registered one, that it
+    adds to this plan, and that its claim is one the plan left untested."""
+    addendum, have = registered(path, "addendum", ADDENDUM)
+    if addendum.get("plan_sha256") != plan["sha256"]:
+        raise ConfigError(f"{path} adds to the plan {str(addendum.get('plan_sha256'))[:12]}..., not to "
+                          f"{plan['sha256'][:12]}...; pass the plan it was registered for")
+    name = addendum["claim"]["name"]
+    if not any(c["name"] == name and c["kind"] == "not tested" for c in plan["claims"]):
+        raise ConfigError(f"{path}: the plan has no untested claim {name!r} for the addendum to measure")
+    addendum["sha256"] = have
+    return addendum

@@ -1,0 +1,453 @@
+"""The confirmatory study's analysis (docs/preregistration.md): the registered plan, one small function per claim
+(its per-seed effect and the pairs it rests on), and the decision rule (`tt_jax.study.decision`) over seeds.
+
+The plan (`docs/results/confirmatory/plan.json`) and `CLAIMS` name the same claims; `load_plan` refuses a plan
+whose SHA-256 differs from the one registered beside it (`plan.sha256`), a plan naming a claim this module does
+not measure (or the converse), and label constants that differ from the code's.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import stats as sps
+
+from tt_jax.config import ConfigError
+from tt_jax.study import decision, windows
+from tt_jax.study.common import cell
+from tt_jax.study.plan import registered
+from tt_jax.turn_taking.analysis import attractors, targets
+from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
+from tt_jax.turn_taking.analysis.verdicts import median_or_nan, spearman_rho
+
+PLAN = Path("docs/results/confirmatory/plan.json")
+TT = ("regular", "chaotic")
+
+
+# --- the plan ---------------------------------------------------------------------------------------------
+
+def load_plan(path: Path = PLAN) -> dict:
+    """The plan, after checking it is the registered one (module docstring)."""
+    plan, have = registered(path, "plan", PLAN)
+    names = [c["name"] for c in plan["claims"] if c["kind"] != "not tested"]
+    if sorted(names) != sorted(CLAIMS):
+        raise ConfigError(f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the plan "
+                          f"{sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}")
+    lab = plan["labels"]
+    if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
+        raise ConfigError(f"{path}: the labels' min_switches and max_share ({lab['min_switches']}, {lab['max_share']}) "
+                          f"differ from tt_jax.turn_taking.analysis.targets ({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
+    plan["sha256"] = have
+    return plan
+
+
+def addendum_effect(measured: dict) -> dict:
+    """The addendum's row on one seed: occurs (1) when a base pair has three attractors and noise-driven
+    transitions, with the seed's pair counts."""
+    counts = attractors.seed_counts(measured)
+    return _result(float(counts["three_with_transitions"] >= 1), counts)
+
+
+# --- one seed's view ----------------------------------------------------------------------------------------
+
+class Seed:
+    """One seed's measured numbers (confirmatory_measure.measure_seed) read at one label threshold."""
+
+    def __init__(self, data: dict, plan: dict, threshold: float):
+        self.data, self.plan, self.threshold = data, plan, threshold
+        self.labels = labels_at(data["dense"], threshold, plan)
+        self.base = data["base"]
+        for r in self.base:
+            r["label"] = self.labels[r["generation"]]
+        width = plan["sampling"]["window"]
+        self.width = width
+        measured = data["matched"]["pairs"]
+        gens = sorted(self.labels)
+        matched = windows.matched_windows(gens, [self.labels[g] for g in gens], width)
+        # the pairs this threshold's label rows compare: turn-taking, in a window matched at this threshold
+        self.matched = {int(g): v for g, v in measured.items() if self.labels[int(g)] in TT
+                        and windows.window_of(int(g), width) in matched}
+        self.min_pairs = plan["rule"]["min_pairs"]
+
+    def tt_base(self, rows=None):
+        return [r for r in (self.base if rows is None else rows) if r["label"] in TT]
+
+    def half(self, late: bool):
+        h = self.plan["sampling"]["half"]
+        return [r for r in self.tt_base() if (r["generation"] >= h) == late]
+
+    def matched_effect(self, outcome) -> dict:
+        gens = sorted(self.matched)
+        ys = [outcome(self.matched[g]) for g in gens]
+        r = windows.matched_effect(gens, [self.labels[g] for g in gens], ys, self.width, self.min_pairs)
+        return dict(effect=r["effect"], pairs=dict(regular=r["regular_pairs"], chaotic=r["chaotic_pairs"],
+                                                   windows=len(r["windows"])), why=r["why"])
+
+
+def _enough(groups: dict, least: int) -> str | None:
+    short = {k: len(v) for k, v in groups.items() if len(v) < least}
+    return None if not short else ", ".join(f"{n} {k}" for k, n in short.items()) + f" (at least {least} needed)"
+
+
+def _result(effect, pairs: dict, why: str | None = None) -> dict:
+    return dict(effect=float("nan") if why else float(effect), pairs=pairs, why=why)
+
+
+# --- the claims: one function each, returning the seed's effect and the pairs it rests on -----------------------
+
+CLAIMS: dict = {}
+
+
+def claim(name):
+    def register(f):
+        CLAIMS[name] = f
+        return f
+    return register
+
+
+@claim("turn_taking_evolves")
+def _(s: Seed) -> dict:
+    f = s.data["history"]["evolves_fraction"]
+    return _result(float(f > 0.5), dict(generations=s.plan["measures"]["evolves_last"], fraction=f))
+
+
+@claim("turn_taking_established_late")
+def _(s: Seed) -> dict:
+    g = s.data["history"]["established_generation"]
+    ref = s.plan["measures"]["established_reference"]
+    if g is None:
+        return _result(None, dict(generation=None), "the running mean never reaches 0.5")
+    return _result(math.log10(g / ref), dict(generation=g))
+
+
+@claim("regular_before_chaotic")
+def _(s: Seed) -> dict:
+    reg = [g for g, lab in s.labels.items() if lab == "regular"]
+    cha = [g for g, lab in s.labels.items() if lab == "chaotic"]
+    why = _enough(dict(regular=reg, chaotic=cha), s.min_pairs)
+    pairs = dict(regular=len(reg), chaotic=len(cha))
+    if why:
+        return _result(None, pairs, why)
+    u = sps.mannwhitneyu(cha, reg, alternative="greater", method="asymptotic").statistic
+    return _result(u / (len(reg) * len(cha)) - 0.5, pairs)
+
+
+@claim("chaotic_trails_move_with_noise")
+def _(s: Seed) -> dict:
+    return s.matched_effect(lambda p: math.log10(max(p["trail_centre_shift"], 1e-6)))
+
+
+def _circle_chain(r) -> bool:
+    return bool(r["noise_free_one_sided"] and r["closed_orbit"] and not r.get("turn_taking_at_noise_0.02", False)
+                and r["noise_induced"])
+
+
+@claim("noise_induced_turn_taking")
+def _(s: Seed) -> dict:
+    k = sum(_circle_chain(r) for r in s.base)
+    return _result(float(k >= 1), dict(pairs=len(s.base), chains=k))
+
+
+def _worse(r):
+    return min(r["skill_a"], r["skill_b"])
+
+
+@claim("both_predict_late")
+def _(s: Seed) -> dict:
+    late = s.half(True)
+    why = _enough(dict(late_turn_taking_pairs=late), s.min_pairs)
+    return _result(None if why else median_or_nan([_worse(r) for r in late]), dict(late=len(late)), why)
+
+
+def _halves(s: Seed, value) -> dict:
+    early, late = s.half(False), s.half(True)
+    why = _enough(dict(early_turn_taking_pairs=early, late_turn_taking_pairs=late), s.min_pairs)
+    pairs = dict(early=len(early), late=len(late))
+    if why:
+        return _result(None, pairs, why)
+    return _result(value(early, late), pairs)
+
+
+@claim("one_first_both_later_gap")
+def _(s: Seed) -> dict:
+    gap = lambda rows: median_or_nan([abs(r["skill_a"] - r["skill_b"]) for r in rows])
+    return _halves(s, lambda early, late: gap(early) - gap(late))
+
+
+@claim("one_first_both_later_worse")
+def _(s: Seed) -> dict:
+    worse = lambda rows: median_or_nan([_worse(r) for r in rows])
+    return _halves(s, lambda early, late: worse(late) - worse(early))
+
+
+@claim("error_rises_at_switches")
+def _(s: Seed) -> dict:
+    rows = [r for r in s.tt_base() if r["predicts"] and r["switch_ratio"] is not None
+            and r["persistence_switch_ratio"] is not None]
+    why = _enough(dict(predicting_turn_taking_pairs=rows), s.min_pairs)
+    value = None if why else median_or_nan([r["switch_ratio"] - r["persistence_switch_ratio"] for r in rows])
+    return _result(value, dict(pairs=len(rows)), why)
+
+
+def _breaks(reading: str):
+    key = f"broken_{reading}_virtual"
+
+    def measure(s: Seed) -> dict:
+        return s.matched_effect(lambda p: float("nan") if p.get(key) is None else float(p[key]))
+    return measure
+
+
+for _reading in ("trail", "blip", "noise", "heading", "open_loop", "senses"):
+    CLAIMS[f"recording_breaks_chaotic_{_reading}"] = _breaks(_reading)
+
+
+@claim("live_partner_copes")
+def _(s: Seed) -> dict:
+    rows = [r for r in s.tt_base() if r.get("broken_trail_virtual") is not None
+            and r.get("broken_trail_live") is not None]
+    why = _enough(dict(assessable_turn_taking_pairs=rows), s.min_pairs)
+    if why:
+        return _result(None, dict(pairs=len(rows)), why)
+    return _result(np.mean([r["broken_trail_virtual"] for r in rows]) - np.mean([r["broken_trail_live"] for r in rows]),
+                   dict(pairs=len(rows)))
+
+
+def _adaptability(r) -> float:
+    return (r["adaptability_tt_a"] + r["adaptability_tt_b"]) / 2
+
+
+@claim("adaptability_rises")
+def _(s: Seed) -> dict:
+    rho = spearman_rho([r["generation"] for r in s.base], [_adaptability(r) for r in s.base])
+    why = "adaptability (or the generation) is constant over the base pairs" if math.isnan(rho) else None
+    return _result(rho, dict(pairs=len(s.base)), why)
+
+
+@claim("chaotic_more_adaptable")
+def _(s: Seed) -> dict:
+    return s.matched_effect(lambda p: p["adaptability"])
+
+
+@claim("chaotic_more_adaptable_noisy")
+def _(s: Seed) -> dict:
+    return s.matched_effect(lambda p: p["adaptability_noisy"])
+
+
+def _couplings(s: Seed):
+    tt = np.asarray(s.data["coupling"]["turn_taking"], float)
+    off = ~np.eye(len(tt), dtype=bool)
+    return tt, off
+
+
+@claim("new_couplings_worse")
+def _(s: Seed) -> dict:
+    tt, off = _couplings(s)
+    why = _enough(dict(base_generations=range(len(tt))), s.min_pairs)
+    return _result(None if why else np.mean(np.diag(tt)) - np.mean(tt[off]),
+                   dict(original=len(tt), new=int(off.sum())), why)
+
+
+@claim("new_couplings_worse_than_unselected")
+def _(s: Seed) -> dict:
+    tt, off = _couplings(s)
+    unselected = [v["fraction"] for v in s.data["unselected"].values()]
+    pairings = sum(v["pairings"] for v in s.data["unselected"].values())
+    why = _enough(dict(base_generations=unselected), s.min_pairs)
+    return _result(None if why else np.mean(unselected) - np.mean(tt[off]),
+                   dict(unselected=pairings, new=int(off.sum())), why)
+
+
+@claim("closer_genomes_collaborate")
+def _(s: Seed) -> dict:
+    tt, off = _couplings(s)
+    distance = np.asarray(s.data["coupling"]["genome_distance_b"], float)
+    rho = spearman_rho(distance[off], tt[off])
+    why = "turn-taking or the genome distance is constant over the new couplings" if math.isnan(rho) else None
+    return _result(rho, dict(new=int(off.sum())), why)
+
+
+@claim("regular_with_chaotic_chases")
+def _(s: Seed) -> dict:
+    """Per matched window, P(<= 1 switch) among regular x chaotic couplings - among chaotic x chaotic, weighted
+    n_mixed n_cc / (n_mixed + n_cc) over the windows that have both."""
+    groups: dict = {}
+    for c in s.data["matched"]["chase"]:
+        la, lb = s.labels[c["a_generation"]], s.labels[c["b_generation"]]
+        if c["a_generation"] not in s.matched or c["b_generation"] not in s.matched:
+            continue
+        kind = "mixed" if {la, lb} == set(TT) else ("chaotic" if la == lb == "chaotic" else None)
+        if kind:
+            groups.setdefault(c["window"], {"mixed": [], "chaotic": []})[kind].append(c["switches"] <= 1)
+    numerator = weights = 0.0
+    mixed = both = 0
+    for g in groups.values():
+        if g["mixed"] and g["chaotic"]:
+            w = len(g["mixed"]) * len(g["chaotic"]) / (len(g["mixed"]) + len(g["chaotic"]))
+            numerator += w * (np.mean(g["mixed"]) - np.mean(g["chaotic"]))
+            weights += w
+            mixed, both = mixed + len(g["mixed"]), both + len(g["chaotic"])
+    pairs = s.matched_effect(lambda p: 0.0)["pairs"]
+    why = _enough(dict(regular_pairs=range(pairs["regular"]), chaotic_pairs=range(pairs["chaotic"])), s.min_pairs)
+    if not why and weights == 0:
+        why = "no matched window has both regular x chaotic and chaotic x chaotic couplings"
+    return _result(None if why else numerator / weights, dict(**pairs, mixed_couplings=mixed, chaotic_couplings=both),
+                   why)
+
+
+# --- across seeds ---------------------------------------------------------------------------------------------
+
+def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict | None = None) -> dict:
+    """Every claim of the plan over `seeds` ({seed: measure_seed's dict}): per seed its effect and pairs, across
+    seeds the decision rule, and for label rows the readings at the other thresholds. With an `addendum` and its
+    measurements `added` ({seed: attractors.measure_seed's dict}), the claim it registers is decided in its own
+    family instead of standing "not tested"."""
+    rule, lab = plan["rule"], plan["labels"]
+    views = {t: {s: Seed(d, plan, t) for s, d in seeds.items()} for t in lab["thresholds"]}
+
+    def row(spec, threshold):
+        per_seed = {s: CLAIMS[spec["name"]](view) for s, view in views[threshold].items()}
+        effects = {s: v["effect"] for s, v in per_seed.items()}
+        base = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
+                    paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
+                    band=spec["band"], threshold=threshold if spec.get("labels") else None, per_seed=per_seed)
+        if spec["family"] is None:
+            return base
+        return {**base, **decision.summarise(effects, spec["direction"], spec["null"], spec["kind"],
+                                             rule["bootstrap_seed"], rule["bootstrap_resamples"])}
+
+    primary = lab["primary_threshold"]
+    tested = [c for c in plan["claims"] if c["family"] is not None]
+    rows = decision.decide([row(c, primary) for c in tested], rule["alpha"])
+    for c in plan["claims"]:
+        if c["family"] is not None:
+            continue
+        if addendum is not None and c["name"] == addendum["claim"]["name"]:
+            rows.append(_added_row(addendum, added, set(seeds), rule))
+            continue
+        rows.append(dict(name=c["name"], section=c["section"], family=None, kind=c["kind"], paper=c["paper"],
+                         measure=c["measure"], per_seed={}, verdict="not tested"))
+    by_family: dict = {}
+    for r in rows:
+        by_family.setdefault(r["family"], []).append(r)
+    for r, spec in ((r, next(c for c in plan["claims"] if c["name"] == r["name"])) for r in rows):
+        if not spec.get("labels"):
+            continue
+        readings = {}
+        for t in lab["thresholds"]:
+            if t == primary:
+                continue
+            reading = decision.decide_in_place_of(row(spec, t), by_family[r["family"]], r["name"], rule["alpha"])
+            readings[str(t)] = {k: reading[k] for k in ("k", "against", "ties", "n", "defined", "summary", "interval",
+                                                         "p", "p_corrected", "verdict", "per_seed")}
+        r["thresholds"] = readings
+        r["threshold_dependent"] = any(v["verdict"] != r["verdict"] for v in readings.values())
+    order = [c["name"] for c in plan["claims"]]
+    rows.sort(key=lambda r: order.index(r["name"]))
+    out = dict(plan_sha256=plan["sha256"], seeds=sorted(int(s) for s in seeds), claims=rows)
+    if addendum is not None:
+        out["addendum_sha256"] = addendum["sha256"]
+    return out
+
+
+def _added_row(addendum: dict, added: dict, seeds: set, rule: dict) -> dict:
+    """The addendum's claim decided by the plan's rule in its own family, with the existence reading beside it."""
+    spec = addendum["claim"]
+    if added is None or set(added) != seeds:
+        raise ConfigError(f"the addendum's measure covers seeds {sorted(added or [])}, the plan's {sorted(seeds)}")
+    per_seed = {s: addendum_effect(added[s]) for s in sorted(seeds)}
+    effects = {s: v["effect"] for s, v in per_seed.items()}
+    row = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
+               paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
+               band=spec["band"], threshold=None, per_seed=per_seed, registered="addendum",
+               **decision.summarise(effects, spec["direction"], spec["null"], spec["kind"], rule["bootstrap_seed"],
+                                    rule["bootstrap_resamples"]))
+    totals = {k: sum(v["pairs"][k] for v in per_seed.values()) for k in next(iter(per_seed.values()))["pairs"]}
+    row["existence"] = dict(pairs=totals, seeds={k: sum(v["pairs"][k] > 0 for v in per_seed.values())
+                                                 for k in totals if k != "pairs"})
+    return decision.decide([row], rule["alpha"])[0]
+
+
+# --- the page -------------------------------------------------------------------------------------------------
+
+def fmt(x, digits: int = 3) -> str:
+    """A number as the tables print it; None or nan (undefined) as —."""
+    return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
+
+
+def _pairs_text(per_seed: dict) -> str:
+    """The pairs each seed's effect rests on, compactly: the range over defined seeds of each count."""
+    counts: dict = {}
+    for v in per_seed.values():
+        if v.get("why"):
+            continue
+        for k, n in (v.get("pairs") or {}).items():
+            if isinstance(n, (int, float)) and not isinstance(n, bool) and k not in ("fraction", "generation"):
+                counts.setdefault(k, []).append(n)
+    return "; ".join(f"{k} {min(v):g}-{max(v):g}" if min(v) != max(v) else f"{k} {v[0]:g}"
+                     for k, v in counts.items()) or "—"
+
+
+def _claim_text(r: dict) -> str:
+    """The paper's claim with the plan's name of the row (the readings of 4.3 share one claim)."""
+    return f"{r['paper']} (`{r['name']}`)"
+
+
+def markdown_table(result: dict) -> str:
+    """The confirmatory table: per claim the across-seed effect with its interval, k of n (ties and undefined
+    seeds), the corrected p, the verdict and the pairs per seed."""
+    head = ("| § | claim | measure (paper's direction) | effect across seeds [95 % interval] | k of n (ties; undefined) "
+            "| p (Holm, family) | verdict | pairs per seed (defined seeds) |")
+    lines = [head, "|" + "---|" * 8]
+    for r in result["claims"]:
+        if r["verdict"] == "not tested":
+            lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |")
+            continue
+        side = {1: "> ", -1: "< "}[r["direction"]]
+        what = f"occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
+        low, high = r["interval"]
+        effect = f"{r['summary_of']} {fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]"
+        kn = f"{r['k']} of {r['n']} ({r['ties']}; {len(r['undefined'])})"
+        p = f"{fmt(r['p_corrected'], 2)} ({r['family']}, m = {r['m']})"
+        verdict = f"**{r['verdict']}**"
+        if r.get("thresholds"):
+            # the plan: the verdict is the primary threshold's; where another threshold's word differs, say so
+            verdict += ", threshold-dependent" if r.get("threshold_dependent") else ""
+            verdict += " (λ " + ", ".join(f"{t}: {v['verdict']}" for t, v in r["thresholds"].items()) + ")"
+        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
+                     f"{verdict} | {cell(_pairs_text(r['per_seed']))} |")
+    return "\n".join(lines)
+
+
+def per_seed_table(result: dict) -> str:
+    """Each seed's effect per claim (— where undefined)."""
+    seeds = result["seeds"]
+    lines = ["| claim | " + " | ".join(f"seed {s}" for s in seeds) + " |", "|" + "---|" * (len(seeds) + 1)]
+    for r in result["claims"]:
+        if not r["per_seed"]:
+            continue
+        values = [r["per_seed"].get(s, r["per_seed"].get(str(s)))["effect"] for s in seeds]
+        lines.append(f"| {r['name']} | " + " | ".join(fmt(v) for v in values) + " |")
+    return "\n".join(lines)
+
+
+def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None = None) -> str:
+    """Per claim, its verdict on the exploratory seeds under the earlier rule (`earlier`: evidence.json), under
+    the plan's rule on the same seeds (`exploratory`: their results.json, where measured) and on the
+    confirmatory seeds; "same word" compares the confirmatory verdict with the earlier one."""
+    def said(result, name):
+        r = next((r for r in result["claims"] if r["name"] == name), None) if result else None
+        if r is None:
+            return "—"
+        counted = "" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']})"
+        return f"{r['verdict']}{counted}"
+
+    lines = ["| § | claim | exploratory, earlier rule | exploratory, plan's rule | confirmatory | same word |",
+             "|" + "---|" * 6]
+    for r in confirmatory["claims"]:
+        before = next((e for e in earlier["claims"] if e["name"] == r["name"]), None)
+        same = "—" if before is None else ("yes" if before["verdict"] == r["verdict"] else "no")
+        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {said(earlier, r['name'])} | "
+                     f"{said(exploratory, r['name'])} | {said(confirmatory, r['name'])} | {same} |")
+    return "\n".join(lines)
