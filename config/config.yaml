@@ -40,7 +40,7 @@ studies:
       file: docs/results/confirmatory/plan.json
       addendum: docs/results/confirmatory/addendum.json
       results: docs/results/confirmatory
-      compare: docs/results/evidence/evidence.json
+      compare: docs/results/evidence/earlier_rule.json
       compare_exploratory: exploratory   # the study whose results.json the comparison reads
   one_population:
     config: configs/one_population.json

@@ -196,13 +196,13 @@ def test_analyse_counts_ties_and_undefined_seeds_and_reads_every_threshold():
     table = confirmatory.markdown_table(result)
     header_bars = table.splitlines()[0].count("|")
     assert all(line.replace("\\|", "").count("|") == header_bars for line in table.splitlines())
-    earlier = dict(claims=[dict(name="chaotic_trails_move_with_noise", verdict="partly", k=3, n=6),
+    earlier = dict(claims=[dict(name="chaotic_trails_move_with_noise", verdict="not reproduced", k=3, n=6),
                            dict(name="three_attractors", verdict="not tested", k=0, n=0)])
     assert "**reproduced**, threshold-dependent (λ 0.005: reproduced, 0.02: inconclusive (too few seeds))" in next(
         line for line in table.splitlines() if "`chaotic_trails_move_with_noise`" in line)
     lines = {line.split(" | ")[1].rsplit(" (`", 1)[0]: line
              for line in confirmatory.comparison_table(result, earlier).splitlines()[2:]}
-    assert lines[row["paper"]].endswith("| partly (3 of 6) | — | reproduced (8 of 8) | no |")
+    assert lines[row["paper"]].endswith("| not reproduced (3 of 6) | — | reproduced (8 of 8) | no |")
     assert lines[next(r["paper"] for r in result["claims"] if r["name"] == "three_attractors")].endswith(
         "| not tested | — | not tested | yes |")
 

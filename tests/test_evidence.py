@@ -87,7 +87,8 @@ def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsy
     assert len(supplement["coupling"]["turn_taking"]) == 6
     names = [c["name"] for c in pooled["claims"]]
     assert {"regular_before_chaotic", "chaotic_more_adaptable", "noise_induced_turn_taking"} <= set(names)
-    assert all(c["verdict"] in ("reproduced", "partly", "not reproduced", "not tested") for c in pooled["claims"])
+    assert not any("verdict" in c for c in pooled["claims"]) and "confirmatory" in pooled["verdicts"]
+    assert all(c["k"] + c["against"] == c["n"] for c in pooled["claims"] if not c.get("not_measured"))
     capsys.readouterr()
     assert main("evidence", argv) == 0 and "reused" in capsys.readouterr().out  # same options: kept
     twin = tmp_path / "twin"

@@ -98,7 +98,7 @@ def test_the_seed_level_leaves_out_runs_whose_best_pair_never_crossed():
 
 def test_rescoring_an_earlier_study_decides_it_again_from_its_own_numbers(tmp_path):
     """The committed 8-seed study: 5 runs crossed, all 5 overlap the live partner more at every shift; by the
-    confirmatory rule (two-sided, Holm over the 3 shifts) 5 of 5 is p = 0.1875: too few seeds, not 'partly'."""
+    confirmatory rule (two-sided, Holm over the 3 shifts) 5 of 5 is p = 0.1875: too few seeds."""
     from tt_jax.cli.pce_ghost import main as ghost_main
 
     out = tmp_path / "rescored.json"

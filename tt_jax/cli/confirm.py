@@ -36,9 +36,9 @@ def main(argv=None) -> int:
     add_progress(p)
     p.add_argument("--measure-only", action="store_true",
                    help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
-    p.add_argument("--compare", type=Path, metavar="EVIDENCE_JSON",
-                   help="also write DIR/comparison.md: each claim's verdict beside the earlier rule's (scripts/evidence.py's "
-                        "evidence.json on the exploratory seeds)")
+    p.add_argument("--compare", type=Path, metavar="EARLIER_JSON",
+                   help="also write DIR/comparison.md: each claim's verdict beside the words the earlier rule gave it on "
+                        "the exploratory seeds (frozen: docs/results/evidence/earlier_rule.json)")
     p.add_argument("--compare-exploratory", type=Path, metavar="RESULTS_JSON",
                    help="with --compare: also the exploratory set's verdicts under the plan (its results.json)")
     args = p.parse_args(argv)
@@ -63,7 +63,7 @@ def main(argv=None) -> int:
                 raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
                                    f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
         if args.compare_exploratory and not args.compare:
-            raise ConfigError("--compare-exploratory goes with --compare EVIDENCE_JSON (the earlier rule's verdicts)")
+            raise ConfigError("--compare-exploratory goes with --compare EARLIER_JSON (the earlier rule's words, docs/results/evidence/earlier_rule.json)")
         compared = []
         for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
             if file is None:
@@ -75,8 +75,8 @@ def main(argv=None) -> int:
             except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
                 raise ArchiveError(f"{option} {file}: not a readable results JSON ({err})") from None
             if not isinstance(compared[-1], dict) or not isinstance(compared[-1].get("claims"), list):
-                raise ArchiveError(f"{option} {file}: no 'claims' list (pass evidence.json of scripts/evidence.py "
-                                   "or results.json of scripts/confirm.py)")
+                raise ArchiveError(f"{option} {file}: no 'claims' list (pass "
+                                   "docs/results/evidence/earlier_rule.json or results.json of scripts/confirm.py)")
         previous = args.out / "results.json"
         if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")

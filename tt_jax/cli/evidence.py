@@ -16,8 +16,12 @@ from tt_jax.cli.args import add_progress, guarded, non_negative_float, options_r
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.study import common
-from tt_jax.turn_taking.analysis import claims, evidence, verdicts
+from tt_jax.turn_taking.analysis import claims, evidence
 
+
+# what the page says in place of verdict words
+VERDICTS = ("none here: the claims' verdicts are the confirmatory study's (docs/results/confirmatory/table.md, "
+            "tt_jax.study.decision); these are the exploratory seeds' measurements")
 
 def default_generations(run) -> str:
     """Every 100th generation from 0 to the run's last: 0-9999:100 for a 10,000-generation run, what a short run
@@ -104,7 +108,7 @@ def main(argv=None) -> int:
         coupling = claims.coupling_claims(merged, supplements)
         histories = {run.seed: run.history() for run in runs}
         primary = dict(
-            rule=verdicts.RULE, claims=claims.section4(merged, coupling, histories), coupling=coupling,
+            verdicts=VERDICTS, claims=claims.section4(merged, coupling, histories), coupling=coupling,
             rounding=claims.rounding(merged), generation_by_label=claims.generation_by_label(merged),
             perturbation_secondary=claims.perturbation_secondary(pooled["perturbations"].get("rows", []), merged,
                                                                  perturbations))
@@ -116,7 +120,7 @@ def main(argv=None) -> int:
         for kind in ("regular", "chaotic"):
             common.write_figure(args.out, f"virtual_{kind}", evidence.plot_perturbation_curves(perturbations, kind))
         for c in primary["claims"]:
-            print(f"{c['section']} {c['name']}: {c['k']} of {c['n']} seeds, p = {c['sign_test_p']:.3g}: {c['verdict']}")
+            print(f"{c['section']} {c['name']}: {c['k']} of {c['n']} seeds, sign test p = {c['p']:.3g}")
         lab = pooled["labels"]
         print(f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
               f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = {pooled['order']['p']:.3g}; "

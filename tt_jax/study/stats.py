@@ -1,13 +1,15 @@
-"""Small statistics helpers in NumPy; the Wilson interval, the Mann-Whitney p and the bootstrap interval are checked
-against scipy.stats in tests/test_verdicts.py (new code calls scipy.stats directly, tt_jax.turn_taking.analysis.verdicts): Wilson score intervals of a proportion, the
-ROC AUC as the Mann-Whitney U statistic over n1 n0, its normal-approximation and permutation p-values, and a
-percentile-bootstrap interval of a median."""
+"""Small statistics helpers. In NumPy, checked against scipy.stats in tests/test_stats.py: Wilson score intervals
+of a proportion, the ROC AUC as the Mann-Whitney U statistic over n1 n0, its normal-approximation and
+permutation p-values, and a percentile-bootstrap interval of a median. On scipy.stats: a block bootstrap for one
+lineage's sampled generations, Spearman's rho and a median that skip undefined values, and Fisher's exact
+test. None of them gives a verdict word: that is `tt_jax.study.decision`'s alone."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from scipy import stats as sps
 
 
 def normal_quantile(p: float) -> float:
@@ -123,3 +125,51 @@ def bootstrap_median(values, confidence: float = 0.95, resamples: int = 2000, se
     alpha = (1 - confidence) / 2
     bound = lambda q: float(np.quantile(medians, q, method="inverted_cdf"))  # no interpolation: inf stays inf
     return float(np.median(v)), bound(alpha), bound(1 - alpha)
+
+
+def block_bootstrap(rows, statistic, block: int = 10, resamples: int = 1000, seed: int = 0,
+                    confidence: float = 0.95) -> list[float]:
+    """Percentile interval of statistic(rows) over resamples of whole blocks of `block` consecutive sampled
+    generations (rows sorted by generation; blocks drawn with replacement, as many as the seed has). Keeps the
+    dependence between neighbouring generations of one lineage inside a block. Resamples on which the statistic
+    is undefined (nan) are dropped; [nan, nan] if more than half are."""
+    rows = sorted(rows, key=lambda r: r["generation"])
+    blocks = [rows[i:i + block] for i in range(0, len(rows), block)]
+    if not blocks:
+        return [float("nan"), float("nan")]
+    rng = np.random.default_rng(seed)
+    values = []
+    for _ in range(resamples):
+        chosen = rng.integers(0, len(blocks), len(blocks))
+        values.append(statistic([r for i in chosen for r in blocks[i]]))
+    values = np.asarray(values, float)
+    values = values[~np.isnan(values)]
+    if len(values) < resamples / 2:
+        return [float("nan"), float("nan")]
+    alpha = (1 - confidence) / 2
+    return [float(np.quantile(values, alpha)), float(np.quantile(values, 1 - alpha))]
+
+
+
+def spearman_rho(x, y) -> float:
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    keep = ~(np.isnan(x) | np.isnan(y))
+    if keep.sum() < 3 or np.ptp(x[keep]) == 0 or np.ptp(y[keep]) == 0:
+        return float("nan")
+    return float(sps.spearmanr(x[keep], y[keep]).statistic)
+
+
+
+def median_or_nan(values) -> float:
+    v = np.asarray([x for x in values if x is not None], float)
+    v = v[~np.isnan(v)]
+    return float(np.median(v)) if len(v) else float("nan")
+
+
+
+def fisher_exact(k1: int, n1: int, k0: int, n0: int) -> dict:
+    """One-sided Fisher exact test that group 1's proportion k1/n1 exceeds group 0's k0/n0 (scipy)."""
+    if n1 == 0 or n0 == 0:
+        return dict(odds_ratio=float("nan"), p=float("nan"))
+    result = sps.fisher_exact([[k1, n1 - k1], [k0, n0 - k0]], alternative="greater")
+    return dict(odds_ratio=float(result.statistic), p=float(result.pvalue))

@@ -1,5 +1,8 @@
-"""The claims table of `docs/results.md` (issue 19): each claim of the paper's section 4 with one effect per seed,
-k of n seeds in the paper's direction, the seed-level test and the verdict (`tt_jax.turn_taking.analysis.verdicts`).
+"""The claims table of `docs/results.md` (issue 19): each claim of the paper's section 4 with one effect per seed
+(with its interval within the seed) and k of n seeds in the paper's direction with the sign test of the one
+decision rule (`tt_jax.study.decision.sign_test`). No verdict word: the claims' verdicts are the confirmatory
+study's (docs/results/confirmatory/table.md); the words an earlier rule gave these rows are kept only as frozen
+data (docs/results/evidence/earlier_rule.json) for comparison.md.
 
 Input: per seed, the rows of `evidence.measure_seed`, the section-4.3 numbers of `evidence.measure_perturbations`
 and the supplement of `evidence.measure_supplement` (rounding-level labels, closed orbits, coupling matrices).
@@ -11,14 +14,65 @@ Labels: the claims use each pair's majority label over its original and rounding
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from scipy import stats as sps
+
+from tt_jax.study import decision
 from tt_jax.study.common import cell
-from tt_jax.turn_taking.analysis import targets, verdicts
-from tt_jax.turn_taking.analysis.verdicts import claim, label_effect, median_or_nan, not_tested, order_auc, spearman_rho
+from tt_jax.study.stats import block_bootstrap, fisher_exact, median_or_nan, spearman_rho
+from tt_jax.turn_taking.analysis import targets
 
 TT = ("regular", "chaotic")
 PERTURBATION_STRENGTH = 1.0  # a fifth of a body radius: the "small noise" of section 4.3
+
+
+def label_effect(rows, outcome, label_key: str = "label_majority", scale: float = 1000.0) -> float:
+    """The difference chaotic - regular in `outcome(row)` among the seed's turn-taking pairs with the generation
+    held fixed: the label's coefficient in the least-squares fit outcome ~ 1 + generation / scale + chaotic.
+    nan without at least one pair of each label and four pairs in all, or where an outcome is nan."""
+    tt = [r for r in rows if r[label_key] in ("regular", "chaotic")]
+    y = np.asarray([outcome(r) for r in tt], float)
+    keep = ~np.isnan(y)
+    tt, y = [r for r, k in zip(tt, keep) if k], y[keep]
+    chaotic = np.asarray([r[label_key] == "chaotic" for r in tt], float)
+    if len(tt) < 4 or chaotic.sum() == 0 or chaotic.sum() == len(tt):
+        return float("nan")
+    X = np.column_stack([np.ones(len(tt)), [r["generation"] / scale for r in tt], chaotic])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    return float(coef[2])
+
+
+def order_auc(rows, label_key: str = "label_majority") -> float:
+    """P(a chaotic pair's generation > a regular pair's) - 1/2 (ties one half): > 0 when regular pairs come first."""
+    reg = [r["generation"] for r in rows if r[label_key] == "regular"]
+    cha = [r["generation"] for r in rows if r[label_key] == "chaotic"]
+    if not reg or not cha:
+        return float("nan")
+    u = sps.mannwhitneyu(cha, reg, alternative="greater", method="asymptotic").statistic
+    return float(u / (len(reg) * len(cha)) - 0.5)
+
+
+def claim(name: str, section: str, paper: str, measure: str, seeds: dict, statistic, direction: int = 1,
+          null: float = 0.0, kind: str = "effect", bootstrap: bool = True, seed: int = 0, **extra) -> dict:
+    """One row of the claims table: each seed's effect (statistic of its rows) with its block-bootstrap interval,
+    and the decision rule's sign test of the effects (k of n on the paper's side, two-sided p, uncorrected: this
+    page registers no family). `seeds`: {seed: rows}."""
+    per_seed = {}
+    for s, rows in sorted(seeds.items()):
+        effect = statistic(rows)
+        per_seed[s] = dict(effect=effect, ci95=(block_bootstrap(rows, statistic, seed=seed + int(s))
+                                                if bootstrap and not math.isnan(effect) else None))
+    test = decision.sign_test({s: v["effect"] for s, v in per_seed.items()}, direction, null)
+    return dict(name=name, section=section, paper=paper, measure=measure, direction=direction, null=null,
+                kind=kind, per_seed=per_seed, seeds=len(per_seed), **test, **extra)
+
+
+def not_tested(name: str, section: str, paper: str, why: str) -> dict:
+    return dict(name=name, section=section, paper=paper, measure=why, per_seed={}, seeds=0, k=0, n=0,
+                p=float("nan"), not_measured=True)
 
 
 def merge(rows, supplement, perturbations) -> list[dict]:
@@ -268,7 +322,7 @@ def perturbation_secondary(pooled_rows, curves: dict, perturbations: dict) -> di
         if row["time"] != "all":
             continue
         reg, cha = row["regular"], row["chaotic"]
-        test = verdicts.fisher_exact(cha["broken"], cha["pairs"], reg["broken"], reg["pairs"])
+        test = fisher_exact(cha["broken"], cha["pairs"], reg["broken"], reg["pairs"])
         auc = row["auc"]["auc"]
         fisher.append(dict(partner=row["partner"], target=row["target"], strength=row["strength"],
                            chaotic=f"{cha['broken']}/{cha['pairs']}", regular=f"{reg['broken']}/{reg['pairs']}",
@@ -326,11 +380,12 @@ def _ttd_at(seeds: dict, perturbations: dict) -> list[dict]:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """The claims table of docs/results.md: per claim each seed's effect, k of n, the seed-level p, the verdict."""
+    """The claims table of docs/results.md: per claim each seed's effect, k of n and the sign test's p (two-sided,
+    uncorrected). No verdict column: the verdicts are the confirmatory study's."""
     seeds = sorted({int(s) for r in rows for s in r["per_seed"]})
     head = "| § | claim | measure (paper's direction) | " + " | ".join(f"seed {s}" for s in seeds) + \
-        " | k of n | sign test p | verdict |"
-    lines = [head, "|" + "---|" * (len(seeds) + 6)]
+        " | k of n | sign test p |"
+    lines = [head, "|" + "---|" * (len(seeds) + 5)]
     for r in rows:
         effects = []
         for s in seeds:
@@ -339,10 +394,10 @@ def markdown_table(rows: list[dict]) -> str:
             effects.append("—" if e is None or e != e else f"{e:.3g}")
         side = {1: "> ", -1: "< "}.get(r.get("direction"), "")
         null = r.get("null", 0.0)
-        what = "" if r["verdict"] == "not tested" and not r["per_seed"] else \
+        what = "" if r.get("not_measured") else \
             (f" (occurs on a seed where {side}{null:g})" if r.get("kind") == "occurs" else f" (paper: {side}{null:g})")
-        p = r["sign_test_p"] if r.get("kind") != "occurs" else float("nan")
+        p = r["p"] if r.get("kind") != "occurs" else float("nan")
         k_of_n = f"{r['k']} of {r['seeds']}" if r.get("kind") == "occurs" else f"{r['k']} of {r['n']}"
         lines.append(f"| {r['section']} | {cell(r['paper'])} | {cell(r['measure'] + what)} | " + " | ".join(effects) +
-                     f" | {k_of_n if r['seeds'] else '—'} | {'—' if p != p else f'{p:.2g}'} | **{r['verdict']}** |")
+                     f" | {k_of_n if r['seeds'] else '—'} | {'—' if p != p else f'{p:.2g}'} |")
     return "\n".join(lines)

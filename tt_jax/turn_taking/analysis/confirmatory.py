@@ -18,9 +18,9 @@ from tt_jax.config import ConfigError
 from tt_jax.study import decision, windows
 from tt_jax.study.common import cell
 from tt_jax.study.plan import registered
+from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
-from tt_jax.turn_taking.analysis.verdicts import median_or_nan, spearman_rho
 
 PLAN = Path("docs/results/confirmatory/plan.json")
 TT = ("regular", "chaotic")
@@ -433,7 +433,8 @@ def per_seed_table(result: dict) -> str:
 
 
 def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None = None) -> str:
-    """Per claim, its verdict on the exploratory seeds under the earlier rule (`earlier`: evidence.json), under
+    """Per claim, the word the earlier rule gave it on the exploratory seeds (`earlier`: the frozen
+    docs/results/evidence/earlier_rule.json, never recomputed), its verdict under
     the plan's rule on the same seeds (`exploratory`: their results.json, where measured) and on the
     confirmatory seeds; "same word" compares the confirmatory verdict with the earlier one."""
     def said(result, name):

@@ -137,7 +137,7 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
 
 
 
-# --- issue 19: what the verdicts need beyond measure_seed's rows --------------------------------------------
+# --- issue 19: what the claims need beyond measure_seed's rows ----------------------------------------------
 
 ROUNDING_EPSILON = 1e-6  # radians added to a start heading: a last-bit-sized change (float32 spacing at pi/2: 1.2e-7)
 ROUNDING_DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1))  # +-epsilon on A's start heading, then on B's

@@ -1,5 +1,6 @@
-"""The seed-level statistics and the verdict rule (tt_jax.turn_taking.analysis.verdicts, claims), and the hand-written
-statistics of tt_jax.study.stats and evidence checked against scipy's."""
+"""The seed-level statistics of the claims table (tt_jax.turn_taking.analysis.claims, tt_jax.study.stats), and the
+hand-written statistics of tt_jax.study.stats and evidence checked against scipy's. The verdict words are
+tt_jax.study.decision's alone (tests/test_decision.py)."""
 
 import math
 
@@ -8,32 +9,7 @@ import pytest
 from scipy import stats as sps
 
 from tt_jax.study import stats
-from tt_jax.turn_taking.analysis import claims, evidence, verdicts
-
-
-def test_across_seeds_counts_the_paper_side_and_gives_scipys_binomial_p():
-    effects = {0: 0.3, 1: 0.1, 2: -0.2, 3: 0.0, 4: float("nan"), 5: 0.4, 6: 0.2, 7: None}
-    out = verdicts.across_seeds(effects, direction=1)
-    assert (out["k"], out["n"], out["seeds"]) == (4, 6, 8)  # 0.0 counts against; nan and None are undefined
-    assert out["sign_test_p"] == pytest.approx(sps.binomtest(4, 6, 0.5, alternative="greater").pvalue)
-    below = verdicts.across_seeds(effects, direction=-1)
-    assert below["k"] == 1
-    assert verdicts.across_seeds({0: 0.6, 1: 0.4}, 1, null=0.5)["k"] == 1
-
-
-@pytest.mark.parametrize("k, n, seeds, kind, word", [
-    (7, 8, 8, "effect", "reproduced"),      # p = 0.035
-    (6, 8, 8, "effect", "partly"),          # 6 of 8 but p = 0.145
-    (6, 6, 8, "effect", "reproduced"),      # 6 of the 6 defined: p = 0.016
-    (5, 6, 8, "effect", "partly"),          # fewer than 6 seeds
-    (5, 5, 8, "effect", "partly"),          # all defined seeds, p = 0.031, but 5 of 8
-    (4, 8, 8, "effect", "not reproduced"),  # half
-    (2, 2, 8, "effect", "not tested"),      # defined on 2 seeds only
-    (6, 0, 8, "occurs", "reproduced"), (3, 0, 8, "occurs", "partly"), (1, 0, 8, "occurs", "not reproduced"),
-])
-def test_the_verdict_rule(k, n, seeds, kind, word):
-    p = sps.binomtest(k, n, 0.5, alternative="greater").pvalue if n else float("nan")
-    assert verdicts.verdict(k, n, seeds, p, kind) == word
+from tt_jax.turn_taking.analysis import claims, evidence
 
 
 def test_the_label_effect_holds_the_generation_fixed():
@@ -48,41 +24,41 @@ def test_the_label_effect_holds_the_generation_fixed():
     naive = (np.mean([r["y"] for r in rows if r["label_majority"] == "chaotic"])
              - np.mean([r["y"] for r in rows if r["label_majority"] == "regular"]))
     assert naive > 1.0
-    assert verdicts.label_effect(rows, lambda r: r["y"]) == pytest.approx(0.3, abs=1e-9)
+    assert claims.label_effect(rows, lambda r: r["y"]) == pytest.approx(0.3, abs=1e-9)
     no_regular = [dict(r, label_majority="chaotic") for r in rows]
-    assert math.isnan(verdicts.label_effect(no_regular, lambda r: r["y"]))
+    assert math.isnan(claims.label_effect(no_regular, lambda r: r["y"]))
 
 
 def test_order_auc_and_the_block_bootstrap():
     rows = [dict(generation=g, label_majority="regular" if g < 2000 else "chaotic") for g in range(0, 10000, 100)]
-    assert verdicts.order_auc(rows) == pytest.approx(0.5)
-    assert verdicts.order_auc([dict(r, label_majority="chaotic") for r in rows]) != verdicts.order_auc(rows)
-    assert math.isnan(verdicts.order_auc([dict(r, label_majority="chaotic") for r in rows]))
+    assert claims.order_auc(rows) == pytest.approx(0.5)
+    assert claims.order_auc([dict(r, label_majority="chaotic") for r in rows]) != claims.order_auc(rows)
+    assert math.isnan(claims.order_auc([dict(r, label_majority="chaotic") for r in rows]))
     # blocks of one lineage: a statistic constant within blocks but varying between them
     values = [dict(generation=g, v=float(g // 1000 % 2)) for g in range(0, 10000, 100)]
-    low, high = verdicts.block_bootstrap(values, lambda rs: np.mean([r["v"] for r in rs]), block=10)
+    low, high = stats.block_bootstrap(values, lambda rs: np.mean([r["v"] for r in rs]), block=10)
     assert low < 0.5 < high and high - low > 0.4  # resampling single rows would give about 0.2
     flat = [dict(generation=g, v=1.0) for g in range(0, 1000, 100)]
-    assert verdicts.block_bootstrap(flat, lambda rs: np.mean([r["v"] for r in rs])) == [1.0, 1.0]
+    assert stats.block_bootstrap(flat, lambda rs: np.mean([r["v"] for r in rs])) == [1.0, 1.0]
 
 
-def test_fisher_and_run_level_tests_are_scipys():
-    out = verdicts.fisher_exact(30, 100, 2, 30)
+def test_fisher_is_scipys():
+    out = stats.fisher_exact(30, 100, 2, 30)
     ref = sps.fisher_exact([[30, 70], [2, 28]], alternative="greater")
     assert out["p"] == pytest.approx(ref.pvalue) and out["odds_ratio"] == pytest.approx(ref.statistic)
-    low, high = [1.0, 1.2, 0.8, 1.1], [2.0, 2.5, 1.9, 3.0, 2.2]
-    out = verdicts.run_level_mann_whitney(low, high)
-    assert out["p"] == pytest.approx(sps.mannwhitneyu(low, high, alternative="less").pvalue)
-    assert out["k"] == 4 and out["auc"] == 0.0
 
 
-def test_claim_rows_carry_per_seed_effects_k_of_n_and_the_verdict():
+def test_claim_rows_carry_per_seed_effects_and_the_decision_rules_sign_test_but_no_word():
     seeds = {s: [dict(generation=g, label_majority="regular" if g < 500 else "chaotic") for g in range(0, 2000, 100)]
              for s in range(8)}
     seeds[7] = [dict(r, label_majority="chaotic") for r in seeds[7]]  # no regular pair: undefined
-    row = verdicts.claim("order", "4.1", "paper", "measure", seeds, verdicts.order_auc)
-    assert row["k"] == 7 and row["n"] == 7 and row["verdict"] == "reproduced"
+    row = claims.claim("order", "4.1", "paper", "measure", seeds, claims.order_auc)
+    assert (row["k"], row["n"], row["seeds"], row["undefined"]) == (7, 7, 8, [7])
+    assert row["p"] == pytest.approx(sps.binomtest(7, 7, 0.5, alternative="two-sided").pvalue)
+    assert "verdict" not in row
     assert row["per_seed"][7]["ci95"] is None and row["per_seed"][0]["ci95"] is not None
+    table = claims.markdown_table([row, claims.not_tested("x", "4.1", "paper", "why")])
+    assert "verdict" not in table and table.splitlines()[2].endswith("| 7 of 7 | 0.016 |")
 
 
 def test_rounding_counts_and_majority():
@@ -155,7 +131,7 @@ def test_spearman_and_sign_test_are_scipys():
     ref = sps.spearmanr(x, y).pvalue
     assert 0.15 < ref < 0.35
     assert evidence.spearman(x, y, permutations=4000)["p"] == pytest.approx(ref, abs=0.03)  # permutation vs t
-    assert verdicts.spearman_rho(x, y) == pytest.approx(sps.spearmanr(x, y).statistic)
+    assert stats.spearman_rho(x, y) == pytest.approx(sps.spearmanr(x, y).statistic)
     for k, n in ((8, 8), (6, 8), (3, 7), (0, 5)):
         assert evidence._sign_test(k, n) == pytest.approx(sps.binomtest(k, n, 0.5).pvalue, rel=1e-9)
 
@@ -225,6 +201,6 @@ def test_the_block_bootstrap_of_independent_rows_is_scipys_95_percent_interval()
     rng = np.random.default_rng(5)
     v = rng.normal(size=200)
     rows = [dict(generation=i, v=x) for i, x in enumerate(v)]
-    ours = verdicts.block_bootstrap(rows, lambda rs: np.mean([r["v"] for r in rs]), block=1, resamples=4000)
+    ours = stats.block_bootstrap(rows, lambda rs: np.mean([r["v"] for r in rs]), block=1, resamples=4000)
     ref = sps.bootstrap((v,), np.mean, method="percentile", n_resamples=4000, random_state=0).confidence_interval
     assert ours == pytest.approx([ref.low, ref.high], abs=0.008)  # a 90 % interval would be 0.02 inside
