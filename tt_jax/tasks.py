@@ -19,6 +19,15 @@ TURN_TAKING = TASKS["turn_taking"]  # also the task of a config that names none
 PERCEPTUAL_CROSSING = TASKS["perceptual_crossing"]
 
 
+def register(task: Task) -> Task:
+    """Add a model's task from outside tt_jax to the registry (a study's own model, a test's toy): its configs
+    then load, evolve, resume and export as the built-in ones do. A built-in model is a line of TASKS instead."""
+    if task.name in TASKS and TASKS[task.name] is not task:
+        raise ValueError(f"a task named {task.name!r} is registered already")  # a programming error
+    TASKS[task.name] = task
+    return task
+
+
 def of(config) -> Task:
     """The task a config belongs to."""
     for task in TASKS.values():
