@@ -23,7 +23,8 @@ def machine() -> dict:
     from tt_jax.run.archive import computed_on  # platform, device kind, jax: what run.json records too
 
     return dict(cpu=cpu or platform.processor(), cores=os.cpu_count(), **computed_on(),
-                devices=[str(d) for d in jax.devices()], python=platform.python_version())
+                devices=[str(d) for d in jax.devices()], python=platform.python_version(),
+                load_average_1min=os.getloadavg()[0])  # what else ran: the machine's speed follows it
 
 
 def timed(fn, repeats: int) -> dict:
@@ -48,11 +49,15 @@ def time_generations(config, seeds: int, repeats: int) -> dict:
 
     import tt_jax
 
-    # A --baseline revision may predate the layers as folders (issue 13). Decided by the files of the tt_jax
-    # that was imported, not by trying imports: the editable install's finder would supply this tree's modules.
-    if (Path(tt_jax.__file__).parent / "batch").is_dir():
+    # A --baseline revision may predate the folder per model, or the layers as folders. Decided by the files of
+    # the tt_jax that was imported, not by trying imports: the editable install's finder would supply this tree's.
+    package = Path(tt_jax.__file__).parent
+    if (package / "turn_taking").is_dir():
         from tt_jax.run.evaluator import Evaluator
         from tt_jax.turn_taking.model import network
+    elif (package / "batch").is_dir():
+        from tt_jax.batch.evaluate import Evaluator
+        from tt_jax.model import network
     else:
         from tt_jax import network
         from tt_jax.evaluate import Evaluator

@@ -33,10 +33,14 @@ def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
     """In this process: time the evaluation of the tt_jax found first on sys.path (this tree's or a baseline's)."""
     import resource
 
-    import tt_jax  # noqa: F401  (before any JAX computation: picks the number of CPU devices)
+    import tt_jax  # (before any JAX computation: picks the number of CPU devices)
 
     import jax
-    from tt_jax.turn_taking.config import Config
+
+    if (Path(tt_jax.__file__).parent / "turn_taking").is_dir():  # a baseline may predate the folder per model
+        from tt_jax.turn_taking.config import Config
+    else:
+        from tt_jax.config import Config
 
     sys.path.insert(0, str(Path(__file__).parent))
     from common import time_generations

@@ -3,6 +3,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -108,6 +109,9 @@ def browser():
     the whole session, shared by every page test (playwright's sync API runs one at a time in a process)."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extras")
     if not CHROMIUM.exists() and shutil.which("apt-get") and os.geteuid() == 0:
+        # said where the run's output shows it (the warnings summary), not only in README.md
+        warnings.warn("the report's browser tests are installing Debian's chromium system-wide with apt-get "
+                      "(the tests run as root and /usr/bin/chromium is missing)", stacklevel=1)
         install = ["apt-get", "install", "-y", "-q", "chromium"]
         if subprocess.run(install, capture_output=True).returncode != 0:  # no package lists yet on a fresh machine
             subprocess.run(["apt-get", "update", "-q"], capture_output=True)
