@@ -47,7 +47,7 @@ for _name, _study in STUDIES.items():
         input:
             measured=[ancient(f) for s in seed_list(_study["seeds"]) for f in measured(_name, s)],
             exports=[ancient(exported(_name, s)) for s in seed_list(_study["seeds"])],
-            # the earlier rule's evidence.json is made by another rule too; the exploratory set's results.json by
+            # the earlier rule's words are frozen (earlier_rule.json); the exploratory set's results.json is made by
             # decide_exploratory: not ancient, so that forcing that rule also decides this set again
             compared=_compared,
             plan=ancient(repo_file(_plan["file"])),
