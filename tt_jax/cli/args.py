@@ -15,7 +15,20 @@ from tt_jax.run.archive import ArchiveError
 from tt_jax.run.evolve import EvolutionError
 
 
+class _Lines(argparse.HelpFormatter):
+    """argparse's formatter, wrapping each line of a text apart, so that the epilog keeps its lines."""
+
+    def _fill_text(self, text, width, indent):
+        return "\n".join(super(_Lines, self)._fill_text(line, width, indent) for line in text.splitlines())
+
+
 class Parser(argparse.ArgumentParser):
+    """Every command's parser. `writes` (what the command writes, and where) and `takes` (how long, per unit, as
+    measured on the project's 2-core CPU machine) end its --help, so that a user knows both before starting."""
+
+    def __init__(self, *args, writes: str, takes: str, **kwargs):
+        super().__init__(*args, epilog=f"writes: {writes}\ntakes: {takes}", formatter_class=_Lines, **kwargs)
+
     def error(self, message):  # one line and exit code 2, as for every other bad input
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 

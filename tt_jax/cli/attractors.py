@@ -15,7 +15,10 @@ from tt_jax.turn_taking.analysis import attractors, confirmatory
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="attractors.py", description="One pair's attractors (the addendum's measure): a figure of its "
+    p = Parser(prog="attractors.py",
+               writes='OUT/attractors_seed<N>_g<G>.png and OUT/attractors_seed<N>_g<G>.json',
+               takes="about 14 s for one pair on the project's 2-core machine",
+               description="One pair's attractors (the addendum's measure): a figure of its "
                "noise-free trails on each chase class and of a noisy game's class over time.")
     p.add_argument("run", type=Path, help="a run folder or export")
     p.add_argument("--generation", type=int, required=True, help="the generation whose best pair is drawn")

@@ -12,7 +12,12 @@ from tt_jax.turn_taking.analysis.calibration import load_sweep, markdown_table, 
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="calibrate.py", description="Evolve each variant of a sweep file on a few seeds and score "
+    p = Parser(prog="calibrate.py",
+               writes=("OUT/VARIANT/seed<N>/ (a run folder per variant and seed) and OUT/calibration.json (each "
+                       "variant's scores; kept and added to by later calls)"),
+               takes=("the variants' evolutions: about 0.1 s a seed-generation at the paper's settings, less with the "
+                      "seeds of a variant in one program; then seconds to score"),
+               description="Evolve each variant of a sweep file on a few seeds and score "
                "the final best pairs by turn performance, role switches and turn share.")
     p.add_argument("sweep", type=Path, help="sweep file: {\"base\": {...}, \"variants\": {name: {...}}}")
     p.add_argument("--seeds", type=seed_list, default=[0, 1, 2, 3], help="seeds of every variant (default 0-3)")
@@ -59,7 +64,13 @@ def windows_main(argv=None) -> int:
     from tt_jax.study import common
     from tt_jax.turn_taking.analysis import calibration
 
-    p = Parser(prog="sweep_windows.py", description="Score every run of a calibration sweep's folder by windows of "
+    p = Parser(prog="sweep_windows.py",
+
+               writes="OUT/sweep_windows.json (every run's windows and each variant's summary) and OUT/front.png",
+               takes=("about a minute a run of 10,000 generations (it replays the best pair of every --every-th "
+                      "generation, 1,000 games of 1,000 steps, as many as the confirmatory measure's dense replays); "
+                      "seconds with --rescore"),
+               description="Score every run of a calibration sweep's folder by windows of "
                "generations: turn-taking, both agents beating persistence, and both, of the sampled best pairs; "
                "with the trade-off front of the last 2,000 generations.")
     p.add_argument("sweep_out", type=Path, help="the sweep's --out folder (VARIANT/seed<N> run folders)")

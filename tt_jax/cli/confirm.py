@@ -22,7 +22,15 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGE
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="confirm.py", description="The confirmatory study (docs/preregistration.md): measure each "
+    p = Parser(prog="confirm.py",
+               writes=("OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
+                       "same plan), OUT/results.json, OUT/table.md and OUT/per_seed.md (and OUT/comparison.md with "
+                       "--compare); the runs must be the whole --set: confirmatory is seeds 8-31, exploratory seeds "
+                       "0-7 (the plan's sets), each of 10,000 generations"),
+               takes=("2-3 minutes a seed (seed 8: 77 s under the plan and 29 s under the addendum; seed 9, with 513 "
+                      "matched pairs: 142 s and 19 s, on the project's 2-core machine); 15-20 s to decide a set whose "
+                      "seeds are all measured"),
+               description="The confirmatory study (docs/preregistration.md): measure each "
                "seed's export by the registered plan and decide every claim by its one rule.")
     p.add_argument("runs", type=Path, nargs="+", help="exports (or run folders), one per seed of the set")
     p.add_argument("--set", choices=("confirmatory", "exploratory"), required=True,

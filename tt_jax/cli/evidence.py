@@ -14,7 +14,7 @@ from pathlib import Path
 
 from tt_jax.cli.args import add_progress, guarded, non_negative_float, options_record, Parser, positive_int, progress
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common
 from tt_jax.turn_taking.analysis import claims, evidence
 
@@ -30,7 +30,13 @@ def default_generations(run) -> str:
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="evidence.py", description="Measure the paper's section-4 claims on the best pair of every "
+    p = Parser(prog="evidence.py",
+               writes=("OUT/seed<N>.json per run (its sampled pairs' numbers; reused by a later call with the same "
+                       "options), OUT/evidence.json (the claims: each seed's effect and the sign test), OUT/claims.md,"
+                       " OUT/labels.png, OUT/prediction.png, OUT/virtual_regular.png and OUT/virtual_chaotic.png"),
+               takes=("1-2 minutes a run of 10,000 generations (100 sampled pairs; 31-101 s on the 8 exploratory seeds"
+                      " on the project's 2-core machine); about a minute in all when every per-seed file is reused"),
+               description="Measure the paper's section-4 claims on the best pair of every "
                "sampled generation of each run and pool them over the runs with statistics.")
     p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
@@ -96,7 +102,7 @@ def main(argv=None) -> int:
                 numbers = common.to_jsonable(dict(run=str(path), options=seed_options, perturbations=perturbed,
                                                   supplement=extra))
                 lines = ",\n".join(json.dumps(common.to_jsonable(r)) for r in rows)
-                file.write_text(json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")
+                write_atomic(file, json.dumps(numbers)[:-1] + ', "pairs": [\n' + lines + "\n]}\n")
                 print(f"seed {run.seed}: measured {', '.join(done)} of {len(rows)} pairs in "
                       f"{time.perf_counter() - start:.0f} s", flush=True)
             else:
@@ -114,7 +120,7 @@ def main(argv=None) -> int:
                                                                  perturbations))
         common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **primary,
                                                         pair_level=pooled))
-        (args.out / "claims.md").write_text(claims.markdown_table(primary["claims"]) + "\n")
+        write_atomic(args.out / "claims.md", claims.markdown_table(primary["claims"]) + "\n")
         common.write_figure(args.out, "labels", evidence.plot_labels(measured))
         common.write_figure(args.out, "prediction", evidence.plot_prediction(measured))
         for kind in ("regular", "chaotic"):

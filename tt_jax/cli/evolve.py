@@ -19,7 +19,14 @@ from tt_jax.turn_taking.config import Config
 
 def parser() -> Parser:
     defaults = Config().ga
-    p = Parser(prog="evolve.py", description="Co-evolve two populations of turn-taking agents "
+    p = Parser(prog="evolve.py",
+               writes=("OUT/ (default checkpoints/seed<N>; with --seeds one folder each): run.json, config.json, "
+                       "metrics.jsonl (one line a generation) and steps/ (orbax: every generation's elites and "
+                       "fitness, the resume state every --checkpoint-every generations)"),
+               takes=("about 0.1 s a generation at the paper's settings, end to end (on the project's 2-core machine: "
+                      "500 generations in 50.2 s), so 10,000 generations in about 17 minutes; several seeds in one "
+                      "program (--seeds) cost less per seed"),
+               description="Co-evolve two populations of turn-taking agents "
                "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. configs/pce_cs2.json, "
                "perceptual crossing), and archive every generation's elites.")
     seed = p.add_mutually_exclusive_group()

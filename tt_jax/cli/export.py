@@ -11,7 +11,11 @@ from tt_jax.run.export import is_export, write_export
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="export.py", description="Write a compact export of a run: metrics of every generation, the "
+    p = Parser(prog="export.py",
+               writes=("OUT/: export.json, config.json, metrics.jsonl and the kept generations' genomes (a run's "
+                       "export, small enough to commit; every analysis opens it as it opens the run)"),
+               takes="seconds a run (3.4 s for a 300-generation run on the project's 2-core machine)",
+               description="Write a compact export of a run: metrics of every generation, the "
                "best pair of every --best-every-th generation and all elites of every --elites-every-th (each "
                "with the last).")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")

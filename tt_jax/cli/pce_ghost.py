@@ -59,7 +59,11 @@ def summarize(study, name: str, recorded) -> dict:
 def main(argv=None) -> int:
     from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
 
-    p = Parser(prog="pce_ghost.py", description="The ghost study on the PCE toolkit's published runs: each "
+    p = Parser(prog="pce_ghost.py",
+
+               writes="--out: one JSON of every shift's overlaps and the decision rule's reading",
+               takes="seconds for the published runs or a set of exports (on the project's 2-core machine)",
+               description="The ghost study on the PCE toolkit's published runs: each "
                "pair's live agent started SHIFT units further on, against the live partner and against the "
                "partner's recorded trail (the toolkit's ghost), in float64.")
     p.add_argument("fixtures", type=Path, nargs="?", default=None,

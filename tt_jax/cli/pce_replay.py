@@ -13,7 +13,12 @@ from tt_jax.config import ConfigError
 def main(argv=None) -> int:
     from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
 
-    p = Parser(prog="pce_replay.py", description="Replay the PCE toolkit's published runs (their final "
+    p = Parser(prog="pce_replay.py",
+
+               writes=("--out: one JSON of each published run's recorded and replayed performances and their largest "
+                       "difference"),
+               takes="about 5 s for the three published runs (on the project's 2-core machine)",
+               description="Replay the PCE toolkit's published runs (their final "
                "populations, every pair, every trial) in tt-jax in float64 and compare with the performances the "
                "toolkit recorded.")
     p.add_argument("fixtures", type=Path, nargs="?", default=None,

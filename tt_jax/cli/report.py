@@ -20,7 +20,11 @@ STEPS, NOISE_SEED = 1000, 0  # a turn-taking run's defaults; a perceptual crossi
 
 
 def parser() -> Parser:
-    p = Parser(prog="report.py", description="Write a run's report: one self-contained HTML file (no server, "
+    p = Parser(prog="report.py",
+               writes='RUN/report.html (or --out): one self-contained HTML file',
+               takes=("about 10 s for a 10,000-generation export with the default --generations spread:100 (on the "
+                      "project's 2-core machine)"),
+               description="Write a run's report: one self-contained HTML file (no server, "
                "nothing fetched) with the fitness and (turn) performance curves, every analysis in RUN/analysis, "
                "and a player of the best pair's game of each chosen generation (of a perceptual crossing run: "
                "some of its trials, on the ring).")
