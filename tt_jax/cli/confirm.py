@@ -25,8 +25,8 @@ def main(argv=None) -> int:
     p = Parser(prog="confirm.py",
                writes=("OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
                        "same plan), OUT/results.json, OUT/table.md and OUT/per_seed.md (and OUT/comparison.md with "
-                       "--compare); the runs must be the whole --set: confirmatory is seeds 8-31, exploratory seeds "
-                       "0-7 (the plan's sets), each of 10,000 generations"),
+                       "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
+                       "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"),
                takes=("2-3 minutes a seed (seed 8: 77 s under the plan and 29 s under the addendum; seed 9, with 513 "
                       "matched pairs: 142 s and 19 s, on the project's 2-core machine); 15-20 s to decide a set whose "
                       "seeds are all measured"),
