@@ -96,7 +96,7 @@ def test_non_finite_fitness_stops_the_run_without_archiving_it(process, tmp_path
 
     from tt_jax.cli.evolve import main
     from tt_jax.run import distributed
-    from tt_jax.turn_taking.batch import evaluate
+    from tt_jax.run import evaluator as evaluate
 
     if process == "non-writer":
         monkeypatch.setattr(distributed, "is_writer", lambda: False)
