@@ -403,7 +403,8 @@ def _runs_parser(prog: str, description: str, writes: str, takes: str) -> Parser
 def diversity_main(argv=None) -> int:
     p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
                      "structures (ga.structure), on one common scale.", "diversity.json and diversity.png",
-                     "about 7 s for two runs at the default --generations spread:20 (on the project's 2-core machine), a few seconds more a run")
+                     "about 7 s for two runs at the default --generations spread:20 (on the project's 2-core "
+                     "machine)")
     p.add_argument("--generations", default="spread:20",
                    help="generations of each run whose best pairs are described; the last must hold the elites, "
                         "whose genotypic diversity is reported (default spread:20)")
@@ -483,7 +484,7 @@ def structures_main(argv=None) -> int:
 def targets_main(argv=None) -> int:
     p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz",
-                     "about 7 s for two runs (on the project's 2-core machine), a second or so more a run")
+                     "about 7 s for two runs (on the project's 2-core machine)")
     p.add_argument("--generation", type=non_negative_int, default=None,
                    help="generation to measure (default each run's last)")
     p.add_argument("--export", default="spread:8",

@@ -67,9 +67,9 @@ def windows_main(argv=None) -> int:
     p = Parser(prog="sweep_windows.py",
 
                writes="OUT/sweep_windows.json (every run's windows and each variant's summary) and OUT/front.png",
-               takes=("about a minute a run of 10,000 generations (it replays the best pair of every --every-th "
-                      "generation, 1,000 games of 1,000 steps, as many as the confirmatory measure's dense replays); "
-                      "seconds with --rescore"),
+               takes=("about a minute a run of 10,000 generations, estimated, not measured (it replays the best "
+                      "pair of every --every-th generation, 1,000 games of 1,000 steps, as many as the confirmatory "
+                      "measure's dense replays); seconds with --rescore"),
                description="Score every run of a calibration sweep's folder by windows of "
                "generations: turn-taking, both agents beating persistence, and both, of the sampled best pairs; "
                "with the trade-off front of the last 2,000 generations.")
