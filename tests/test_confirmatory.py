@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from tt_jax.config import ConfigError
-from tt_jax.study.plan import ADDENDUM, load_addendum, sha256
+from tt_jax.study.plan import sha256
 from tt_jax.turn_taking.analysis import confirmatory
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
@@ -51,22 +51,22 @@ def test_a_plan_changed_after_registration_is_refused(tmp_path):
 
 def test_the_committed_addendum_is_registered_for_the_plan_and_refused_on_change(tmp_path):
     plan = confirmatory.load_plan()
-    addendum = load_addendum(ADDENDUM, plan)
+    addendum = confirmatory.load_addendum(confirmatory.ADDENDUM, plan)
     assert addendum["claim"]["name"] == "three_attractors" and addendum["claim"]["family"] not in plan["families"]
-    path = register(json.loads(ADDENDUM.read_text()), tmp_path / "a", "addendum")
-    load_addendum(path, plan)
+    path = register(json.loads(confirmatory.ADDENDUM.read_text()), tmp_path / "a", "addendum")
+    confirmatory.load_addendum(path, plan)
     changed = json.loads(path.read_text())
     changed["measure"]["steps"] = 3000
     path.write_text(json.dumps(changed, indent=1))
     with pytest.raises(ConfigError, match="not the registered addendum"):
-        load_addendum(path, plan)
+        confirmatory.load_addendum(path, plan)
     other = register({**changed, "plan_sha256": "0" * 64}, tmp_path / "b", "addendum")
     with pytest.raises(ConfigError, match="adds to the plan 000000000000"):
-        load_addendum(other, plan)
+        confirmatory.load_addendum(other, plan)
     tested = register({**changed, "claim": {**changed["claim"], "name": "turn_taking_evolves"}}, tmp_path / "c",
                       "addendum")
     with pytest.raises(ConfigError, match="no untested claim 'turn_taking_evolves'"):
-        load_addendum(tested, plan)
+        confirmatory.load_addendum(tested, plan)
 
 
 def test_the_addendums_row_is_decided_in_its_own_family():
@@ -74,7 +74,7 @@ def test_the_addendums_row_is_decided_in_its_own_family():
     with m = 1, every other row's family and m unchanged; the existence reading counts pairs and seeds."""
     plan = small_plan()
     plan["sha256"] = "x"
-    addendum = dict(json.loads(ADDENDUM.read_text()), sha256="y")
+    addendum = dict(json.loads(confirmatory.ADDENDUM.read_text()), sha256="y")
     seeds = {s: constructed_seed() for s in range(10)}
 
     def pairs(n_three):
@@ -246,7 +246,7 @@ def tiny_plan(tmp_path) -> Path:
 
 
 def tiny_addendum(plan: Path) -> Path:
-    addendum = json.loads(ADDENDUM.read_text())
+    addendum = json.loads(confirmatory.ADDENDUM.read_text())
     addendum["plan_sha256"] = sha256(plan)
     addendum["measure"].update(headings=[0.0, 3.14], distances=[100.0], steps=60, transient=30, orbit_games=1,
                                orbit_max_period=10, noisy_repeats=1, noisy_steps=100, noisy_window=50)

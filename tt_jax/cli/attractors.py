@@ -10,7 +10,6 @@ from pathlib import Path
 from tt_jax.cli.args import guarded, Parser
 from tt_jax.run.archive import open_run
 from tt_jax.study import common
-from tt_jax.study.plan import ADDENDUM, load_addendum
 from tt_jax.turn_taking.analysis import attractors, confirmatory
 
 
@@ -23,13 +22,13 @@ def main(argv=None) -> int:
     p.add_argument("run", type=Path, help="a run folder or export")
     p.add_argument("--generation", type=int, required=True, help="the generation whose best pair is drawn")
     p.add_argument("--out", type=Path, required=True, help="folder of the PNG and JSON")
-    p.add_argument("--addendum", type=Path, default=ADDENDUM,
-                   help=f"the registered addendum whose measure is drawn (default {ADDENDUM})")
+    p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
+                   help=f"the registered addendum whose measure is drawn (default {confirmatory.ADDENDUM})")
     p.add_argument("--plan", type=Path, default=confirmatory.PLAN, help=f"its plan (default {confirmatory.PLAN})")
     args = p.parse_args(argv)
 
     def body() -> int:
-        addendum = load_addendum(args.addendum, confirmatory.load_plan(args.plan))
+        addendum = confirmatory.load_addendum(args.addendum, confirmatory.load_plan(args.plan))
         run = open_run(args.run)
         a, b = run.best_pair(args.generation)
         fig, numbers = attractors.pair_figure(a, b, run.config, addendum["measure"], run.seed,

@@ -16,7 +16,6 @@ from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common
-from tt_jax.study.plan import ADDENDUM, load_addendum
 from tt_jax.turn_taking.analysis import attractors, confirmatory
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
 
@@ -38,22 +37,22 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
     p.add_argument("--plan", type=Path, default=confirmatory.PLAN,
                    help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
-    p.add_argument("--addendum", type=Path, default=ADDENDUM,
-                   help=f"the registered addendum to the plan (default {ADDENDUM}, docs/preregistration-"
+    p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
+                   help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"
                         "addendum.md; its SHA-256 must match addendum.sha256 beside it): three attractors")
     add_progress(p)
     p.add_argument("--measure-only", action="store_true",
                    help="measure the seeds (DIR/seed<N>.json) without the across-seed analysis")
     p.add_argument("--compare", type=Path, metavar="EARLIER_JSON",
-                   help="also write DIR/comparison.md: each claim's verdict beside the words the earlier rule gave it on "
-                        "the exploratory seeds (frozen: docs/results/evidence/earlier_rule.json)")
+                   help="also write DIR/comparison.md: each claim's verdict beside the words the earlier rule gave "
+                        "it on the exploratory seeds (frozen: docs/results/evidence/earlier_rule.json)")
     p.add_argument("--compare-exploratory", type=Path, metavar="RESULTS_JSON",
                    help="with --compare: also the exploratory set's verdicts under the plan (its results.json)")
     args = p.parse_args(argv)
 
     def body() -> int:
         plan = confirmatory.load_plan(args.plan)
-        addendum = load_addendum(args.addendum, plan)
+        addendum = confirmatory.load_addendum(args.addendum, plan)
         runs = [open_run(r) for r in args.runs]
         seeds = [r.seed for r in runs]
         wanted = plan["seeds"][args.set]
@@ -71,7 +70,8 @@ def main(argv=None) -> int:
                 raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
                                    f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
         if args.compare_exploratory and not args.compare:
-            raise ConfigError("--compare-exploratory goes with --compare EARLIER_JSON (the earlier rule's words, docs/results/evidence/earlier_rule.json)")
+            raise ConfigError("--compare-exploratory goes with --compare EARLIER_JSON (the earlier rule's words, "
+                              "docs/results/evidence/earlier_rule.json)")
         compared = []
         for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
             if file is None:

@@ -1,7 +1,7 @@
 """A registered plan: a JSON file whose SHA-256 was committed beside it (`.sha256`) before any result it
 decides. `registered` refuses a file whose hash differs, with one line saying how to restore or register it;
-`load_addendum` adds an addendum to a plan (docs/preregistration-addendum.md). A model's study checks its
-plan's claims against its own code on top of these (e.g. `tt_jax.turn_taking.analysis.confirmatory.load_plan`).
+`load_addendum` adds an addendum to a plan (docs/preregistration-addendum.md). A model's study names its files
+and checks its plan's claims against its own code on top of these (`tt_jax.turn_taking.analysis.confirmatory`).
 """
 
 from __future__ import annotations
@@ -11,9 +11,6 @@ import json
 from pathlib import Path
 
 from tt_jax.config import ConfigError
-
-ADDENDUM = Path("docs/results/confirmatory/addendum.json")
-
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
@@ -26,12 +23,12 @@ def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
     if not path.is_file():
         raise ConfigError(f"no {what} at {path}; pass --{what} PATH (the registered one is "
                           f"{default})")
-    registered = path.with_suffix(".sha256")
-    if not registered.is_file():
+    hash_file = path.with_suffix(".sha256")
+    if not hash_file.is_file():
         article = "an" if what[0] in "aeiou" else "a"
-        raise ConfigError(f"{path} has no registered hash beside it ({registered}); {article} {what} is registered "
+        raise ConfigError(f"{path} has no registered hash beside it ({hash_file}); {article} {what} is registered "
                           f"by committing its SHA-256 there before any confirmatory result")
-    want, have = registered.read_text().split()[0], sha256(path)
+    want, have = hash_file.read_text().split()[0], sha256(path)
     if want != have:
         raise ConfigError(f"{path} is not the registered {what} (SHA-256 {have[:12]}..., registered {want[:12]}...); "
                           f"restore it with git, or record the change under 'Deviations from the plan' and register "
@@ -42,10 +39,10 @@ def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
         raise ConfigError(f"{path} is not a JSON {what}: {err}") from None
 
 
-def load_addendum(path: Path, plan: dict) -> dict:
+def load_addendum(path: Path, plan: dict, default: Path) -> dict:
     """An addendum to `plan` (docs/preregistration-addendum.md), after checking it is the registered one, that it
-    adds to this plan, and that its claim is one the plan left untested."""
-    addendum, have = registered(path, "addendum", ADDENDUM)
+    adds to this plan, and that its claim is one the plan left untested; `default`: the study's registered one."""
+    addendum, have = registered(path, "addendum", default)
     if addendum.get("plan_sha256") != plan["sha256"]:
         raise ConfigError(f"{path} adds to the plan {str(addendum.get('plan_sha256'))[:12]}..., not to "
                           f"{plan['sha256'][:12]}...; pass the plan it was registered for")

@@ -17,12 +17,13 @@ from scipy import stats as sps
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, windows
 from tt_jax.study.common import cell
-from tt_jax.study.plan import registered
+from tt_jax.study import plan as registry
 from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
 
 PLAN = Path("docs/results/confirmatory/plan.json")
+ADDENDUM = Path("docs/results/confirmatory/addendum.json")
 TT = ("regular", "chaotic")
 
 
@@ -30,17 +31,23 @@ TT = ("regular", "chaotic")
 
 def load_plan(path: Path = PLAN) -> dict:
     """The plan, after checking it is the registered one (module docstring)."""
-    plan, have = registered(path, "plan", PLAN)
+    plan, have = registry.registered(path, "plan", PLAN)
     names = [c["name"] for c in plan["claims"] if c["kind"] != "not tested"]
     if sorted(names) != sorted(CLAIMS):
-        raise ConfigError(f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the plan "
-                          f"{sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}")
+        raise ConfigError(f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the "
+                          f"plan {sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}")
     lab = plan["labels"]
     if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
         raise ConfigError(f"{path}: the labels' min_switches and max_share ({lab['min_switches']}, {lab['max_share']}) "
-                          f"differ from tt_jax.turn_taking.analysis.targets ({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
+                          f"differ from tt_jax.turn_taking.analysis.targets ({targets.MIN_SWITCHES}, "
+                          f"{targets.MAX_SHARE})")
     plan["sha256"] = have
     return plan
+
+
+def load_addendum(path: Path, plan: dict) -> dict:
+    """An addendum to the plan, checked as `tt_jax.study.plan.load_addendum` checks one."""
+    return registry.load_addendum(path, plan, ADDENDUM)
 
 
 def addendum_effect(measured: dict) -> dict:
