@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.cli.args import add_progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record, Parser, positive_int, progress
+from tt_jax.cli.args import (add_progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record,
+                             Parser, positive_int, progress)
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common
@@ -219,8 +220,8 @@ def _add_noise_options(p):
                    help="mean role switches that count as turn-taking (default 6, as the targets)")
 
 
-# measured with each analysis's defaults on a committed export (docs/runs/seed0), on the project's 2-core machine; most of a short call is
-# start-up and compiling
+# measured with each analysis's defaults on a committed export (docs/runs/seed0), on the project's 2-core machine;
+# most of a short call is start-up and compiling
 TAKES = {
     "trails": "about 5 s for the default one generation, 10 s for 21 generations",
     "noise": "about 6 s for the default one generation (16 levels x 16 repeats)",
@@ -430,8 +431,8 @@ def structures_main(argv=None) -> int:
                      "genotypic diversity within and between populations, behavioural diversity and switch rates, "
                      "and turn-taking with the own lineage's relatives against other lineages.",
                      "structures.json, structures.png and structures.md",
-                     "about 2 s a run of 10,000 generations (54 s for the 24 runs of docs/results/structures, on the project's 2-core machine); "
-                     "seconds with --rescore")
+                     "about 2 s a run of 10,000 generations (54 s for the 24 runs of docs/results/structures, on "
+                     "the project's 2-core machine); seconds with --rescore")
     p.add_argument("--generations", default="step:100",
                    help="generations whose elites and best pairs are measured, each holding the elites (default "
                         "step:100: every 100th, as an export keeps them)")

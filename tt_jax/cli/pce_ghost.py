@@ -1,6 +1,6 @@
 """`scripts/pce_ghost.py [FIXTURE_DIR]` or `scripts/pce_ghost.py --runs RUN...`: the ghost study
-(`tt_jax.pce.analysis.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE runs
-(one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
+(`tt_jax.pce.analysis.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE
+runs (one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
 partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
 the n runs whose best pair evolved crossing (`crossing_floor`) that overlap their live partner more than the
 ghost, the sign test and the verdict word (the confirmatory study's rule, tt_jax.study.decision).

@@ -28,8 +28,8 @@ from tt_jax.run import export
 from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-exported: importable from here)
     FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics, write_atomic)
 
-# What a generation computes, beyond the config: 2 is the counter-based sensor noise (tt_jax/turn_taking/model/noise.py) and the
-# elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
+# What a generation computes, beyond the config: 2 is the counter-based sensor noise
+# (tt_jax/turn_taking/model/noise.py) and the elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
 # analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
 ENGINE = 2
 STEPS = "steps"

@@ -1,8 +1,9 @@
 """The host loop of a run: evaluate, let the GA step (`tt_jax.ga.tell`), archive, report and handle signals.
 
-The loop owns only I/O: the GA state and its pure step live in `tt_jax.ga`, the games in `tt_jax.turn_taking.batch`, the
-run folder in `tt_jax.run.archive`, the command line in `tt_jax.cli.evolve`. Progress goes to an optional
-`on_generation(done, total, metrics)` callback (brax's `progress_fn`): the command line passes a tqdm bar.
+The loop owns only I/O: the GA state and its pure step live in `tt_jax.ga`, the games in the config's task (compiled
+by `tt_jax.run.evaluator`), the run folder in `tt_jax.run.archive`, the command line in `tt_jax.cli.evolve`.
+Progress goes to an optional `on_generation(done, total, metrics)` callback (brax's `progress_fn`): the command
+line passes a tqdm bar.
 """
 
 from __future__ import annotations

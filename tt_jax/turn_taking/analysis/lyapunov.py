@@ -12,8 +12,8 @@ Conditional exponents, lambda_{A|B} and lambda_{B|A}. lambda_{A|B} is the larges
 s_A = (A's vehicle, its inputs y_A(t), its context units c_A(t - 1)) under A's step with B's recorded trail as a
 fixed, time-dependent input:
     s_A(t + 1) = F_A(s_A(t), b(t + 1)),    lambda_{A|B} = lim (1/T) sum_t log |dF_A/ds_A(t) u(t)|,  |u(t)| = 1,
-where b(t + 1) is B's vehicle after step t in the noise-free coupled game (`tt_jax.turn_taking.analysis.virtual`'s recorded
-partner). Along that recording A's orbit is its orbit in the coupled game, so lambda_{A|B} differs from the
+where b(t + 1) is B's vehicle after step t in the noise-free coupled game (`tt_jax.turn_taking.analysis.virtual`'s
+recorded partner). Along that recording A's orbit is its orbit in the coupled game, so lambda_{A|B} differs from the
 coupled lambda only in the tangent dynamics: a perturbation of A no longer reaches B and comes back (B's
 response is cut), so it measures how A alone amplifies or damps a perturbation of itself while following B.
 The coupled lambda is never below 0 (moving both agents together changes nothing: a neutral direction); the

@@ -79,7 +79,8 @@ def export_pairs(run, generations, path) -> None:
 
 def load_pairs(path) -> dict:
     """{'generations', 'genomes_a' [G, D], 'genomes_b' [G, D], 'config': Config, 'seed'} from export_pairs'
-    file: replay with tt_jax.turn_taking.model.game.play(d['genomes_a'][i], d['genomes_b'][i], key, d['config'], 1000)."""
+    file: replay with tt_jax.turn_taking.model.game.play(d['genomes_a'][i], d['genomes_b'][i], key, d['config'],
+    1000)."""
     with np.load(path) as f:
         return dict(generations=f["generations"], genomes_a=f["genomes_a"], genomes_b=f["genomes_b"],
                     config=Config.from_json(str(f["config"])), seed=int(f["seed"]))

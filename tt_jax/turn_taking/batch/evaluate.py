@@ -12,7 +12,6 @@ from start to end, so devices never talk, and a game's result does not depend on
 
 from __future__ import annotations
 
-
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -44,8 +43,8 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
         return noise.at_step(keys, t, 2, network.N_INPUT, amplitude)
 
     def play(weights, state, keys, start, end):
-        # Each step draws the next step's noise (tt_jax.turn_taking.model.noise) and carries it: XLA then writes it once, where
-        # drawn inside the step it was fused into, and recomputed by, each of the network's uses of an input.
+        # Each step draws the next step's noise (tt_jax.turn_taking.model.noise) and carries it: XLA then writes it
+        # once, where drawn inside the step it was fused into, and recomputed by, each of the network's uses of an input.
         def one_step(carry, t):
             s, noise_t = carry
             s, record = game.step(weights, s, noise_t, config)

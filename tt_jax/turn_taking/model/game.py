@@ -45,7 +45,8 @@ def start_states(config: Config) -> tuple[vehicle.VehicleState, vehicle.VehicleS
 
 def sensor_noise(key: jax.Array, steps: int, amplitude) -> jax.Array:
     """Uniform noise in (-amplitude, amplitude) for each agent's three input neurons at every step: [steps, 2, 3],
-    counter-based (`tt_jax.turn_taking.model.noise`): a pure function of the game's key, the step, the agent and the input."""
+    counter-based (`tt_jax.turn_taking.model.noise`): a pure function of the game's key, the step, the agent and the
+    input."""
     return noise.sensor_noise(key, steps, 2, network.N_INPUT, amplitude)
 
 
