@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
@@ -22,6 +22,10 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.evidence import main as command
     elif name == "confirm":
         from tt_jax.cli.confirm import main as command
+    elif name == "register":
+        from tt_jax.cli.register import main as command
+    elif name == "study":
+        from tt_jax.cli.study import main as command
     elif name == "attractors":
         from tt_jax.cli.attractors import main as command
     elif name == "report":

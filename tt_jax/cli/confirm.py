@@ -92,11 +92,11 @@ def main(argv=None) -> int:
         shown = not args.no_progress
         for path, run in progress(list(zip(args.runs, runs)), len(runs), "seeds", shown, "seed"):
             stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
-            measured[run.seed] = _measured(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
+            measured[run.seed] = measured_file(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
                                            lambda: measure_seed(run, plan, stages()), run.seed, "the plan",
                                            lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and "
                                                      f"{len(n['matched']['pairs'])} matched pairs")
-            added[run.seed] = _measured(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
+            added[run.seed] = measured_file(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
                                         "addendum_sha256", path,
                                         lambda: attractors.measure_seed(run, plan, addendum["measure"]), run.seed,
                                         "the addendum", lambda n: f"{len(n['pairs'])} base pairs' attractors")
@@ -118,7 +118,7 @@ def main(argv=None) -> int:
     return guarded("confirm.py", body)
 
 
-def _measured(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
+def measured_file(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
     """A seed's numbers: reused from `file` when it was measured under the same plan (or addendum, `sha` under
     `key`) from the same run path, else measured and written atomically."""
     kept = json.loads(file.read_text()) if file.exists() else {}

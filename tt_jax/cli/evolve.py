@@ -14,6 +14,7 @@ from tt_jax.config import ConfigError
 from tt_jax.run import distributed
 from tt_jax.run.evolve import evolve_many
 from tt_jax.run.files import read_config
+from tt_jax.study.plan import registered
 from tt_jax.turn_taking.config import Config
 
 
@@ -46,6 +47,9 @@ def parser() -> Parser:
     p.add_argument("--integrator", choices=("rk4", "exact"), default=None,
                    help="vehicle integrator: the closed form of eqs. (1)-(2) (default) or the paper's RK4 "
                         "(about 13x slower)")
+    p.add_argument("--plan", type=Path, default=None,
+                   help="a study's registered plan (studies/NAME/plan.json, with plan.sha256 beside it): each new run "
+                        "records its SHA-256 in run.json, each resumed run must carry it (docs/studies.md)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     multi = p.add_argument_group("several processes, one run (jax.distributed; see README)")
     multi.add_argument("--coordinator", default=None, metavar="HOST:PORT",
@@ -140,10 +144,13 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--integrator is a setting of the turn-taking vehicles; {args.config} is a "
                               f"{tasks.of(config).name} config: leave --integrator out")
         seeds, outs = run_folders(args)
+        plan = None
+        if args.plan is not None:
+            plan = dict(plan=str(args.plan), plan_sha256=registered(args.plan, "plan", args.plan)[1])
         try:
             results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,
                                   generations=args.generations, checkpoint_every=args.checkpoint_every,
-                                  integrator=args.integrator, on_generation=progress)
+                                  integrator=args.integrator, on_generation=progress, plan=plan)
         finally:
             progress.close()
         where = ", ".join(str(r.path) for r in results)

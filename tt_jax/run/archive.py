@@ -117,11 +117,12 @@ class Writer:
         self._manager = _manager(self.path, read_only=False)
 
     @classmethod
-    def create(cls, path: Path, config: Sections, seed: int, genome_size: int) -> "Writer":
+    def create(cls, path: Path, config: Sections, seed: int, genome_size: int, plan: dict | None = None) -> "Writer":
+        """`plan`: {"plan": path, "plan_sha256": hash} of the registered study plan the run starts under."""
         path.mkdir(parents=True, exist_ok=True)
         write_atomic(path / "config.json", config.to_json() + "\n")
         manifest = dict(format=FORMAT, version=VERSION, engine=ENGINE, seed=seed, genome_size=genome_size,
-                        computed_on=[dict(from_generation=0, **computed_on())])
+                        computed_on=[dict(from_generation=0, **computed_on())], **(plan or {}))
         _write_manifest(path, manifest)
         return cls(path, config, seed)
 

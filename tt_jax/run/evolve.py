@@ -76,7 +76,8 @@ def _model_part(config: Sections) -> dict:
     return data
 
 
-def open_for_writing(out: Path, config: Sections | None, seed: int | None, resume: bool, overrides: dict):
+def open_for_writing(out: Path, config: Sections | None, seed: int | None, resume: bool, overrides: dict,
+                     plan: dict | None = None):
     """Check the request against the folder before touching anything; returns (config, seed).
 
     `overrides` maps config sections to changed fields (from command-line options). Raises ArchiveError or
@@ -97,6 +98,11 @@ def open_for_writing(out: Path, config: Sections | None, seed: int | None, resum
                               "--config or --integrator, or start a new run in another --out")
         if seed is not None and seed != manifest["seed"]:
             raise ArchiveError(f"--seed {seed} differs from the run's seed {manifest['seed']} in {out}")
+        if plan is not None and manifest.get("plan_sha256") != plan["plan_sha256"]:
+            raise ArchiveError(f"--plan: the run in {out} was not started under the plan {plan['plan']} "
+                               f"({plan['plan_sha256'][:12]}...; the run records "
+                               f"{str(manifest.get('plan_sha256'))[:12]}...); a study's runs start after its plan is "
+                               f"registered: start this seed anew in another --out")
         config, seed = requested, int(manifest["seed"])
     else:
         if archive.is_run(out):
@@ -118,9 +124,11 @@ def evolve(out, *, config: Sections | None = None, seed: int | None = None, resu
 
 def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: bool = False,
                 generations: int | None = None, checkpoint_every: int | None = None, integrator: str | None = None,
-                on_generation: OnGeneration | None = None) -> list[EvolutionResult]:
+                on_generation: OnGeneration | None = None, plan: dict | None = None) -> list[EvolutionResult]:
     """Evolve several independent runs (one folder and seed each) in the same compiled calls: their populations
-    are stacked on a leading axis, and each folder ends up as a single-seed run with that seed writes it."""
+    are stacked on a leading axis, and each folder ends up as a single-seed run with that seed writes it.
+    `plan` ({"plan": its path, "plan_sha256": its hash}): the registered plan of the study the runs belong to,
+    recorded in each new run's run.json and required of each resumed one."""
     outs = [Path(o) for o in outs]
     seeds = list(seeds) if seeds is not None else [None] * len(outs)
     if len(set(outs)) != len(outs):
@@ -131,7 +139,7 @@ def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: boo
         overrides["ga"] = run_control
     if integrator is not None:
         overrides["vehicle"] = {"integrator": integrator}
-    opened = [open_for_writing(out, config, seed, resume, overrides) for out, seed in zip(outs, seeds)]
+    opened = [open_for_writing(out, config, seed, resume, overrides, plan) for out, seed in zip(outs, seeds)]
     configs = [c for c, _ in opened]
     if any(c != configs[0] for c in configs[1:]):
         raise ConfigError("runs resumed together must have the same config; resume them one at a time")
@@ -148,7 +156,7 @@ def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: boo
                 writers.append(archive.Writer(out, config, seed))
                 writers[-1].update_config(config)
             else:
-                writers.append(archive.Writer.create(out, config, seed, D))
+                writers.append(archive.Writer.create(out, config, seed, D, plan))
         with jax.enable_x64(task.x64):  # the task's precision for everything the run computes
             return _loop(writers, outs, config, seeds, task, on_generation)
     finally:

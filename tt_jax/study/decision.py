@@ -170,3 +170,54 @@ def summarise_two_groups(group, reference, direction: int = 1, resamples: int = 
     return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1, defined=int(min(len(g), len(r))),
                 undefined=[], p=p, summary=difference, summary_of="difference of medians",
                 interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))], test="two groups")
+
+
+# --- two arms of a study: a per-seed measure compared between independent seed sets -------------------------
+
+EXACT_PERMUTATIONS = 200_000  # relabellings enumerated in full up to this many (C(16, 8) = 12,870)
+
+
+def hodges_lehmann(x, y) -> float:
+    """The Hodges-Lehmann shift of x against y: the median of all differences x_i - y_j."""
+    return float(np.median(np.subtract.outer(np.asarray(x, float), np.asarray(y, float))))
+
+
+def rank_test(x, y, seed: int = 0) -> dict:
+    """The two-sided rank test of two independent samples. Without ties: the exact Mann-Whitney test (scipy).
+    With ties the exact null distribution of U is not the untied one, so the test is the permutation test of the
+    rank sum over midranks (scipy.stats.permutation_test), over every relabelling of the pooled seeds where they
+    are at most EXACT_PERMUTATIONS, else over that many seeded random ones."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    pooled = np.concatenate([x, y])
+    if len(np.unique(pooled)) == len(pooled):
+        return dict(p=float(sps.mannwhitneyu(x, y, alternative="two-sided", method="exact").pvalue),
+                    method="exact Mann-Whitney")
+    ranks = sps.rankdata(pooled)
+    exact = math.comb(len(pooled), len(x)) <= EXACT_PERMUTATIONS
+    result = sps.permutation_test((ranks[:len(x)], ranks[len(x):]), lambda a, b, axis: np.sum(a, axis=axis),
+                                  permutation_type="independent", alternative="two-sided", vectorized=True,
+                                  n_resamples=np.inf if exact else EXACT_PERMUTATIONS, rng=np.random.default_rng(seed))
+    return dict(p=float(min(1.0, result.pvalue)),
+                method="exact permutation of midranks (ties)" if exact else "random permutations of midranks (ties)")
+
+
+def summarise_shift(x: dict, y: dict, direction: int = 1, resamples: int = RESAMPLES, seed: int = 0) -> dict:
+    """A comparison row's numbers before correction, for the per-seed values `x` of arm X and `y` of arm Y
+    ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with a percentile bootstrap
+    interval (seeds resampled within each arm), the two-sided rank test, and for `word` the side the shift is on
+    (k = 1 on the registered `direction`'s side, against = 1 on the other, both 0 at no shift) and the smaller
+    arm's number of defined seeds as the seeds defined. With an arm empty every number is undefined (nan)."""
+    gx, gy = defined(x), defined(y)
+    vx, vy = np.asarray(list(gx.values()), float), np.asarray(list(gy.values()), float)
+    base = dict(ties=0, n=1, defined=int(min(len(vx), len(vy))), defined_x=len(vx), defined_y=len(vy),
+                undefined=sorted(s for s in list(x) + list(y) if s not in gx and s not in gy),
+                summary_of="Hodges-Lehmann shift", test="two groups")
+    if len(vx) == 0 or len(vy) == 0:
+        return dict(base, k=0, against=0, n=0, p=float("nan"), method=None, summary=float("nan"),
+                    interval=[float("nan"), float("nan")])
+    shift = hodges_lehmann(vx, vy)
+    rng = np.random.default_rng(seed)
+    draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
+             for _ in range(resamples)]
+    return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed),
+                summary=shift, interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))])

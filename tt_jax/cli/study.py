@@ -1,0 +1,86 @@
+"""`scripts/study.py studies/NAME`: measure a registered study's seeds and decide its claims (docs/studies.md).
+
+Writes RESULTS/seed<N>.json per seed (kept and reused under the same plan, so a long measurement resumes seed by
+seed), and, unless --measure-only, RESULTS/results.json (every claim: per-seed values, the decision rule's numbers,
+the verdict, the plan's SHA-256), RESULTS/table.md, RESULTS/per_seed.md and RESULTS/forest.png. RESULTS is the
+study's `results` folder (study.yaml)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from tt_jax.cli.args import add_progress, guarded, Parser, progress, seed_list
+from tt_jax.cli.confirm import measured_file
+from tt_jax.config import ConfigError
+from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.study import common, design, forest
+from tt_jax.turn_taking.analysis import study as tt_study
+from tt_jax.turn_taking.analysis.confirmatory_measure import STAGES
+
+
+def main(argv=None) -> int:
+    p = Parser(prog="study.py",
+               writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
+                      "per_seed.md and forest.png (RESULTS: the study's results folder)",
+               takes="about a minute a seed of 3,000 generations under the noise study's plan (the confirmatory "
+                     "measure without the addendum), on the project's 2-core machine; seconds to decide",
+               description="Measure a registered study's exports and decide every claim of its plan by the one "
+                           "decision rule (docs/studies.md).")
+    p.add_argument("study", type=Path, help="the study's folder (studies/NAME)")
+    p.add_argument("--seeds", type=seed_list, default=None, help="measure only these seeds (default: all)")
+    p.add_argument("--measure-only", action="store_true", help="measure the seeds without deciding")
+    add_progress(p)
+    args = p.parse_args(argv)
+
+    def body() -> int:
+        study = design.load(args.study)
+        plan = tt_study.load_plan(study)
+        seeds = args.seeds if args.seeds is not None else study.seeds
+        unknown = sorted(set(seeds) - set(study.seeds))
+        if unknown:
+            raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design._span(study.seeds)})")
+        if args.seeds is not None and not args.measure_only:
+            raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
+        out = Path(study.results)
+        runs = {s: checked_run(study, plan, s) for s in seeds}
+        shown = not args.no_progress
+        measured = {}
+        for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
+            stages = lambda: progress(None, len(STAGES), f"seed {seed}", shown, "stage")
+            measured[seed] = measured_file(out / f"seed{seed}.json", plan["sha256"], "plan_sha256", path,
+                                           lambda: tt_study.measure(run, plan, stages()), seed, "the plan",
+                                           lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
+        if args.measure_only:
+            return 0
+        result = tt_study.analyse(study, plan, measured)
+        common.write_results(out, "results", result)
+        write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
+        write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
+        common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}"))
+        for r in result["claims"]:
+            print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
+                  f"p = {r['p_corrected']:.2g})")
+        print(f"results in {out / 'results.json'} (plan {plan['sha256'][:12]})")
+        return 0
+
+    return guarded("study.py", body)
+
+
+def checked_run(study: design.Study, plan: dict, seed: int):
+    """(path, run) of a seed's export, after checking it was evolved under the registered plan to the end."""
+    arm = study.arm_of(seed)
+    path = Path(study.export_dir(arm.name, seed))
+    if not path.exists():
+        raise ArchiveError(f"seed {seed} of arm {arm.name!r} has no export at {path}; evolve and export it first "
+                           f"(snakemake --configfile {study.folder / design.STUDY_FILE} -c 2)")
+    run = open_run(path)
+    manifest = json.loads((path / "run.json").read_text())
+    if manifest.get("plan_sha256") != plan["sha256"]:
+        raise ConfigError(f"{path}: the run does not carry the registered plan's hash ({plan['sha256'][:12]}...; it "
+                          f"records {str(manifest.get('plan_sha256'))[:12]}...): it was not evolved under the plan, "
+                          f"so it cannot be decided by it")
+    if int(run.generations[-1]) != study.generations - 1:
+        raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
+                           f"{study.generations} generations (resume it)")
+    return path, run

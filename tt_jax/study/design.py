@@ -1,0 +1,278 @@
+"""A study as data (docs/studies.md): a folder `studies/NAME/` holding `study.yaml` (the arms and the rest of the
+design) and `plan.json` (the hypotheses), registered by `plan.sha256` beside the plan before any of its seeds is
+run (`scripts/register.py`).
+
+`load` reads and checks `study.yaml`; `check_plan` checks a plan against the study (the same arms with the same
+seeds and configs, the generations, families, bands) and against the catalogs of the study's model, which the
+caller passes in (the claims a paper-claim row may name, the per-seed measures a comparison may name). Every
+fault is a `ConfigError` of one line that names the field. Model-free: the turn-taking catalogs live in
+`tt_jax.turn_taking.analysis.study`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from tt_jax import tasks
+from tt_jax.config import ConfigError
+
+STUDY_FILE = "study.yaml"
+PLAN_FILE = "plan.json"
+KINDS = ("paper", "comparison")
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One arm: a config evolved over some seeds. `config` is "" (the default config), a config file's path, or
+    a mapping of overrides of the default config (e.g. {"game": {"sensor_noise": 0.2}})."""
+    name: str
+    config: str | dict
+    seeds: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Study:
+    folder: Path  # the study's folder as given (studies/NAME)
+    name: str
+    generations: int
+    group_size: int
+    runs: str  # run folders: RUNS/ARM/seed<N>
+    exports: str  # exports: EXPORTS/ARM/seed<N>
+    results: str  # the measured seeds and the decided tables
+    export_options: str
+    arms: tuple[Arm, ...]
+
+    @property
+    def plan(self) -> Path:
+        return self.folder / PLAN_FILE
+
+    @property
+    def seeds(self) -> list[int]:
+        return [s for arm in self.arms for s in arm.seeds]
+
+    def arm(self, name: str) -> Arm:
+        return next(a for a in self.arms if a.name == name)
+
+    def arm_of(self, seed: int) -> Arm:
+        return next(a for a in self.arms if seed in a.seeds)
+
+    def run_dir(self, arm: str, seed: int) -> str:
+        return f"{self.runs}/{arm}/seed{seed}"
+
+    def export_dir(self, arm: str, seed: int) -> str:
+        return f"{self.exports}/{arm}/seed{seed}"
+
+
+def parse_seeds(spec, where: str) -> tuple[int, ...]:
+    """'32-39', '32,35' or a YAML list of whole numbers >= 0: distinct, at least one, ranges in order."""
+    if isinstance(spec, bool):
+        raise ConfigError(f"{where}: expected seeds like 32-39, 32,35 or a list, got {spec!r}")
+    if isinstance(spec, int):
+        parts = [(spec, spec)]
+    elif isinstance(spec, list):
+        if not all(isinstance(s, int) and not isinstance(s, bool) for s in spec):
+            raise ConfigError(f"{where}: a list of seeds holds whole numbers only, got {spec!r}")
+        parts = [(s, s) for s in spec]
+    elif isinstance(spec, str) and spec.strip():
+        parts = []
+        for part in spec.split(","):
+            low, _, high = part.strip().partition("-")
+            try:
+                parts.append((int(low), int(high or low)))
+            except ValueError:
+                raise ConfigError(f"{where}: expected seeds like 32-39 or 32,35, got {spec!r}") from None
+    else:
+        raise ConfigError(f"{where}: an arm needs seeds (e.g. \"32-39\"), got {spec!r}")
+    seeds = []
+    for first, last in parts:
+        if first < 0 or last < first:
+            raise ConfigError(f"{where}: {first}-{last} is no range of seeds (seeds are >= 0, the end not before "
+                              f"the start)")
+        seeds += range(first, last + 1)
+    if not seeds:
+        raise ConfigError(f"{where}: an arm needs at least one seed")
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"{where}: a seed is listed twice in {spec!r}")
+    return tuple(seeds)
+
+
+def _read_yaml(path: Path) -> dict:
+    import yaml
+
+    if not path.is_file():
+        raise ConfigError(f"no {STUDY_FILE} in {path.parent}; a study is a folder with {STUDY_FILE} and {PLAN_FILE} "
+                          f"(docs/studies.md)")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path} is not YAML: {str(err).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of the study's fields (docs/studies.md)")
+    return data
+
+
+FIELDS = {"study", "generations", "group_size", "runs", "exports", "results", "export_options", "arms"}
+
+
+def load(folder) -> Study:
+    """The study of `folder` (its study.yaml), checked field by field."""
+    folder = Path(folder)
+    path = folder / STUDY_FILE
+    data = _read_yaml(path)
+    unknown = sorted(set(data) - FIELDS - WORKFLOW_FIELDS)
+    if unknown:
+        raise ConfigError(f"{path}: unknown field {unknown[0]!r}; a study has {', '.join(sorted(FIELDS))}")
+    named = data.get("study")
+    if not isinstance(named, str) or Path(named) != folder:
+        raise ConfigError(f"{path}: 'study' must be the study's folder as the workflow sees it ({str(folder)!r}), "
+                          f"got {named!r}")
+    generations = data.get("generations")
+    if not isinstance(generations, int) or isinstance(generations, bool) or generations < 1:
+        raise ConfigError(f"{path}: 'generations' must be a whole number >= 1, got {generations!r}")
+    group = data.get("group_size", 4)
+    if not isinstance(group, int) or isinstance(group, bool) or group < 1:
+        raise ConfigError(f"{path}: 'group_size' (seeds in one evolve job) must be a whole number >= 1, got {group!r}")
+    arms_data = data.get("arms")
+    if not isinstance(arms_data, dict) or not arms_data:
+        raise ConfigError(f"{path}: 'arms' must map each arm's name to its config and seeds")
+    arms, owner = [], {}
+    for name, spec in arms_data.items():
+        where = f"{path}: arm {name!r}"
+        if not isinstance(name, str) or not name or "/" in name or name.startswith("."):
+            raise ConfigError(f"{path}: an arm's name must be a plain folder name, got {name!r}")
+        if not isinstance(spec, dict) or "seeds" not in spec:
+            raise ConfigError(f"{where} has no seeds; give it 'seeds' (e.g. \"32-39\") and 'config'")
+        extra = sorted(set(spec) - {"config", "seeds"})
+        if extra:
+            raise ConfigError(f"{where}: unknown field {extra[0]!r}; an arm has 'config' and 'seeds'")
+        seeds = parse_seeds(spec["seeds"], f"{where} seeds")
+        for s in seeds:
+            if s in owner:
+                raise ConfigError(f"{path}: seed {s} is in arms {owner[s]!r} and {name!r}; arms are independent "
+                                  f"samples and share no seed")
+            owner[s] = name
+        config = spec.get("config", "")
+        config = "" if config is None else config
+        check_config(config, where)
+        arms.append(Arm(name, config, seeds))
+    text = lambda key, default: _text(data, key, default, path)
+    return Study(folder=folder, name=folder.name, generations=generations, group_size=group,
+                 runs=text("runs", f"checkpoints/studies/{folder.name}"), exports=text("exports", f"{folder}/exports"),
+                 results=text("results", f"{folder}/results"), export_options=text("export_options", ""),
+                 arms=tuple(arms))
+
+
+# fields the workflow's own config (config/config.yaml) merges into a study's, which the study may set too
+WORKFLOW_FIELDS = {"rerun_evolution", "resources", "targets", "studies", "analyses"}
+
+
+def _text(data: dict, key: str, default: str, path: Path) -> str:
+    value = data.get(key, default)
+    value = default if value is None else value
+    if not isinstance(value, str) or (key != "export_options" and not value.strip()):
+        raise ConfigError(f"{path}: {key!r} must be a path (text), got {value!r}")
+    return value
+
+
+def check_config(config, where: str) -> None:
+    """An arm's config: "" (the default), a config file that loads, or overrides that make a valid config."""
+    if isinstance(config, str):
+        if config and not Path(config).is_file():
+            raise ConfigError(f"{where}: config file {config} does not exist")
+        if config:
+            tasks.load_config(config)
+        return
+    if not isinstance(config, dict):
+        raise ConfigError(f"{where}: 'config' is a config file's path or a mapping of overrides, got {config!r}")
+    try:
+        tasks.config_from_dict(config)
+    except ConfigError as err:
+        raise ConfigError(f"{where} config: {err}") from None
+
+
+# --- the plan against the study ----------------------------------------------------------------------------
+
+def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
+    """`plan` (plan.json, loaded) fits `study` and names only what the catalogs hold: `claims` maps a paper
+    claim's name to its registered spec (direction, null, band, kind, family of the catalog), `measures` maps a
+    per-seed measure's name to its description."""
+    where = study.plan
+    for key in ("arms", "generations", "sampling", "labels", "measures", "rule", "families", "claims"):
+        if key not in plan:
+            raise ConfigError(f"{where}: no {key!r}; a study's plan holds arms, generations, sampling, labels, "
+                              f"measures, rule, families and claims (docs/studies.md)")
+    arms = plan["arms"]
+    if not isinstance(arms, dict):
+        raise ConfigError(f"{where}: 'arms' maps each arm to its seeds and config")
+    if sorted(arms) != sorted(a.name for a in study.arms):
+        raise ConfigError(f"{where}: the plan's arms {sorted(arms)} are not the study's {sorted(a.name for a in study.arms)}")
+    for arm in study.arms:
+        registered = arms[arm.name]
+        seeds = parse_seeds(registered.get("seeds") if isinstance(registered, dict) else None,
+                            f"{where}: arm {arm.name!r} seeds")
+        if sorted(seeds) != sorted(arm.seeds):
+            raise ConfigError(f"{where}: arm {arm.name!r} registers seeds {_span(seeds)}, the study runs "
+                              f"{_span(arm.seeds)}; the study's seeds must be the plan's")
+        if registered.get("config", "") != arm.config:
+            raise ConfigError(f"{where}: arm {arm.name!r} registers config {registered.get('config', '')!r}, the "
+                              f"study's is {arm.config!r}")
+    if plan["generations"] != study.generations:
+        raise ConfigError(f"{where}: the plan registers {plan['generations']} generations, {study.folder / STUDY_FILE} "
+                          f"asks for {study.generations}")
+    rule = plan["rule"]
+    alpha = rule.get("alpha")
+    if not isinstance(alpha, (int, float)) or not 0 < alpha < 1:
+        raise ConfigError(f"{where}: rule.alpha must be in (0, 1), got {alpha!r}")
+    for key in ("bootstrap_resamples", "bootstrap_seed", "min_pairs"):
+        if not isinstance(rule.get(key), int) or rule[key] < (1 if key != "bootstrap_seed" else 0):
+            raise ConfigError(f"{where}: rule.{key} must be a whole number, got {rule.get(key)!r}")
+    families = plan["families"]
+    if not isinstance(families, dict) or not families:
+        raise ConfigError(f"{where}: 'families' maps each family to 'primary' or 'secondary'")
+    rows = plan["claims"]
+    if not isinstance(rows, list) or not rows:
+        raise ConfigError(f"{where}: 'claims' is a list of at least one claim")
+    names = set()
+    for i, row in enumerate(rows):
+        name = row.get("name") if isinstance(row, dict) else None
+        at = f"{where}: claim {name or i!r}"
+        if not isinstance(name, str) or not name:
+            raise ConfigError(f"{where}: claim {i} has no name")
+        if name in names:
+            raise ConfigError(f"{at} is named twice")
+        names.add(name)
+        if row.get("family") not in families:
+            raise ConfigError(f"{at}: family {row.get('family')!r} is not one of the plan's families {sorted(families)}")
+        kind = row.get("kind")
+        if kind == "paper":
+            if row.get("claim") not in claims:
+                raise ConfigError(f"{at}: unknown paper claim {row.get('claim')!r}; the catalog holds "
+                                  f"{', '.join(sorted(claims))}")
+            if row.get("arm") not in arms:
+                raise ConfigError(f"{at}: arm {row.get('arm')!r} is not one of the study's arms {sorted(arms)}")
+        elif kind == "comparison":
+            if row.get("measure") not in measures:
+                raise ConfigError(f"{at}: unknown measure {row.get('measure')!r}; the catalog holds "
+                                  f"{', '.join(sorted(measures))} (docs/studies.md)")
+            pair = row.get("arms")
+            if not isinstance(pair, list) or len(pair) != 2 or pair[0] == pair[1]:
+                raise ConfigError(f"{at}: 'arms' is [X, Y], two different arms (the shift is X - Y)")
+            for a in pair:
+                if a not in arms:
+                    raise ConfigError(f"{at}: arm {a!r} is not one of the study's arms {sorted(arms)}")
+            if row.get("direction") not in (1, -1):
+                raise ConfigError(f"{at}: 'direction' is 1 (X above Y) or -1 (X below Y), got {row.get('direction')!r}")
+            band = row.get("band")
+            if not isinstance(band, (int, float)) or isinstance(band, bool) or not math.isfinite(band) or band <= 0:
+                raise ConfigError(f"{at}: 'band' (the negligible shift) must be a number > 0, got {band!r}")
+        else:
+            raise ConfigError(f"{at}: 'kind' must be one of {', '.join(KINDS)}, got {kind!r}")
+
+
+def _span(seeds) -> str:
+    seeds = sorted(seeds)
+    if seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+    return ",".join(map(str, seeds))

@@ -1,0 +1,64 @@
+"""The forest plot of a decided study: one panel per family, one row per claim. Each row shows the per-seed
+values as dots (one colour per group of seeds), the summary (median, fraction of seeds or shift) as a diamond
+with its 95 % interval, the null as a line, the negligible band shaded, and the verdict word beside it. The
+claims of one family measure different things, so each row has its own x axis."""
+
+from __future__ import annotations
+
+import math
+
+COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd")
+WORD_COLOURS = {"reproduced": "#1a7f37", "contradicted": "#b42318", "no effect": "#555555"}
+
+
+def _finite(values) -> list[float]:
+    return [float(v) for v in values if v is not None and math.isfinite(float(v))]
+
+
+def draw(rows: list[dict], title: str):
+    """`rows`: dicts with family, label, points ({group: [values]}), summary, interval, null, band (or None),
+    verdict and summary_of, in the order the plan lists them. Returns a matplotlib Figure."""
+    if not rows:
+        raise ValueError("a forest plot needs at least one decided claim")
+    families = list(dict.fromkeys(r["family"] for r in rows))
+    counts = [sum(r["family"] == f for r in rows) for f in families]
+    from matplotlib.figure import Figure  # no pyplot: see tt_jax.study.common.figure
+
+    fig = Figure(figsize=(9.5, 0.95 * len(rows) + 0.75 * len(families) + 0.6))
+    fig.suptitle(title, fontsize=10)
+    panels = fig.subfigures(len(families), 1, height_ratios=[c + 0.8 for c in counts], squeeze=False)[:, 0]
+    for panel, family, count in zip(panels, families, counts):
+        panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
+        axes = panel.subplots(count, 1, squeeze=False)[:, 0]
+        panel.subplots_adjust(left=0.33, right=0.8, hspace=1.1, top=1 - 0.45 / (count + 0.8), bottom=0.35 / (count + 0.8))
+        for ax, row in zip(axes, (r for r in rows if r["family"] == family)):
+            _row(ax, row)
+    return fig
+
+
+def _row(ax, row: dict) -> None:
+    null, band = row["null"], row["band"]
+    if band is not None:
+        ax.axvspan(null - band, null + band, color="#dddddd", zorder=0)
+    if null is not None:
+        ax.axvline(null, color="#888888", lw=0.8, zorder=1)
+    for i, (group, values) in enumerate(row["points"].items()):
+        xs = _finite(values)
+        y = 0.35 + 0.3 * i / max(1, len(row["points"]) - 1) if len(row["points"]) > 1 else 0.5
+        ax.scatter(xs, [y] * len(xs), s=14, color=COLOURS[i % len(COLOURS)], alpha=0.75, zorder=2,
+                   label=group if len(row["points"]) > 1 else None, edgecolors="none")
+    low, high = row["interval"]
+    summary = row["summary"]
+    if _finite([low, high]) == [low, high]:
+        ax.plot([low, high], [0.5, 0.5], color="black", lw=1.6, zorder=3)
+    if _finite([summary]):
+        ax.scatter([summary], [0.5], marker="D", s=36, color="black", zorder=4)
+    ax.set_ylim(0, 1)
+    ax.set_yticks([])
+    ax.tick_params(axis="x", labelsize=7)
+    ax.text(-0.02, 0.5, row["label"], transform=ax.transAxes, ha="right", va="center", fontsize=7.5)
+    word = row["verdict"]
+    ax.text(1.02, 0.5, word, transform=ax.transAxes, ha="left", va="center", fontsize=8, fontweight="bold",
+            color=WORD_COLOURS.get(word, "#7a5a00"))
+    if len(row["points"]) > 1:
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 0.05), frameon=False, handletextpad=0.2)

@@ -1,0 +1,206 @@
+"""A researcher's own study of the turn-taking model (docs/studies.md): the catalogs a study's plan may name, a
+seed's measurement, and the decision of every claim by the one rule of `tt_jax.study.decision`.
+
+- A **paper claim** row decides one claim of the registered catalog (the confirmatory plan's claims, measured by
+  `confirmatory.CLAIMS`) on the seeds of one arm, exactly as the confirmatory study decides it: the sign test
+  across seeds at the primary label threshold, the claim's registered direction, null and band.
+- A **comparison** row compares one per-seed measure of `MEASURES` between the seeds of arm X and arm Y
+  (independent samples): the two-sided rank test and the Hodges-Lehmann shift X - Y with a bootstrap interval,
+  read against the row's registered band.
+Holm corrects within each of the plan's families; n_min follows from the family's registered size.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tt_jax.config import ConfigError
+from tt_jax.study import decision, design
+from tt_jax.study import plan as registry
+from tt_jax.study.common import cell
+from tt_jax.turn_taking.analysis import confirmatory, targets
+from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
+
+TT = confirmatory.TT
+
+
+def paper_claims() -> dict:
+    """The registered catalog of paper claims: every claim of the confirmatory plan that has a measure, by name,
+    with its registered spec (kind, direction, null, band, whether it reads labels)."""
+    plan = confirmatory.load_plan(confirmatory.PLAN)
+    return {c["name"]: c for c in plan["claims"] if c["name"] in confirmatory.CLAIMS}
+
+
+def _history(key):
+    return lambda view: view.data["history"][key]
+
+
+def _established(view):
+    return view.data["history"]["established_generation"]
+
+
+def _final_fitness(view):
+    final = view.data["final"]
+    return (final["best_fitness_a"] + final["best_fitness_b"]) / 2
+
+
+def _regular_fraction(view):
+    labels = [lab for lab in view.labels.values() if lab in TT]
+    return labels.count("regular") / len(labels) if labels else None
+
+
+def _claim_effect(name):
+    return lambda view: confirmatory.CLAIMS[name](view)["effect"]
+
+
+# name: (what it is, per-seed value of a seed's view at the primary threshold; None or nan where undefined)
+MEASURES = {
+    "established_generation": ("the first generation at which the 50-generation running mean of the best pair's "
+                               "noisy turn performance (metrics.jsonl) reaches 0.5; undefined where it never does",
+                               _established),
+    "turn_taking_fraction": ("the fraction of the last generations (the plan's measures.evolves_last) whose best "
+                             "pair takes turns in the evolution's own noisy games (metrics.jsonl)",
+                             _history("evolves_fraction")),
+    "final_best_fitness": ("the mean of the two populations' best fitness at the last generation (metrics.jsonl)",
+                           _final_fitness),
+    "regular_fraction": ("the fraction labelled regular among the turn-taking (regular or chaotic) densely sampled "
+                         "best pairs, at the primary threshold; undefined where none takes turns", _regular_fraction),
+    **{f"claim:{name}": (f"the per-seed effect of the paper claim {name} (the confirmatory plan's measure)",
+                         _claim_effect(name)) for name in confirmatory.CLAIMS},
+}
+
+
+# --- the plan -------------------------------------------------------------------------------------------------
+
+def load_plan(study: design.Study) -> dict:
+    """The study's plan, after checking it is the registered one (plan.sha256) and that it fits the study and
+    the catalogs."""
+    plan, have = registry.registered(study.plan, "plan", study.plan)
+    check(study, plan)
+    plan["sha256"] = have
+    return plan
+
+
+def check(study: design.Study, plan: dict) -> None:
+    """Everything register.py checks of a plan before it hashes it."""
+    design.check_plan(study, plan, paper_claims(), MEASURES)
+    lab = plan["labels"]
+    for key in ("thresholds", "primary_threshold", "min_switches", "max_share"):
+        if key not in lab:
+            raise ConfigError(f"{study.plan}: labels.{key} is missing (docs/studies.md)")
+    if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
+        raise ConfigError(f"{study.plan}: the labels' min_switches and max_share ({lab['min_switches']}, "
+                          f"{lab['max_share']}) differ from tt_jax.turn_taking.analysis.targets "
+                          f"({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
+    if lab["primary_threshold"] not in lab["thresholds"]:
+        raise ConfigError(f"{study.plan}: labels.primary_threshold is not one of labels.thresholds")
+
+
+# --- a seed ---------------------------------------------------------------------------------------------------
+
+def measure(run, plan: dict, bar=None) -> dict:
+    """A seed's numbers: the confirmatory measurement under the study's plan, and its last generation's fitness."""
+    numbers = measure_seed(run, plan, bar)
+    h = run.history()
+    numbers["final"] = dict(generation=int(h["generation"][-1]), best_fitness_a=float(h["best_fitness_a"][-1]),
+                            best_fitness_b=float(h["best_fitness_b"][-1]))
+    return numbers
+
+
+def _value(x) -> float | None:
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+
+
+# --- across seeds ---------------------------------------------------------------------------------------------
+
+def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
+    """Every claim of the plan over `measured` ({seed: measure's numbers}, every seed of the study)."""
+    missing = sorted(set(study.seeds) - set(measured))
+    if missing:
+        raise ConfigError(f"seeds {missing} of {study.folder} are not measured; measure them first")
+    rule, primary = plan["rule"], plan["labels"]["primary_threshold"]
+    views = {s: confirmatory.Seed(d, plan, primary) for s, d in measured.items()}
+    catalog = paper_claims()
+    rows = []
+    for spec in plan["claims"]:
+        if spec["kind"] == "paper":
+            registered = catalog[spec["claim"]]
+            arm = study.arm(spec["arm"])
+            per_seed = {s: confirmatory.CLAIMS[spec["claim"]](views[s]) for s in arm.seeds}
+            effects = {s: v["effect"] for s, v in per_seed.items()}
+            row = dict(name=spec["name"], kind="paper", claim=spec["claim"], arm=arm.name, family=spec["family"],
+                       paper=registered["paper"], measure=registered["measure"], claim_kind=registered["kind"],
+                       direction=registered["direction"], null=registered["null"], band=registered["band"],
+                       per_seed=per_seed,
+                       **decision.summarise(effects, registered["direction"], registered["null"], registered["kind"],
+                                            rule["bootstrap_seed"], rule["bootstrap_resamples"]))
+        else:
+            x, y = (study.arm(a) for a in spec["arms"])
+            value = MEASURES[spec["measure"]][1]
+            per_arm = {a.name: {s: _value(value(views[s])) for s in a.seeds} for a in (x, y)}
+            row = dict(name=spec["name"], kind="comparison", measure=spec["measure"],
+                       measure_text=MEASURES[spec["measure"]][0], arms=[x.name, y.name], family=spec["family"],
+                       hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
+                       band=spec["band"], per_arm=per_arm,
+                       **decision.summarise_shift(per_arm[x.name], per_arm[y.name], spec["direction"],
+                                                  rule["bootstrap_resamples"], rule["bootstrap_seed"]))
+        rows.append(row)
+    rows = decision.decide(rows, rule["alpha"])
+    return dict(study=str(study.folder), plan_sha256=plan["sha256"],
+                arms={a.name: list(a.seeds) for a in study.arms}, claims=rows)
+
+
+# --- the page -------------------------------------------------------------------------------------------------
+
+def markdown_table(result: dict) -> str:
+    """One row a claim: what it says, the effect with its interval, the seeds, the corrected p and the word."""
+    fmt = confirmatory.fmt
+    lines = ["| family | claim | what | effect [95 % interval] | seeds | p (Holm, family) | verdict |",
+             "|" + "---|" * 7]
+    for r in result["claims"]:
+        low, high = r["interval"]
+        if r["kind"] == "paper":
+            what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']}"
+            seeds = f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined)"
+        else:
+            side = "above" if r["direction"] > 0 else "below"
+            what = f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g})"
+            seeds = f"{r['defined_x']} and {r['defined_y']} defined ({r['method']})"
+        lines.append(f"| {r['family']} | `{r['name']}` | {cell(what)} | {r['summary_of']} {fmt(r['summary'])} "
+                     f"[{fmt(low)}, {fmt(high)}] | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
+                     f"**{r['verdict']}** |")
+    return "\n".join(lines)
+
+
+def per_seed_table(result: dict) -> str:
+    """Each seed's value per claim (a paper claim's effect, a comparison's measure), by arm."""
+    fmt = confirmatory.fmt
+    lines = ["| claim | arm | " + "seed values |", "|---|---|---|"]
+    for r in result["claims"]:
+        groups = {r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}} if r["kind"] == "paper" else r["per_arm"]
+        for arm, values in groups.items():
+            text = ", ".join(f"{s}: {fmt(v)}" for s, v in sorted(values.items(), key=lambda kv: int(kv[0])))
+            lines.append(f"| `{r['name']}` | {arm} | {text} |")
+    return "\n".join(lines)
+
+
+def forest_rows(result: dict) -> list[dict]:
+    """The rows as the forest plot draws them: per-seed points, the summary with its interval, band, word."""
+    out = []
+    for r in result["claims"]:
+        if r["kind"] == "paper":
+            points = {r["arm"]: [v["effect"] for v in r["per_seed"].values()]}
+            label = f"{r['claim']} on {r['arm']}"
+        else:
+            x, y = r["arms"]
+            centre = np.median([v for v in r["per_arm"][y].values() if v is not None]) \
+                if any(v is not None for v in r["per_arm"][y].values()) else float("nan")
+            points = {f"{a} - median({y})": [None if v is None else v - centre for v in r["per_arm"][a].values()]
+                      for a in (x, y)}
+            label = f"{r['measure']}: {x} - {y}"
+        out.append(dict(family=r["family"], label=label, points=points, summary=r["summary"],
+                        interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
+                        summary_of=r["summary_of"]))
+    return out

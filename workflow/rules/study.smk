@@ -1,0 +1,157 @@
+# A study folder (docs/studies.md): `snakemake --configfile studies/NAME/study.yaml -c 2` evolves its arms (one
+# job per group of seeds of an arm, resuming run folders), exports each seed, measures each seed under the
+# study's registered plan and decides every claim (results.json, tables, forest.png). The study and its plan are
+# checked here, when the jobs are built: a bad study, an unregistered or changed plan, or a plan whose arms or
+# seeds are not the study's stops the workflow in one line before anything runs.
+import json
+import re
+import sys
+
+from tt_jax.config import ConfigError
+from tt_jax.study import design
+from tt_jax.turn_taking.analysis import study as tt_study
+
+try:
+    STUDY = design.load(config["study"])
+    STUDY_PLAN = tt_study.load_plan(STUDY)
+except ConfigError as err:
+    sys.exit(f"workflow: error: {err}")
+
+SCRIPTS = Path(workflow.basedir).parent / "scripts"
+PLAN_FILE = str(STUDY.plan)
+MARKS = f"{STUDY.runs}/.workflow"
+
+
+def rule_name(text) -> str:
+    return re.sub(r"\W", "_", str(text))
+
+
+def resources_of(stage) -> dict:
+    return dict(config["resources"][stage])
+
+
+def arm_config(arm) -> str:
+    """The arm's config file: its own file, or the overrides written by the arm_config rule."""
+    a = STUDY.arm(arm)
+    if isinstance(a.config, str) and a.config:
+        return a.config
+    return f"{STUDY.runs}/{arm}.config.json"
+
+
+def study_exported(arm, seed) -> str:
+    return f"{STUDY.export_dir(arm, seed)}/export.json"
+
+
+def study_export_input(arm, seed) -> list:
+    """As export_input for config/config.yaml's studies: a committed export is where the study starts."""
+    mark = f"{MARKS}/seed{seed}.evolved"
+    if os.path.exists(study_exported(arm, seed)) and not os.path.exists(mark) and not config.get("rerun_evolution"):
+        return []
+    return [mark]
+
+
+MEASURED = [f"{STUDY.results}/seed{s}.json" for s in STUDY.seeds]
+DECIDED = [f"{STUDY.results}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png")]
+
+
+STUDY_TARGETS = [study_exported(a.name, s) for a in STUDY.arms for s in a.seeds] + DECIDED
+
+
+for _arm in STUDY.arms:
+    if not (isinstance(_arm.config, str) and _arm.config):
+
+        rule:
+            name:
+                f"arm_config_{rule_name(_arm.name)}"
+            output:
+                f"{STUDY.runs}/{_arm.name}.config.json",
+            params:
+                overrides=_arm.config,
+            localrule: True
+            run:
+                Path(output[0]).write_text(json.dumps(params.overrides, indent=1, sort_keys=True) + "\n")
+
+    _size = int(STUDY.group_size)
+    for _g, _seeds in enumerate([_arm.seeds[i:i + _size] for i in range(0, len(_arm.seeds), _size)]):
+
+        rule:
+            name:
+                f"evolve_{rule_name(_arm.name)}_{_g}"
+            input:
+                config=ancient(arm_config(_arm.name)),
+                plan=ancient(PLAN_FILE),
+            output:
+                [f"{MARKS}/seed{s}.evolved" for s in _seeds],
+            params:
+                script=SCRIPTS / "evolve.py",
+                seeds=",".join(map(str, _seeds)),
+                out=f"{STUDY.runs}/{_arm.name}",
+                first=STUDY.run_dir(_arm.name, _seeds[0]),
+                generations=STUDY.generations,
+            log:
+                f"logs/{STUDY.name}/evolve_{_arm.name}_group{_g}.log",
+            threads: resources_of("evolve")["cpus_per_task"]
+            resources:
+                **resources_of("evolve"),
+            shell:
+                # a run folder that exists is resumed: a failed or killed job goes on where its archive stopped
+                "resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
+                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} "
+                "--config {input.config} --plan {input.plan} --no-progress $resume > {log} 2>&1 && touch {output}"
+
+    rule:
+        name:
+            f"export_{rule_name(_arm.name)}"
+        input:
+            lambda w, arm=_arm.name: study_export_input(arm, w.seed),
+        output:
+            f"{STUDY.exports}/{_arm.name}/seed{{seed,{'|'.join(map(str, _arm.seeds))}}}/export.json",
+        params:
+            script=SCRIPTS / "export.py",
+            run=lambda w, arm=_arm.name: STUDY.run_dir(arm, w.seed),
+            out=lambda w, arm=_arm.name: STUDY.export_dir(arm, w.seed),
+            options=STUDY.export_options,
+        log:
+            f"logs/{STUDY.name}/export_{_arm.name}_seed{{seed}}.log",
+        resources:
+            **resources_of("export"),
+        shell:
+            # into a new folder, then swapped in: a failed export leaves the earlier one's files in place
+            "rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
+            "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
+            "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old"
+
+
+rule study_measure:
+    input:
+        export=lambda w: ancient(study_exported(STUDY.arm_of(int(w.seed)).name, w.seed)),
+        plan=ancient(PLAN_FILE),
+    output:
+        f"{STUDY.results}/seed{{seed,{'|'.join(map(str, STUDY.seeds))}}}.json",
+    params:
+        script=SCRIPTS / "study.py",
+        study=str(STUDY.folder),
+    log:
+        f"logs/{STUDY.name}/measure_seed{{seed}}.log",
+    threads: resources_of("measure")["cpus_per_task"]
+    resources:
+        **resources_of("measure"),
+    shell:
+        "python {params.script} {params.study} --seeds {wildcards.seed} --measure-only --no-progress > {log} 2>&1"
+
+
+rule study_decide:
+    input:
+        measured=[ancient(f) for f in MEASURED],
+        plan=ancient(PLAN_FILE),
+    output:
+        DECIDED,
+    params:
+        script=SCRIPTS / "study.py",
+        study=str(STUDY.folder),
+    log:
+        f"logs/{STUDY.name}/decide.log",
+    resources:
+        **resources_of("decide"),
+    shell:
+        "python {params.script} {params.study} --no-progress > {log} 2>&1"
