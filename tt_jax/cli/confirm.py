@@ -4,7 +4,7 @@ on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
 long measurement resumes seed by seed), DIR/attractors/seed<N>.json (the addendum's measure of the seed, reused
 likewise under the same addendum), DIR/results.json (every claim: per-seed effects and pairs, the decision
-rule's numbers and the verdict, the plan's SHA-256), DIR/table.md and DIR/per_seed.md."""
+rule's numbers and the verdict, the plan's SHA-256), DIR/table.md, DIR/per_seed.md and DIR/forest.png (the forest plot)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from pathlib import Path
 from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
-from tt_jax.study import common
+from tt_jax.study import common, forest
 from tt_jax.turn_taking.analysis import attractors, confirmatory
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
 
@@ -23,7 +23,7 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGE
 def main(argv=None) -> int:
     p = Parser(prog="confirm.py",
                writes=("OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
-                       "same plan), OUT/results.json, OUT/table.md and OUT/per_seed.md (and OUT/comparison.md with "
+                       "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md with "
                        "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
                        "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"),
                takes=("2-3 minutes a seed (seed 8: 77 s under the plan and 29 s under the addendum; seed 9, with 513 "
@@ -107,6 +107,8 @@ def main(argv=None) -> int:
         common.write_results(args.out, "results", result)
         write_atomic(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
         write_atomic(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
+        common.write_figure(args.out, "forest", forest.draw(confirmatory.forest_rows(result),
+                                                            f"the {args.set} seeds under the registered plan"))
         if compared:
             write_atomic(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:

@@ -25,7 +25,7 @@ def draw(rows: list[dict], title: str):
     from matplotlib.figure import Figure  # no pyplot: see tt_jax.study.common.figure
 
     fig = Figure(figsize=(9.5, 0.95 * len(rows) + 0.75 * len(families) + 0.6))
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(title, fontsize=10, y=1.0, va="bottom")  # above the first panel; savefig's tight box keeps it
     panels = fig.subfigures(len(families), 1, height_ratios=[c + 0.8 for c in counts], squeeze=False)[:, 0]
     for panel, family, count in zip(panels, families, counts):
         panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
@@ -44,15 +44,15 @@ def _row(ax, row: dict) -> None:
         ax.axvline(null, color="#888888", lw=0.8, zorder=1)
     for i, (group, values) in enumerate(row["points"].items()):
         xs = _finite(values)
-        y = 0.35 + 0.3 * i / max(1, len(row["points"]) - 1) if len(row["points"]) > 1 else 0.5
+        y = 0.62 + 0.22 * i / max(1, len(row["points"]) - 1) if len(row["points"]) > 1 else 0.72  # above the summary
         ax.scatter(xs, [y] * len(xs), s=14, color=COLOURS[i % len(COLOURS)], alpha=0.75, zorder=2,
                    label=group if len(row["points"]) > 1 else None, edgecolors="none")
     low, high = row["interval"]
     summary = row["summary"]
-    if _finite([low, high]) == [low, high]:
-        ax.plot([low, high], [0.5, 0.5], color="black", lw=1.6, zorder=3)
+    if len(_finite([low, high])) == 2:
+        ax.plot([low, high], [0.3, 0.3], color="black", lw=1.6, zorder=3)
     if _finite([summary]):
-        ax.scatter([summary], [0.5], marker="D", s=36, color="black", zorder=4)
+        ax.scatter([summary], [0.3], marker="D", s=36, color="black", zorder=4)
     ax.set_ylim(0, 1)
     ax.set_yticks([])
     ax.tick_params(axis="x", labelsize=7)

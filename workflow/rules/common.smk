@@ -74,7 +74,7 @@ def measured(name, seed) -> list:
 
 def decided(name) -> list:
     out = plan_of(name)["results"]
-    files = [f"{out}/{f}" for f in ("results.json", "table.md", "per_seed.md")]
+    files = [f"{out}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png")]
     return files + ([f"{out}/comparison.md"] if plan_of(name).get("compare") else [])
 
 

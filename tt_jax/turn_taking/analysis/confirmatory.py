@@ -65,9 +65,8 @@ class Seed:
     def __init__(self, data: dict, plan: dict, threshold: float):
         self.data, self.plan, self.threshold = data, plan, threshold
         self.labels = labels_at(data["dense"], threshold, plan)
-        self.base = data["base"]
-        for r in self.base:
-            r["label"] = self.labels[r["generation"]]
+        # the base rows labelled at this threshold: copies, since the views of every threshold share `data`
+        self.base = [dict(r, label=self.labels[r["generation"]]) for r in data["base"]]
         width = plan["sampling"]["window"]
         self.width = width
         measured = data["matched"]["pairs"]
@@ -425,6 +424,15 @@ def markdown_table(result: dict) -> str:
         lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
                      f"{verdict} | {cell(_pairs_text(r['per_seed']))} |")
     return "\n".join(lines)
+
+
+def forest_rows(result: dict) -> list[dict]:
+    """The decided rows as `tt_jax.study.forest.draw` takes them (the untested claim left out): each seed's
+    effect, the summary with its interval, the null, the band and the word."""
+    return [dict(family=r["family"], label=r["name"], points={"seeds": [v["effect"] for v in r["per_seed"].values()]},
+                 summary=r["summary"], interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
+                 summary_of=r["summary_of"])
+            for r in result["claims"] if r["verdict"] != "not tested"]
 
 
 def per_seed_table(result: dict) -> str:

@@ -13,6 +13,7 @@ Holm corrects within each of the plan's families; n_min follows from the family'
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -24,12 +25,15 @@ from tt_jax.turn_taking.analysis import confirmatory, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
+# the registered catalog of paper claims: the confirmatory plan beside this checkout's code (so that a study run
+# from another folder, e.g. the smoke study's, finds it), else as given from the working folder
+BESIDE = Path(__file__).resolve().parents[3] / confirmatory.PLAN
 
 
 def paper_claims() -> dict:
     """The registered catalog of paper claims: every claim of the confirmatory plan that has a measure, by name,
     with its registered spec (kind, direction, null, band, whether it reads labels)."""
-    plan = confirmatory.load_plan(confirmatory.PLAN)
+    plan = confirmatory.load_plan(BESIDE if BESIDE.is_file() else confirmatory.PLAN)
     return {c["name"]: c for c in plan["claims"] if c["name"] in confirmatory.CLAIMS}
 
 

@@ -1,0 +1,271 @@
+"""A study as data (docs/studies.md): the between-arm claim decided on constructed per-seed values, every bad
+study or plan refused in one line at registration and when the workflow builds its jobs, a run without the
+registered hash refused, and the smoke study (config/smoke_study) registered and run end to end through the
+workflow: evolve, export, measure, decide, forest plot, and a second call that finds nothing to do."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+from conftest import assert_refused
+from tt_jax.cli.register import main as register
+from tt_jax.cli.study import main as study_main
+from tt_jax.study import decision, design
+
+ROOT = Path(__file__).resolve().parents[1]
+SMOKE = ROOT / "config" / "smoke_study"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile")]
+
+
+# --- the between-arm rule on constructed values -----------------------------------------------------------
+
+def compare(x, y, direction=1, band=0.1, family_size=1, resamples=2000):
+    xs = {i: v for i, v in enumerate(x)}
+    ys = {100 + i: v for i, v in enumerate(y)}
+    rows = [dict(name=f"r{i}", family="f", null=0.0, band=band,
+                 **decision.summarise_shift(xs, ys, direction, resamples, seed=0)) for i in range(family_size)]
+    return decision.decide(rows)[0]
+
+
+def test_the_shift_is_hodges_lehmann_and_the_test_mann_whitney():
+    x, y = [0.9, 1.3, 1.1, 1.7, 1.2, 1.5, 1.0, 1.4], [0.2, 0.5, 0.1, 0.4, 0.7, 0.3, 0.0, 0.6]
+    r = compare(x, y)
+    assert r["summary"] == pytest.approx(np.median([a - b for a in x for b in y]))
+    assert r["p"] == pytest.approx(sps.mannwhitneyu(x, y, method="exact").pvalue)
+    assert r["method"] == "exact Mann-Whitney" and r["test"] == "two groups"
+
+
+def test_a_shift_on_the_registered_side_is_reproduced_and_on_the_other_contradicted():
+    high, low = [0.6, 0.7, 0.8, 0.65, 0.75, 0.9, 0.55, 0.85], [0.1, 0.2, 0.15, 0.3, 0.25, 0.05, 0.35, 0.22]
+    assert compare(high, low)["verdict"] == "reproduced"
+    assert compare(low, high)["verdict"] == "contradicted"
+    assert compare(high, low, direction=-1)["verdict"] == "contradicted"
+
+
+def test_no_effect_needs_the_interval_inside_the_band():
+    rng = np.random.default_rng(1)
+    x, y = 0.5 + rng.normal(0, 0.01, 8), 0.5 + rng.normal(0, 0.01, 8)
+    r = compare(x, y, band=0.1)
+    assert r["verdict"] == "no effect", r
+    assert -0.1 <= r["interval"][0] <= r["interval"][1] <= 0.1
+    assert compare(x, y, band=0.001)["verdict"] == "inconclusive"  # the same seeds, a band narrower than the spread
+
+
+def test_seeds_pointing_both_ways_are_inconclusive():
+    x, y = [0.1, 0.9, 0.3, 0.7, 0.5, 0.2, 0.8, 0.4], [0.6, 0.2, 0.8, 0.4, 0.1, 0.9, 0.3, 0.5]
+    assert compare(x, y)["verdict"] == "inconclusive"
+
+
+def test_too_few_seeds_in_the_smaller_arm():
+    # completely separated arms: 3 against 3 (p = 2 / C(6, 3) = 0.1) can never reach significance, n_min is 4;
+    # 4 against 4 (p = 2 / 70) can alone, but not in a family of 3 (x 3 = 0.086; n_min 5)
+    assert compare([0.9, 0.8, 0.95], [0.1, 0.2, 0.15])["verdict"] == "inconclusive (too few seeds)"
+    x, y = [0.9, 0.8, 0.95, 0.85], [0.1, 0.2, 0.15, 0.3]
+    assert compare(x, y)["verdict"] == "reproduced"
+    r = compare(x, y, family_size=3)
+    assert r["n_min"] == decision.two_group_n_min(3) == 5
+    assert r["p_corrected"] == pytest.approx(3 * 2 / 70)
+    assert r["verdict"] == "inconclusive (too few seeds)", r
+
+
+def test_ties_use_the_exact_permutation_test_and_undefined_seeds_leave_their_arm():
+    x, y = [1.0, 1.0, 2.0, 3.0, None], [0.0, 1.0, 0.0, float("nan"), -1.0]
+    r = decision.summarise_shift(dict(enumerate(x)), {10 + i: v for i, v in enumerate(y)}, resamples=500)
+    assert (r["defined_x"], r["defined_y"], r["defined"]) == (4, 4, 4)
+    assert r["undefined"] == [4, 13]
+    assert r["method"] == "exact permutation of midranks (ties)"
+    ranks = sps.rankdata([1, 1, 2, 3, 0, 1, 0, -1])
+    want = sps.permutation_test((ranks[:4], ranks[4:]), lambda a, b, axis: np.sum(a, axis=axis),
+                                permutation_type="independent", n_resamples=np.inf, vectorized=True).pvalue
+    assert r["p"] == pytest.approx(want)
+    empty = decision.summarise_shift({0: None}, {1: 1.0}, resamples=10)
+    assert np.isnan(empty["p"]) and np.isnan(empty["summary"]) and empty["defined"] == 0
+
+
+# --- bad studies and plans -------------------------------------------------------------------------------
+
+@pytest.fixture
+def smoke(tmp_path, monkeypatch):
+    """The smoke study copied to tmp/studies/smoke, with tmp as the working folder."""
+    shutil.copytree(SMOKE, tmp_path / "studies" / "smoke")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path / "studies" / "smoke"
+
+
+def edit_yaml(folder: Path, change) -> None:
+    import yaml
+
+    data = yaml.safe_load((folder / "study.yaml").read_text())
+    change(data)
+    (folder / "study.yaml").write_text(yaml.safe_dump(data))
+
+
+def edit_plan(folder: Path, change) -> None:
+    plan = json.loads((folder / "plan.json").read_text())
+    change(plan)
+    (folder / "plan.json").write_text(json.dumps(plan, indent=1))
+
+
+def first_comparison(plan) -> dict:
+    return next(c for c in plan["claims"] if c["kind"] == "comparison")
+
+
+BAD_STUDIES = {
+    "an arm without seeds": (lambda d: d["arms"]["quiet"].pop("seeds"), "has no seeds"),
+    "a range ending before its start": (lambda d: d["arms"]["quiet"].update(seeds="5-2"), "no range of seeds"),
+    "an empty list of seeds": (lambda d: d["arms"]["quiet"].update(seeds=[]), "needs at least one seed"),
+    "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="2-5"), "share no seed"),
+    "an unknown field": (lambda d: d.update(generation=5), "unknown field 'generation'"),
+    "an impossible config": (lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}), "sensor_noise"),
+    "a wrong folder": (lambda d: d.update(study="studies/other"), "'study' must be the study's folder"),
+}
+BAD_PLANS = {
+    "an unknown measure": (lambda p: first_comparison(p).update(measure="happiness"), "unknown measure 'happiness'"),
+    "an unknown claim": (lambda p: p["claims"][-1].update(claim="robots_dream"), "unknown paper claim 'robots_dream'"),
+    "a comparison naming a missing arm": (lambda p: first_comparison(p).update(arms=["loud", "silent"]),
+                                          "arm 'silent' is not one of the study's arms"),
+    "a band of the wrong sign": (lambda p: first_comparison(p).update(band=-0.1), "must be a number > 0"),
+    "a zero band": (lambda p: first_comparison(p).update(band=0), "must be a number > 0"),
+    "a direction of 0": (lambda p: first_comparison(p).update(direction=0), "'direction' is 1"),
+    "an unlisted family": (lambda p: first_comparison(p).update(family="other"), "not one of the plan's families"),
+    "seeds other than the study's": (lambda p: p["arms"]["quiet"].update(seeds=[0, 1, 7]), "must be the plan's"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_STUDIES))
+def test_a_bad_study_is_one_line_at_registration(case, smoke, capsys):
+    change, words = BAD_STUDIES[case]
+    edit_yaml(smoke, change)
+    assert_refused(register, [str(smoke.relative_to(smoke.parents[1]))], words, capsys, smoke)
+    assert not (smoke / "plan.sha256").exists()
+
+
+@pytest.mark.parametrize("case", sorted(BAD_PLANS))
+def test_a_bad_plan_is_one_line_at_registration(case, smoke, capsys):
+    change, words = BAD_PLANS[case]
+    edit_plan(smoke, change)
+    assert_refused(register, ["studies/smoke"], words, capsys, smoke)
+
+
+def test_registration_writes_the_hash_once_and_refuses_a_changed_plan(smoke, capsys):
+    assert register(["studies/smoke"]) == 0
+    sha = (smoke / "plan.sha256").read_text().split()[0]
+    assert sha == design_sha(smoke)
+    assert register(["studies/smoke"]) == 0 and "registered already" in capsys.readouterr().out
+    edit_plan(smoke, lambda p: first_comparison(p).update(band=0.2))
+    assert_refused(register, ["studies/smoke"], "changed after it was registered", capsys, smoke)
+
+
+def design_sha(folder: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256((folder / "plan.json").read_bytes()).hexdigest()
+
+
+def test_registration_refuses_once_a_seed_has_run(smoke, capsys):
+    (smoke / "runs" / "loud" / "seed4").mkdir(parents=True)
+    assert_refused(register, ["studies/smoke"], "seed 4 of arm 'loud' already has a run", capsys, smoke)
+    assert not (smoke / "plan.sha256").exists()
+
+
+def test_an_export_without_the_registered_hash_is_refused(smoke, capsys):
+    assert register(["studies/smoke"]) == 0
+    # a committed export of the default config, evolved under no plan, put where the study's seed 0 goes
+    shutil.copytree(ROOT / "docs" / "runs" / "seed0", smoke / "exports" / "quiet" / "seed0")
+    assert_refused(study_main, ["studies/smoke", "--seeds", "0", "--measure-only"],
+                   "does not carry the registered plan's hash", capsys, smoke)
+
+
+def dry_run(folder: Path):
+    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "-n"], cwd=folder, capture_output=True,
+                       text=True, timeout=300)
+    errors = [line for line in (r.stdout + r.stderr).splitlines() if "error" in line.lower()]
+    return r.returncode, errors, r.stdout + r.stderr
+
+
+@pytest.mark.slow
+def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys):
+    root = smoke.parents[1]
+    code, errors, out = dry_run(root)  # not registered yet
+    assert code != 0 and errors == [errors[0]] and "no registered hash" in errors[0], out
+    assert register(["studies/smoke"]) == 0
+    code, _, out = dry_run(root)
+    assert code == 0 and "evolve_quiet_0" in out, out
+    # the plan's seeds changed after registration, and the plan re-hashed to look registered: the seeds differ
+    edit_plan(smoke, lambda p: p["arms"]["loud"].update(seeds=[3, 4, 9]))
+    (smoke / "plan.sha256").write_text(design_sha(smoke) + "\n")
+    code, errors, out = dry_run(root)
+    assert code != 0 and len(errors) == 1 and "the study's seeds must be the plan's" in errors[0], out
+    assert not (root / "studies" / "smoke" / "runs").exists()
+
+
+# --- the smoke study end to end -------------------------------------------------------------------------
+
+def snakemake(folder: Path, env: dict):
+    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "--directory", str(folder), "-c", "2"],
+                       cwd=folder, capture_output=True, text=True, timeout=1800, env={**os.environ, **env})
+    return r.returncode, r.stdout + r.stderr
+
+
+@pytest.mark.slow
+def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke):
+    root = smoke.parents[1]
+    assert subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root).returncode == 0
+    env = dict(JAX_COMPILATION_CACHE_DIR=str(root / "xla"))  # the jobs share their compiled programs
+    code, out = snakemake(root, env)
+    assert code == 0, out
+    sha = design_sha(smoke)
+    for arm, seeds in (("quiet", (0, 1, 2)), ("loud", (3, 4, 5))):
+        for seed in seeds:
+            assert json.loads((smoke / "runs" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
+            assert json.loads((smoke / "exports" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
+            assert (smoke / "results" / f"seed{seed}.json").is_file()
+    noise = json.loads((smoke / "runs" / "loud" / "seed3" / "config.json").read_text())["game"]["sensor_noise"]
+    assert noise == 0.2
+    result = json.loads((smoke / "results" / "results.json").read_text())
+    assert result["plan_sha256"] == sha and [r["name"] for r in result["claims"]] == [
+        "regular_fraction_loud_vs_quiet", "turn_taking_fraction_loud_vs_quiet", "turn_taking_evolves_quiet"]
+    # three seeds an arm cannot reach significance in a family of 2 (n_min 5), nor a paper claim on 3 seeds
+    assert all(r["verdict"] == "inconclusive (too few seeds)" for r in result["claims"]), result["claims"]
+    assert (smoke / "results" / "forest.png").stat().st_size > 10_000
+    assert (smoke / "results" / "table.md").read_text().count("\n") == 5
+    code, again = snakemake(root, env)
+    assert code == 0 and "Nothing to be done" in again, again
+
+
+# --- the confirmatory study in the study format ------------------------------------------------------------
+
+@pytest.mark.slow
+def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_table():
+    """One arm (the default config, seeds 8-31) and a paper-claim row per measured claim of the registered plan,
+    in the plan's own families: the study machinery gives every committed verdict, k of n and p."""
+    from tt_jax.turn_taking.analysis import confirmatory, study as tt_study
+
+    results = ROOT / "docs" / "results" / "confirmatory"
+    plan = confirmatory.load_plan(results / "plan.json")
+    committed = json.loads((results / "results.json").read_text())
+    seeds = plan["seeds"]["confirmatory"]
+    study = design.Study(folder=Path("studies/confirmatory"), name="confirmatory", generations=10000, group_size=4,
+                         runs="checkpoints/confirmatory", exports="docs/runs", results=str(results), export_options="",
+                         arms=(design.Arm("default", "", tuple(seeds)),))
+    rows = [dict(name=c["name"], kind="paper", family=c["family"], claim=c["name"], arm="default")
+            for c in plan["claims"] if c["family"] is not None]
+    as_study = dict(plan, arms={"default": {"seeds": seeds, "config": ""}}, generations=10000, claims=rows)
+    design.check_plan(study, as_study, tt_study.paper_claims(), tt_study.MEASURES)
+    measured = {s: json.loads((results / f"seed{s}.json").read_text())["numbers"] for s in seeds}
+    decided = {r["name"]: r for r in tt_study.analyse(study, as_study, measured)["claims"]}
+    for want in committed["claims"]:
+        if want["family"] is None or want.get("registered") == "addendum":
+            continue
+        got = decided[want["name"]]
+        assert (got["verdict"], got["k"], got["n"]) == (want["verdict"], want["k"], want["n"]), want["name"]
+        for key in ("p_corrected", "summary"):  # the JSON writes an undefined number as null
+            want_value = float("nan") if want[key] is None else want[key]
+            assert got[key] == pytest.approx(want_value, nan_ok=True), (want["name"], key)
