@@ -206,7 +206,8 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, resamples: int = RESAM
     ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with a percentile bootstrap
     interval (seeds resampled within each arm), the two-sided rank test, and for `word` the side the shift is on
     (k = 1 on the registered `direction`'s side, against = 1 on the other, both 0 at no shift) and the smaller
-    arm's number of defined seeds as the seeds defined. With an arm empty every number is undefined (nan)."""
+    arm's number of defined seeds as the seeds defined. With an arm empty every number is undefined (nan), with
+    an arm of one seed the interval."""
     gx, gy = defined(x), defined(y)
     vx, vy = np.asarray(list(gx.values()), float), np.asarray(list(gy.values()), float)
     base = dict(ties=0, n=1, defined=int(min(len(vx), len(vy))), defined_x=len(vx), defined_y=len(vy),
@@ -216,6 +217,9 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, resamples: int = RESAM
         return dict(base, k=0, against=0, n=0, p=float("nan"), method=None, summary=float("nan"),
                     interval=[float("nan"), float("nan")])
     shift = hodges_lehmann(vx, vy)
+    if min(len(vx), len(vy)) < 2:  # one seed says nothing about the spread over seeds (as bootstrap_interval)
+        return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed),
+                    summary=shift, interval=[float("nan"), float("nan")])
     rng = np.random.default_rng(seed)
     draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
              for _ in range(resamples)]
