@@ -1,7 +1,7 @@
 """A whole PCE evolution through the engine: `tt_jax.run.evolve` (evaluation, GA, archive) on the published CS2
-settings (configs/pce_cs2.json: 48 aligned pairs x 30 trials x 2,000 steps, float64), timed per generation.
+settings (config/models/pce_cs2.json: 48 aligned pairs x 30 trials x 2,000 steps, float64), timed per generation.
 
-    python benchmarks/pce_evolution.py [--generations 20] [--seeds 1] [--config configs/pce_cs2.json]
+    python benchmarks/pce_evolution.py [--generations 20] [--seeds 1] [--config config/models/pce_cs2.json]
 
 Generation 0 includes compiling; the figure is the median of the later generations' wall time between the
 run loop's `on_generation` calls (evaluation, `ga.tell`, archiving every `checkpoint_every` = 10 generations,
@@ -33,7 +33,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--generations", type=int, default=20)
     p.add_argument("--seeds", type=int, default=1, help="runs batched in one program (evolve_many)")
-    p.add_argument("--config", type=Path, default=Path("configs/pce_cs2.json"))
+    p.add_argument("--config", type=Path, default=Path("config/models/pce_cs2.json"))
     args = p.parse_args()
 
     from tt_jax import tasks

@@ -43,19 +43,19 @@ studies:
       compare: docs/results/evidence/earlier_rule.json
       compare_exploratory: exploratory   # the study whose results.json the comparison reads
   one_population:
-    config: configs/one_population.json
+    config: config/models/one_population.json
     seeds: "0-7"
     generations: 10000
     runs: checkpoints/structures/one_population
     exports: docs/runs/structures/one_population
   same_genome:
-    config: configs/same_genome.json
+    config: config/models/same_genome.json
     seeds: "0-7"
     generations: 10000
     runs: checkpoints/structures/same_genome
     exports: docs/runs/structures/same_genome
   pce:
-    config: configs/pce_cs2.json
+    config: config/models/pce_cs2.json
     seeds: "0-7"
     generations: 2000
     runs: checkpoints/pce

@@ -167,7 +167,7 @@ FIXTURES = Path(__file__).parent / "fixtures"
 
 @pytest.mark.parametrize("structure", ["two_populations", "one_population", "same_genome"])
 def test_archives_are_bitwise_those_made_before_the_ga_state_refactor(structure, tmp_path):
-    """tests/fixtures holds archives made by the code before the GA state and the pure step (issue 13), one per
+    """tests/fixtures holds archives made by the code before the GA state and the pure step were split out, one per
     population structure; today's code must write them again byte for byte (every elite, fitness, population
     and metrics line). XLA may compile differently on another platform or JAX version: then the comparison
     would be about the compiler, not the GA, and the test says so and skips."""

@@ -101,3 +101,19 @@ def test_every_script_names_itself():
     for script in sorted((ROOT / "scripts").glob("*.py")):
         doc = ast.get_docstring(ast.parse(script.read_text())) or ""
         assert f"scripts/{script.name}" in doc, f"{script.name}: {doc!r}"
+
+
+SOURCES = sorted(p for folder in ("tt_jax", "tests", "scripts", "benchmarks", "workflow", "config", "studies")
+                 for p in (ROOT / folder).rglob("*")
+                 if p.suffix in (".py", ".sh", ".smk", ".yaml", ".toml", ".md", ".js", ".html") or p.name == "Snakefile")
+
+
+def test_no_issue_numbers_in_code_tests_or_configs():
+    """An issue number means nothing to a reader of the code: say what a thing is for instead. (This file, which
+    shows the pattern to the check itself, is skipped.)"""
+    found = []
+    for path in SOURCES + [ROOT / "pyproject.toml", ROOT / ".ci" / "run"]:
+        if path == Path(__file__).resolve():
+            continue
+        found += [f"{path.relative_to(ROOT)} {hit}" for hit in issue_numbers(path.read_text(encoding="utf-8"))]
+    assert not found, "\n".join(found)

@@ -1,6 +1,6 @@
 """The layers of docs/extending.md as the imports show them, with no exception: every import of tt_jax points to
 its own layer or a lower one, no model imports another, the model-free layers import no model (the registry
-only each model's task), every model's folder has the same shape, and no two modules import each other in a
+names them), every model's folder has the same shape, and no two modules import each other in a
 circle. Read from the source (ast), imports inside functions included, so a late import cannot hide an upward
 arrow or a circle."""
 
@@ -25,7 +25,7 @@ SHARED = {  # the longest matching prefix decides
     "tt_jax.config": "base",  # what every task's config shares
     "tt_jax.protocol": "base",  # the Task protocol and the Evaluation record
     "tt_jax.placement": "base",  # arrays over devices and processes
-    "tt_jax.tasks": "registry",  # one line per model
+    "tt_jax.tasks": "registry",  # the models by name, from their entry points
     "tt_jax.ga": "GA",
     "tt_jax.run": "run",  # the run loop, the evaluator, the archive, export
     "tt_jax.study": "study",  # the plan, the decision rule, windows, statistics, what analyses write
@@ -89,15 +89,13 @@ def upward(graph: dict[str, set[str]]) -> list[str]:
 
 
 def crossings(graph: dict[str, set[str]]) -> list[str]:
-    """Imports from one model into another, and from a model-free module into a model (the registry may import
-    each model's task, nothing else of it; the front end, cli and report, may use any)."""
+    """Imports from one model into another, and from a model-free module into a model (the front end, cli and
+    report, may use any; the registry names the models' tasks as strings and imports none)."""
     found = []
     for module, targets in graph.items():
         for target in targets:
             home, there = model_of(module), model_of(target)
             if there is None or home == there or layer(module) == ORDER.index("front"):
-                continue
-            if home is None and module == "tt_jax.tasks" and target == f"tt_jax.{there}.task":
                 continue
             found.append(f"{module} imports {target}")
     return sorted(found)
@@ -171,9 +169,10 @@ def test_the_checks_catch_what_they_are_for():
     assert crossings({"tt_jax.pce.task": {"tt_jax.turn_taking.task"}})
     assert crossings({"tt_jax.run.evolve": {"tt_jax.turn_taking.config"}})
     assert crossings({"tt_jax.tasks": {"tt_jax.pce.model.dynamics"}})
-    assert not crossings({"tt_jax.tasks": {"tt_jax.pce.task"}, "tt_jax.cli.report": {"tt_jax.pce.batch.trace"}})
-    # each model's task is written beside its model, and the registry imports them all
-    assert {"tt_jax.turn_taking.task", "tt_jax.pce.task"} <= GRAPH["tt_jax.tasks"]
+    assert crossings({"tt_jax.tasks": {"tt_jax.pce.task"}})
+    assert not crossings({"tt_jax.cli.report": {"tt_jax.pce.batch.trace"}})
+    # the registry imports no model: it names each model's task ("module:attribute") and loads it when asked
+    assert GRAPH["tt_jax.tasks"] <= {"tt_jax.config", "tt_jax.protocol"}
     # the two moves that keep the layers: the placement helpers and the run folder's plain files
     assert "tt_jax.run.distributed" not in GRAPH["tt_jax.turn_taking.batch.evaluate"]
     assert "tt_jax.placement" in GRAPH["tt_jax.run.distributed"]

@@ -123,7 +123,8 @@ BAD_STUDIES = {
     "an empty list of seeds": (lambda d: d["arms"]["quiet"].update(seeds=[]), "needs at least one seed"),
     "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="2-5"), "share no seed"),
     "an unknown field": (lambda d: d.update(generation=5), "unknown field 'generation'"),
-    "an impossible config": (lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}), "sensor_noise"),
+    "an impossible config": (lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}),
+                             "sensor_noise"),
     "a wrong folder": (lambda d: d.update(study="studies/other"), "'study' must be the study's folder"),
 }
 BAD_PLANS = {
@@ -217,7 +218,8 @@ def snakemake(folder: Path, env: dict):
 @pytest.mark.slow
 def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke):
     root = smoke.parents[1]
-    assert subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root).returncode == 0
+    registered = subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root)
+    assert registered.returncode == 0
     env = dict(JAX_COMPILATION_CACHE_DIR=str(root / "xla"))  # the jobs share their compiled programs
     code, out = snakemake(root, env)
     assert code == 0, out

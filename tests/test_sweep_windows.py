@@ -1,4 +1,4 @@
-"""Issue 20's scoring of a run by windows: turn-taking and prediction of the sampled best pairs."""
+"""The calibration's scoring of a run by windows: turn-taking and prediction of the sampled best pairs."""
 
 from pathlib import Path
 

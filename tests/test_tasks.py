@@ -47,7 +47,8 @@ def test_a_config_names_its_task_and_a_config_without_one_is_turn_taking():
     assert tasks.config_from_dict(json.loads(pce.to_json())) == pce
     # the PCE GA's defaults are its own (population 48, aligned pairs), also where the file names a GA field
     assert tasks.config_from_dict({"task": "perceptual_crossing", "ga": {"generations": 5}}).ga.population == 48
-    with pytest.raises(ConfigError, match="unknown task 'chase'; known: turn_taking, perceptual_crossing"):
+    known = "(line_meeting, )?perceptual_crossing, turn_taking"  # the toy test's task where it has registered
+    with pytest.raises(ConfigError, match=f"unknown task 'chase'; known: {known}"):
         tasks.config_from_dict({"task": "chase"})
     with pytest.raises(ConfigError, match="one_population"):
         tiny_pce(structure="one_population")
@@ -132,7 +133,7 @@ def test_the_cs2_config_is_the_published_cs2_run():
 
     from tt_jax.pce.analysis import pubdata
 
-    config = tasks.load_config(Path(__file__).parents[1] / "configs" / "pce_cs2.json")
+    config = tasks.load_config(Path(__file__).parents[1] / "config" / "models" / "pce_cs2.json")
     cs2 = [r for r in pubdata.load_runs() if "/CS2/" in r.name][0]
     assert config.pce == cs2.params and config.ga.population == len(cs2.genotypes_a) == 48
     assert config.ga.structure == "same_genome"  # the toolkit's two aligned populations, not shuffled

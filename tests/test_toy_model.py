@@ -1,91 +1,33 @@
-"""A third model is one folder and one line (docs/extending.md): a deliberately small task, two agents on a line
-that must meet, written here against the protocol alone (tt_jax.protocol), registered with one line, and evolved
-by the unchanged engine: the GA, the run loop, the archive, resume and export."""
+"""A model of another package is a plugin (docs/extending.md): the toy task of tests/fixtures/toy_plugin (tt-line,
+two agents on a line that must meet, written against the protocol alone) is found through its `tt_jax.tasks`
+entry point by `scripts/evolve.py`, with no import of it anywhere, and evolved, resumed byte for byte and exported
+by the unchanged engine. In-process, the same task registered at run time goes through the GA, the run loop, the
+archive, resume and export; an unknown task and a plugin that fails to import are one line each."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
 from tt_jax import tasks
-from tt_jax.config import ConfigError, GAParams, Sections, validate_ga
-from tt_jax.protocol import Evaluation
+from tt_jax.config import ConfigError
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
 from tt_jax.run.export import write_export
 
 
-# --- the model: its config, its equations, its task ----------------------------------------------------------
+PLUGIN = Path(__file__).resolve().parent / "fixtures" / "toy_plugin"
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(PLUGIN))
+from tt_line import LineConfig, LineMeeting  # noqa: E402  (the plugin's module, for the in-process tests)
 
-@dataclass(frozen=True)
-class LineParams:
-    start: float = 1.0  # A starts at -start, B at +start
-    dt: float = 0.1
-    steps: int = 50
-
-
-@dataclass(frozen=True)
-class LineConfig(Sections):
-    task: str = "line_meeting"
-    line: LineParams = field(default_factory=LineParams)
-    ga: GAParams = field(default_factory=lambda: GAParams(population=8, elites=2, generations=30,
-                                                          checkpoint_every=10))
-
-    @classmethod
-    def validate(cls, config) -> None:
-        def need(ok, message):
-            if not ok:
-                raise ConfigError(message)
-        need(config.line.steps >= 1, f"line.steps must be >= 1, got {config.line.steps}")
-        validate_ga(config.ga, need)
-
-
-def meet(a, b, line: LineParams):
-    """One game: each agent moves at tanh(w0 (x_other - x_self) + w1); the closeness 1 / (1 + final distance)."""
-    def step(x, _):
-        xa, xb = x
-        va = jnp.tanh(a[..., 0] * (xb - xa) + a[..., 1])
-        vb = jnp.tanh(b[..., 0] * (xa - xb) + b[..., 1])
-        return (xa + line.dt * va, xb + line.dt * vb), None
-    start = jnp.full(jnp.broadcast_shapes(a.shape, b.shape)[:-1], line.start)
-    (xa, xb), _ = jax.lax.scan(step, (-start, start), None, length=line.steps)
-    return 1.0 / (1.0 + jnp.abs(xa - xb))
-
-
-class LineMeeting:
-    name, config_class, x64 = "line_meeting", LineConfig, False
-
-    def genome_size(self, config):
-        return 2
-
-    def random_genomes(self, key, n, config):
-        return np.asarray(jax.random.uniform(key, (n, 2), jnp.float32, -1.0, 1.0))
-
-    def gene_bounds(self, config):
-        return None
-
-    def play_generation(self, pops_a, pops_b, keys, config, mesh=None):
-        return meet(pops_a[:, :, None, :], pops_b[:, None, :, :], config.line)  # every pairing [S, P, P]
-
-    def score(self, games, config):
-        games = np.asarray(games)
-        return Evaluation(fitness_a=games.mean(axis=-1), fitness_b=games.mean(axis=-2), games=games)
-
-    def aligned_scores(self, games, config):
-        return np.diagonal(np.asarray(games), axis1=-2, axis2=-1)
-
-    def scored_by(self, generation, config):
-        return config
-
-    def metrics(self, games, ia, ib):
-        return dict(pair_closeness=float(np.asarray(games)[ia, ib]))
-
-
-tasks.register(LineMeeting())  # the one line
+tasks.register(LineMeeting())  # a task built at run time: the in-process tests below need no install
 
 
 # --- the unchanged engine evolves it -------------------------------------------------------------------------
@@ -128,3 +70,69 @@ def test_the_toy_run_exports_and_reopens(line_run, tmp_path):
     for g in export.elite_generations:
         for x, y in zip(export.elites(g), run.elites(g)):
             np.testing.assert_array_equal(x, y)
+
+
+# --- the same model as a plugin, through the command line ------------------------------------------------------
+
+def installed(site: Path, name: str, module_source: str | None, entry: str) -> None:
+    """A distribution on `site` that importlib.metadata finds, as `pip install` leaves one: its module and a
+    .dist-info with METADATA and entry_points.txt."""
+    if module_source is not None:
+        (site / "tt_line.py").write_text(module_source)
+    info = site / f"{name.replace('-', '_')}-0.1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1.0\n")
+    (info / "entry_points.txt").write_text(f"[tt_jax.tasks]\n{entry}\n")
+
+
+def script(name, *args, site: Path, cwd: Path):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / f"{name}.py"), *map(str, args)], cwd=cwd, env=env,
+                       capture_output=True, text=True, timeout=600)
+    return r.returncode, r.stdout, r.stderr
+
+
+@pytest.mark.slow
+def test_the_toy_plugin_evolves_resumes_and_exports_through_the_command_line(line_run, tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    installed(site, "tt-line", (PLUGIN / "tt_line.py").read_text(), "line_meeting = tt_line:LineMeeting")
+    (tmp_path / "toy.json").write_text(json.dumps({"task": "line_meeting"}))
+    code, out, err = script("evolve", "--config", "toy.json", "--seed", "3", "--out", "run", "--no-progress",
+                            site=site, cwd=tmp_path)
+    assert code == 0, err
+    assert archived(tmp_path / "run") == archived(line_run)  # the plugin's run is the in-process one
+    code, _, err = script("evolve", "--config", "toy.json", "--seed", "3", "--out", "cut", "--generations", "17",
+                          "--no-progress", site=site, cwd=tmp_path)
+    assert code == 0, err
+    code, _, err = script("evolve", "--resume", "--out", "cut", "--generations", "30", "--no-progress", site=site,
+                          cwd=tmp_path)
+    assert code == 0, err
+    assert archived(tmp_path / "cut") == archived(line_run)
+    code, _, err = script("export", "run", "--out", "export", "--best-every", "5", "--elites-every", "10", site=site,
+                          cwd=tmp_path)
+    assert code == 0, err
+    assert list(open_run(tmp_path / "export").elite_generations) == [0, 10, 20, 29]
+
+
+@pytest.mark.slow
+def test_an_unknown_task_and_a_plugin_that_fails_to_import_are_one_line_each(tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    installed(site, "tt-broken", None, "broken = tt_no_such_module:Task")
+    (tmp_path / "unknown.json").write_text(json.dumps({"task": "line_meting"}))
+    (tmp_path / "broken.json").write_text(json.dumps({"task": "broken"}))
+    for config, words in (("unknown.json", "unknown task 'line_meting'; known: broken, perceptual_crossing, "
+                                           "turn_taking"),
+                          ("broken.json", "the task 'broken' declared by tt-broken (tt_no_such_module:Task) does not "
+                                          "load: ModuleNotFoundError")):
+        code, _, err = script("evolve", "--config", config, "--out", "run", site=site, cwd=tmp_path)
+        assert code == 2 and len(err.strip().splitlines()) == 1 and words in err, err
+        assert not (tmp_path / "run").exists()
+
+
+def test_the_registry_imports_no_model_until_asked():
+    code = ("import sys; from tt_jax import tasks; assert not any(m.startswith(('tt_jax.turn_taking', 'tt_jax.pce')) "
+            "for m in sys.modules), sorted(sys.modules); print(tasks.names())")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "turn_taking" in r.stdout, r.stderr

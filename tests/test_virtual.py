@@ -286,7 +286,7 @@ def test_the_virtual_command_takes_several_targets(tmp_path, capsys):
 
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not
 def test_the_one_pair_study_and_the_command_are_the_batch_of_that_pair(tmp_path, capsys):
-    """perturbation_study (issue 21: a wrapper, no longer a second implementation) and the command give the
+    """perturbation_study (a wrapper, no longer a second implementation) and the command give the
     recovered / broken cases of perturbation_batch on the same pair; generation 3000 of the committed seed-0
     export turn-takes, and at these strengths some cases break (live and virtual differ)."""
     from tt_jax.run.archive import open_run

@@ -117,7 +117,7 @@ def virtual(run, args):
         raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
     a, b = common.best_pairs(run, gens)
     targets = list(v.TARGETS) if args.target == "all" else args.target.split(",")
-    if args.strengths is None:  # per lone target as before issue 21; distances of 0.1 to 10 for several
+    if args.strengths is None:  # per lone target, as the command always read them; distances of 0.1 to 10 for several
         args.strengths = {"trail": [0.1, 1.0, 5.0], "senses": [0.01, 0.03, 0.1]}.get(args.target, [0.1, 1.0, 10.0])
     result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, args.strengths, args.repeats,
                                   args.seed, targets, threshold=args.threshold, settle=args.settle)

@@ -59,7 +59,7 @@ def main(argv=None) -> int:
 
 
 def windows_main(argv=None) -> int:
-    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (issue 20)."""
+    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (docs/calibration.md)."""
     from tt_jax.run import archive
     from tt_jax.study import common
     from tt_jax.turn_taking.analysis import calibration

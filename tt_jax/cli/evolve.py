@@ -28,7 +28,7 @@ def parser() -> Parser:
                       "500 generations in 50.2 s), so 10,000 generations in about 17 minutes; several seeds in one "
                       "program (--seeds) cost less per seed"),
                description="Co-evolve two populations of turn-taking agents "
-               "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. configs/pce_cs2.json, "
+               "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. config/models/pce_cs2.json, "
                "perceptual crossing), and archive every generation's elites.")
     seed = p.add_mutually_exclusive_group()
     seed.add_argument("--seed", type=non_negative_int, default=None, help="run seed (default 0)")

@@ -73,7 +73,7 @@ def main(argv=None) -> int:
                         "an unchanged ghost game is the live game)")
     p.add_argument("--ghost", type=int, choices=(0, 1), default=1, help="which agent is the ghost (default 1)")
     p.add_argument("--runs", type=Path, nargs="+", default=None, metavar="RUN",
-                   help="tt-jax PCE run folders or exports (scripts/evolve.py --config configs/pce_cs2.json) instead "
+                   help="tt-jax PCE run folders or exports (scripts/evolve.py --config config/models/pce_cs2.json) instead "
                         "of the published runs: each run's elite pairs at its last generation")
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
     add_progress(p)

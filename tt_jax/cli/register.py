@@ -42,7 +42,8 @@ def main(argv=None) -> int:
             return 0
         for arm in study.arms:
             for seed in arm.seeds:
-                for what, folder in (("run", study.run_dir(arm.name, seed)), ("export", study.export_dir(arm.name, seed))):
+                places = (("run", study.run_dir(arm.name, seed)), ("export", study.export_dir(arm.name, seed)))
+                for what, folder in places:
                     if Path(folder).exists():
                         raise ConfigError(f"seed {seed} of arm {arm.name!r} already has a {what} ({folder}); a plan "
                                           f"is registered before any of its seeds runs: choose fresh seeds")

@@ -207,7 +207,8 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
     if not isinstance(arms, dict):
         raise ConfigError(f"{where}: 'arms' maps each arm to its seeds and config")
     if sorted(arms) != sorted(a.name for a in study.arms):
-        raise ConfigError(f"{where}: the plan's arms {sorted(arms)} are not the study's {sorted(a.name for a in study.arms)}")
+        raise ConfigError(f"{where}: the plan's arms {sorted(arms)} are not the study's "
+                          f"{sorted(a.name for a in study.arms)}")
     for arm in study.arms:
         registered = arms[arm.name]
         seeds = parse_seeds(registered.get("seeds") if isinstance(registered, dict) else None,
@@ -244,7 +245,8 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
             raise ConfigError(f"{at} is named twice")
         names.add(name)
         if row.get("family") not in families:
-            raise ConfigError(f"{at}: family {row.get('family')!r} is not one of the plan's families {sorted(families)}")
+            raise ConfigError(f"{at}: family {row.get('family')!r} is not one of the plan's families "
+                              f"{sorted(families)}")
         kind = row.get("kind")
         if kind == "paper":
             if row.get("claim") not in claims:

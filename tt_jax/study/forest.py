@@ -30,7 +30,8 @@ def draw(rows: list[dict], title: str):
     for panel, family, count in zip(panels, families, counts):
         panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
         axes = panel.subplots(count, 1, squeeze=False)[:, 0]
-        panel.subplots_adjust(left=0.33, right=0.8, hspace=1.1, top=1 - 0.45 / (count + 0.8), bottom=0.35 / (count + 0.8))
+        height = count + 0.8  # in rows: the family's title and margins take the 0.8
+        panel.subplots_adjust(left=0.33, right=0.8, hspace=1.1, top=1 - 0.45 / height, bottom=0.35 / height)
         for ax, row in zip(axes, (r for r in rows if r["family"] == family)):
             _row(ax, row)
     return fig

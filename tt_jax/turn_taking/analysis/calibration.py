@@ -151,7 +151,7 @@ def sample_best_pairs(run, every: int = 10, steps: int = 1000, batch: int = 250,
 
 def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250,
                   generations: int | None = None, samples: dict | None = None) -> list[dict]:
-    """Turn-taking against prediction over a run (issue 20): for every `window` generations [w - window, w), the
+    """Turn-taking against prediction over a run (docs/calibration.md): for every `window` generations [w - window, w), the
     best pairs of every `every`-th generation (`sample_best_pairs`, or `samples` already made by it): the fraction
     that take turns noise-free, the fraction in which both agents beat persistence (skill > 0), and the fraction
     doing both; with the median skills. Windows end at window, 2 window, ... up to the run's last generation + 1,
@@ -190,7 +190,7 @@ def late_by_turn_taking(samples: dict, last_generations: int = 2000) -> dict:
 
 
 def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> bool:
-    """Issue 20's target for one run: over the windows of its last `last_generations` generations, at least
+    """The calibration's target for one run (both at the paper's length): over the windows of its last `last_generations` generations, at least
     `fraction` of the sampled best pairs both take turns and have both agents beat persistence."""
     end = rows[-1]["end"]
     late = [r for r in rows if r["end"] > end - last_generations]

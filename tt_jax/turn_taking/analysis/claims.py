@@ -1,4 +1,4 @@
-"""The claims table of `docs/results.md` (issue 19): each claim of the paper's section 4 with one effect per seed
+"""The claims table of `docs/results.md`: each claim of the paper's section 4 with one effect per seed
 (with its interval within the seed) and k of n seeds in the paper's direction with the sign test of the one
 decision rule (`tt_jax.study.decision.sign_test`). No verdict word: the claims' verdicts are the confirmatory
 study's (docs/results/confirmatory/table.md); the words an earlier rule gave these rows are kept only as frozen

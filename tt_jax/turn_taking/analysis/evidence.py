@@ -1,5 +1,5 @@
 """The paper's section-4 claims, measured on every sampled generation's best pair of several seeds and pooled
-with statistics (issue 10). One row per pair (`measure_seed`), then `pool` over seeds:
+with statistics. One row per pair (`measure_seed`), then `pool` over seeds:
 
 - section 4.1, regular then chaotic: labels from the coupled Lyapunov exponent (`lyapunov.classify_pairs`), the
   order test (regular pairs earlier than chaotic ones: one-sided Mann-Whitney per seed, stratified over
@@ -137,7 +137,7 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
 
 
 
-# --- issue 19: what the claims need beyond measure_seed's rows ----------------------------------------------
+# --- what the claims need beyond measure_seed's rows ------------------------------------------------------------
 
 ROUNDING_EPSILON = 1e-6  # radians added to a start heading: a last-bit-sized change (float32 spacing at pi/2: 1.2e-7)
 ROUNDING_DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1))  # +-epsilon on A's start heading, then on B's
@@ -191,7 +191,7 @@ def majority_label(original: str, perturbed) -> str:
 
 def measure_supplement(run, rows, steps: int = 1000, transient: int = 200, lambda_threshold: float = 0.01,
                        evolution_noise_repeats: int = 2, seed: int = 0) -> dict:
-    """Issue 19's measures of one seed's sampled best pairs (rows from measure_seed):
+    """The claims' measures of one seed's sampled best pairs (rows from measure_seed):
     - per pair: the labels of the rounding-level replays and their majority; whether the noise-free game is a
       closed orbit (`periodicity.closed_orbit`) and its period;
     - the coupling matrices of section 4.4 as the paper means them: whether A_g and B_h *take turns*

@@ -1,4 +1,4 @@
-"""Population structures (paper section 4.1; issue 19 item 7): two populations (the paper's), one population
+"""Population structures (paper section 4.1): two populations (the paper's), one population
 (self-play) and one genome carrying both networks, compared on like quantities with the run as the unit.
 
 Per run, at every sampled generation g (default every 100th, where the exports keep all elites; a generation

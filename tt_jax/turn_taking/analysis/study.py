@@ -183,7 +183,10 @@ def per_seed_table(result: dict) -> str:
     fmt = confirmatory.fmt
     lines = ["| claim | arm | " + "seed values |", "|---|---|---|"]
     for r in result["claims"]:
-        groups = {r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}} if r["kind"] == "paper" else r["per_arm"]
+        if r["kind"] == "paper":
+            groups = {r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}}
+        else:
+            groups = r["per_arm"]
         for arm, values in groups.items():
             text = ", ".join(f"{s}: {fmt(v)}" for s, v in sorted(values.items(), key=lambda kv: int(kv[0])))
             lines.append(f"| `{r['name']}` | {arm} | {text} |")

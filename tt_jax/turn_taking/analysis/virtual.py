@@ -3,7 +3,7 @@ against the recording (a *virtual* B that moves as before but no longer reacts);
 with the live B and once with the virtual B, and follow how far A's trail departs from the unperturbed one and
 whether the turn-taking goes on.
 
-`perturbation_batch` (many pairs at once, issue 10 item 4) reads the paper's "small noise introduced at 340
+`perturbation_batch` (many pairs at once) reads the paper's "small noise introduced at 340
 time steps" six ways (TARGETS). Each is a set of per-step arrays (`Perturbation`): the offset of B's recorded
 position seen by A and the rotation of its recorded heading (levels, 0 before t0), a kick on A's inputs, and a
 flag that re-simulates B open-loop. The virtual B at step t is the recording plus the levels at t; the live B
@@ -34,8 +34,8 @@ strength in distance units and R the body radius (vehicle.radius):
 The random vectors depend on (pair id, t0, repeat) only: the same for every strength and target (common
 random numbers), so a strength's effect is not confounded with a new direction.
 
-`perturbation_study` (one pair, the command line's `virtual`) is perturbation_batch of that pair alone (issue
-21: until then it was a second implementation, with its own game loop, `_play`, and its own summary and
+`perturbation_study` (one pair, the command line's `virtual`) is perturbation_batch of that pair alone (it
+once was a second implementation, with its own game loop, `_play`, and its own summary and
 figure). What changed for it:
 - "trail" is as before; "senses" keeps its unit when it is the only target: the strengths are sizes of the
   kick on A's inputs (kick = size v), passed on as distances size x d0;
@@ -75,14 +75,14 @@ def recorded_partner_step(weights, me: vehicle.VehicleState, y, context, partner
     return agents, sensors.observe(agents, net, config.game), out
 
 
-# --- every pair at once: six readings of the paper's perturbation (issue 10, item 4) -------------------------
+# --- every pair at once: six readings of the paper's perturbation -----------------------------------------------
 
 TARGETS = ("trail", "blip", "noise", "heading", "open_loop", "senses")
 PARTNERS = ("live", "virtual")
 THRESHOLD = 20.0  # distance units of departure that count as divergence (see perturbation_batch)
 SETTLE = 100  # steps after t0 before role switches count towards recovery
 RECOVER_FRACTION = 0.5  # share of the unperturbed game's role switches (after t0 + SETTLE) that counts as recovered
-DIVERGENCE_THRESHOLDS = (5.0, 20.0, 50.0)  # the time to divergence is also given at these departures (issue 19)
+DIVERGENCE_THRESHOLDS = (5.0, 20.0, 50.0)  # the time to divergence is also given at these departures (the claims table)
 MIN_BASE_SWITCHES = 2  # fewer unperturbed switches after t0 + SETTLE: nothing to recover, the case is not assessable
 
 
@@ -332,7 +332,7 @@ def perturbation_study(genome_a, genome_b, config, steps: int, times, strengths,
     """Section 4.3 for one pair (genomes [D]): perturbation_batch of the pair alone (pair id 0), its result
     with the pair axis (length 1) kept. `target`: one of TARGETS, or several (a sequence or a comma list).
     Strengths are distance units, but with "senses" the only target sizes of the kick on A's inputs, as they
-    were before issue 21 (module docstring): the batch gets size x d0, whose kick (s / d0) v is size v, and
+    always were (module docstring): the batch gets size x d0, whose kick (s / d0) v is size v, and
     the result's `strengths` are the sizes as given (`strength_unit` says which)."""
     targets = tuple(t.strip() for t in target.split(",")) if isinstance(target, str) else tuple(target)
     unknown = [t for t in targets if t not in TARGETS]
