@@ -110,3 +110,46 @@ def test_a_forced_decide_rewrites_the_committed_results_byte_for_byte(tmp_path):
     assert "rule decide_exploratory:" in out
     for name in ("results.json", "table.md", "per_seed.md"):
         assert (tmp_path / results / name).read_bytes() == (ROOT / results / name).read_bytes(), name
+
+
+def bad_config(tmp_path, change) -> Path:
+    """config/config.yaml changed by `change`, written to tmp_path (passed with --configfile, which replaces the
+    fields it names)."""
+    import yaml
+
+    data = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    change(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _study(data, name):
+    return data["studies"][name]
+
+
+BAD_CONFIGS = {
+    "group_size below 1": (lambda d: d.update(group_size=0), "group_size: 0 is less than the minimum of 1"),
+    "a range ending before its start": (lambda d: _study(d, "one_population").update(seeds="5-2"),
+                                        "studies.one_population.seeds: 5-2 ends before it starts"),
+    "an empty seed list": (lambda d: _study(d, "one_population").update(seeds=[]), "studies.one_population.seeds"),
+    "seeds not the plan's set": (lambda d: _study(d, "confirmatory").update(seeds="32-271"),
+                                 "studies.confirmatory.seeds: the plan's confirmatory set is seeds 8-31"),
+    "a missing config file": (lambda d: _study(d, "same_genome").update(config="config/models/nothing.json"),
+                              "studies.same_genome.config: no config file config/models/nothing.json"),
+    "a missing plan": (lambda d: _study(d, "exploratory")["plan"].update(file="docs/nothing.json"),
+                       "studies.exploratory.plan.file: no such file docs/nothing.json"),
+    "two studies in one folder": (lambda d: _study(d, "same_genome").update(runs="checkpoints/structures/one_population"),
+                                  "as study 'one_population' does"),
+    "an unknown field": (lambda d: _study(d, "pce").update(generation=5), "Additional properties are not allowed"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CONFIGS))
+def test_a_bad_config_is_one_line_before_any_job(case, tmp_path):
+    change, words = BAD_CONFIGS[case]
+    code, out = snakemake("--configfile", str(bad_config(tmp_path, change)), "-n", "--directory", str(tmp_path),
+                          cwd=ROOT)
+    errors = [line for line in out.splitlines() if "error" in line.lower()]
+    assert code != 0 and len(errors) == 1 and words in errors[0], out
+    assert "Job stats" not in out and not (tmp_path / "checkpoints").exists()
