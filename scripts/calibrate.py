@@ -1,9 +1,7 @@
 #!/usr/bin/env python
 """python scripts/calibrate.py ...: see --help (tt_jax/cli/)."""
 
-import sys
-
-from tt_jax.cli import main
+from tt_jax.cli import script
 
 if __name__ == "__main__":
-    sys.exit(main("calibrate", sys.argv[1:]))
+    script("calibrate")

@@ -71,3 +71,52 @@ def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, c
 
     with pytest.raises(PermissionError):
         guarded("confirm.py", other)
+
+
+def small_disk(path):
+    """A 256 KiB tmpfs at `path`, unmounted afterwards; skips where the tests may not mount one."""
+    import os
+    import subprocess
+
+    path.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(path)],
+                                           capture_output=True).returncode != 0:
+        pytest.skip("a real full disk needs a tmpfs, which only root may mount here")
+    return path
+
+
+@pytest.mark.slow
+def test_a_real_full_disk_is_one_line_five_times_in_a_row(tmp_path):
+    """orbax's background threads log a failed write (with tracebacks) through absl before the failure reaches
+    the writer; the archive holds that log during a save, so the terminal gets the one line, every time."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    disk = small_disk(tmp_path / "disk")
+    config = tmp_path / "small.json"
+    config.write_text(tiny_config().replace(ga={"checkpoint_every": 5}).to_json())
+    script = Path(__file__).resolve().parents[1] / "scripts" / "evolve.py"
+    try:
+        for attempt in range(5):
+            subprocess.run(["rm", "-rf", str(disk / "run")])
+            r = subprocess.run([sys.executable, str(script), "--config", str(config), "--generations", "100000",
+                                "--out", str(disk / "run"), "--no-progress"], capture_output=True, text=True,
+                               timeout=600)
+            assert r.returncode == DISK_FULL, (attempt, r.stderr[-3000:])
+            assert len(r.stderr.strip().splitlines()) == 1, (attempt, r.stderr[-3000:])
+            assert "no space left on device" in r.stderr and "--resume" in r.stderr
+    finally:
+        subprocess.run(["umount", str(disk)])
+
+
+def test_an_unwritable_out_is_one_line_naming_it(tmp_path, capsys):
+    """Any other OSError on a named file or folder: one line naming it, FILE_ERROR (5), nothing created."""
+    from tt_jax.cli.args import FILE_ERROR
+
+    (tmp_path / "a-file").write_text("not a folder")
+    for out in ("/proc/tt-jax/run", str(tmp_path / "a-file" / "run")):
+        capsys.readouterr()
+        code = main("evolve", ["--seed", "0", "--generations", "2", "--out", out, "--no-progress"])
+        err = capsys.readouterr().err
+        assert code == FILE_ERROR and len(err.strip().splitlines()) == 1 and out.rsplit("/", 1)[0] in err, err

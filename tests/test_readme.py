@@ -51,6 +51,8 @@ def figures() -> list[str]:
         "games of " + ", ".join(map(str, c.game.episode_lengths[:-1])) + f" and {c.game.episode_lengths[-1]} steps",
         f"the paper's settings, {c.ga.generations:,} generations",
         f"exit code 2; a full disk is one line with the resume command and exit code {args.DISK_FULL}",
+        f"named file or folder (no permission, no such folder) is one line naming it and exit code {args.FILE_ERROR}",
+        f"prints the resume command and exits with code {args.INTERRUPTED}",
         # the main job, from its benchmarks
         f"2-core machine ({memory['machine']['cpu'].split(' Processor')[0]}, load average "
         f"{memory['machine']['load_average_1min']:.1f} before it) {memory['generations']} generations of the main "

@@ -9,6 +9,23 @@ ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", 
 COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
 
 
+def script(name: str) -> None:
+    """A script's whole life: `main(name)` on the process's arguments, then exit with its code. After a full disk
+    (exit code 4: one line said what is intact and how to resume) the process ends at once, without the
+    interpreter's teardown, where orbax's and tensorstore's pending callbacks would print tracebacks about an
+    event loop already closed under that line; every file is closed, and whole or untouched, by then."""
+    import os
+
+    from tt_jax.cli.args import DISK_FULL
+
+    code = main(name)
+    if code == DISK_FULL:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 def main(name: str, argv: list[str] | None = None) -> int:
     """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments)."""
     argv = sys.argv[1:] if argv is None else argv

@@ -11,7 +11,7 @@ from typing import Callable
 import numpy as np
 
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError
+from tt_jax.run.archive import ArchiveError, terminal
 from tt_jax.run.evolve import EvolutionError
 
 
@@ -34,6 +34,8 @@ class Parser(argparse.ArgumentParser):
 
 
 DISK_FULL = 4  # exit code: a write failed because the disk (or the quota) is full; nothing written before is lost
+INTERRUPTED = 130  # exit code after Ctrl-C (128 + SIGINT, the shell's convention): the run saved, resumable
+FILE_ERROR = 5  # exit code: another OSError on a file or folder (no permission, no such folder, not a folder)
 FULL = (errno.ENOSPC, errno.EDQUOT)
 
 
@@ -55,21 +57,28 @@ def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None,
             full: Callable[[OSError], str] | None = None) -> int:
     """body() under tt-jax's contract: a ConfigError or ArchiveError (bad input) is one line on stderr and exit
     code 2, an EvolutionError (the run cannot go on) one line and 1, a full disk one line and DISK_FULL (4), its
-    text from `full` where the command says what to do (else: run the command again); Ctrl-C prints
-    `interrupted` and gives 130 where the command says what it means, else it propagates."""
+    text from `full` where the command says what to do (else: run the command again), any other OSError on a
+    named file or folder one line naming it and FILE_ERROR (5); Ctrl-C prints `interrupted` and gives 130
+    where the command says what it means, else it propagates."""
     try:
         return _body(prog, body, full)
     except (ConfigError, ArchiveError) as err:
-        print(f"{prog}: error: {err}", file=sys.stderr)
+        print(f"{prog}: error: {err}", file=terminal())
         return 2
     except EvolutionError as err:
-        print(f"{prog}: error: {err}", file=sys.stderr)
+        print(f"{prog}: error: {err}", file=terminal())
         return 1
+    except OSError as err:
+        if err.filename is None:  # not about a file the user named: a fault of ours, with its traceback
+            raise
+        print(f"{prog}: error: {err.strerror or err} ({err.filename}); nothing written before is lost: choose a "
+              f"folder this user can write", file=terminal())
+        return FILE_ERROR
     except KeyboardInterrupt:
         if interrupted is None:
             raise
-        print(interrupted, file=sys.stderr)
-        return 130
+        print(interrupted, file=terminal())
+        return INTERRUPTED
 
 
 def _body(prog: str, body: Callable[[], int], full: Callable[[OSError], str] | None) -> int:
@@ -83,7 +92,7 @@ def _body(prog: str, body: Callable[[], int], full: Callable[[OSError], str] | N
         what = full(cause) if full is not None else ("every file is written whole or not at all, so nothing "
                                                      "written before is lost; free space and run the command again")
         print(f"{prog}: {cause.strerror.lower() if cause.strerror else 'no space left on device'}{where}; {what}",
-              file=sys.stderr)
+              file=terminal())
         return DISK_FULL
 
 

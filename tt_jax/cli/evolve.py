@@ -9,7 +9,7 @@ from pathlib import Path
 
 from tt_jax import tasks
 from tt_jax.cli import supervise
-from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int, seed_list
+from tt_jax.cli.args import guarded, INTERRUPTED, non_negative_int, Parser, positive_int, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.run import distributed
 from tt_jax.run.evolve import evolve_many
@@ -159,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         if results[0].interrupted:
             print(f"interrupted after {results[0].generations} generations; results in {where} "
                   f"(continue with: python scripts/evolve.py --resume {again})")
-            return 130
+            return INTERRUPTED
         print(f"{results[0].generations} generations; results in {where}")
         print(next_steps(results[0].path, len(results)))
         return 0

@@ -14,10 +14,13 @@ resume recomputes identically; metrics.jsonl is rewritten from the steps wheneve
 from __future__ import annotations
 
 import bisect
+import contextlib
 import fcntl
+import io
 import json
 import logging
 import os
+import sys
 from pathlib import Path
 
 import jax
@@ -69,6 +72,54 @@ def _describe(machine: dict) -> str:
 
 def _write_manifest(path: Path, manifest: dict) -> None:
     write_atomic(path / "run.json", json.dumps(manifest, indent=2) + "\n")
+
+
+class _Held(logging.Handler):
+    def __init__(self):
+        super().__init__()
+        self.records = []
+
+    def emit(self, record):
+        self.records.append(record)
+
+
+class _Sink(io.StringIO):
+    """What stands in for sys.stderr while a save runs: it keeps what is written, and the terminal it replaced."""
+
+    def __init__(self, terminal):
+        super().__init__()
+        self.terminal = terminal
+
+
+def terminal():
+    """Where a one-line message goes: sys.stderr, or the terminal a held save's output stands in for."""
+    return getattr(sys.stderr, "terminal", sys.stderr)
+
+
+@contextlib.contextmanager
+def held_output(name: str = "absl"):
+    """Hold the `name` logger's records and what is written to sys.stderr while a save runs. A failed write in
+    orbax's background threads is logged through absl, with its traceback, and tensorstore's pending callbacks
+    print tracebacks about orbax's closed event loop, all before the failure reaches the writer, which reports it
+    in one line (a full disk: tt_jax.cli.args). So: when the save succeeds, what was held is passed on as usual;
+    when it fails, it is dropped, and both stay held for the rest of the process, since orbax's threads and
+    tensorstore's callbacks may still print the same failure after the save has raised: the one line goes to
+    `terminal()`."""
+    logger = logging.getLogger(name)
+    hold, before = _Held(), (logger.handlers[:], logger.propagate)
+    logger.handlers[:], logger.propagate = [hold], False
+    stderr = sys.stderr
+    sys.stderr = sink = _Sink(terminal())
+    try:
+        yield
+    except BaseException:
+        hold.records.clear()  # the caller reports the failure in one line; everything else stays held
+        raise
+    logger.handlers[:], logger.propagate = before
+    sys.stderr = stderr
+    stderr.write(sink.getvalue())
+    for record in hold.records:
+        logger.handle(record)
 
 
 class RunLock:
@@ -175,8 +226,13 @@ class Writer:
     def save(self, step: int, resume: dict, chunk: dict) -> None:
         """Write step `step` (generations completed) and then its metrics lines."""
         ocp = _ocp()
-        self._manager.save(step, args=ocp.args.StandardSave(dict(resume=resume, chunk=chunk)))
-        self._manager.wait_until_finished()
+        with held_output():
+            try:
+                self._manager.save(step, args=ocp.args.StandardSave(dict(resume=resume, chunk=chunk)))
+                self._manager.wait_until_finished()
+            except BaseException:
+                self._settle()  # orbax's threads finish failing while their output is held
+                raise
         with open(self.path / METRICS, "a") as handle:
             handle.write(_metrics_lines(chunk))
 
@@ -201,6 +257,12 @@ class Writer:
         """Record run-control changes on resume (generations, checkpoint_every); the model is unchanged."""
         write_atomic(self.path / "config.json", config.to_json() + "\n")
         self.config = config
+
+    def _settle(self) -> None:
+        try:
+            self._manager.close()
+        except Exception:  # the same failure again: the save's own error is the one reported
+            pass
 
     def close(self) -> None:
         self._manager.close()
