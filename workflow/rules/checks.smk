@@ -22,6 +22,8 @@ except Exception:  # Snakemake's error holds the whole report; the one line name
     worst = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(yaml.safe_load(SCHEMA.read_text())).iter_errors(config))
     refuse(".".join(map(str, worst.absolute_path)) or "config", worst.message)
+# from the command line, "false" is a non-empty text, which Python reads as true
+config["rerun_evolution"] = str(config["rerun_evolution"]).lower() == "true"
 
 
 def checked_seeds(field, spec) -> list:

@@ -10,7 +10,10 @@ properties:
     minimum: 1
     description: seeds evolved in one program, one job
   rerun_evolution:
-    type: boolean
+    # --config rerun_evolution=true arrives as the text "true"; checks.smk makes it a boolean
+    oneOf:
+      - {type: boolean}
+      - {enum: ["true", "false", "True", "False"]}
   targets:
     type: object
     properties:
