@@ -184,9 +184,9 @@ def test_an_export_without_the_registered_hash_is_refused(smoke, capsys):
                    "does not carry the registered plan's hash", capsys, smoke)
 
 
-def dry_run(folder: Path):
-    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "-n"], cwd=folder, capture_output=True,
-                       text=True, timeout=300)
+def dry_run(folder: Path, *extra):
+    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "-n", *extra], cwd=folder,
+                       capture_output=True, text=True, timeout=300)
     errors = [line for line in (r.stdout + r.stderr).splitlines() if "error" in line.lower()]
     return r.returncode, errors, r.stdout + r.stderr
 
@@ -198,7 +198,9 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
     assert code != 0 and errors == [errors[0]] and "no registered hash" in errors[0], out
     assert register(["studies/smoke"]) == 0
     code, _, out = dry_run(root)
-    assert code == 0 and "evolve_quiet_0" in out, out
+    assert code == 0 and "evolve_quiet_0" in out and "evolve_quiet_1" not in out, out  # group_size 3: one job an arm
+    code, _, out = dry_run(root, "--profile", str(ROOT / "workflow" / "profiles" / "slurm"))
+    assert code == 0 and "evolve_quiet_2" in out and "evolve_loud_2" in out, out  # the profile: one seed a job
     # the plan's seeds changed after registration, and the plan re-hashed to look registered: the seeds differ
     edit_plan(smoke, lambda p: p["arms"]["loud"].update(seeds=[3, 4, 9]))
     (smoke / "plan.sha256").write_text(design_sha(smoke) + "\n")

@@ -71,7 +71,7 @@ for _arm in STUDY.arms:
             run:
                 Path(output[0]).write_text(json.dumps(params.overrides, indent=1, sort_keys=True) + "\n")
 
-    _size = int(STUDY.group_size)
+    _size = int(config["group_size"])  # study.yaml's, unless the command line (the SLURM profile: 1) sets it
     for _g, _seeds in enumerate([_arm.seeds[i:i + _size] for i in range(0, len(_arm.seeds), _size)]):
 
         rule:
