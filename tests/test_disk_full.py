@@ -56,8 +56,9 @@ def test_a_full_disk_is_one_line_and_the_resume_gives_the_uninterrupted_archive(
 
 
 def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, capsys):
-    """Any command: the wrapper turns a full disk into one line and exit code 4, other errors pass through."""
-    from tt_jax.cli.args import guarded
+    """Any command: the wrapper turns a full disk into one line and exit code 4, another OSError on a named file
+    into one line and FILE_ERROR (5); one that names no file is a fault of ours and passes through."""
+    from tt_jax.cli.args import FILE_ERROR, guarded
 
     def body():
         raise OSError(errno.ENOSPC, "No space left on device", "out/results.json")
@@ -69,8 +70,15 @@ def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, c
     def other():
         raise OSError(errno.EACCES, "Permission denied", "out")
 
+    assert guarded("confirm.py", other) == FILE_ERROR
+    err = capsys.readouterr().err
+    assert err.startswith("confirm.py: error: Permission denied (out)") and err.count("\n") == 1
+
+    def unnamed():
+        raise OSError(errno.EACCES, "Permission denied")
+
     with pytest.raises(PermissionError):
-        guarded("confirm.py", other)
+        guarded("confirm.py", unnamed)
 
 
 def small_disk(path):
