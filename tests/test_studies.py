@@ -119,7 +119,7 @@ def first_comparison(plan) -> dict:
 
 BAD_STUDIES = {
     "an arm without seeds": (lambda d: d["arms"]["quiet"].pop("seeds"), "has no seeds"),
-    "a range ending before its start": (lambda d: d["arms"]["quiet"].update(seeds="5-2"), "no range of seeds"),
+    "a range ending before its start": (lambda d: d["arms"]["quiet"].update(seeds="5-2"), "5-2 ends before it starts"),
     "an empty list of seeds": (lambda d: d["arms"]["quiet"].update(seeds=[]), "needs at least one seed"),
     "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="2-5"), "share no seed"),
     "an unknown field": (lambda d: d.update(generation=5), "unknown field 'generation'"),

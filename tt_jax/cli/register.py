@@ -48,7 +48,7 @@ def main(argv=None) -> int:
                         raise ConfigError(f"seed {seed} of arm {arm.name!r} already has a {what} ({folder}); a plan "
                                           f"is registered before any of its seeds runs: choose fresh seeds")
         write_atomic(hash_file, have + "\n")
-        arms = ", ".join(f"{a.name} ({design._span(a.seeds)})" for a in study.arms)
+        arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
         print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}. Commit "
               f"{hash_file} now, before the first run: snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
         return 0

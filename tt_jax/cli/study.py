@@ -7,13 +7,13 @@ study's `results` folder (study.yaml)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from tt_jax.cli.args import add_progress, guarded, Parser, progress, seed_list
 from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.run.files import read_manifest
 from tt_jax.study import common, design, forest
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis.confirmatory_measure import STAGES
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
         seeds = args.seeds if args.seeds is not None else study.seeds
         unknown = sorted(set(seeds) - set(study.seeds))
         if unknown:
-            raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design._span(study.seeds)})")
+            raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
         if args.seeds is not None and not args.measure_only:
             raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
         out = Path(study.results)
@@ -75,7 +75,7 @@ def checked_run(study: design.Study, plan: dict, seed: int):
         raise ArchiveError(f"seed {seed} of arm {arm.name!r} has no export at {path}; evolve and export it first "
                            f"(snakemake --configfile {study.folder / design.STUDY_FILE} -c 2)")
     run = open_run(path)
-    manifest = json.loads((path / "run.json").read_text())
+    manifest = read_manifest(path)
     if manifest.get("plan_sha256") != plan["sha256"]:
         raise ConfigError(f"{path}: the run does not carry the registered plan's hash ({plan['sha256'][:12]}...; it "
                           f"records {str(manifest.get('plan_sha256'))[:12]}...): it was not evolved under the plan, "

@@ -87,9 +87,10 @@ def parse_seeds(spec, where: str) -> tuple[int, ...]:
         raise ConfigError(f"{where}: an arm needs seeds (e.g. \"32-39\"), got {spec!r}")
     seeds = []
     for first, last in parts:
-        if first < 0 or last < first:
-            raise ConfigError(f"{where}: {first}-{last} is no range of seeds (seeds are >= 0, the end not before "
-                              f"the start)")
+        if first < 0:
+            raise ConfigError(f"{where}: seeds are whole numbers >= 0, got {first}")
+        if last < first:
+            raise ConfigError(f"{where}: {first}-{last} ends before it starts (write {last}-{first})")
         seeds += range(first, last + 1)
     if not seeds:
         raise ConfigError(f"{where}: an arm needs at least one seed")
@@ -214,8 +215,8 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
         seeds = parse_seeds(registered.get("seeds") if isinstance(registered, dict) else None,
                             f"{where}: arm {arm.name!r} seeds")
         if sorted(seeds) != sorted(arm.seeds):
-            raise ConfigError(f"{where}: arm {arm.name!r} registers seeds {_span(seeds)}, the study runs "
-                              f"{_span(arm.seeds)}; the study's seeds must be the plan's")
+            raise ConfigError(f"{where}: arm {arm.name!r} registers seeds {span(seeds)}, the study runs "
+                              f"{span(arm.seeds)}; the study's seeds must be the plan's")
         if registered.get("config", "") != arm.config:
             raise ConfigError(f"{where}: arm {arm.name!r} registers config {registered.get('config', '')!r}, the "
                               f"study's is {arm.config!r}")
@@ -273,7 +274,8 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
             raise ConfigError(f"{at}: 'kind' must be one of {', '.join(KINDS)}, got {kind!r}")
 
 
-def _span(seeds) -> str:
+def span(seeds) -> str:
+    """Seeds as a message writes them: 32-39 for a run of seeds, else 32,35,40."""
     seeds = sorted(seeds)
     if seeds == list(range(seeds[0], seeds[-1] + 1)):
         return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])

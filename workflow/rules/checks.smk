@@ -9,6 +9,9 @@ import jsonschema
 import yaml
 from snakemake.utils import validate
 
+from tt_jax.config import ConfigError
+from tt_jax.study import design
+
 SCHEMA = Path(workflow.basedir) / "schemas" / "config.schema.yaml"
 
 
@@ -27,25 +30,11 @@ config["rerun_evolution"] = str(config["rerun_evolution"]).lower() == "true"
 
 
 def checked_seeds(field, spec) -> list:
-    """A study's seeds ("0-7", "0,3,5", a number or a list): whole numbers, ranges in order, none twice."""
-    if isinstance(spec, (int, list)):
-        seeds = [spec] if isinstance(spec, int) else list(spec)
-    else:
-        seeds = []
-        for part in str(spec).split(","):
-            first, _, last = part.strip().partition("-")
-            try:
-                first, last = int(first), int(last or first)
-            except ValueError:
-                refuse(field, f"expected seeds like 0-7 or 0,3,5, got {spec!r}")
-            if last < first:
-                refuse(field, f"{first}-{last} ends before it starts (write {last}-{first})")
-            seeds += range(first, last + 1)
-    if not seeds:
-        refuse(field, "no seeds")
-    if len(set(seeds)) != len(seeds):
-        refuse(field, f"a seed is listed twice in {spec!r}")
-    return seeds
+    """A study's seeds ("0-7", "0,3,5", a number or a list), as a study folder's are read (tt_jax.study.design)."""
+    try:
+        return list(design.parse_seeds(spec, field))
+    except ConfigError as err:
+        sys.exit(f"workflow: error: {err}")
 
 
 def check_studies():

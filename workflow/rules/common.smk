@@ -5,16 +5,8 @@ STUDIES = config["studies"]
 
 
 def seed_list(spec) -> list:
-    """ "0-7", "0,3,5" or a YAML list, as scripts/evolve.py --seeds reads them."""
-    if isinstance(spec, int):
-        return [spec]
-    if isinstance(spec, list):
-        return [int(s) for s in spec]
-    out = []
-    for part in str(spec).split(","):
-        first, _, last = part.partition("-")
-        out += list(range(int(first), int(last or first) + 1))
-    return out
+    """ "0-7", "0,3,5" or a YAML list, checked before any rule is built (checks.smk)."""
+    return checked_seeds("seeds", spec)
 
 
 def seeds_of(name) -> list:
@@ -53,14 +45,27 @@ def exported(name, seed) -> str:
     return f"{export_dir(name, seed)}/export.json"
 
 
-def export_input(name, seed) -> list:
+def starts_from_export(export_json, mark) -> list:
     """What an export is made from: its seed's evolve mark, unless the export exists, no evolve job of this
     workflow made it (no mark) and rerun_evolution is false: then nothing, and the export is where the study starts
     (a committed one). Stable from one call to the next, so that a finished export is not made again."""
-    mark = evolved(name, seed)
-    if os.path.exists(exported(name, seed)) and not os.path.exists(mark) and not config["rerun_evolution"]:
+    if os.path.exists(export_json) and not os.path.exists(mark) and not config["rerun_evolution"]:
         return []
     return [mark]
+
+
+def export_input(name, seed) -> list:
+    return starts_from_export(exported(name, seed), evolved(name, seed))
+
+
+# an evolve job: a run folder that exists is resumed, so a failed or killed job goes on where its archive stopped
+EVOLVE_SHELL = ("resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
+                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} ")
+# an export job: into a new folder, then swapped in, so that a failed export leaves the earlier one's files in place
+# (Snakemake removes a job's declared output, export.json, before it runs; the next run exports again)
+EXPORT_SHELL = ("rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
+                "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
+                "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old")
 
 
 def plan_of(name) -> dict:

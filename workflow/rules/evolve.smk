@@ -23,10 +23,7 @@ for _name, _study in STUDIES.items():
             resources:
                 **resources_of("evolve"),
             shell:
-                # a run folder that exists is resumed: a failed or killed job goes on where its archive stopped
-                "resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
-                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} "
-                "{params.config} $resume > {log} 2>&1 && touch {output}"
+                EVOLVE_SHELL + "{params.config} $resume > {log} 2>&1 && touch {output}"
 
     rule:
         name:
@@ -45,8 +42,4 @@ for _name, _study in STUDIES.items():
         resources:
             **resources_of("export"),
         shell:
-            # into a new folder, then swapped in: a failed export leaves the earlier one's files in place (Snakemake
-            # removes a job's declared output, export.json, before it runs; the next run exports again)
-            "rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
-            "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
-            "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old"
+            EXPORT_SHELL

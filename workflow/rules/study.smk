@@ -17,17 +17,12 @@ try:
 except ConfigError as err:
     sys.exit(f"workflow: error: {err}")
 
-SCRIPTS = Path(workflow.basedir).parent / "scripts"
 PLAN_FILE = str(STUDY.plan)
 MARKS = f"{STUDY.runs}/.workflow"
 
 
 def rule_name(text) -> str:
     return re.sub(r"\W", "_", str(text))
-
-
-def resources_of(stage) -> dict:
-    return dict(config["resources"][stage])
 
 
 def arm_config(arm) -> str:
@@ -43,11 +38,7 @@ def study_exported(arm, seed) -> str:
 
 
 def study_export_input(arm, seed) -> list:
-    """As export_input for config/config.yaml's studies: a committed export is where the study starts."""
-    mark = f"{MARKS}/seed{seed}.evolved"
-    if os.path.exists(study_exported(arm, seed)) and not os.path.exists(mark) and not config.get("rerun_evolution"):
-        return []
-    return [mark]
+    return starts_from_export(study_exported(arm, seed), f"{MARKS}/seed{seed}.evolved")
 
 
 MEASURED = [f"{STUDY.results}/seed{s}.json" for s in STUDY.seeds]
@@ -94,10 +85,8 @@ for _arm in STUDY.arms:
             resources:
                 **resources_of("evolve"),
             shell:
-                # a run folder that exists is resumed: a failed or killed job goes on where its archive stopped
-                "resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
-                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} "
-                "--config {input.config} --plan {input.plan} --no-progress $resume > {log} 2>&1 && touch {output}"
+                EVOLVE_SHELL + "--config {input.config} --plan {input.plan} --no-progress $resume > {log} 2>&1 && "
+                "touch {output}"
 
     rule:
         name:
@@ -105,7 +94,7 @@ for _arm in STUDY.arms:
         input:
             lambda w, arm=_arm.name: study_export_input(arm, w.seed),
         output:
-            f"{STUDY.exports}/{_arm.name}/seed{{seed,{'|'.join(map(str, _arm.seeds))}}}/export.json",
+            f"{STUDY.exports}/{_arm.name}/seed{{seed,{one_of(_arm.seeds)}}}/export.json",
         params:
             script=SCRIPTS / "export.py",
             run=lambda w, arm=_arm.name: STUDY.run_dir(arm, w.seed),
@@ -116,10 +105,7 @@ for _arm in STUDY.arms:
         resources:
             **resources_of("export"),
         shell:
-            # into a new folder, then swapped in: a failed export leaves the earlier one's files in place
-            "rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
-            "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
-            "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old"
+            EXPORT_SHELL
 
 
 rule study_measure:
@@ -127,7 +113,7 @@ rule study_measure:
         export=lambda w: ancient(study_exported(STUDY.arm_of(int(w.seed)).name, w.seed)),
         plan=ancient(PLAN_FILE),
     output:
-        f"{STUDY.results}/seed{{seed,{'|'.join(map(str, STUDY.seeds))}}}.json",
+        f"{STUDY.results}/seed{{seed,{one_of(STUDY.seeds)}}}.json",
     params:
         script=SCRIPTS / "study.py",
         study=str(STUDY.folder),
