@@ -27,4 +27,40 @@ def _use_one_cpu_device_per_core() -> None:
                   f"set XLA_FLAGS=--xla_force_host_platform_device_count={count}", file=_sys.stderr)
 
 
+
+CPU_ISA = "AVX2"  # the instruction set every committed result was computed with (x86-64, with FMA)
+
+
+def _pin_cpu_instruction_set() -> None:
+    """XLA compiles for the CPU it runs on, so one seed and config gave another archive from generation 0 when
+    the compiler was held to AVX instead of AVX2 (tests/test_machine_bytes.py): vector width and fused
+    multiply-add change the last bits of a game, which chaos then grows. Holding XLA to one instruction set
+    (`--xla_cpu_max_isa`) makes every x86-64 CPU that has it compile the same code. The user's choice wins:
+    XLA_FLAGS=--xla_cpu_max_isa=..., or TT_JAX_CPU_ISA=native for whatever the CPU has. Like the device count,
+    XLA reads the flag only when its CPU backend starts."""
+    import platform
+
+    flags = _os.environ.get("XLA_FLAGS", "")
+    isa = _os.environ.get("TT_JAX_CPU_ISA", CPU_ISA)
+    if "xla_cpu_max_isa" in flags or isa.lower() == "native" or platform.machine().lower() not in ("x86_64", "amd64"):
+        return
+    from jax._src import xla_bridge
+
+    if xla_bridge.backends_are_initialized():  # too late: say so, and record nothing that is not in effect
+        print(f"tt_jax: JAX started before tt_jax was imported, so XLA compiles for this CPU's own instruction set "
+              f"and results may differ in the last bits from other machines'; import tt_jax before any JAX "
+              f"computation or set XLA_FLAGS=--xla_cpu_max_isa={isa}", file=_sys.stderr)
+        return
+    _os.environ["XLA_FLAGS"] = f"{flags} --xla_cpu_max_isa={isa}".strip()
+
+
+def cpu_isa() -> str:
+    """The instruction set XLA is held to (`native` when it is not), as run.json's computed_on records it."""
+    for flag in _os.environ.get("XLA_FLAGS", "").split():
+        if flag.startswith("--xla_cpu_max_isa="):
+            return flag.split("=", 1)[1]
+    return "native"
+
+
+_pin_cpu_instruction_set()
 _use_one_cpu_device_per_core()

@@ -180,6 +180,12 @@ def ints(text: str) -> list[int]:
     return values
 
 
+def by_seed(paths, runs) -> list[tuple]:
+    """(path, run) pairs in increasing seed order: a command over several runs gives the same bytes whatever
+    order its runs were listed in (a shell glob's, a directory listing's)."""
+    return sorted(zip(paths, runs), key=lambda pair: pair[1].seed)
+
+
 def options_record(args) -> dict:
     """The parsed options as JSON-ready values, paths as the user gave them; --no-progress is how the command
     talks, not what it computes, and is left out."""

@@ -12,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.cli.args import add_progress, guarded, Parser, progress
+from tt_jax.cli.args import add_progress, by_seed, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common, forest
@@ -53,7 +53,8 @@ def main(argv=None) -> int:
     def body() -> int:
         plan = confirmatory.load_plan(args.plan)
         addendum = confirmatory.load_addendum(args.addendum, plan)
-        runs = [open_run(r) for r in args.runs]
+        listed = by_seed(args.runs, [open_run(r) for r in args.runs])
+        paths, runs = [p for p, _ in listed], [r for _, r in listed]
         seeds = [r.seed for r in runs]
         wanted = plan["seeds"][args.set]
         if len(set(seeds)) != len(seeds):
@@ -65,7 +66,7 @@ def main(argv=None) -> int:
             raise ConfigError(f"the {args.set} set is seeds {wanted[0]}-{wanted[-1]}; missing "
                               f"{sorted(set(wanted) - set(seeds))} (measure what there is with --measure-only)")
         last = plan["seeds"]["generations"] - 1
-        for path, run in zip(args.runs, runs):
+        for path, run in listed:
             if int(run.generations[-1]) != last:
                 raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
                                    f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
@@ -90,7 +91,7 @@ def main(argv=None) -> int:
             raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
         measured, added = {}, {}
         shown = not args.no_progress
-        for path, run in progress(list(zip(args.runs, runs)), len(runs), "seeds", shown, "seed"):
+        for path, run in progress(listed, len(runs), "seeds", shown, "seed"):
             stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
             measured[run.seed] = measured_file(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
                                            lambda: measure_seed(run, plan, stages()), run.seed, "the plan",
@@ -103,7 +104,7 @@ def main(argv=None) -> int:
         if args.measure_only:
             return 0
         result = confirmatory.analyse(measured, plan, addendum, added)
-        result.update(set=args.set, runs=[str(r) for r in args.runs], plan=str(args.plan), addendum=str(args.addendum))
+        result.update(set=args.set, runs=[str(r) for r in paths], plan=str(args.plan), addendum=str(args.addendum))
         common.write_results(args.out, "results", result)
         write_atomic(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
         write_atomic(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")

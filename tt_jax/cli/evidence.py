@@ -12,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.cli.args import add_progress, guarded, non_negative_float, options_record, Parser, positive_int, progress
+from tt_jax.cli.args import add_progress, by_seed, guarded, non_negative_float, options_record, Parser, positive_int, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common
@@ -62,7 +62,8 @@ def main(argv=None) -> int:
         except ValueError:
             raise ConfigError(f"--finite-time: expected A-B with 0 <= A < B <= --steps ({args.steps}), "
                               f"got {args.finite_time!r}") from None
-        runs = [open_run(r) for r in args.runs]
+        listed = by_seed(args.runs, [open_run(r) for r in args.runs])
+        paths, runs = [p for p, _ in listed], [r for _, r in listed]
         seeds = [r.seed for r in runs]
         if len(set(seeds)) != len(seeds):
             raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
@@ -70,7 +71,7 @@ def main(argv=None) -> int:
         supplement_options = dict(steps=args.steps, transient=args.transient, lambda_threshold=args.lambda_threshold,
                                   rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
         measured, perturbations, supplements = {}, {}, {}
-        for path, run in progress(list(zip(args.runs, runs)), len(runs), "seeds", not args.no_progress, "seed"):
+        for path, run in progress(listed, len(runs), "seeds", not args.no_progress, "seed"):
             spec = args.generations or default_generations(run)
             gens = common.parse_generations(spec, run)
             file = args.out / f"seed{run.seed}.json"
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
             start = time.perf_counter()
             done = []
             if same:
-                rows = kept["pairs"]
+                rows = sorted(kept["pairs"], key=lambda r: r["generation"])
             else:
                 rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
                                              noise_repeats=args.noise_repeats, seed=run.seed)
@@ -118,7 +119,7 @@ def main(argv=None) -> int:
             rounding=claims.rounding(merged), generation_by_label=claims.generation_by_label(merged),
             perturbation_secondary=claims.perturbation_secondary(pooled["perturbations"].get("rows", []), merged,
                                                                  perturbations))
-        common.write_results(args.out, "evidence", dict(runs=[str(r) for r in args.runs], options=options, **primary,
+        common.write_results(args.out, "evidence", dict(runs=[str(r) for r in paths], options=options, **primary,
                                                         pair_level=pooled))
         write_atomic(args.out / "claims.md", claims.markdown_table(primary["claims"]) + "\n")
         common.write_figure(args.out, "labels", evidence.plot_labels(measured))

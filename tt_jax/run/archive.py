@@ -26,6 +26,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
+from tt_jax import cpu_isa
 from tt_jax.config import Sections
 from tt_jax.run import export
 from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-exported: importable from here)
@@ -63,11 +64,20 @@ def computed_on() -> dict:
     program to different arithmetic for another platform or device, and JAX versions change the compiled code.
     (The number of devices and processes does not matter: see tt_jax.turn_taking.batch.evaluate.)"""
     device = jax.devices()[0]
-    return dict(platform=device.platform, device_kind=device.device_kind, jax=jax.__version__)
+    machine = dict(platform=device.platform, device_kind=device.device_kind, jax=jax.__version__)
+    if device.platform == "cpu":  # XLA compiles for an instruction set (tt_jax.CPU_ISA)
+        machine["cpu_isa"] = cpu_isa()
+    return machine
 
 
 def _describe(machine: dict) -> str:
-    return f"{machine.get('platform')} ({machine.get('device_kind')}, jax {machine.get('jax')})"
+    isa = f", instruction set {machine['cpu_isa']}" if "cpu_isa" in machine else ""
+    return f"{machine.get('platform')} ({machine.get('device_kind')}, jax {machine.get('jax')}{isa})"
+
+
+def _same_machine(before: dict, here: dict) -> bool:
+    """Equal on every field both records hold (runs made before a field was recorded lack it)."""
+    return all(before[k] == here[k] for k in before.keys() & here.keys() if k != "from_generation")
 
 
 def _write_manifest(path: Path, manifest: dict) -> None:
@@ -179,11 +189,11 @@ class Writer:
 
     def record_machine(self, start: int, warn) -> None:
         """On resume at generation `start`: if this machine computes differently from the one before (another
-        platform, device kind or JAX version), say so in one line and record it in run.json's computed_on."""
+        platform, device kind, JAX version or CPU instruction set), say so in one line and record it in run.json's computed_on."""
         manifest = read_manifest(self.path)
         history = manifest.get("computed_on", [])  # absent in runs made before it was recorded
         here = computed_on()
-        if history and {k: v for k, v in history[-1].items() if k != "from_generation"} == here:
+        if history and _same_machine(history[-1], here):
             return
         if start == 0:  # nothing computed yet: the run is this machine's from the start
             history = []

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from tt_jax.study import sums
+
 MIN_PAIRS = 5  # regular and chaotic pairs (each) the matched windows must hold for the effect to be defined
 
 
@@ -69,4 +71,4 @@ def linear_effect(generations, labels, outcomes, scale: float = 1000.0) -> float
     if len(y) < 4 or chaotic.sum() in (0, len(y)):
         return math.nan
     X = np.column_stack([np.ones(len(y)), g / scale, chaotic])
-    return float(np.linalg.lstsq(X, y, rcond=None)[0][2])
+    return sums.least_squares(X, y)[2]

@@ -20,7 +20,7 @@ import numpy as np
 
 from scipy import stats as sps
 
-from tt_jax.study import decision
+from tt_jax.study import decision, sums
 from tt_jax.study.common import cell
 from tt_jax.study.stats import block_bootstrap, fisher_exact, median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import targets
@@ -41,8 +41,7 @@ def label_effect(rows, outcome, label_key: str = "label_majority", scale: float 
     if len(tt) < 4 or chaotic.sum() == 0 or chaotic.sum() == len(tt):
         return float("nan")
     X = np.column_stack([np.ones(len(tt)), [r["generation"] / scale for r in tt], chaotic])
-    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-    return float(coef[2])
+    return sums.least_squares(X, y)[2]  # not np.linalg.lstsq: LAPACK's last bits depend on the CPU
 
 
 def order_auc(rows, label_key: str = "label_majority") -> float:
@@ -62,6 +61,7 @@ def claim(name: str, section: str, paper: str, measure: str, seeds: dict, statis
     page registers no family). `seeds`: {seed: rows}."""
     per_seed = {}
     for s, rows in sorted(seeds.items()):
+        rows = sorted(rows, key=lambda r: r["generation"])
         effect = statistic(rows)
         per_seed[s] = dict(effect=effect, ci95=(block_bootstrap(rows, statistic, seed=seed + int(s))
                                                 if bootstrap and not math.isnan(effect) else None))
@@ -87,7 +87,7 @@ def merge(rows, supplement, perturbations) -> list[dict]:
     index = {g: i for i, g in enumerate(supplement["generations"])}
     broken = _broken_by_generation(perturbations)
     out = []
-    for r in rows:
+    for r in sorted(rows, key=lambda r: r["generation"]):  # the same rows in any order give the same numbers
         i = index[r["generation"]]
         row = {**r, **by_gen[r["generation"]]}
         row["adaptability_tt_a"] = float(tt[i][off[i]].mean()) if G > 1 else float("nan")

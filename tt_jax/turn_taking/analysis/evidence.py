@@ -95,8 +95,10 @@ def proportion(k: int, n: int) -> dict:
 def measure_seed(run, generations, steps: int = 1000, transient: int = 200, window=(340, 1000),
                  lambda_threshold: float = 0.01, noise_levels=(0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3),
                  noise_repeats: int = 8, switch_window: int = 10, permutations: int = 200, seed: int = 0) -> list[dict]:
-    """One row per generation: the best pair's numbers for every claim (each analysis batched over all pairs)."""
+    """One row per generation, in increasing order whatever the order given (each pair's noise follows its place
+    in the batch): the best pair's numbers for every claim (each analysis batched over all pairs)."""
     config = run.config
+    generations = sorted(int(g) for g in generations)
     a, b = best_pairs(run, generations)
     min_switches = targets.MIN_SWITCHES
     rows = lyapunov.classify_pairs(a, b, config, steps, transient, min_switches, lambda_threshold, seed, window)
@@ -260,12 +262,19 @@ def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES
     return out
 
 
+def in_order(seeds: dict[int, list[dict]]) -> dict[int, list[dict]]:
+    """{seed: rows} with the seeds in increasing order and each seed's rows by generation: every pooled number
+    then depends on the rows' values only, not on the order the runs were given or the rows were stored in."""
+    return {s: sorted(rows, key=lambda r: r["generation"]) for s, rows in sorted(seeds.items())}
+
+
 def pool_perturbations(seeds: dict[int, list[dict]], perturbations: dict[int, dict], permutations: int = 2000) -> dict:
     """`virtual.break_summary` over the turn-taking pairs of every seed at once: the fraction of regular and of
     chaotic pairs that break, per partner x target x time x strength, with Wilson intervals, and the AUC of
     finite-time lambda_{A|B} for breaking."""
     from tt_jax.turn_taking.analysis import virtual
 
+    seeds, perturbations = in_order(seeds), dict(sorted(perturbations.items()))
     first = next(iter(perturbations.values()))
     labels, scores, assessable = [], [], []
     numbers = {partner: dict(recovered=[], time_to_divergence=[]) for partner in virtual.PARTNERS}
@@ -334,6 +343,7 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
          thresholds=(0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)) -> dict:
     """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring)."""
     per_seed, out = {}, {}
+    seeds = in_order(seeds)
     lab = lambda rows, kind: [r for r in rows if r["label"] == kind]
     for s, rows in seeds.items():
         reg, cha = lab(rows, "regular"), lab(rows, "chaotic")

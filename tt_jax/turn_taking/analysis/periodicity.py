@@ -77,6 +77,8 @@ periodic; a closed orbit is circling unless it is a figure eight (net turns ~ 0)
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 TRANSIENT = 400
@@ -108,8 +110,8 @@ def _nearest_on_segment(q, start, end):
     """Distance from points q to the segments [start, end] (all [..., K]) and the nearest point's position on
     the segment, 0 at start to 1 at end."""
     d = end - start
-    dd = np.einsum("...k,...k->...", d, d)
-    lam = np.where(dd > 0, np.einsum("...k,...k->...", q - start, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    dd = np.sum(d * d, axis=-1)  # elementwise, not einsum or BLAS, so no machine's kernel changes the last bit
+    lam = np.where(dd > 0, np.sum((q - start) * d, axis=-1) / np.where(dd > 0, dd, 1.0), 0.0)
     lam = np.clip(lam, 0.0, 1.0)
     return np.linalg.norm(q - (start + lam[..., None] * d), axis=-1), lam
 
@@ -199,7 +201,8 @@ def closed_orbits(trails_a, trails_b, heading_a=None, heading_b=None, transient:
             if counts[g, i] and i + 1 < top and R[g, i] < R[g, :i].max(initial=0.0) and R[g, i] <= R[g, i + 1]:
                 lag = i + 1  # a real dip: R came back down there, though not to the tolerance
         P = min(max(int(round(period)), 1), W) if period is not None else (lag or top)
-        drift = float(np.linalg.norm(centre(pair[g, W - P:]) - centre(pair[g, :P])))
+        shift = centre(pair[g, W - P:]) - centre(pair[g, :P])
+        drift = math.sqrt(math.fsum((shift * shift).tolist()))  # np.linalg.norm of a vector is the BLAS's
         stationary = bool(extent[g] < tolerance)
         periodic = bool(period is not None and drift <= tolerance and not stationary)
         kind = ("fixed point" if stationary else "closed" if periodic else
