@@ -2,6 +2,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import warnings
 from contextlib import contextmanager
@@ -98,6 +99,48 @@ def assert_refused(main, argv, words: str, capsys, *watched: Path) -> None:
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, (argv, err)
     assert words in err, (argv, err)
     assert [snapshot(w) for w in watched] == before, argv
+
+
+ROOT = Path(__file__).resolve().parent.parent
+SMOKE_STUDY = ROOT / "config" / "smoke_study"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile")]
+# what the smoke study writes: each file must be the same bytes however the study ran (locally, on SLURM)
+SMOKE_OUTPUTS = ("results/results.json", "results/table.md", "results/per_seed.md", "results/seed*.json",
+                 "results/attractors/seed*.json", "exports/*/seed*/*.json", "runs/*/seed*/metrics.jsonl")
+
+
+def smoke_study(root: Path) -> Path:
+    """config/smoke_study copied to ROOT/studies/smoke and registered there."""
+    shutil.copytree(SMOKE_STUDY, root / "studies" / "smoke")
+    registered = subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root,
+                                capture_output=True, text=True)
+    assert registered.returncode == 0, registered.stdout + registered.stderr
+    return root / "studies" / "smoke"
+
+
+def run_smoke(root: Path, *extra, env: dict | None = None, timeout: int = 1800, popen: bool = False):
+    """The workflow on ROOT/studies/smoke: (exit code, output), or the process with `popen`."""
+    command = SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "--directory", str(root), *extra]
+    kwargs = dict(cwd=root, text=True, env={**os.environ, **(env or {})})
+    if popen:
+        return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **kwargs)
+    r = subprocess.run(command, capture_output=True, timeout=timeout, **kwargs)
+    return r.returncode, r.stdout + r.stderr
+
+
+def smoke_files(study: Path) -> dict[str, bytes]:
+    return {str(f.relative_to(study)): f.read_bytes() for pattern in SMOKE_OUTPUTS for f in sorted(study.glob(pattern))}
+
+
+@pytest.fixture(scope="session")
+def smoke_local(tmp_path_factory):
+    """The smoke study registered and run locally (`-c 2`) once for the session: (root, env, code, output). The
+    jobs share their compiled programs through a cache of the run's own."""
+    root = tmp_path_factory.mktemp("smoke_local")
+    smoke_study(root)
+    env = dict(JAX_COMPILATION_CACHE_DIR=str(root / "xla"))
+    code, out = run_smoke(root, "-c", "2", env=env)
+    return root, env, code, out
 
 
 CHROMIUM = Path("/usr/bin/chromium")

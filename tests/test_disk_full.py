@@ -11,7 +11,7 @@ from tt_jax.cli import main
 from tt_jax.cli.args import DISK_FULL
 from tt_jax.run import archive
 
-from conftest import tiny_config
+from conftest import ROOT, tiny_config
 from test_archive import contents
 
 
@@ -125,6 +125,49 @@ def test_an_unwritable_out_is_one_line_naming_it(tmp_path, capsys):
     (tmp_path / "a-file").write_text("not a folder")
     for out in ("/proc/tt-jax/run", str(tmp_path / "a-file" / "run")):
         capsys.readouterr()
-        code = main("evolve", ["--seed", "0", "--generations", "2", "--out", out, "--no-progress"])
-        err = capsys.readouterr().err
+        with pytest.raises(SystemExit) as exit:  # refused as the arguments are read, before any generation
+            main("evolve", ["--seed", "0", "--generations", "2", "--out", out, "--no-progress"])
+        code, err = exit.value.code, capsys.readouterr().err
         assert code == FILE_ERROR and len(err.strip().splitlines()) == 1 and out.rsplit("/", 1)[0] in err, err
+
+
+RUN = "docs/runs/seed0"
+# every command that writes, with the arguments it needs to get as far as its --out
+WRITERS = {
+    "evolve": ["--seed", "0", "--generations", "2"], "export": [RUN], "trails": [RUN], "noise": [RUN],
+    "prediction": [RUN], "virtual": [RUN], "coupling": [RUN], "classify": [RUN], "evolution": [RUN],
+    "figures": [RUN], "animate": [RUN], "attractors": [RUN, "--generation", "9900"], "report": [RUN],
+    "confirm": [RUN, "--set", "exploratory"], "evidence": [RUN], "structures": [RUN], "diversity": [RUN],
+    "targets": [RUN], "calibrate": ["sweeps"], "sweep_windows": ["sweeps"], "pce_replay": [], "pce_ghost": [],
+}
+
+
+@pytest.mark.parametrize("command", sorted(WRITERS))
+def test_every_writing_command_refuses_an_unwritable_out_at_once_in_one_line(command, tmp_path, capsys,
+                                                                              monkeypatch):
+    """Before it computes anything (a measurement can take minutes): one line naming --out, FILE_ERROR, and
+    nothing left on disk by the attempt."""
+    from tt_jax.cli.args import FILE_ERROR
+
+    monkeypatch.chdir(ROOT)
+    (tmp_path / "a-file").write_text("not a folder")
+    for out in ("/proc/tt-jax/out", str(tmp_path / "a-file" / "out")):
+        target = out + "/animation.gif" if command == "animate" else out
+        capsys.readouterr()
+        with pytest.raises(SystemExit) as exit:
+            main(command, [*WRITERS[command], "--out", target])
+        err = capsys.readouterr().err
+        assert exit.value.code == FILE_ERROR, (command, err)
+        assert len(err.strip().splitlines()) == 1 and f"--out {target}" in err and "Traceback" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+
+
+def test_trying_the_out_folder_leaves_nothing_behind(tmp_path):
+    from tt_jax.cli.args import try_writing
+
+    try_writing(tmp_path / "a" / "b" / "c")
+    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "kept" / "result.json").write_text("{}")
+    try_writing(tmp_path / "kept")
+    assert [p.name for p in (tmp_path / "kept").iterdir()] == ["result.json"]

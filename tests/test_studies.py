@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from conftest import assert_refused
+from conftest import assert_refused, run_smoke, smoke_files
 from tt_jax.cli.register import main as register
 from tt_jax.cli.study import main as study_main
 from tt_jax.study import decision, design
@@ -121,7 +121,7 @@ BAD_STUDIES = {
     "an arm without seeds": (lambda d: d["arms"]["quiet"].pop("seeds"), "has no seeds"),
     "a range ending before its start": (lambda d: d["arms"]["quiet"].update(seeds="5-2"), "5-2 ends before it starts"),
     "an empty list of seeds": (lambda d: d["arms"]["quiet"].update(seeds=[]), "needs at least one seed"),
-    "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="2-5"), "share no seed"),
+    "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="1-4"), "share no seed"),
     "an unknown field": (lambda d: d.update(generation=5), "unknown field 'generation'"),
     "an impossible config": (lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}),
                              "sensor_noise"),
@@ -200,9 +200,9 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
     code, _, out = dry_run(root)
     assert code == 0 and "evolve_quiet_0" in out and "evolve_quiet_1" not in out, out  # group_size 3: one job an arm
     code, _, out = dry_run(root, "--profile", str(ROOT / "workflow" / "profiles" / "slurm"))
-    assert code == 0 and "evolve_quiet_2" in out and "evolve_loud_2" in out, out  # the profile: one seed a job
+    assert code == 0 and "evolve_quiet_1" in out and "evolve_loud_1" in out, out  # the profile: one seed a job
     # the plan's seeds changed after registration, and the plan re-hashed to look registered: the seeds differ
-    edit_plan(smoke, lambda p: p["arms"]["loud"].update(seeds=[3, 4, 9]))
+    edit_plan(smoke, lambda p: p["arms"]["loud"].update(seeds=[3, 9]))
     (smoke / "plan.sha256").write_text(design_sha(smoke) + "\n")
     code, errors, out = dry_run(root)
     assert code != 0 and len(errors) == 1 and "the study's seeds must be the plan's" in errors[0], out
@@ -211,22 +211,13 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
 
 # --- the smoke study end to end -------------------------------------------------------------------------
 
-def snakemake(folder: Path, env: dict):
-    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "--directory", str(folder), "-c", "2"],
-                       cwd=folder, capture_output=True, text=True, timeout=1800, env={**os.environ, **env})
-    return r.returncode, r.stdout + r.stderr
-
-
 @pytest.mark.slow
-def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke):
-    root = smoke.parents[1]
-    registered = subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root)
-    assert registered.returncode == 0
-    env = dict(JAX_COMPILATION_CACHE_DIR=str(root / "xla"))  # the jobs share their compiled programs
-    code, out = snakemake(root, env)
+def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke_local):
+    root, env, code, out = smoke_local
+    smoke = root / "studies" / "smoke"
     assert code == 0, out
     sha = design_sha(smoke)
-    for arm, seeds in (("quiet", (0, 1, 2)), ("loud", (3, 4, 5))):
+    for arm, seeds in (("quiet", (0, 1)), ("loud", (3, 4))):
         for seed in seeds:
             assert json.loads((smoke / "runs" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
             assert json.loads((smoke / "exports" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
@@ -236,12 +227,14 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke):
     result = json.loads((smoke / "results" / "results.json").read_text())
     assert result["plan_sha256"] == sha and [r["name"] for r in result["claims"]] == [
         "regular_fraction_loud_vs_quiet", "turn_taking_fraction_loud_vs_quiet", "turn_taking_evolves_quiet"]
-    # three seeds an arm cannot reach significance in a family of 2 (n_min 5), nor a paper claim on 3 seeds
+    # two seeds an arm cannot reach significance in a family of 2 (n_min 5), nor a paper claim on 2 seeds
     assert all(r["verdict"] == "inconclusive (too few seeds)" for r in result["claims"]), result["claims"]
     assert (smoke / "results" / "forest.png").stat().st_size > 10_000
     assert (smoke / "results" / "table.md").read_text().count("\n") == 5
-    code, again = snakemake(root, env)
+    before = smoke_files(smoke)
+    code, again = run_smoke(root, "-c", "2", env=env)
     assert code == 0 and "Nothing to be done" in again, again
+    assert smoke_files(smoke) == before
 
 
 # --- the confirmatory study in the study format ------------------------------------------------------------

@@ -4,8 +4,12 @@ one wrapper that turns tt-jax's errors into one line and an exit code (2 for bad
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
+import os
 import sys
+import tempfile
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -26,11 +30,48 @@ class Parser(argparse.ArgumentParser):
     """Every command's parser. `writes` (what the command writes, and where) and `takes` (how long, per unit, as
     measured on the project's 2-core CPU machine) end its --help, so that a user knows both before starting."""
 
-    def __init__(self, *args, writes: str, takes: str, **kwargs):
+    def __init__(self, *args, writes: str, takes: str, out_is_file: bool = False, **kwargs):
         super().__init__(*args, epilog=f"writes: {writes}\ntakes: {takes}", formatter_class=_Lines, **kwargs)
+        self.out_is_file = out_is_file
 
     def error(self, message):  # one line and exit code 2, as for every other bad input
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+    def parse_args(self, args=None, namespace=None):
+        """The arguments, and --out tried for writing before anything is computed: a command that would measure
+        for minutes and then fail to write its result says so at once, in one line (FILE_ERROR, or DISK_FULL)."""
+        parsed = super().parse_args(args, namespace)
+        out = getattr(parsed, "out", None)
+        if out is not None:
+            try:
+                try_writing(Path(out).parent if self.out_is_file else Path(out))
+            except OSError as err:
+                code = DISK_FULL if err.errno in FULL else FILE_ERROR
+                self.exit(code, f"{self.prog}: error: --out {out}: {err.strerror or err} ({err.filename}); nothing "
+                                f"was computed or written: choose a folder this user can write\n")
+        return parsed
+
+
+def try_writing(folder: Path) -> None:
+    """Create `folder` (and its missing parents) and a file in it, then remove all of them again: an OSError
+    here is what writing the results would meet. Leaves the disk as it found it."""
+    missing = []
+    for parent in [folder, *folder.parents]:
+        if parent.exists():
+            break
+        missing.append(parent)
+    created = []
+    try:
+        for path in reversed(missing):
+            path.mkdir(exist_ok=True)
+            created.append(path)
+        handle, name = tempfile.mkstemp(prefix=".tt-jax-writable-", dir=folder)
+        os.close(handle)
+        os.unlink(name)
+    finally:
+        for path in reversed(created):
+            with contextlib.suppress(OSError):  # another process may have written into it meanwhile
+                path.rmdir()
 
 
 DISK_FULL = 4  # exit code: a write failed because the disk (or the quota) is full; nothing written before is lost

@@ -2,6 +2,12 @@
 # executor plugin, snakemake-executor-plugin-slurm). One job per rule instance, submitted with sbatch; each
 # rule's runtime (minutes), mem_mb and cpus_per_task come from config/config.yaml's `resources`.
 # Set your account and partition here or on the command line (--default-resources slurm_account=...).
+# A cluster without accounting (sacct answers "Slurm accounting storage is disabled") needs
+#   --slurm-status-command squeue
+# on the command line, or the workflow polls for ever after its jobs have finished: squeue shows a finished
+# job for slurm.conf's MinJobAge seconds (300 by default), which must be at least 3 x the executor's
+# --slurm-init-seconds-before-status-checks (40 by default), or it asks sacct again. tests/test_slurm.py runs
+# the smoke study so on a one-node cluster of its own.
 executor: slurm
 jobs: 100                # jobs queued at once
 latency-wait: 60         # seconds to wait for a shared filesystem to show a job's outputs
