@@ -183,3 +183,32 @@ def test_a_seeds_measurement_does_not_depend_on_the_order_of_its_generations():
     backward = measure([9900, 100, 4000])
     assert [r["generation"] for r in forward] == [100, 4000, 9900]
     assert json.dumps(backward) == json.dumps(forward)
+
+
+@pytest.mark.slow
+def test_the_tables_from_reordered_per_seed_files_and_runs_listed_in_reverse_are_the_committed_bytes(tmp_path,
+                                                                                                   monkeypatch):
+    """scripts/confirm.py deciding the exploratory set from the committed per-seed files, each with its
+    generation-keyed mappings in another order and its base rows shuffled, the runs listed in reverse: the
+    results, both tables and the forest plot are the committed files byte for byte."""
+    from tt_jax.cli import confirm
+
+    committed = ROOT / "docs" / "results" / "confirmatory" / "exploratory"
+    out = tmp_path / "exploratory"
+    shutil.copytree(committed / "attractors", out / "attractors")
+    rng = random.Random(3)
+    for seed in range(8):
+        kept = json.loads((committed / f"seed{seed}.json").read_text())
+        numbers = kept["numbers"]
+        for key in ("dense", "unselected"):
+            items = list(numbers[key].items())
+            rng.shuffle(items)
+            numbers[key] = dict(items)
+        rng.shuffle(numbers["base"])
+        (out / f"seed{seed}.json").write_text(json.dumps(kept))
+    monkeypatch.chdir(ROOT)
+    runs = [f"docs/runs/seed{s}" for s in reversed(range(8))]
+    assert confirm.main([*runs, "--set", "exploratory", "--out", str(out), "--plan", "docs/results/confirmatory/plan.json",
+                         "--addendum", "docs/results/confirmatory/addendum.json", "--no-progress"]) == 0
+    for name in ("results.json", "table.md", "per_seed.md", "forest.png"):
+        assert (out / name).read_bytes() == (committed / name).read_bytes(), name

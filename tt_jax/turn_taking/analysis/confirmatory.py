@@ -59,10 +59,28 @@ def addendum_effect(measured: dict) -> dict:
 
 # --- one seed's view ----------------------------------------------------------------------------------------
 
+def in_generation_order(numbers):
+    """`numbers` with every mapping keyed by generations (or seeds) in increasing order and every list of rows
+    by generation: a mean over a mapping's values then depends on the values only, not on the order a
+    per-seed file was written or edited in."""
+    if isinstance(numbers, dict):
+        items = [(k, in_generation_order(v)) for k, v in numbers.items()]
+        if items and all(str(k).lstrip("-").isdigit() for k, _ in items):
+            items.sort(key=lambda kv: int(kv[0]))
+        return dict(items)
+    if isinstance(numbers, list):
+        rows = [in_generation_order(v) for v in numbers]
+        if rows and all(isinstance(r, dict) and isinstance(r.get("generation"), int) for r in rows):
+            rows.sort(key=lambda r: r["generation"])
+        return rows
+    return numbers
+
+
 class Seed:
     """One seed's measured numbers (confirmatory_measure.measure_seed) read at one label threshold."""
 
     def __init__(self, data: dict, plan: dict, threshold: float):
+        data = in_generation_order(data)
         self.data, self.plan, self.threshold = data, plan, threshold
         self.labels = labels_at(data["dense"], threshold, plan)
         # the base rows labelled at this threshold: copies, since the views of every threshold share `data`
@@ -310,6 +328,8 @@ def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict |
     measurements `added` ({seed: attractors.measure_seed's dict}), the claim it registers is decided in its own
     family instead of standing "not tested"."""
     rule, lab = plan["rule"], plan["labels"]
+    seeds = dict(sorted(seeds.items()))
+    added = dict(sorted(added.items())) if added else added
     views = {t: {s: Seed(d, plan, t) for s, d in seeds.items()} for t in lab["thresholds"]}
 
     def row(spec, threshold):

@@ -125,7 +125,7 @@ def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
     if missing:
         raise ConfigError(f"seeds {missing} of {study.folder} are not measured; measure them first")
     rule, primary = plan["rule"], plan["labels"]["primary_threshold"]
-    views = {s: confirmatory.Seed(d, plan, primary) for s, d in measured.items()}
+    views = {s: confirmatory.Seed(d, plan, primary) for s, d in sorted(measured.items())}
     catalog = paper_claims()
     rows = []
     for spec in plan["claims"]:
