@@ -3,8 +3,9 @@
 # and, where the study has a plan, measured and decided by scripts/confirm.py.
 # Paths of outputs are relative to the folder snakemake runs in (the repository's root, by default).
 
-# Seeds evolved in one program, one job: several seeds cost about half as much each here (0.034 against
-# 0.071 s per seed-generation, README "Performance"); on a cluster, 1 gives a job a seed.
+# Seeds evolved in one program, one job: several seeds cost less each here (the games: 0.034 s against 0.044 s
+# per seed-generation, benchmarks/results/generation_4seeds.json and generation_1seeds.json); on a cluster, 1 gives
+# a job a seed.
 group_size: 4
 
 # false: where a study's export exists (the committed docs/runs/...), start from it; evolve and export run
@@ -78,10 +79,13 @@ analyses:
     seed: 5
     out: docs/results/seed5
 
-# cluster resources per rule (minutes, MB): the SLURM profile reads them; measured on the 2-core machine
+# cluster resources per rule (minutes, MB): the SLURM profile reads them; the times measured on the 2-core machine
+# (benchmarks/results/: generation_4seeds.json, durations.json)
 resources:
-  evolve: {runtime: 120, mem_mb: 4000, cpus_per_task: 2}      # 4 seeds x 10,000 generations: about 25 min here
+  # 4 seeds x 10,000 generations: about 23 minutes here (the games alone)
+  evolve: {runtime: 120, mem_mb: 4000, cpus_per_task: 2}
   export: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  measure: {runtime: 60, mem_mb: 8000, cpus_per_task: 2}      # 87-485 s a seed here, plus the addendum's ~40 s
+  # a seed: MEASURE_SEED
+  measure: {runtime: 60, mem_mb: 8000, cpus_per_task: 2}
   decide: {runtime: 10, mem_mb: 4000, cpus_per_task: 1}
   analysis: {runtime: 120, mem_mb: 8000, cpus_per_task: 2}

@@ -152,7 +152,8 @@ def test_every_writing_command_refuses_an_unwritable_out_at_once_in_one_line(com
     monkeypatch.chdir(ROOT)
     (tmp_path / "a-file").write_text("not a folder")
     for out in ("/proc/tt-jax/out", str(tmp_path / "a-file" / "out")):
-        target = out + "/animation.gif" if command == "animate" else out
+        target = out + {"animate": "/animation.gif", "report": "/report.html"}.get(command, "")
+        target = out + f"/{command}.json" if command.startswith("pce_") else target
         capsys.readouterr()
         with pytest.raises(SystemExit) as exit:
             main(command, [*WRITERS[command], "--out", target])
@@ -160,6 +161,18 @@ def test_every_writing_command_refuses_an_unwritable_out_at_once_in_one_line(com
         assert exit.value.code == FILE_ERROR, (command, err)
         assert len(err.strip().splitlines()) == 1 and f"--out {target}" in err and "Traceback" not in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+
+
+def test_an_out_file_already_there_is_tried_in_its_folder_and_kept(tmp_path, capsys):
+    from tt_jax.cli.args import Parser
+
+    result = tmp_path / "ghost.json"
+    result.write_text("{}")
+    for out_is_file in (False, True):
+        p = Parser(prog="x.py", writes="", takes="", out_is_file=out_is_file)
+        p.add_argument("--out", type=str)
+        assert p.parse_args(["--out", str(result)]).out == str(result)
+    assert result.read_text() == "{}" and [f.name for f in tmp_path.iterdir()] == ["ghost.json"]
 
 
 def test_trying_the_out_folder_leaves_nothing_behind(tmp_path):

@@ -9,7 +9,7 @@ import re
 from collections import Counter
 from pathlib import Path
 
-from tt_jax.cli import args
+from tt_jax.cli import args, durations
 from tt_jax.turn_taking.config import Config
 from tt_jax.turn_taking.model import network
 
@@ -57,8 +57,11 @@ def figures() -> list[str]:
         f"2-core machine ({memory['machine']['cpu'].split(' Processor')[0]}, load average "
         f"{memory['machine']['load_average_1min']:.1f} before it) {memory['generations']} generations of the main "
         f"job took {memory['wall_s']:.1f} s end to end", f"peak memory of {memory['peak_rss_mb']:.0f} MB",
-        f"the {c.ga.generations:,} generations take about "
-        f"{round(memory['wall_s'] * c.ga.generations / memory['generations'] / 60)} minutes",
+        f"the {c.ga.generations:,} generations take {durations.about(durations.evolve_run(c.ga.generations))}",
+        # the verify command and the suite, from benchmarks/results/durations.json once timed (until then the page
+        # holds the placeholder: python benchmarks/durations.py --only verify,suite)
+        f"the verify command, every seed measured from nothing, takes {long_command('verify', 'VERIFY_MINUTES')}, "
+        f"and the whole test suite {long_command('suite', 'SUITE_MINUTES')}",
         # the confirmatory study, from its results and its plan
         f"{len(seeds['confirmatory'])} fresh seeds of the default config were evolved for "
         f"{seeds['generations']:,} generations each",
@@ -81,9 +84,15 @@ def figures() -> list[str]:
     ]
 
 
+def long_command(item: str, placeholder: str) -> str:
+    """`about N minutes` from durations.json's entry of a long item, or its placeholder while it has none."""
+    measured = durations.seconds(item)
+    return placeholder if measured is None else durations.about(measured, "minutes")
+
+
 # numbers in the prose that are no measurement: the citation, the section names, the machine
 NAMES = ["Iizuka, H. & Ikegami, T. (2004)", "10(4), 361–378", "section 4", "section 4.1", "2-core",
-         "on 2 cores", "about 5 s"]
+         "on 2 cores", "about 5 s", "AVX2", "x86-64"]
 
 
 def test_every_figure_is_its_source():

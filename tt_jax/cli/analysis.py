@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import (add_progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record,
                              Parser, positive_int, progress)
 from tt_jax.config import ConfigError
@@ -20,7 +21,7 @@ from tt_jax.turn_taking.analysis import targets as targets_
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
     p = Parser(prog=f"{name}.py", description=description, writes=f"OUT/{name}.json (its numbers and options) and "
-               f"OUT/{name}.png (OUT: RUN/analysis unless --out)", takes=TAKES[name])
+               f"OUT/{name}.png (OUT: RUN/analysis unless --out)", takes=durations.takes(name, TAKES[name]))
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, default=None, help="folder for the results (default RUN/analysis)")
     p.add_argument("--generations", default=generations_default,
@@ -222,14 +223,15 @@ def _add_noise_options(p):
 
 # measured with each analysis's defaults on a committed export (docs/runs/seed0), on the project's 2-core machine;
 # most of a short call is start-up and compiling
+# what each analysis's measured time (benchmarks/results/durations.json, on docs/runs/seed0) is the time of
 TAKES = {
-    "trails": "about 5 s for the default one generation, 10 s for 21 generations",
-    "noise": "about 6 s for the default one generation (16 levels x 16 repeats)",
-    "prediction": "about 6 s for the default one generation",
-    "virtual": "about 11 s for the default one generation, one target, 3 strengths x 16 repeats",
-    "coupling": "about 6 s for the default spread:50 x spread:50 matrix of 2,500 games",
-    "classify": "about 16 s for the default 50 generations",
-    "evolution": "about 9 s (it reads metrics.jsonl and plays no game)",
+    "trails": "for the default one generation",
+    "noise": "for the default one generation (16 levels x 16 repeats)",
+    "prediction": "for the default one generation",
+    "virtual": "for the default one generation, one target, 3 strengths x 16 repeats",
+    "coupling": "for the default spread:50 x spread:50 matrix of 2,500 games",
+    "classify": "for the default 50 generations",
+    "evolution": "(it reads metrics.jsonl and plays no game; timed as figures.py --only evolution)",
 }
 
 
@@ -327,9 +329,9 @@ def main(name: str, argv=None) -> int:
 
 
 def animate_main(argv=None) -> int:
-    p = Parser(prog="animate.py",
+    p = Parser(prog="animate.py", out_is_file=True,
                writes='--out: the animation (.gif, or .mp4 with ffmpeg)',
-               takes="about 16 s for one generation's default game (on the project's 2-core machine)",
+               takes=durations.takes("animate", "for the last generation's default game"),
                description="Animate the best pair of one generation: both agents, their rear "
                "scopes and trails (GIF with Pillow; MP4 needs ffmpeg).")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
@@ -368,8 +370,7 @@ FIGURES = ("evolution", "trails", "noise", "prediction", "virtual", "coupling", 
 def figures_main(argv=None) -> int:
     p = Parser(prog="figures.py",
                writes='OUT/NAME.json and OUT/NAME.png of every analysis listed above, and the fitness figure',
-               takes=("about 45 s for a 10,000-generation export at every analysis's defaults (on the project's 2-core"
-                      " machine)"),
+               takes=durations.takes("figures", "for a 10,000-generation export at every analysis's defaults"),
                description="Every analysis of a run with its default options, numbers and "
                "figures into one folder (" + ", ".join(FIGURES) + ").")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
@@ -404,8 +405,7 @@ def _runs_parser(prog: str, description: str, writes: str, takes: str) -> Parser
 def diversity_main(argv=None) -> int:
     p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
                      "structures (ga.structure), on one common scale.", "diversity.json and diversity.png",
-                     "about 7 s for two runs at the default --generations spread:20 (on the project's 2-core "
-                     "machine)")
+                     durations.takes("diversity", "for two runs at the default --generations spread:20"))
     p.add_argument("--generations", default="spread:20",
                    help="generations of each run whose best pairs are described; the last must hold the elites, "
                         "whose genotypic diversity is reported (default spread:20)")
@@ -431,8 +431,8 @@ def structures_main(argv=None) -> int:
                      "genotypic diversity within and between populations, behavioural diversity and switch rates, "
                      "and turn-taking with the own lineage's relatives against other lineages.",
                      "structures.json, structures.png and structures.md",
-                     "about 2 s a run of 10,000 generations (54 s for the 24 runs of docs/results/structures, on "
-                     "the project's 2-core machine); seconds with --rescore")
+                     durations.takes("structures", "for the 24 runs of 10,000 generations of docs/results/structures")
+                     + "; seconds with --rescore")
     p.add_argument("--generations", default="step:100",
                    help="generations whose elites and best pairs are measured, each holding the elites (default "
                         "step:100: every 100th, as an export keeps them)")
@@ -485,7 +485,7 @@ def structures_main(argv=None) -> int:
 def targets_main(argv=None) -> int:
     p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz",
-                     "about 7 s for two runs (on the project's 2-core machine)")
+                     durations.takes("targets", "for two runs"))
     p.add_argument("--generation", type=non_negative_int, default=None,
                    help="generation to measure (default each run's last)")
     p.add_argument("--export", default="spread:8",

@@ -44,7 +44,8 @@ class Parser(argparse.ArgumentParser):
         out = getattr(parsed, "out", None)
         if out is not None:
             try:
-                try_writing(Path(out).parent if self.out_is_file else Path(out))
+                out = Path(out)  # a file (this command's kind, or one already there) is tried in its folder
+                try_writing(out.parent if self.out_is_file or out.is_file() else out)
             except OSError as err:
                 code = DISK_FULL if err.errno in FULL else FILE_ERROR
                 self.exit(code, f"{self.prog}: error: --out {out}: {err.strerror or err} ({err.filename}); nothing "

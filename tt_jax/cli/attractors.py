@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser
 from tt_jax.run.archive import open_run
 from tt_jax.study import common
@@ -16,7 +17,7 @@ from tt_jax.turn_taking.analysis import attractors, confirmatory
 def main(argv=None) -> int:
     p = Parser(prog="attractors.py",
                writes='OUT/attractors_seed<N>_g<G>.png and OUT/attractors_seed<N>_g<G>.json',
-               takes="about 14 s for one pair on the project's 2-core machine",
+               takes=durations.takes("attractors", "for one pair"),
                description="One pair's attractors (the addendum's measure): a figure of its "
                "noise-free trails on each chase class and of a noisy game's class over time.")
     p.add_argument("run", type=Path, help="a run folder or export")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser, positive_int, seed_list
 from tt_jax.cli.evolve import ProgressBar
 from tt_jax.config import ConfigError
@@ -15,8 +16,10 @@ def main(argv=None) -> int:
     p = Parser(prog="calibrate.py",
                writes=("OUT/VARIANT/seed<N>/ (a run folder per variant and seed) and OUT/calibration.json (each "
                        "variant's scores; kept and added to by later calls)"),
-               takes=("the variants' evolutions: about 0.1 s a seed-generation at the paper's settings, less with the "
-                      "seeds of a variant in one program; then seconds to score"),
+               takes=(f"the variants' evolutions: {durations.about(durations.evolve_generation())} a "
+                      f"seed-generation at the paper's settings, end to end ({durations.evolve_measured()} on "
+                      f"{durations.machine('memory_exact')}), less with the seeds of a variant in one program; then "
+                      "seconds to score"),
                description="Evolve each variant of a sweep file on a few seeds and score "
                "the final best pairs by turn performance, role switches and turn share.")
     p.add_argument("sweep", type=Path, help="sweep file: {\"base\": {...}, \"variants\": {name: {...}}}")
@@ -67,9 +70,9 @@ def windows_main(argv=None) -> int:
     p = Parser(prog="sweep_windows.py",
 
                writes="OUT/sweep_windows.json (every run's windows and each variant's summary) and OUT/front.png",
-               takes=("about a minute a run of 10,000 generations, estimated, not measured (it replays the best "
-                      "pair of every --every-th generation, 1,000 games of 1,000 steps, as many as the confirmatory "
-                      "measure's dense replays); seconds with --rescore"),
+               takes=durations.takes("sweep_windows", "for a sweep of one run of 10,000 generations (it replays "
+                                     "the best pair of every --every-th generation, 1,000 games of 1,000 steps)")
+               + "; seconds with --rescore",
                description="Score every run of a calibration sweep's folder by windows of "
                "generations: turn-taking, both agents beating persistence, and both, of the sampled best pairs; "
                "with the trade-off front of the last 2,000 generations.")

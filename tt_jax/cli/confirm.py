@@ -12,6 +12,7 @@ import json
 import time
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, by_seed, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
@@ -26,9 +27,9 @@ def main(argv=None) -> int:
                        "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md with "
                        "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
                        "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"),
-               takes=("2-3 minutes a seed (seed 8: 77 s under the plan and 29 s under the addendum; seed 9, with 513 "
-                      "matched pairs: 142 s and 19 s, on the project's 2-core machine); 15-20 s to decide a set whose "
-                      "seeds are all measured"),
+               takes=(f"to measure a seed, {durations.measure_text() or durations.NOT_MEASURED}; to decide a set "
+                      f"whose seeds are all measured, {durations.of('decide')} (start-up included); on "
+                      f"{durations.machine()}"),
                description="The confirmatory study (docs/preregistration.md): measure each "
                "seed's export by the registered plan and decide every claim by its one rule.")
     p.add_argument("runs", type=Path, nargs="+", help="exports (or run folders), one per seed of the set")

@@ -12,6 +12,7 @@ import json
 import time
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, by_seed, guarded, non_negative_float, options_record, Parser, positive_int, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
@@ -34,8 +35,9 @@ def main(argv=None) -> int:
                writes=("OUT/seed<N>.json per run (its sampled pairs' numbers; reused by a later call with the same "
                        "options), OUT/evidence.json (the claims: each seed's effect and the sign test), OUT/claims.md,"
                        " OUT/labels.png, OUT/prediction.png, OUT/virtual_regular.png and OUT/virtual_chaotic.png"),
-               takes=("1-2 minutes a run of 10,000 generations (100 sampled pairs; 31-101 s on the 8 exploratory seeds"
-                      " on the project's 2-core machine); about a minute in all when every per-seed file is reused"),
+               takes=(f"{durations.of('evidence_one_seed')} a run of 10,000 generations measured from nothing (100 "
+                      f"sampled pairs), {durations.of('evidence')} for the 8 exploratory seeds when every per-seed "
+                      f"file is reused; start-up included, on {durations.machine()}"),
                description="Measure the paper's section-4 claims on the best pair of every "
                "sampled generation of each run and pool them over the runs with statistics.")
     p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")

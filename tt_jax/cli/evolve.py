@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from tt_jax import tasks
-from tt_jax.cli import supervise
+from tt_jax.cli import durations, supervise
 from tt_jax.cli.args import guarded, INTERRUPTED, non_negative_int, Parser, positive_int, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.run import distributed
@@ -24,9 +24,12 @@ def parser() -> Parser:
                writes=("OUT/ (default checkpoints/seed<N>; with --seeds one folder each): run.json, config.json, "
                        "metrics.jsonl (one line a generation) and steps/ (orbax: every generation's elites and "
                        "fitness, the resume state every --checkpoint-every generations)"),
-               takes=("about 0.1 s a generation at the paper's settings, end to end (on the project's 2-core machine: "
-                      "500 generations in 50.2 s), so 10,000 generations in about 17 minutes; several seeds in one "
-                      "program (--seeds) cost less per seed"),
+               takes=(f"{durations.about(durations.evolve_generation())} a generation at the paper's settings, end to "
+                      f"end ({durations.evolve_measured()} on {durations.machine('memory_exact')}), so "
+                      f"{defaults.generations:,} generations in "
+                      f"{durations.about(durations.evolve_run(defaults.generations))}; several seeds in one program "
+                      f"(--seeds) cost less per seed (the games: {durations.figure(durations.seed_generation(4))} "
+                      f"per seed-generation for 4 seeds, {durations.figure(durations.seed_generation(1))} for one)"),
                description="Co-evolve two populations of turn-taking agents "
                "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. config/models/pce_cs2.json, "
                "perceptual crossing), and archive every generation's elites.")

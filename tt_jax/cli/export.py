@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import is_export, write_export
@@ -14,7 +15,7 @@ def main(argv=None) -> int:
     p = Parser(prog="export.py",
                writes=("OUT/: export.json, config.json, metrics.jsonl and the kept generations' genomes (a run's "
                        "export, small enough to commit; every analysis opens it as it opens the run)"),
-               takes="seconds a run (3.4 s for a 300-generation run on the project's 2-core machine)",
+               takes=durations.takes("export", "for a 300-generation run"),
                description="Write a compact export of a run: metrics of every generation, the "
                "best pair of every --best-every-th generation and all elites of every --elites-every-th (each "
                "with the last).")

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 
@@ -59,10 +60,12 @@ def summarize(study, name: str, recorded) -> dict:
 def main(argv=None) -> int:
     from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
 
-    p = Parser(prog="pce_ghost.py",
+    p = Parser(prog="pce_ghost.py", out_is_file=True,
 
                writes="--out: one JSON of every shift's overlaps and the decision rule's reading",
-               takes="seconds for the published runs or a set of exports (on the project's 2-core machine)",
+               takes=(f"{durations.of('pce_ghost')} for the published runs, {durations.of('ghost')} for the 8 "
+                      f"exports of docs/runs/pce at the workflow's shifts; start-up included, on "
+                      f"{durations.machine()}"),
                description="The ghost study on the PCE toolkit's published runs: each "
                "pair's live agent started SHIFT units further on, against the live partner and against the "
                "partner's recorded trail (the toolkit's ghost), in float64.")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, non_negative_float, Parser
 from tt_jax.config import ConfigError
 
@@ -13,11 +14,11 @@ from tt_jax.config import ConfigError
 def main(argv=None) -> int:
     from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
 
-    p = Parser(prog="pce_replay.py",
+    p = Parser(prog="pce_replay.py", out_is_file=True,
 
                writes=("--out: one JSON of each published run's recorded and replayed performances and their largest "
                        "difference"),
-               takes="about 5 s for the three published runs (on the project's 2-core machine)",
+               takes=durations.takes("pce_replay", "for the three published runs"),
                description="Replay the PCE toolkit's published runs (their final "
                "populations, every pair, every trial) in tt-jax in float64 and compare with the performances the "
                "toolkit recorded.")

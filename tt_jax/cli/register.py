@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
@@ -20,7 +21,7 @@ from tt_jax.turn_taking.analysis import study as tt_study
 
 def main(argv=None) -> int:
     p = Parser(prog="register.py", writes="STUDY/plan.sha256 (the plan's SHA-256), nothing else",
-               takes="a few seconds (it loads the claim catalog)",
+               takes=durations.takes("register", "for the smoke study (it validates it and loads the claim catalog)"),
                description="Register a study's plan: validate the study and its plan and commit the plan's hash "
                            "before any of its seeds is evolved (docs/studies.md).")
     p.add_argument("study", type=Path, help="the study's folder (studies/NAME, holding study.yaml and plan.json)")

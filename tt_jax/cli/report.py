@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 
 from tt_jax import tasks
+from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.pce.batch import trace
@@ -20,10 +21,10 @@ STEPS, NOISE_SEED = 1000, 0  # a turn-taking run's defaults; a perceptual crossi
 
 
 def parser() -> Parser:
-    p = Parser(prog="report.py",
+    p = Parser(prog="report.py", out_is_file=True,
                writes='RUN/report.html (or --out): one self-contained HTML file',
-               takes=("about 10 s for a 10,000-generation export with the default --generations spread:100 (on the "
-                      "project's 2-core machine)"),
+               takes=durations.takes("report", "for a 10,000-generation export with the default --generations "
+                                     "spread:100"),
                description="Write a run's report: one self-contained HTML file (no server, "
                "nothing fetched) with the fitness and (turn) performance curves, every analysis in RUN/analysis, "
                "and a player of the best pair's game of each chosen generation (of a perceptual crossing run: "

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, progress, seed_list
 from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
@@ -23,8 +24,8 @@ def main(argv=None) -> int:
     p = Parser(prog="study.py",
                writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
                       "per_seed.md and forest.png (RESULTS: the study's results folder)",
-               takes="about a minute a seed of 3,000 generations under the noise study's plan (the confirmatory "
-                     "measure without the addendum), on the project's 2-core machine; seconds to decide",
+               takes=durations.takes("study", "a seed of 3,000 generations under the noise study's plan (the "
+                                     "confirmatory measure without the addendum)") + "; seconds to decide",
                description="Measure a registered study's exports and decide every claim of its plan by the one "
                            "decision rule (docs/studies.md).")
     p.add_argument("study", type=Path, help="the study's folder (studies/NAME)")
