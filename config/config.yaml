@@ -85,7 +85,7 @@ resources:
   # 4 seeds x 10,000 generations: about 23 minutes here (the games alone)
   evolve: {runtime: 120, mem_mb: 4000, cpus_per_task: 2}
   export: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  # a seed: MEASURE_SEED
+  # a seed: 33-147 s under the plan and 15-67 s under the addendum (the 24 seeds of the verify command; seed 9: 123 s and 15 s)
   measure: {runtime: 60, mem_mb: 8000, cpus_per_task: 2}
   decide: {runtime: 10, mem_mb: 4000, cpus_per_task: 1}
   analysis: {runtime: 120, mem_mb: 8000, cpus_per_task: 2}
