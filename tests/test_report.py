@@ -135,14 +135,12 @@ def test_the_report_is_one_offline_file(run_folder):
 @pytest.mark.slow  # needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
 def test_bad_inputs(run_folder, tmp_path, capsys):
     (tmp_path / "empty").mkdir()
-    (tmp_path / "file").write_text("x")
-    run = str(run_folder)
+    run = str(run_folder)  # an --out whose folder cannot be written: test_disk_full (FILE_ERROR, not bad input)
     cases = [([str(tmp_path / "empty")], "run.json"),
              ([run, "--generations", "99"], "generation 99 is not archived"),
              ([run, "--generations", "spread:x"], "--generations"),
              ([run, "--generations", "every:100"], "spread:K"),
              ([run, "--out", str(tmp_path)], "is a folder"),
-             ([run, "--out", str(tmp_path / "file" / "report.html")], "cannot write there"),
              ([run, "--steps", "0"], "--steps")]
     for argv, words in cases:
         assert_refused(lambda a: main("report", a), argv, words, capsys, run_folder, tmp_path)

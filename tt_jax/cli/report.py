@@ -4,7 +4,6 @@ ring)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from tt_jax import tasks
@@ -46,14 +45,10 @@ def parser() -> Parser:
 
 
 def check_writable(out: Path) -> None:
-    """Refuse an --out that cannot be written before any game is played."""
+    """Refuse an --out that is a folder before any game is played (one whose folder cannot be written is refused
+    earlier, by the parser's try: FILE_ERROR)."""
     if out.is_dir():
         raise ConfigError(f"--out {out} is a folder; give the path of the HTML file")
-    parent = out.parent
-    while not parent.exists():  # missing folders are made, inside the nearest one that exists
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise ConfigError(f"--out {out}: cannot write there ({parent} is not a writable folder)")
 
 
 def write(out: Path, text: str) -> None:
