@@ -207,6 +207,7 @@ def test_analyse_counts_ties_and_undefined_seeds_and_reads_every_threshold():
         "| not tested | — | not tested | yes |")
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine (compiles the replay's games)
 def test_takes_turns_in_plays_the_games_replay_plays():
     """The measurement's games (evolution's layout, the batch trailing) give replay.play_pairs' switches and turn
     shares exactly, noise-free and with each repeat's noise."""

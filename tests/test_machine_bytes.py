@@ -67,6 +67,7 @@ def _python(code: str, **env) -> str:
     return out.stdout.strip()
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine (starts several fresh interpreters)
 @pytest.mark.skipif(not X86, reason="the instruction set is pinned on x86-64 only")
 def test_importing_tt_jax_holds_xla_to_one_instruction_set_and_the_users_choice_wins():
     show = "import os, tt_jax; print(os.environ.get('XLA_FLAGS', '')); print(tt_jax.cpu_isa())"

@@ -129,6 +129,7 @@ def test_open_loop_with_no_perturbation_replays_b_exactly(genomes):
         np.testing.assert_allclose(np.asarray(getattr(again, f)), np.asarray(getattr(rec, f))[1:], atol=1e-4)
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine (compiles the open-loop games)
 def test_open_loop_bends_b_away_from_its_recording(genomes):
     _, _, forces, rec = recording(genomes[0, 0], genomes[1, 0])
     p = one_case("open_loop", 3.0)
