@@ -44,7 +44,7 @@ def parser() -> Parser:
     return p
 
 
-def check_writable(out: Path) -> None:
+def refuse_a_folder(out: Path) -> None:
     """Refuse an --out that is a folder before any game is played (one whose folder cannot be written is refused
     earlier, by the parser's try: FILE_ERROR)."""
     if out.is_dir():
@@ -86,7 +86,7 @@ def main(argv=None) -> int:
         gens = common.parse_generations(args.generations, run)
         options = task_options(args, run)
         out = args.out if args.out is not None else run.path / "report.html"
-        check_writable(out)
+        refuse_a_folder(out)
         analysis = args.analysis if args.analysis is not None else run.path / "analysis"
         text, info = page.build(run, gens, options["steps"], options["noise_seed"], analysis,
                                 f"tt-jax run report: {args.run}", options["trials"])
