@@ -82,6 +82,29 @@ def noise_study(out: Path) -> None:
     (study / "exports").symlink_to(ROOT / "studies" / "noise" / "exports")
 
 
+def noise_rows(keep: tuple[str, ...]):
+    """prepare: the noise study in OUT/studies/noise with only the rows `keep` in its plan (registered there) and
+    seed 32's export carrying that plan's hash, so that study.py measures the seed for what those rows need."""
+    def prepare(out: Path) -> None:
+        from tt_jax.study.plan import digest
+
+        link_scripts(out)
+        study = out / "studies" / "noise"
+        study.mkdir(parents=True)
+        shutil.copy(ROOT / "studies" / "noise" / "study.yaml", study / "study.yaml")
+        plan = json.loads((ROOT / "studies" / "noise" / "plan.json").read_text())
+        plan["claims"] = [c for c in plan["claims"] if c["name"] in keep]
+        plan["families"] = {c["family"]: "primary" for c in plan["claims"]}
+        (study / "plan.json").write_text(json.dumps(plan, indent=1) + "\n")
+        sha = digest(study / "plan.json")
+        (study / "plan.sha256").write_text(sha + "\n")
+        export = study / "exports" / "noise_0.05" / "seed32"
+        shutil.copytree(ROOT / "studies" / "noise" / "exports" / "noise_0.05" / "seed32", export)
+        manifest = json.loads((export / "run.json").read_text())
+        (export / "run.json").write_text(json.dumps(dict(manifest, plan_sha256=sha), indent=1) + "\n")
+    return prepare
+
+
 def short_run(out: Path) -> None:
     """A 300-generation run to export (the committed runs are exports already)."""
     subprocess.run([sys.executable, str(ROOT / "scripts" / "evolve.py"), "--seed", "0", "--generations", "300",
@@ -160,6 +183,13 @@ ITEMS = {
     "study": Item("python scripts/study.py studies/noise --seeds 32 --measure-only",
                   "one seed of the noise study measured (a copy of studies/noise without its results)",
                   prepare=noise_study, in_out=True),
+    # a seed measured for only what a plan's rows need (study_power.needs): the dense replays, or nothing replayed
+    "study_dense": Item("python scripts/study.py studies/noise --seeds 32 --measure-only",
+                        "one seed of the noise study measured for a regular_fraction row alone (the dense replays)",
+                        prepare=noise_rows(("regular_fraction_0.2_vs_0.05",)), in_out=True),
+    "study_history": Item("python scripts/study.py studies/noise --seeds 32 --measure-only",
+                          "one seed of the noise study measured for an established_generation row alone (no replay)",
+                          prepare=noise_rows(("established_0.2_vs_0.05",)), in_out=True),
     # the README's verify command, every seed measured from nothing: about an hour
     "verify": Item("python scripts/confirm.py docs/runs/seed{8..31} --set confirmatory --out OUT",
                    "the 24 confirmatory seeds measured and decided", parse=per_seed, default=False),

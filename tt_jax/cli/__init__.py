@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
+COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "new_study", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
 
 
 def script(name: str) -> None:
@@ -43,6 +43,8 @@ def main(name: str, argv: list[str] | None = None) -> int:
         from tt_jax.cli.register import main as command
     elif name == "study":
         from tt_jax.cli.study import main as command
+    elif name == "new_study":
+        from tt_jax.cli.new_study import main as command
     elif name == "attractors":
         from tt_jax.cli.attractors import main as command
     elif name == "report":

@@ -102,6 +102,12 @@ def seed_generation(seeds: int) -> float | None:
     return None if found is None else found["results"]["exact"]["this tree"]["seconds_per_seed_generation"]
 
 
+def first_call(seeds: int) -> float | None:
+    """Seconds of the first generation's call (compilation included) of `seeds` seeds in one program."""
+    found = load(f"generation_{seeds}seeds")
+    return None if found is None else found["results"]["exact"]["this tree"]["first_call_s"]
+
+
 # --- the confirmatory measure: from the verify item's per-seed times -------------------------------------------
 
 def measure_times() -> dict | None:

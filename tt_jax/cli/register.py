@@ -1,9 +1,11 @@
 """`scripts/register.py studies/NAME`: register a study's plan before any of its seeds runs (docs/studies.md).
 
-Checks study.yaml and plan.json (the arms, their seeds and configs, the claims against the catalogs, the bands),
-refuses if a run or an export of any of the study's seeds exists, and writes plan.sha256 beside the plan. A plan
-already registered is checked against its hash: the same plan is registered already (exit 0), a changed one is
-refused."""
+Checks study.yaml and plan.json (the arms, their seeds and configs, the claims against the catalogs, the bands,
+the looks), prints whether the study can decide (n_min per row, the seeds an arm for 80 % power from a pilot or
+an assumed effect, the plan's own power) and how long it will take, refuses a row below n_min unless
+--underpowered, refuses if a run or an export of any of the study's seeds exists, and writes plan.sha256 beside
+the plan. A plan already registered is checked against its hash: the same plan is registered already (exit 0), a
+changed one is refused, unless --amend while none of its seeds has data."""
 
 from __future__ import annotations
 
@@ -11,55 +13,116 @@ import json
 from pathlib import Path
 
 from tt_jax.cli import durations
-from tt_jax.cli.args import guarded, Parser
+from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 from tt_jax.study import design
-from tt_jax.study.plan import sha256
+from tt_jax.study.plan import digest, registered_hash
 from tt_jax.turn_taking.analysis import study as tt_study
+from tt_jax.turn_taking.analysis import study_power
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="register.py", writes="STUDY/plan.sha256 (the plan's SHA-256), nothing else",
-               takes=durations.takes("register", "for the smoke study (it validates it and loads the claim catalog)"),
-               description="Register a study's plan: validate the study and its plan and commit the plan's hash "
-                           "before any of its seeds is evolved (docs/studies.md).")
+    p = Parser(prog="register.py", writes="STUDY/plan.sha256 (the plan's SHA-256); with --underpowered or --amend "
+                                          "also the field they record in STUDY/plan.json",
+               takes=durations.takes("register", "for the smoke study (it validates it and loads the claim catalog)")
+               + "; with --pilot, seconds more to simulate",
+               description="Register a study's plan: validate the study and its plan, say whether it can decide and "
+                           "how long it takes, and commit the plan's hash before any of its seeds is evolved "
+                           "(docs/studies.md).")
     p.add_argument("study", type=Path, help="the study's folder (studies/NAME, holding study.yaml and plan.json)")
+    p.add_argument("--pilot", type=Path, default=None,
+                   help="a decided study whose per-seed values are resampled for the power (e.g. studies/noise)")
+    p.add_argument("--assume", default=None, metavar="ROW=EFFECT/SD,...",
+                   help="an assumed effect and spread a row (a comparison's shift X - Y), instead of a pilot")
+    p.add_argument("--shrink", type=float, default=1.0,
+                   help="plan for this fraction of the pilot's effect (a pilot's effect is optimistic; e.g. 0.75)")
+    p.add_argument("--studies", type=positive_int, default=1000, help="simulated studies for the power (1000)")
+    p.add_argument("--nodes", type=positive_int, default=16, help="cluster nodes for the predicted time (16)")
+    p.add_argument("--underpowered", action="store_true",
+                   help="register rows whose arms have fewer seeds than n_min, and record that in the plan")
+    p.add_argument("--amend", action="store_true",
+                   help="re-register a changed plan while no run or export of its seeds exists; the old hash is "
+                        "recorded in the plan's 'amends'")
+    p.add_argument("--check-only", action="store_true", help="print the table; write nothing")
     args = p.parse_args(argv)
 
     def body() -> int:
         study = design.load(args.study)
         plan = read_plan(study.plan)
-        tt_study.check(study, plan)
+        tt_study.check(study, tt_study.with_design(study, plan))
         hash_file = study.plan.with_suffix(".sha256")
-        have = sha256(study.plan)
-        if hash_file.exists():
-            want = hash_file.read_text().split()[0] if hash_file.read_text().split() else ""
-            if want != have:
-                raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
-                                  f"{want[:12]}...); restore it with git, or register the new hypotheses as a new "
-                                  f"study with fresh seeds")
+        want, have = registered_hash(hash_file), digest(study.plan)
+        if want == have:
             print(f"{study.plan} is registered already ({have[:12]}...)")
             return 0
-        for arm in study.arms:
-            for seed in arm.seeds:
-                places = (("run", study.run_dir(arm.name, seed)), ("export", study.export_dir(arm.name, seed)))
-                for what, folder in places:
-                    if Path(folder).exists():
-                        raise ConfigError(f"seed {seed} of arm {arm.name!r} already has a {what} ({folder}); a plan "
-                                          f"is registered before any of its seeds runs: choose fresh seeds")
+        data = existing_data(study)
+        if want is not None and not args.amend:
+            raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
+                              f"{want[:12]}...); restore it with git" + (
+                                  ", or register the new hypotheses as a new study with fresh seeds" if data else
+                                  ", or, as none of its seeds has run yet, re-register it with --amend"))
+        if data:
+            raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
+                              (": after data a changed plan is a new study with fresh seeds" if want else
+                               ": choose fresh seeds"))
+        full = tt_study.with_design(study, plan)
+        t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study.generations), args.pilot,
+                              args.assume, args.studies, args.shrink, args.nodes)
+        print(study_power.text(t, durations.figure, durations.machine()))
+        short = [r["name"] for r in t["rows"] if t["looks"]["looks"][-1] < r["n_min_last"]]
+        if short and not args.underpowered:
+            raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({t['looks']['looks'][-1]}) than "
+                              f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
+                              f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
+        if args.check_only:
+            return 0
+        changed = False
+        if short:
+            plan["underpowered"] = short
+            changed = True
+        if want is not None:  # --amend, before any data
+            plan["amends"] = list(plan.get("amends", [])) + [want]
+            changed = True
+        if changed:
+            write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
+            have = digest(study.plan)
         write_atomic(hash_file, have + "\n")
         arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
-        print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}. Commit "
-              f"{hash_file} now, before the first run: snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
+        print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}"
+              + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
+              f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
         return 0
 
     return guarded("register.py", body)
 
 
+def existing_data(study: design.Study) -> str | None:
+    """The first run or export of the study's seeds that exists, said in words; None where none does."""
+    for arm in study.arms:
+        for seed in arm.seeds:
+            for what, folder in (("run", study.run_dir(arm.name, seed)), ("export", study.export_dir(arm.name, seed))):
+                if Path(folder).exists():
+                    return f"seed {seed} of arm {arm.name!r} already has a {what} ({folder})"
+    return None
+
+
+def per_seed(plan: dict, generations: int) -> dict:
+    """A seed's predicted seconds: evolving (the games of a generation of 4 seeds in one program, as
+    generation_4seeds.json measured them, and its first call's compilation shared by the 4) and measuring for
+    what the plan's rows need (durations.json's study items). The archive's share is left out: 23 minutes for
+    10,000 generations of 4 seeds (the noise study's jobs) is the games' time alone, to a few per cent."""
+    games, first = durations.seed_generation(4), durations.first_call(4)
+    evolve = None if None in (games, first) else generations * games + first / 4
+    level = study_power.needs(plan)
+    item = {"history": "study_history", "dense": "study_dense", "all": "study"}[level]
+    return dict(evolve=evolve, measure=durations.seconds(item), needs=level)
+
+
 def read_plan(path: Path) -> dict:
     if not path.is_file():
-        raise ConfigError(f"no plan at {path}; a study's hypotheses are its plan.json (docs/studies.md)")
+        raise ConfigError(f"no plan at {path}; a study's hypotheses are its plan.json (docs/studies.md; "
+                          f"scripts/new_study.py writes one)")
     try:
         plan = json.loads(path.read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError) as err:

@@ -17,7 +17,8 @@ from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
 from tt_jax.study import common, design, forest
 from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis.confirmatory_measure import STAGES
+from tt_jax.turn_taking.analysis import study_power
+from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 
 
 def main(argv=None) -> int:
@@ -45,10 +46,11 @@ def main(argv=None) -> int:
             raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
         out = Path(study.results)
         runs = {s: checked_run(study, plan, s) for s in seeds}
+        level = study_power.needs(plan)
         shown = not args.no_progress
         measured = {}
         for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
-            stages = lambda: progress(None, len(STAGES), f"seed {seed}", shown, "stage")
+            stages = lambda: progress(None, len(LEVELS[level]), f"seed {seed}", shown, "stage")
             measured[seed] = measured_file(out / f"seed{seed}.json", plan["sha256"], "plan_sha256", path,
                                            lambda: tt_study.measure(run, plan, stages()), seed, "the plan",
                                            lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from tt_jax import tasks
 from tt_jax.config import ConfigError
+from tt_jax.study import sequential
 
 STUDY_FILE = "study.yaml"
 PLAN_FILE = "plan.json"
@@ -155,7 +156,7 @@ def load(folder) -> Study:
                                   f"samples and share no seed")
             owner[s] = name
         config = spec.get("config", "")
-        config = "" if config is None else config
+        config = {} if config is None or config == "" else config  # the default config: no overrides
         check_config(config, where)
         arms.append(Arm(name, config, seeds))
     text = lambda key, default: _text(data, key, default, path)
@@ -178,15 +179,16 @@ def _text(data: dict, key: str, default: str, path: Path) -> str:
 
 
 def check_config(config, where: str) -> None:
-    """An arm's config: "" (the default), a config file that loads, or overrides that make a valid config."""
+    """An arm's config: a config file that loads, or overrides that make a valid config ({} the default)."""
     if isinstance(config, str):
-        if config and not Path(config).is_file():
-            raise ConfigError(f"{where}: config file {config} does not exist")
-        if config:
-            tasks.load_config(config)
+        if not Path(config).is_file():
+            raise ConfigError(f"{where}: config file {config} does not exist; 'config' is a config file's path, a "
+                              f"mapping of overrides, or left out for the default config")
+        tasks.load_config(config)
         return
     if not isinstance(config, dict):
-        raise ConfigError(f"{where}: 'config' is a config file's path or a mapping of overrides, got {config!r}")
+        raise ConfigError(f"{where}: 'config' is a config file's path, a mapping of overrides or left out (the "
+                          f"default config), got {config!r}")
     try:
         tasks.config_from_dict(config)
     except ConfigError as err:
@@ -200,29 +202,13 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
     claim's name to its registered spec (direction, null, band, kind, family of the catalog), `measures` maps a
     per-seed measure's name to its description."""
     where = study.plan
-    for key in ("arms", "generations", "sampling", "labels", "measures", "rule", "families", "claims"):
+    for key in ("sampling", "labels", "measures", "rule", "families", "claims"):
         if key not in plan:
-            raise ConfigError(f"{where}: no {key!r}; a study's plan holds arms, generations, sampling, labels, "
-                              f"measures, rule, families and claims (docs/studies.md)")
-    arms = plan["arms"]
-    if not isinstance(arms, dict):
-        raise ConfigError(f"{where}: 'arms' maps each arm to its seeds and config")
-    if sorted(arms) != sorted(a.name for a in study.arms):
-        raise ConfigError(f"{where}: the plan's arms {sorted(arms)} are not the study's "
-                          f"{sorted(a.name for a in study.arms)}")
-    for arm in study.arms:
-        registered = arms[arm.name]
-        seeds = parse_seeds(registered.get("seeds") if isinstance(registered, dict) else None,
-                            f"{where}: arm {arm.name!r} seeds")
-        if sorted(seeds) != sorted(arm.seeds):
-            raise ConfigError(f"{where}: arm {arm.name!r} registers seeds {span(seeds)}, the study runs "
-                              f"{span(arm.seeds)}; the study's seeds must be the plan's")
-        if registered.get("config", "") != arm.config:
-            raise ConfigError(f"{where}: arm {arm.name!r} registers config {registered.get('config', '')!r}, the "
-                              f"study's is {arm.config!r}")
-    if plan["generations"] != study.generations:
-        raise ConfigError(f"{where}: the plan registers {plan['generations']} generations, {study.folder / STUDY_FILE} "
-                          f"asks for {study.generations}")
+            raise ConfigError(f"{where}: no {key!r}; a study's plan holds sampling, labels, measures, rule, families "
+                              f"and claims (docs/studies.md)")
+    if "arms" in plan or "generations" in plan:
+        check_repeated_design(study, plan)
+    arms = {a.name: a for a in study.arms}
     rule = plan["rule"]
     alpha = rule.get("alpha")
     if not isinstance(alpha, (int, float)) or not 0 < alpha < 1:
@@ -233,6 +219,15 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
     families = plan["families"]
     if not isinstance(families, dict) or not families:
         raise ConfigError(f"{where}: 'families' maps each family to 'primary' or 'secondary'")
+    sizes = {len(a.seeds) for a in study.arms}
+    if "sequential" in plan:
+        if len(sizes) != 1:
+            raise ConfigError(f"{where}: a sequential plan's arms list the same number of seeds (the last look), "
+                              f"got {sorted(sizes)}")
+        sequential.design(plan, sizes.pop(), where)
+    if "underpowered" in plan and not isinstance(plan["underpowered"], list):
+        raise ConfigError(f"{where}: 'underpowered' lists the rows registered below n_min (register.py "
+                          f"--underpowered)")
     rows = plan["claims"]
     if not isinstance(rows, list) or not rows:
         raise ConfigError(f"{where}: 'claims' is a list of at least one claim")
@@ -272,6 +267,36 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
                 raise ConfigError(f"{at}: 'band' (the negligible shift) must be a number > 0, got {band!r}")
         else:
             raise ConfigError(f"{at}: 'kind' must be one of {', '.join(KINDS)}, got {kind!r}")
+
+
+def check_repeated_design(study: Study, plan: dict) -> None:
+    """A self-contained plan (the noise study's) repeats the study's arms, seeds, configs and generations: they
+    must be the study's. A plan written by scripts/new_study.py repeats nothing: it takes them from study.yaml,
+    and its hash covers both files."""
+    where = study.plan
+    for key in ("arms", "generations"):
+        if key not in plan:
+            raise ConfigError(f"{where}: a plan that repeats the design holds both 'arms' and 'generations'; or "
+                              f"leave both out and the plan takes them from {STUDY_FILE}")
+    arms = plan["arms"]
+    if not isinstance(arms, dict):
+        raise ConfigError(f"{where}: 'arms' maps each arm to its seeds and config")
+    if sorted(arms) != sorted(a.name for a in study.arms):
+        raise ConfigError(f"{where}: the plan's arms {sorted(arms)} are not the study's "
+                          f"{sorted(a.name for a in study.arms)}")
+    for arm in study.arms:
+        registered = arms[arm.name]
+        seeds = parse_seeds(registered.get("seeds") if isinstance(registered, dict) else None,
+                            f"{where}: arm {arm.name!r} seeds")
+        if sorted(seeds) != sorted(arm.seeds):
+            raise ConfigError(f"{where}: arm {arm.name!r} registers seeds {span(seeds)}, the study runs "
+                              f"{span(arm.seeds)}; the study's seeds must be the plan's")
+        if (registered.get("config") or {}) != (arm.config or {}):
+            raise ConfigError(f"{where}: arm {arm.name!r} registers config {registered.get('config', '')!r}, the "
+                              f"study's is {arm.config!r}")
+    if plan["generations"] != study.generations:
+        raise ConfigError(f"{where}: the plan registers {plan['generations']} generations, {study.folder / STUDY_FILE} "
+                          f"asks for {study.generations}")
 
 
 def span(seeds) -> str:

@@ -85,7 +85,7 @@ for _arm in STUDY.arms:
             resources:
                 **resources_of("evolve"),
             shell:
-                EVOLVE_SHELL + "--config {input.config} --plan {input.plan} --no-progress $resume > {log} 2>&1 && "
+                EVOLVE_SHELL + "--config {input.config} --plan {input.plan} $resume > {log} 2>&1 && "
                 "touch {output}"
 
     rule:
@@ -123,7 +123,7 @@ rule study_measure:
     resources:
         **resources_of("measure"),
     shell:
-        "python {params.script} {params.study} --seeds {wildcards.seed} --measure-only --no-progress > {log} 2>&1"
+        "python {params.script} {params.study} --seeds {wildcards.seed} --measure-only > {log} 2>&1"
 
 
 rule study_decide:

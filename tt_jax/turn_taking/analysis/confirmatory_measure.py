@@ -166,13 +166,17 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
 
 
 STAGES = ("dense replays", "base pairs", "supplement", "section 4.3", "unselected pairings", "matched pairs")
+# what a study's rows may need of a seed (study_power.needs): the stages each level runs
+LEVELS = {"history": (), "dense": STAGES[:1], "all": STAGES}
 
 
-def measure_seed(run, plan: dict, bar=None) -> dict:
-    """Everything the confirmatory analysis reads of one seed (module docstring). `bar`: a tqdm of len(STAGES)
-    steps, each stage named on it and counted when done (None: silent)."""
-    bar = tqdm(total=len(STAGES), disable=True) if bar is None else bar
-    names = iter(STAGES)
+def measure_seed(run, plan: dict, bar=None, level: str = "all") -> dict:
+    """Everything the confirmatory analysis reads of one seed (module docstring), or, for `level` "dense", only
+    the dense replays and the history, for "history" only the history (metrics.jsonl: no game replayed); the
+    parts not measured are empty, and the file says its level. `bar`: a tqdm of len(LEVELS[level]) steps, each
+    stage named on it and counted when done (None: silent)."""
+    bar = tqdm(total=len(LEVELS[level]), disable=True) if bar is None else bar
+    names = iter(LEVELS[level])
 
     def stage(compute, *args, **kwargs):
         bar.set_postfix_str(next(names))
@@ -184,6 +188,11 @@ def measure_seed(run, plan: dict, bar=None) -> dict:
     last = int(run.generations[-1])
     base_gens = list(range(0, last + 1, s["base_step"]))
     dense_gens = list(range(0, last + 1, s["dense_step"]))
+    if level != "all":
+        dense = stage(dense_replays, run, dense_gens, plan) if level == "dense" else {}
+        bar.close()
+        return dict(seed=run.seed, last_generation=last, level=level, base_generations=[], dense=dense, base=[],
+                    coupling={}, unselected={}, matched=dict(pairs={}, chase=[]), history=history_measures(run, plan))
     dense = stage(dense_replays, run, dense_gens, plan)
     primary = labels_at(dense, lab["primary_threshold"], plan)
     rows = stage(evidence.measure_seed, run, base_gens, s["steps"], s["transient"], tuple(s["finite_time"]),

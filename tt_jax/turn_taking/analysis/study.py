@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, design
+from tt_jax.study import decision, design, sequential
 from tt_jax.study import plan as registry
 from tt_jax.study.common import cell
-from tt_jax.turn_taking.analysis import confirmatory, targets
+from tt_jax.turn_taking.analysis import confirmatory, study_power, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
@@ -80,11 +80,26 @@ MEASURES = {
 
 def load_plan(study: design.Study) -> dict:
     """The study's plan, after checking it is the registered one (plan.sha256) and that it fits the study and
-    the catalogs."""
+    the catalogs; with the study's arms and generations in it where the plan takes them from study.yaml."""
     plan, have = registry.registered(study.plan, "plan", study.plan)
+    plan = with_design(study, plan)
     check(study, plan)
     plan["sha256"] = have
     return plan
+
+
+def with_design(study: design.Study, plan: dict) -> dict:
+    """`plan` with the study's arms, seeds and generations, where it takes them from study.yaml (a plan written
+    by new_study.py); a self-contained plan as it is (check_plan compares its copy with the study)."""
+    if "arms" in plan or "generations" in plan:
+        return plan
+    return dict(plan, arms={a.name: dict(seeds=list(a.seeds), config=a.config) for a in study.arms},
+                generations=study.generations, design_from=design.STUDY_FILE)
+
+
+def looks(study: design.Study, plan: dict) -> dict:
+    """The plan's looks ({looks, spending, alphas}; one look at every seed where it has none)."""
+    return sequential.design(plan, max(len(a.seeds) for a in study.arms), study.plan)
 
 
 def check(study: design.Study, plan: dict) -> None:
@@ -105,8 +120,9 @@ def check(study: design.Study, plan: dict) -> None:
 # --- a seed ---------------------------------------------------------------------------------------------------
 
 def measure(run, plan: dict, bar=None) -> dict:
-    """A seed's numbers: the confirmatory measurement under the study's plan, and its last generation's fitness."""
-    numbers = measure_seed(run, plan, bar)
+    """A seed's numbers: the confirmatory measurement under the study's plan, for only what its rows need
+    (study_power.needs: a study of history measures replays no game), and its last generation's fitness."""
+    numbers = measure_seed(run, plan, bar, study_power.needs(plan))
     h = run.history()
     numbers["final"] = dict(generation=int(h["generation"][-1]), best_fitness_a=float(h["best_fitness_a"][-1]),
                             best_fitness_b=float(h["best_fitness_b"][-1]))

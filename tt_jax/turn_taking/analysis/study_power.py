@@ -1,0 +1,198 @@
+"""Can a turn-taking study decide, and how long will it take? The table register.py prints before a study is
+registered (docs/studies.md, "Can it decide?"): per row n_min at each look, the seeds an arm for 80 % power from
+a pilot or an assumed effect, whether the measure can be defined at the plan's generations, the power and
+expected seeds of the plan's own looks; and the predicted wall time, from the measured durations."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from tt_jax.config import ConfigError
+from tt_jax.study import decision, design, power
+
+# measures read from metrics.jsonl alone: a seed measured for them replays no game
+HISTORY_MEASURES = ("established_generation", "turn_taking_fraction", "final_best_fitness")
+HISTORY_CLAIMS = ("turn_taking_evolves", "turn_taking_established_late")
+DENSE_MEASURES = ("regular_fraction",)
+DENSE_CLAIMS = ("regular_before_chaotic",)
+
+
+def needs(plan: dict) -> str:
+    """What a seed must be measured for, for the plan's rows: "history" (metrics.jsonl only), "dense" (and the
+    dense replays' labels) or "all" (the confirmatory measurement)."""
+    level = "history"
+    for r in plan["claims"]:
+        name = r.get("measure") if r["kind"] == "comparison" else r.get("claim")
+        if name in HISTORY_MEASURES or name in HISTORY_CLAIMS:
+            continue
+        if name in DENSE_MEASURES or name in DENSE_CLAIMS:
+            level = "dense"
+            continue
+        return "all"
+    return level
+
+
+def rows_of(plan: dict, catalog: dict) -> list[power.Row]:
+    out = []
+    for r in plan["claims"]:
+        if r["kind"] == "comparison":
+            out.append(power.Row(r["name"], r["family"], "comparison", tuple(r["arms"]), r["direction"], 0.0,
+                                 r["band"]))
+        else:
+            c = catalog[r["claim"]]
+            out.append(power.Row(r["name"], r["family"], "paper", (r["arm"],), c["direction"], c["null"], c["band"],
+                                 c["kind"]))
+    return out
+
+
+def family_sizes(plan: dict) -> dict:
+    sizes: dict = {}
+    for r in plan["claims"]:
+        sizes[r["family"]] = sizes.get(r["family"], 0) + 1
+    return sizes
+
+
+def row_n_min(row: power.Row, m: int, alpha: float) -> int:
+    return decision.two_group_n_min(m, alpha) if row.kind == "comparison" else decision.n_min(m, alpha)
+
+
+def pilot_values(plan: dict, pilot_folder: Path) -> dict:
+    """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
+    measures the same thing (a comparison: the same measure on arms of the same names; a paper claim: the same
+    claim on an arm of the same name)."""
+    path = Path(pilot_folder) / "results" / "results.json"
+    if not path.is_file():
+        path = Path(pilot_folder) / "results.json"
+    if not path.is_file():
+        raise ConfigError(f"--pilot {pilot_folder}: no results.json there or in its results/; the pilot is a "
+                          f"decided study (scripts/study.py)")
+    decided = json.loads(path.read_text())["claims"]
+    out = {}
+    for spec in plan["claims"]:
+        if spec["kind"] == "comparison":
+            match = [{a: {int(s): v for s, v in r["per_arm"][a].items()} for a in spec["arms"]} for r in decided
+                     if r["kind"] == "comparison" and r["measure"] == spec["measure"] and r["arms"] == spec["arms"]]
+        else:
+            match = [{spec["arm"]: {int(s): v["effect"] for s, v in r["per_seed"].items()}} for r in decided
+                     if r["kind"] == "paper" and r["claim"] == spec["claim"] and r["arm"] == spec["arm"]]
+        if not match:
+            raise ConfigError(f"--pilot {pilot_folder}: no row measures what {spec['name']!r} does (the same measure "
+                              f"or claim on arms of the same names); plan it with --assume instead")
+        out[spec["name"]] = match[0]
+    return out
+
+
+def assumed(text: str, rows: list[power.Row]) -> dict:
+    """--assume ROW=EFFECT/SD[,ROW=EFFECT/SD]: {row name: (effect, sd)}."""
+    out = {}
+    for part in text.split(","):
+        name, _, numbers = part.partition("=")
+        effect, _, sd = numbers.partition("/")
+        try:
+            out[name.strip()] = (float(effect), float(sd))
+        except ValueError:
+            raise ConfigError(f"--assume: ROW=EFFECT/SD, e.g. regular_fraction_a_vs_b=0.2/0.3, got {part!r}") from None
+    missing = [r.name for r in rows if r.name not in out]
+    if missing:
+        raise ConfigError(f"--assume: no effect for {', '.join(missing)}; give every row ROW=EFFECT/SD")
+    return out
+
+
+def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
+    """Whether the row's measure can be defined at the plan's generations, where the plan or the pilot tells."""
+    notes = []
+    measure = spec.get("measure") or spec.get("claim")
+    m = plan["measures"]
+    if measure in ("established_generation", "turn_taking_established_late"):
+        if plan["generations"] < m["established_window"]:
+            notes.append(f"never defined: {plan['generations']} generations are fewer than the running mean's "
+                         f"window ({m['established_window']})")
+    if pilot is not None:
+        for arm, values in pilot.items():
+            rate = power.undefined_rate(list(values.values()))
+            if rate > 0:
+                notes.append(f"undefined on {round(rate * len(values))} of {len(values)} pilot seeds of {arm}")
+    return "; ".join(notes) if notes else "defined on every pilot seed" if pilot is not None else "-"
+
+
+def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_folder=None,
+          assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16) -> dict:
+    """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
+    the plan's own power; the predicted time from `per_seed` ({evolve, measure}: a seed's predicted seconds, None
+    where not measured). Returns a dict (the text is `text(...)`)."""
+    from tt_jax.turn_taking.analysis.study import looks as plan_looks
+
+    rows = rows_of(plan, catalog)
+    sizes = family_sizes(plan)
+    seq = plan_looks(study, plan)
+    alpha = plan["rule"]["alpha"]
+    pilot = draw = None
+    if pilot_folder is not None:
+        pilot = pilot_values(plan, pilot_folder)
+        draw = power.from_pilot(rows, pilot, shrink)
+    elif assume is not None:
+        draw = power.from_assumption(rows, assumed(assume, rows))
+    found = plan_power = None
+    if draw is not None:
+        found = power.seeds_for_power(rows, draw, alpha, sizes, studies=max(200, studies // 2))
+        plan_power = power.simulate(rows, draw, seq["looks"], seq["alphas"], sizes, studies)
+    out_rows = []
+    for spec, row in zip(plan["claims"], rows):
+        m = sizes[row.family]
+        out_rows.append(dict(name=row.name, m=m, n_min_first=row_n_min(row, m, seq["alphas"][0]),
+                             n_min_last=row_n_min(row, m, seq["alphas"][-1]), n_min_single=row_n_min(row, m, alpha),
+                             seeds_for_80=None if found is None else found["seeds"][row.name],
+                             power=None if plan_power is None else plan_power["reproduced"][row.name],
+                             defined=defined_note(spec, plan, None if pilot is None else pilot[row.name])))
+    seeds = sum(len(a.seeds) for a in study.arms)
+    first = seq["looks"][0] * len(study.arms)
+    expected = None if plan_power is None else plan_power["expected_seeds"] * len(study.arms)
+    unit = None if per_seed["evolve"] is None or per_seed["measure"] is None else per_seed["evolve"] + per_seed["measure"]
+    time = dict(per_seed=per_seed, seconds_per_seed=unit, seeds_max=seeds, seeds_first_look=first,
+                seeds_expected=expected, nodes=nodes,
+                here_max=None if unit is None else unit * seeds, here_first_look=None if unit is None else unit * first,
+                here_expected=None if unit is None or expected is None else unit * expected,
+                # each look's new seeds run side by side, one a node, before that look is decided
+                cluster_max=None if unit is None else unit * sum(
+                    math.ceil((n - before) * len(study.arms) / nodes)
+                    for before, n in zip([0] + seq["looks"][:-1], seq["looks"])))
+    return dict(looks=seq, rows=out_rows, source=("pilot " + str(pilot_folder)) if pilot_folder is not None else
+                ("assumed " + assume) if assume else None, shrink=shrink, studies=studies,
+                plan_power=plan_power, time=time)
+
+
+def text(t: dict, figure, machine: str) -> str:
+    """The table as register.py prints it; `figure` writes a duration, `machine` names where they were measured."""
+    seq = t["looks"]
+    looks = ", ".join(f"{n} (alpha {a:.4g})" for n, a in zip(seq["looks"], seq["alphas"]))
+    lines = [f"looks, seeds an arm: {looks}" + (f"; spending {seq['spending']}" if seq["spending"] else ""),
+             f"power from: {t['source'] or 'nothing (give --pilot STUDY or --assume ROW=EFFECT/SD)'}"
+             + (f", effects shrunk to {t['shrink']:g} of the pilot's" if t["source"] and t["shrink"] != 1 else "")
+             + (f", {t['studies']} simulated studies" if t["source"] else ""),
+             "| row | m | n_min (first look, last look) | seeds an arm for 80 % power (one look) | power of this plan "
+             "| defined |", "|---|---|---|---|---|---|"]
+    for r in t["rows"]:
+        n80 = "-" if t["source"] is None else (r["seeds_for_80"] if r["seeds_for_80"] is not None else "over 64")
+        pw = "-" if r["power"] is None else f"{r['power']:.2f}"
+        lines.append(f"| {r['name']} | {r['m']} | {r['n_min_first']}, {r['n_min_last']} | {n80} | {pw} | "
+                     f"{r['defined']} |")
+    p = t["plan_power"]
+    if p is not None:
+        stops = ", ".join(f"look {k + 1}: {s:.2f}" for k, s in enumerate(p["stopped_at"]))
+        lines.append(f"stops at (fraction of simulated studies) {stops}; expected seeds an arm "
+                     f"{p['expected_seeds']:.1f} (no early stop for 'no effect' counted)")
+    tm = t["time"]
+    f = figure
+    if tm["seconds_per_seed"] is None:
+        lines.append("time: not measured (benchmarks/results/ lacks the evolve or measure figures)")
+    else:
+        ps = tm["per_seed"]
+        lines.append(f"time, on {machine}: a seed {f(tm['seconds_per_seed'])} (evolving "
+                     f"{f(ps['evolve'])}, measuring {f(ps['measure'])} for {ps['needs']}); the first look "
+                     f"({tm['seeds_first_look']} seeds) {f(tm['here_first_look'])}, every look "
+                     f"({tm['seeds_max']} seeds) {f(tm['here_max'])}"
+                     + ("" if tm["here_expected"] is None else f", expected {f(tm['here_expected'])}")
+                     + f"; on {tm['nodes']} cluster nodes, one seed a job, at most {f(tm['cluster_max'])}")
+    return "\n".join(lines)
