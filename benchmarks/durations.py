@@ -160,7 +160,7 @@ ITEMS = {
     # the workflow's ghost study (config/config.yaml analyses: ghost; workflow/rules/analyses.smk)
     "ghost": Item("python scripts/pce_ghost.py --runs docs/runs/pce/seed{0..7} --shifts 0,5,20,75 --ghost 1 "
                   "--out OUT/ghost_seeds.json", "the ghost study on the 8 PCE exports"),
-    "register": Item("python scripts/register.py studies/smoke", "the smoke study (config/smoke_study)",
+    "register": Item("python scripts/register.py studies/smoke --underpowered", "the smoke study (config/smoke_study)",
                      prepare=smoke_study, in_out=True),
     "structures": Item(f"python scripts/structures.py {RUNS_24} --out OUT", "the 24 runs of docs/results/structures"),
     # the committed per-seed files are reused where their `run` is the path given: docs/runs/seed<N>, from the root

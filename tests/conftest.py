@@ -106,14 +106,16 @@ SMOKE_STUDY = ROOT / "config" / "smoke_study"
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile")]
 # what the smoke study writes: each file must be the same bytes however the study ran (locally, on SLURM)
 SMOKE_OUTPUTS = ("results/results.json", "results/table.md", "results/per_seed.md", "results/seed*.json",
-                 "results/attractors/seed*.json", "exports/*/seed*/*.json", "runs/*/seed*/metrics.jsonl")
+                 "results/looks/look*.json", "results/index.html", "results/attractors/seed*.json",
+                 "exports/*/seed*/*.json", "runs/*/seed*/metrics.jsonl")
 
 
 def smoke_study(root: Path) -> Path:
-    """config/smoke_study copied to ROOT/studies/smoke and registered there."""
+    """config/smoke_study copied to ROOT/studies/smoke and registered there (--underpowered: 3 seeds an arm cannot
+    decide anything, and the registration says so)."""
     shutil.copytree(SMOKE_STUDY, root / "studies" / "smoke")
-    registered = subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke"], cwd=root,
-                                capture_output=True, text=True)
+    registered = subprocess.run([sys.executable, str(ROOT / "scripts" / "register.py"), "studies/smoke",
+                                 "--underpowered"], cwd=root, capture_output=True, text=True)
     assert registered.returncode == 0, registered.stdout + registered.stderr
     return root / "studies" / "smoke"
 

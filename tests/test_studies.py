@@ -136,7 +136,11 @@ BAD_PLANS = {
     "a zero band": (lambda p: first_comparison(p).update(band=0), "must be a number > 0"),
     "a direction of 0": (lambda p: first_comparison(p).update(direction=0), "'direction' is 1"),
     "an unlisted family": (lambda p: first_comparison(p).update(family="other"), "not one of the plan's families"),
-    "seeds other than the study's": (lambda p: p["arms"]["quiet"].update(seeds=[0, 1, 7]), "must be the plan's"),
+    "arms repeated with other seeds": (lambda p: p.update(arms={"quiet": {"seeds": [0, 1, 7]}, "loud": {"seeds": [3, 4, 5]}},
+                                                          generations=60), "must be the plan's"),
+    "a last look short of the arms": (lambda p: p["sequential"].update(looks=[2, 4]), "the last look (4 seeds an arm)"),
+    "looks out of order": (lambda p: p["sequential"].update(looks=[3, 2]), "increasing whole numbers"),
+    "an unknown spending": (lambda p: p["sequential"].update(spending="haybittle"), "sequential.spending is one of"),
 }
 
 
@@ -152,32 +156,81 @@ def test_a_bad_study_is_one_line_at_registration(case, smoke, capsys):
 def test_a_bad_plan_is_one_line_at_registration(case, smoke, capsys):
     change, words = BAD_PLANS[case]
     edit_plan(smoke, change)
-    assert_refused(register, ["studies/smoke"], words, capsys, smoke)
+    assert_refused(register, ["studies/smoke", "--underpowered"], words, capsys, smoke)
 
 
 def test_registration_writes_the_hash_once_and_refuses_a_changed_plan(smoke, capsys):
-    assert register(["studies/smoke"]) == 0
+    assert register(["studies/smoke", "--underpowered"]) == 0
     sha = (smoke / "plan.sha256").read_text().split()[0]
     assert sha == design_sha(smoke)
     assert register(["studies/smoke"]) == 0 and "registered already" in capsys.readouterr().out
     edit_plan(smoke, lambda p: first_comparison(p).update(band=0.2))
+    assert_refused(register, ["studies/smoke"], "re-register it with --amend", capsys, smoke)
+
+
+def test_the_hash_covers_study_yaml_where_the_plan_takes_its_arms_from_it(smoke, capsys):
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    edit_yaml(smoke, lambda d: d["arms"]["loud"].update(seeds="3-4,9"))  # a seed swapped after registration
     assert_refused(register, ["studies/smoke"], "changed after it was registered", capsys, smoke)
+    assert_refused(study_main, ["studies/smoke"], "is not the registered plan", capsys, smoke)
 
 
 def design_sha(folder: Path) -> str:
+    """The registered hash, computed here from the bytes: plan.json and study.yaml, each after its name."""
     import hashlib
 
-    return hashlib.sha256((folder / "plan.json").read_bytes()).hexdigest()
+    return hashlib.sha256(b"plan.json\0" + (folder / "plan.json").read_bytes() + b"\0study.yaml\0"
+                          + (folder / "study.yaml").read_bytes()).hexdigest()
+
+
+def test_a_row_below_n_min_is_refused_unless_the_registration_says_so(smoke, capsys):
+    assert_refused(register, ["studies/smoke"], "fewer seeds an arm (3) than their n_min (5, 5, 6)", capsys, smoke)
+    assert not (smoke / "plan.sha256").exists()
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    out = capsys.readouterr().out
+    assert "| regular_fraction_loud_vs_quiet | 2 | 5, 5 |" in out and "time, on" in out, out
+    plan = json.loads((smoke / "plan.json").read_text())
+    assert plan["underpowered"] == ["regular_fraction_loud_vs_quiet", "turn_taking_fraction_loud_vs_quiet",
+                                    "turn_taking_evolves_quiet"]
+    assert (smoke / "plan.sha256").read_text().split()[0] == design_sha(smoke)  # recorded, then hashed
+
+
+def test_a_plan_is_amended_before_data_and_refused_after(smoke, capsys):
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    old = (smoke / "plan.sha256").read_text().split()[0]
+    edit_plan(smoke, lambda p: first_comparison(p).update(band=0.2))
+    assert register(["studies/smoke", "--underpowered", "--amend"]) == 0
+    plan = json.loads((smoke / "plan.json").read_text())
+    assert plan["amends"] == [old] and first_comparison(plan)["band"] == 0.2
+    assert (smoke / "plan.sha256").read_text().split()[0] == design_sha(smoke) != old
+    (smoke / "runs" / "quiet" / "seed0").mkdir(parents=True)  # now a seed has data
+    edit_plan(smoke, lambda p: first_comparison(p).update(band=0.3))
+    assert_refused(register, ["studies/smoke", "--underpowered", "--amend"], "a new study with fresh seeds", capsys,
+                   smoke)
+
+
+def test_an_arm_config_is_a_mapping_a_file_or_left_out(smoke, capsys):
+    edit_yaml(smoke, lambda d: d["arms"]["quiet"].update(config=""))  # the default config, as the page says
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    assert design.load(smoke.relative_to(smoke.parents[1])).arm("quiet").config == {}
+    (smoke / "plan.sha256").unlink()
+    edit_yaml(smoke, lambda d: d["arms"]["quiet"].update(config=5))
+    assert_refused(register, ["studies/smoke", "--underpowered"], "'config' is a config file's path, a mapping",
+                   capsys, smoke)
+    edit_yaml(smoke, lambda d: d["arms"]["quiet"].update(config="no/such.json"))
+    assert_refused(register, ["studies/smoke", "--underpowered"], "config file no/such.json does not exist", capsys,
+                   smoke)
 
 
 def test_registration_refuses_once_a_seed_has_run(smoke, capsys):
     (smoke / "runs" / "loud" / "seed4").mkdir(parents=True)
-    assert_refused(register, ["studies/smoke"], "seed 4 of arm 'loud' already has a run", capsys, smoke)
+    assert_refused(register, ["studies/smoke", "--underpowered"], "seed 4 of arm 'loud' already has a run", capsys,
+                   smoke)
     assert not (smoke / "plan.sha256").exists()
 
 
 def test_an_export_without_the_registered_hash_is_refused(smoke, capsys):
-    assert register(["studies/smoke"]) == 0
+    assert register(["studies/smoke", "--underpowered"]) == 0
     # a committed export of the default config, evolved under no plan, put where the study's seed 0 goes
     shutil.copytree(ROOT / "docs" / "runs" / "seed0", smoke / "exports" / "quiet" / "seed0")
     assert_refused(study_main, ["studies/smoke", "--seeds", "0", "--measure-only"],
@@ -196,16 +249,15 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
     root = smoke.parents[1]
     code, errors, out = dry_run(root)  # not registered yet
     assert code != 0 and errors == [errors[0]] and "no registered hash" in errors[0], out
-    assert register(["studies/smoke"]) == 0
+    assert register(["studies/smoke", "--underpowered"]) == 0
     code, _, out = dry_run(root)
     assert code == 0 and "evolve_quiet_0" in out and "evolve_quiet_1" not in out, out  # group_size 3: one job an arm
     code, _, out = dry_run(root, "--profile", str(ROOT / "workflow" / "profiles" / "slurm"))
     assert code == 0 and "evolve_quiet_1" in out and "evolve_loud_1" in out, out  # the profile: one seed a job
-    # the plan's seeds changed after registration, and the plan re-hashed to look registered: the seeds differ
-    edit_plan(smoke, lambda p: p["arms"]["loud"].update(seeds=[3, 9]))
-    (smoke / "plan.sha256").write_text(design_sha(smoke) + "\n")
+    # the study's seeds changed after registration: the hash covers study.yaml too
+    edit_yaml(smoke, lambda d: d["arms"]["loud"].update(seeds="3,4,9"))
     code, errors, out = dry_run(root)
-    assert code != 0 and len(errors) == 1 and "the study's seeds must be the plan's" in errors[0], out
+    assert code != 0 and len(errors) == 1 and "is not the registered plan" in errors[0], out
     assert not (root / "studies" / "smoke" / "runs").exists()
 
 
@@ -217,7 +269,7 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke_lo
     smoke = root / "studies" / "smoke"
     assert code == 0, out
     sha = design_sha(smoke)
-    for arm, seeds in (("quiet", (0, 1)), ("loud", (3, 4))):
+    for arm, seeds in (("quiet", (0, 1, 2)), ("loud", (3, 4, 5))):
         for seed in seeds:
             assert json.loads((smoke / "runs" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
             assert json.loads((smoke / "exports" / arm / f"seed{seed}" / "run.json").read_text())["plan_sha256"] == sha
@@ -227,14 +279,36 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke_lo
     result = json.loads((smoke / "results" / "results.json").read_text())
     assert result["plan_sha256"] == sha and [r["name"] for r in result["claims"]] == [
         "regular_fraction_loud_vs_quiet", "turn_taking_fraction_loud_vs_quiet", "turn_taking_evolves_quiet"]
-    # two seeds an arm cannot reach significance in a family of 2 (n_min 5), nor a paper claim on 2 seeds
+    # three seeds an arm cannot reach significance in a family of 2 (n_min 5), nor a paper claim on 3 seeds
     assert all(r["verdict"] == "inconclusive (too few seeds)" for r in result["claims"]), result["claims"]
+    # two looks: the first (2 seeds an arm) left every row undecided, so the second look's seeds were evolved
+    first, second = (json.loads((smoke / "results" / "looks" / f"look{k}.json").read_text()) for k in (1, 2))
+    assert (first["stop"], first["seeds"], second["stop"], second["seeds"]) == (False, 2, True, 3)
+    assert [x["seeds"] for x in result["looks"]] == [2, 3] and result["status"] == "decided"
+    assert sum(x["alpha"] for x in result["looks"]) == pytest.approx(0.05)
     assert (smoke / "results" / "forest.png").stat().st_size > 10_000
     assert (smoke / "results" / "table.md").read_text().count("\n") == 5
+    page = (smoke / "results" / "index.html").read_text()
+    assert "regular_fraction_loud_vs_quiet" in page and "data:image/png;base64," in page
     before = smoke_files(smoke)
     code, again = run_smoke(root, "-c", "2", env=env)
     assert code == 0 and "Nothing to be done" in again, again
     assert smoke_files(smoke) == before
+
+
+@pytest.mark.slow
+def test_the_next_look_is_built_only_while_a_row_is_undecided(smoke):
+    """With look 1's decision on disk saying stop, the workflow builds no job for look 2's seeds (2 and 5); saying
+    go on, it does."""
+    root = smoke.parents[1]
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    looks = smoke / "results" / "looks"
+    looks.mkdir(parents=True)
+    for stop, listed in ((True, False), (False, True)):
+        (looks / "look1.json").write_text(json.dumps(dict(look=1, seeds=2, stop=stop)))
+        code, _, out = dry_run(root)
+        assert code == 0, out
+        assert ("evolve_quiet_1" in out) is listed and ("seed5" in out) is listed, out
 
 
 # --- the confirmatory study in the study format ------------------------------------------------------------

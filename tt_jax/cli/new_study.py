@@ -45,6 +45,7 @@ def main(argv=None) -> int:
     p.add_argument("--spending", default="obrien-fleming", choices=sequential.SPENDING,
                    help="how alpha is split over the looks (docs/studies.md); default obrien-fleming")
     p.add_argument("--group-size", type=positive_int, default=4, help="seeds of an arm in one evolve job (4)")
+    p.add_argument("--runs", default=None, help="where the run folders go (default checkpoints/studies/NAME)")
     p.add_argument("--title", default=None, help="the plan's title (default: the folder's name)")
     args = p.parse_args(argv)
 
@@ -84,7 +85,7 @@ def main(argv=None) -> int:
             except ValueError:
                 raise ConfigError(f"--looks: seeds an arm, like 16,32,48, got {args.looks!r}") from None
             seq = dict(looks=looks, spending=args.spending)
-        study_yaml = study_text(folder, args.generations, args.group_size, arms)
+        study_yaml = study_text(folder, args.generations, args.group_size, arms, args.runs)
         plan = study_template.plan(args.title or f"The study {folder.name}", args.generations, families, rows, seq,
                                    document=str(folder / "preregistration.md"))
         # checked as register.py checks it, before anything is written
@@ -117,12 +118,12 @@ def config_of(text: str, arm: str):
     return text
 
 
-def study_text(folder: Path, generations: int, group_size: int, arms: dict) -> str:
+def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs: str | None = None) -> str:
     lines = [f"# written by scripts/new_study.py; the plan (plan.json) takes the arms, seeds and generations from "
              f"here,", "# and its registered hash covers both files (docs/studies.md)",
              f"study: {folder}", f"generations: {generations}", f"group_size: {group_size}",
              f"export_options: \"{study_template.export_options(generations)}\"   # keeps every generation the "
-             f"plan samples", "arms:"]
+             f"plan samples"] + ([f"runs: {runs}"] if runs else []) + ["arms:"]
     for name, spec in arms.items():
         lines.append(f"  {name}:")
         if "config" in spec:

@@ -10,21 +10,22 @@ from __future__ import annotations
 from pathlib import Path
 
 from tt_jax.cli import durations
-from tt_jax.cli.args import add_progress, guarded, Parser, progress, seed_list
+from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
 from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
 from tt_jax.study import common, design, forest
 from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_power
+from tt_jax.turn_taking.analysis import study_page, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 
 
 def main(argv=None) -> int:
     p = Parser(prog="study.py",
                writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
-                      "per_seed.md and forest.png (RESULTS: the study's results folder)",
+                      "per_seed.md, forest.png and index.html; with --look K, RESULTS/looks/lookK.json (RESULTS: "
+                      "the study's results folder)",
                takes=durations.takes("study", "a seed of 3,000 generations under the noise study's plan (the "
                                      "confirmatory measure without the addendum)") + "; seconds to decide",
                description="Measure a registered study's exports and decide every claim of its plan by the one "
@@ -32,13 +33,16 @@ def main(argv=None) -> int:
     p.add_argument("study", type=Path, help="the study's folder (studies/NAME)")
     p.add_argument("--seeds", type=seed_list, default=None, help="measure only these seeds (default: all)")
     p.add_argument("--measure-only", action="store_true", help="measure the seeds without deciding")
+    p.add_argument("--look", type=positive_int, default=None,
+                   help="decide the looks up to K on their measured seeds and write RESULTS/looks/lookK.json (whether "
+                        "the study stops there): the workflow's step between looks")
     add_progress(p)
     args = p.parse_args(argv)
 
     def body() -> int:
         study = design.load(args.study)
         plan = tt_study.load_plan(study)
-        seeds = args.seeds if args.seeds is not None else study.seeds
+        seeds = args.seeds if args.seeds is not None else measurable(study, plan)
         unknown = sorted(set(seeds) - set(study.seeds))
         if unknown:
             raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
@@ -56,18 +60,58 @@ def main(argv=None) -> int:
                                            lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
         if args.measure_only:
             return 0
+        if args.look is not None:
+            return write_look(study, plan, measured, args.look, out)
         result = tt_study.analyse(study, plan, measured)
         common.write_results(out, "results", result)
         write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
         write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
-        common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}"))
+        forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result),
+                                                                    f"study {study.name}"))
+        histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
+        write_atomic(out / "index.html", study_page.page(study, plan, result, forest_png, histories, out))
         for r in result["claims"]:
             print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
                   f"p = {r['p_corrected']:.2g})")
-        print(f"results in {out / 'results.json'} (plan {plan['sha256'][:12]})")
+        print(f"{result['status']}; results in {out / 'results.json'} and {out / 'index.html'} (plan "
+              f"{plan['sha256'][:12]})")
         return 0
 
     return guarded("study.py", body)
+
+
+def measurable(study: design.Study, plan: dict) -> list[int]:
+    """The seeds a decision reads: every seed of a plan without looks; of a sequential plan, the first look's
+    and those of every later look whose exports all exist (the workflow exports a look only when it is needed)."""
+    seq = tt_study.looks(study, plan)
+    if seq["spending"] is None:
+        return study.seeds
+    seeds = []
+    for n in seq["looks"]:
+        look = [s for a in study.arms for s in a.seeds[:n]]
+        if seeds and not all(Path(study.export_dir(study.arm_of(s).name, s)).exists() for s in look):
+            break
+        seeds = look
+    return seeds
+
+
+def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: Path) -> int:
+    """RESULTS/looks/look<K>.json: the looks up to K decided, and whether the study stops at or before K."""
+    seq = tt_study.looks(study, plan)
+    if look > len(seq["looks"]):
+        raise ConfigError(f"--look {look}: the plan has {len(seq['looks'])} looks")
+    n = seq["looks"][look - 1]
+    upto = {s: v for s, v in measured.items() if any(s in a.seeds[:n] for a in study.arms)}
+    result = tt_study.analyse(study, plan, upto)
+    reached = result["looks"][-1]["look"]
+    if reached < look and not result["stop"]:
+        raise ConfigError(f"look {look} needs {n} seeds an arm measured; only look {reached}'s are")
+    record = dict(plan_sha256=plan["sha256"], look=look, seeds=n, stop=bool(result["stop"]), looks=result["looks"],
+                  status=result["status"])
+    common.write_results(out / "looks", f"look{look}", record)
+    print(f"look {look} ({n} seeds an arm): " + ("the study stops" if record["stop"] else
+                                                   f"undecided rows remain: look {look + 1} is needed"))
+    return 0
 
 
 def checked_run(study: design.Study, plan: dict, seed: int):

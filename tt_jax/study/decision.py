@@ -20,7 +20,9 @@ from scipy import stats as sps
 
 ALPHA = 0.05
 RESAMPLES = 10_000
-WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds)", "inconclusive", "not tested")
+UNDEFINED = "inconclusive (undefined)"
+WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds)", UNDEFINED, "inconclusive",
+         "not tested")
 
 
 def defined(effects: dict) -> dict:
@@ -81,14 +83,17 @@ def n_min(m: int, alpha: float = ALPHA) -> int:
 
 
 def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval, null: float, band, m: int,
-         alpha: float = ALPHA, least: int | None = None) -> str:
+         alpha: float = ALPHA, least: int | None = None, measured: int | None = None) -> str:
     """The verdict word of one row (module docstring); `band` None for claims with no negligible band. "Too few
     seeds" counts the seeds with a defined effect, ties included: many seeds exactly at the null are evidence of
-    no effect, not a lack of seeds."""
+    no effect, not a lack of seeds. Given `measured` (the seeds measured, defined or not; the plans that register
+    the word), a row short of defined seeds although enough were measured is "inconclusive (undefined)": the
+    measure, not the number of seeds, is what failed."""
     if not math.isnan(p_corrected) and p_corrected < alpha and k != against:
         return "reproduced" if k > against else "contradicted"
-    if seeds_defined < (n_min(m, alpha) if least is None else least):
-        return "inconclusive (too few seeds)"
+    least = n_min(m, alpha) if least is None else least
+    if seeds_defined < least:
+        return UNDEFINED if measured is not None and measured >= least else "inconclusive (too few seeds)"
     low, high = interval
     if band is not None and not math.isnan(low) and null - band <= low and high <= null + band:
         return "no effect"
@@ -107,7 +112,7 @@ def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = 
                 interval=bootstrap_interval(values, statistic, resamples, seed))
 
 
-def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
+def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False) -> list[dict]:
     """Holm within each family, then each row's word. A row: {name, family, null, band, ...summarise(...)};
     rows with family None are "not tested". Every row of a family counts in its m, whether or not its p is
     defined: m is the family's registered size (the plan's "Families"), for Holm and for n_min alike. Returns the
@@ -128,7 +133,7 @@ def decide(rows: list[dict], alpha: float = ALPHA) -> list[dict]:
         least = two_group_n_min(m, alpha) if r.get("test") == "two groups" else n_min(m, alpha)
         r.update(m=m, n_min=least, p_corrected=adjusted[r["name"]])
         r["verdict"] = word(r["p_corrected"], r["k"], r["against"], r["defined"], r["interval"], r["null"], r.get("band"),
-                            m, alpha, least)
+                            m, alpha, least, r.get("measured") if undefined_word else None)
         out.append(r)
     return out
 

@@ -1,7 +1,9 @@
 """The forest plot of a decided study: one panel per family, one row per claim. Each row shows the per-seed
-values as dots (one colour per group of seeds), the summary (median, fraction of seeds or shift) as a diamond
-with its 95 % interval, the null as a line, the negligible band shaded, and the verdict word beside it. The
-claims of one family measure different things, so each row has its own x axis."""
+values as dots (one colour per group of seeds; seeds with equal values stacked, so each can be counted), the
+summary (median, fraction of seeds or shift) as a diamond with its 95 % interval, the null as a line, the
+negligible band shaded, and the verdict word beside it, with n under it. The claims of one family measure
+different things, so each row has its own x axis, labelled with its unit. A row with no defined seed says why
+in place of its dots. One legend for the figure names the groups."""
 
 from __future__ import annotations
 
@@ -27,27 +29,47 @@ def draw(rows: list[dict], title: str):
     fig = Figure(figsize=(9.5, 0.95 * len(rows) + 0.75 * len(families) + 0.6))
     fig.suptitle(title, fontsize=10, y=1.0, va="bottom")  # above the first panel; savefig's tight box keeps it
     panels = fig.subfigures(len(families), 1, height_ratios=[c + 0.8 for c in counts], squeeze=False)[:, 0]
+    legend: dict = {}
     for panel, family, count in zip(panels, families, counts):
         panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
         axes = panel.subplots(count, 1, squeeze=False)[:, 0]
         height = count + 0.8  # in rows: the family's title and margins take the 0.8
-        panel.subplots_adjust(left=0.33, right=0.8, hspace=1.1, top=1 - 0.45 / height, bottom=0.35 / height)
+        panel.subplots_adjust(left=0.33, right=0.8, hspace=1.4, top=1 - 0.45 / height, bottom=0.45 / height)
         for ax, row in zip(axes, (r for r in rows if r["family"] == family)):
-            _row(ax, row)
+            _row(ax, row, legend)
+    if legend:
+        fig.legend(list(legend.values()), list(legend.keys()), loc="upper right", fontsize=7, frameon=False,
+                   bbox_to_anchor=(1.0, 1.0), title="seeds of", title_fontsize=7)
     return fig
 
 
-def _row(ax, row: dict) -> None:
+def stacked(xs: list[float], base: float, step: float) -> list[float]:
+    """y of each value: `base`, then one `step` higher for each earlier equal value (equal seeds stay visible)."""
+    seen: dict = {}
+    out = []
+    for x in xs:
+        out.append(base + step * seen.get(x, 0))
+        seen[x] = seen.get(x, 0) + 1
+    return out
+
+
+def _row(ax, row: dict, legend: dict) -> None:
     null, band = row["null"], row["band"]
     if band is not None:
         ax.axvspan(null - band, null + band, color="#dddddd", zorder=0)
     if null is not None:
         ax.axvline(null, color="#888888", lw=0.8, zorder=1)
+    groups = len(row["points"])
     for i, (group, values) in enumerate(row["points"].items()):
         xs = _finite(values)
-        y = 0.62 + 0.22 * i / max(1, len(row["points"]) - 1) if len(row["points"]) > 1 else 0.72  # above the summary
-        ax.scatter(xs, [y] * len(xs), s=14, color=COLOURS[i % len(COLOURS)], alpha=0.75, zorder=2,
-                   label=group if len(row["points"]) > 1 else None, edgecolors="none")
+        base = 0.55 + 0.2 * i / max(1, groups - 1) if groups > 1 else 0.62  # above the summary
+        handle = ax.scatter(xs, stacked([round(x, 9) for x in xs], base, 0.07), s=14, color=COLOURS[i % len(COLOURS)],
+                            alpha=0.75, zorder=2, edgecolors="none", clip_on=False)
+        if groups > 1:
+            legend.setdefault(group.split(" - ")[0], handle)
+    if row.get("empty"):
+        ax.text(0.5, 0.62, f"no value drawn: {row['empty']}", transform=ax.transAxes, ha="center", va="center",
+                fontsize=7, color="#7a5a00")
     low, high = row["interval"]
     summary = row["summary"]
     if len(_finite([low, high])) == 2:
@@ -57,9 +79,11 @@ def _row(ax, row: dict) -> None:
     ax.set_ylim(0, 1)
     ax.set_yticks([])
     ax.tick_params(axis="x", labelsize=7)
+    if row.get("unit"):
+        ax.set_xlabel(row["unit"], fontsize=6.5, labelpad=1)
     ax.text(-0.02, 0.5, row["label"], transform=ax.transAxes, ha="right", va="center", fontsize=7.5)
     word = row["verdict"]
-    ax.text(1.02, 0.5, word, transform=ax.transAxes, ha="left", va="center", fontsize=8, fontweight="bold",
+    ax.text(1.02, 0.62, word, transform=ax.transAxes, ha="left", va="center", fontsize=8, fontweight="bold",
             color=WORD_COLOURS.get(word, "#7a5a00"))
-    if len(row["points"]) > 1:
-        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 0.05), frameon=False, handletextpad=0.2)
+    if row.get("n"):
+        ax.text(1.02, 0.22, row["n"], transform=ax.transAxes, ha="left", va="center", fontsize=6.5, color="#444444")

@@ -41,11 +41,42 @@ def study_export_input(arm, seed) -> list:
     return starts_from_export(study_exported(arm, seed), f"{MARKS}/seed{seed}.evolved")
 
 
-MEASURED = [f"{STUDY.results}/seed{s}.json" for s in STUDY.seeds]
-DECIDED = [f"{STUDY.results}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png")]
+DECIDED = [f"{STUDY.results}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png", "index.html")]
+LOOKS = tt_study.looks(STUDY, STUDY_PLAN)["looks"]  # seeds an arm at each look; one look at every seed without any
 
 
-STUDY_TARGETS = [study_exported(a.name, s) for a in STUDY.arms for s in a.seeds] + DECIDED
+def look_seeds(k) -> list:
+    """The seeds of look k (1-based): the first n_k of each arm, as the arm lists them."""
+    return [s for a in STUDY.arms for s in a.seeds[:LOOKS[int(k) - 1]]]
+
+
+def look_file(k) -> str:
+    return f"{STUDY.results}/looks/look{k}.json"
+
+
+def stopping_look() -> int:
+    """The look the registered rule stops at: each look's decision (a checkpoint) read in turn, until one says
+    stop. Snakemake builds a look's jobs only once the look before it is decided and did not stop: the next
+    look's seeds are evolved only while a row is undecided."""
+    for k in range(1, len(LOOKS) + 1):
+        with open(checkpoints.study_look.get(k=k).output[0]) as f:
+            if json.load(f)["stop"]:
+                return k
+    return len(LOOKS)
+
+
+def study_targets(wildcards) -> list:
+    k = stopping_look()
+    return [study_exported(STUDY.arm_of(s).name, s) for s in look_seeds(k)] + DECIDED
+
+
+def decide_input(wildcards) -> list:
+    k = stopping_look()
+    return [ancient(look_file(j)) for j in range(1, k + 1)] + \
+        [ancient(f"{STUDY.results}/seed{s}.json") for s in look_seeds(k)]
+
+
+STUDY_TARGETS = study_targets
 
 
 for _arm in STUDY.arms:
@@ -63,7 +94,10 @@ for _arm in STUDY.arms:
                 Path(output[0]).write_text(json.dumps(params.overrides, indent=1, sort_keys=True) + "\n")
 
     _size = int(config["group_size"])  # study.yaml's, unless the command line (the SLURM profile: 1) sets it
-    for _g, _seeds in enumerate([_arm.seeds[i:i + _size] for i in range(0, len(_arm.seeds), _size)]):
+    _groups = []  # groups of at most _size seeds, none across a look's boundary (a look evolves its own seeds)
+    for _start, _end in zip([0] + LOOKS[:-1], LOOKS):
+        _groups += [_arm.seeds[i:min(i + _size, _end)] for i in range(_start, _end, _size)]
+    for _g, _seeds in enumerate(_groups):
 
         rule:
             name:
@@ -126,9 +160,26 @@ rule study_measure:
         "python {params.script} {params.study} --seeds {wildcards.seed} --measure-only > {log} 2>&1"
 
 
+checkpoint study_look:
+    input:
+        measured=lambda w: [ancient(f"{STUDY.results}/seed{s}.json") for s in look_seeds(w.k)],
+        plan=ancient(PLAN_FILE),
+    output:
+        f"{STUDY.results}/looks/look{{k,[0-9]+}}.json",
+    params:
+        script=SCRIPTS / "study.py",
+        study=str(STUDY.folder),
+    log:
+        f"logs/{STUDY.name}/look{{k}}.log",
+    resources:
+        **resources_of("decide"),
+    shell:
+        "python {params.script} {params.study} --look {wildcards.k} --no-progress > {log} 2>&1"
+
+
 rule study_decide:
     input:
-        measured=[ancient(f) for f in MEASURED],
+        decide_input,
         plan=ancient(PLAN_FILE),
     output:
         DECIDED,

@@ -136,61 +136,149 @@ def _value(x) -> float | None:
 # --- across seeds ---------------------------------------------------------------------------------------------
 
 def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
-    """Every claim of the plan over `measured` ({seed: measure's numbers}, every seed of the study)."""
-    missing = sorted(set(study.seeds) - set(measured))
-    if missing:
-        raise ConfigError(f"seeds {missing} of {study.folder} are not measured; measure them first")
-    rule, primary = plan["rule"], plan["labels"]["primary_threshold"]
+    """Every claim of the plan over `measured` ({seed: measure's numbers}), look by look (tt_jax.study.sequential;
+    a plan without looks has one, at every seed): each look's rows on the first n_k seeds of each arm at the look's
+    alpha, until every row is decided, the last look is reached, or the next look's seeds are not all measured
+    (then the study waits for them). A row decided at a look keeps that look's numbers and word."""
+    seq = looks(study, plan)
+    available = min(_leading(a.seeds, measured) for a in study.arms)
+    if available < seq["looks"][0]:
+        first = sorted(s for a in study.arms for s in a.seeds[:seq["looks"][0]] if s not in measured)
+        raise ConfigError(f"seeds {design.span(first)} of {study.folder} are not measured; measure the first look's "
+                          f"seeds first")
+    primary = plan["labels"]["primary_threshold"]
     views = {s: confirmatory.Seed(d, plan, primary) for s, d in sorted(measured.items())}
+    by_look = {}
+
+    def decide_at(k: int, n: int) -> dict:
+        by_look[k] = look_rows(study, plan, views, n, seq["alphas"][k - 1])
+        return {r["name"]: r["verdict"] for r in by_look[k]}
+
+    reached = sequential.walk(seq["looks"], available, decide_at)
+    last = reached[-1]
+    rows = []
+    for i, r in enumerate(by_look[last["look"]]):
+        k = last["decided"].get(r["name"])
+        rows.append(dict(by_look[k][i] if k else r, decided_at_look=k))
+    complete = len(last["decided"]) == len(rows) or last["look"] == len(seq["looks"])
+    status = ("decided" if complete else f"waiting for look {last['look'] + 1} "
+              f"({seq['looks'][last['look']]} seeds an arm): undecided rows remain")
+    return dict(study=str(study.folder), plan_sha256=plan["sha256"],
+                arms={a.name: list(a.seeds[:last["seeds"]]) for a in study.arms},
+                looks=[dict(look=x["look"], seeds=x["seeds"], alpha=seq["alphas"][x["look"] - 1], words=x["words"])
+                       for x in reached], planned_looks=seq["looks"], spending=seq["spending"], status=status,
+                stop=complete, claims=rows)
+
+
+def _leading(seeds, measured) -> int:
+    """How many of `seeds`, in the order the arm lists them, are measured before the first that is not."""
+    n = 0
+    for s in seeds:
+        if s not in measured:
+            break
+        n += 1
+    return n
+
+
+def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float) -> list[dict]:
+    """Every row of the plan on the first n seeds of each arm, decided at `alpha`."""
+    rule = plan["rule"]
     catalog = paper_claims()
     rows = []
     for spec in plan["claims"]:
         if spec["kind"] == "paper":
             registered = catalog[spec["claim"]]
             arm = study.arm(spec["arm"])
-            per_seed = {s: confirmatory.CLAIMS[spec["claim"]](views[s]) for s in arm.seeds}
+            per_seed = {s: confirmatory.CLAIMS[spec["claim"]](views[s]) for s in arm.seeds[:n]}
             effects = {s: v["effect"] for s, v in per_seed.items()}
             row = dict(name=spec["name"], kind="paper", claim=spec["claim"], arm=arm.name, family=spec["family"],
                        paper=registered["paper"], measure=registered["measure"], claim_kind=registered["kind"],
                        direction=registered["direction"], null=registered["null"], band=registered["band"],
-                       per_seed=per_seed,
+                       measure_text=claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
+                       measured=len(effects),
                        **decision.summarise(effects, registered["direction"], registered["null"], registered["kind"],
                                             rule["bootstrap_seed"], rule["bootstrap_resamples"]))
         else:
             x, y = (study.arm(a) for a in spec["arms"])
             value = MEASURES[spec["measure"]][1]
-            per_arm = {a.name: {s: _value(value(views[s])) for s in a.seeds} for a in (x, y)}
+            per_arm = {a.name: {s: _value(value(views[s])) for s in a.seeds[:n]} for a in (x, y)}
             row = dict(name=spec["name"], kind="comparison", measure=spec["measure"],
-                       measure_text=MEASURES[spec["measure"]][0], arms=[x.name, y.name], family=spec["family"],
+                       measure_text=measure_text(spec["measure"], plan), arms=[x.name, y.name], family=spec["family"],
                        hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
-                       band=spec["band"], per_arm=per_arm,
+                       band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
                        **decision.summarise_shift(per_arm[x.name], per_arm[y.name], spec["direction"],
                                                   rule["bootstrap_resamples"], rule["bootstrap_seed"]))
         rows.append(row)
-    rows = decision.decide(rows, rule["alpha"])
-    return dict(study=str(study.folder), plan_sha256=plan["sha256"],
-                arms={a.name: list(a.seeds) for a in study.arms}, claims=rows)
+    undefined_word = decision.UNDEFINED in rule.get("words", {})
+    decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word)]
+    return [dict(r, reason=reason(r)) for r in decided]
+
+
+def reason(row: dict) -> str:
+    """Why an inconclusive row is so, in words with its numbers; "" for a decided row."""
+    if row["verdict"] not in ("inconclusive", "inconclusive (too few seeds)", decision.UNDEFINED):
+        return ""
+    if row["kind"] == "comparison":
+        parts = [f"{arm}: {sum(v is not None for v in values.values())} of {len(values)} seeds defined"
+                 for arm, values in row["per_arm"].items()]
+    else:
+        parts = [f"{row['defined']} of {row['measured']} seeds defined"]
+    if row["verdict"] == "inconclusive":
+        return f"the seeds point both ways, or the interval is wider than the band ({'; '.join(parts)})"
+    return f"n_min {row['n_min']} at alpha {row['alpha']:.3g}; " + "; ".join(parts)
+
+
+def measure_text(name: str, plan: dict) -> str:
+    """A measure's description with the plan's own values."""
+    m = plan["measures"]
+    texts = {
+        "established_generation": f"the first generation at which the {m['established_window']}-generation running "
+                                  f"mean of the best pair's noisy turn performance (metrics.jsonl) reaches 0.5; "
+                                  f"undefined where it never does",
+        "turn_taking_fraction": f"the fraction of the last {m['evolves_last']} generations whose best pair takes turns "
+                                f"in the evolution's own noisy games (metrics.jsonl)",
+    }
+    return texts.get(name, MEASURES[name][0])
+
+
+def claim_text(name: str, plan: dict, registered: str) -> str:
+    """A paper claim's measure in the plan's own values, where the catalog's text names the confirmatory ones."""
+    m = plan["measures"]
+    if name == "turn_taking_evolves":
+        return (f"more than half of the last {m['evolves_last']} generations' best pairs take turns in the "
+                f"evolution's noisy games")
+    if name == "turn_taking_established_late":
+        return (f"log10 of the generation the {m['established_window']}-generation running mean of turn performance "
+                f"reaches 0.5, against {m['established_reference']}")
+    return registered
 
 
 # --- the page -------------------------------------------------------------------------------------------------
 
 def markdown_table(result: dict) -> str:
-    """One row a claim: what it says, the effect with its interval, the seeds, the corrected p and the word."""
+    """One row a claim: what it says, the effect with its interval, the seeds (n and n_min), the corrected p, the
+    look that decided it and the word, with the reason where it is inconclusive."""
     fmt = confirmatory.fmt
-    lines = ["| family | claim | what | effect [95 % interval] | seeds | p (Holm, family) | verdict |",
-             "|" + "---|" * 7]
+    lines = ["| family | claim | what | effect [95 % interval] | seeds (n; n_min) | p (Holm, family) | look | verdict |",
+             "|" + "---|" * 8]
     for r in result["claims"]:
         low, high = r["interval"]
         if r["kind"] == "paper":
-            what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']}"
-            seeds = f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined)"
+            what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']} ({r.get('measure_text', r['measure'])})"
+            seeds = (f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined); n = "
+                     f"{r['defined']}; n_min {r['n_min']}")
         else:
             side = "above" if r["direction"] > 0 else "below"
-            what = f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g})"
-            seeds = f"{r['defined_x']} and {r['defined_y']} defined ({r['method']})"
+            what = f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g}): {r['measure_text']}"
+            seeds = f"{r['defined_x']} and {r['defined_y']} defined ({r['method']}); n_min {r['n_min']}"
+        look = r.get("decided_at_look")
+        look_text = (f"{look} ({r['look_seeds']} an arm)" if look else
+                     f"not decided, final ({r['look_seeds']} an arm)" if result["stop"] else
+                     f"none yet ({r['look_seeds']} an arm)")
+        verdict = f"**{r['verdict']}**" + (f": {r['reason']}" if r.get("reason") else "")
         lines.append(f"| {r['family']} | `{r['name']}` | {cell(what)} | {r['summary_of']} {fmt(r['summary'])} "
                      f"[{fmt(low)}, {fmt(high)}] | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
-                     f"**{r['verdict']}** |")
+                     f"{look_text} | {cell(verdict)} |")
     return "\n".join(lines)
 
 
@@ -223,7 +311,14 @@ def forest_rows(result: dict) -> list[dict]:
             points = {f"{a} - median({y})": [None if v is None else v - centre for v in r["per_arm"][a].values()]
                       for a in (x, y)}
             label = f"{r['measure']}: {x} - {y}"
+        unit = ("effect" if r["kind"] == "paper" else f"shift of {r['measure']}") + f" ({r['summary_of']})"
+        n = (f"n = {r['defined']}, n_min {r['n_min']}" if r["kind"] == "paper" else
+             f"n = {r['defined_x']} and {r['defined_y']}, n_min {r['n_min']}")
+        empty = None
+        if not any(v is not None and not (isinstance(v, float) and math.isnan(v))
+                   for values in points.values() for v in values):
+            empty = r.get("reason") or "no seed defined"
         out.append(dict(family=r["family"], label=label, points=points, summary=r["summary"],
                         interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
-                        summary_of=r["summary_of"]))
+                        summary_of=r["summary_of"], unit=unit, n=n, empty=empty))
     return out
