@@ -30,21 +30,27 @@ def draw(rows: list[dict], title: str):
     fig.suptitle(title, fontsize=10, y=1.0, va="bottom")  # above the first panel; savefig's tight box keeps it
     panels = fig.subfigures(len(families), 1, height_ratios=[c + 0.8 for c in counts], squeeze=False)[:, 0]
     legend: dict = {}
+    colours: dict = {}
     for panel, family, count in zip(panels, families, counts):
         panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
         axes = panel.subplots(count, 1, squeeze=False)[:, 0]
         height = count + 0.8  # in rows: the family's title and margins take the 0.8
         panel.subplots_adjust(left=0.33, right=0.8, hspace=1.4, top=1 - 0.45 / height, bottom=0.45 / height)
         for ax, row in zip(axes, (r for r in rows if r["family"] == family)):
-            _row(ax, row, legend)
+            _row(ax, row, legend, colours)
     if legend:
         fig.legend(list(legend.values()), list(legend.keys()), loc="upper right", fontsize=7, frameon=False,
                    bbox_to_anchor=(1.0, 1.0), title="seeds of", title_fontsize=7)
     return fig
 
 
-def stacked(xs: list[float], base: float, step: float) -> list[float]:
-    """y of each value: `base`, then one `step` higher for each earlier equal value (equal seeds stay visible)."""
+def stacked(xs: list[float], base: float, height: float = 0.38) -> list[float]:
+    """y of each value: `base`, then one step higher for each earlier equal value, so that equal seeds stay
+    visible and countable; the steps shrink so that the highest stack fits in `height`."""
+    counts: dict = {}
+    for x in xs:
+        counts[x] = counts.get(x, 0) + 1
+    step = min(0.07, height / max(counts.values())) if counts else 0.0
     seen: dict = {}
     out = []
     for x in xs:
@@ -53,7 +59,12 @@ def stacked(xs: list[float], base: float, step: float) -> list[float]:
     return out
 
 
-def _row(ax, row: dict, legend: dict) -> None:
+def group_of(label: str) -> str:
+    """The seeds a group of dots is of (an arm), from its label ("noise_0.2 - median(noise_0.05)": noise_0.2)."""
+    return label.split(" - ")[0]
+
+
+def _row(ax, row: dict, legend: dict, colours: dict) -> None:
     null, band = row["null"], row["band"]
     if band is not None:
         ax.axvspan(null - band, null + band, color="#dddddd", zorder=0)
@@ -62,11 +73,11 @@ def _row(ax, row: dict, legend: dict) -> None:
     groups = len(row["points"])
     for i, (group, values) in enumerate(row["points"].items()):
         xs = _finite(values)
-        base = 0.55 + 0.2 * i / max(1, groups - 1) if groups > 1 else 0.62  # above the summary
-        handle = ax.scatter(xs, stacked([round(x, 9) for x in xs], base, 0.07), s=14, color=COLOURS[i % len(COLOURS)],
-                            alpha=0.75, zorder=2, edgecolors="none", clip_on=False)
-        if groups > 1:
-            legend.setdefault(group.split(" - ")[0], handle)
+        base = 0.5 + 0.08 * i if groups > 1 else 0.55  # above the summary
+        colour = colours.setdefault(group_of(group), COLOURS[len(colours) % len(COLOURS)])  # one colour an arm
+        handle = ax.scatter(xs, stacked([round(x, 9) for x in xs], base, 0.98 - base - 0.08 * (groups - 1 - i)),
+                            s=14, color=colour, alpha=0.75, zorder=2, edgecolors="none")
+        legend.setdefault(group_of(group), handle)
     if row.get("empty"):
         ax.text(0.5, 0.62, f"no value drawn: {row['empty']}", transform=ax.transAxes, ha="center", va="center",
                 fontsize=7, color="#7a5a00")

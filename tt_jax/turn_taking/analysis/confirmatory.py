@@ -449,10 +449,16 @@ def markdown_table(result: dict) -> str:
 def forest_rows(result: dict) -> list[dict]:
     """The decided rows as `tt_jax.study.forest.draw` takes them (the untested claim left out): each seed's
     effect, the summary with its interval, the null, the band and the word."""
-    return [dict(family=r["family"], label=r["name"], points={"seeds": [v["effect"] for v in r["per_seed"].values()]},
-                 summary=r["summary"], interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
-                 summary_of=r["summary_of"])
-            for r in result["claims"] if r["verdict"] != "not tested"]
+    def row(r):
+        effects = [v["effect"] for v in r["per_seed"].values()]
+        defined = [e for e in effects if e is not None and not math.isnan(e)]
+        return dict(family=r["family"], label=r["name"], points={"seeds": effects}, summary=r["summary"],
+                    interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
+                    summary_of=r["summary_of"], unit=f"per-seed effect ({r['summary_of']})",
+                    n=f"n = {len(defined)} of {len(effects)} seeds, n_min {r['n_min']}",
+                    empty=None if defined else f"undefined on {len(effects)} of {len(effects)} seeds")
+
+    return [row(r) for r in result["claims"] if r["verdict"] != "not tested"]
 
 
 def per_seed_table(result: dict) -> str:
