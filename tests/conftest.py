@@ -146,6 +146,13 @@ def smoke_local(tmp_path_factory):
 
 
 CHROMIUM = Path("/usr/bin/chromium")
+# tests that change the machine (apt installs, files under /etc, daemons, mounts) run only when asked:
+# TT_JAX_SYSTEM_TESTS=1 (as .ci/run sets it); otherwise they use what is there, or skip and say so
+SYSTEM_TESTS = "TT_JAX_SYSTEM_TESTS"
+
+
+def system_tests() -> bool:
+    return os.environ.get(SYSTEM_TESTS) == "1"
 
 
 @pytest.fixture(scope="session")
@@ -153,6 +160,9 @@ def browser():
     """Headless Debian chromium driven by playwright, installed with apt-get where missing and possible: one for
     the whole session, shared by every page test (playwright's sync API runs one at a time in a process)."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extras")
+    if not CHROMIUM.exists() and not system_tests():
+        pytest.skip(f"no {CHROMIUM}: install Debian's chromium, or set {SYSTEM_TESTS}=1 to let the tests install it "
+                    f"(as root, with apt-get)")
     if not CHROMIUM.exists() and shutil.which("apt-get") and os.geteuid() == 0:
         # said where the run's output shows it (the warnings summary), not only in README.md
         warnings.warn("the report's browser tests are installing Debian's chromium system-wide with apt-get "

@@ -177,3 +177,59 @@ def test_two_groups_of_runs_decide_by_the_same_words():
                                   **decision.summarise_two_groups(low, high, -1, resamples=500))])[0]
     assert lower["verdict"] == "reproduced"  # the paper's direction is "lower"
     assert decision.two_group_n_min(6) == 5 and 2 / math.comb(10, 5) < 0.05 / 6 <= 2 / math.comb(8, 4)
+
+
+# --- the two-sample tests against oracles computed here, by enumeration ------------------------------------------
+
+def enumerated_p(x, y) -> float:
+    """The two-sided permutation p of the midrank sum, by listing every one of the C(n, len(x)) relabellings
+    of the pooled values (ties given the mean of the ranks they span), with no scipy call."""
+    from itertools import combinations
+
+    pooled = list(x) + list(y)
+    order = sorted(pooled)
+    rank = {v: (order.index(v) + 1 + len(order) - order[::-1].index(v)) / 2 for v in pooled}  # midranks
+    ranks = [rank[v] for v in pooled]
+    centre = len(x) * (len(pooled) + 1) / 2
+    observed = abs(sum(ranks[:len(x)]) - centre)
+    splits = list(combinations(range(len(pooled)), len(x)))
+    extreme = sum(abs(sum(ranks[i] for i in chosen) - centre) >= observed - 1e-9 for chosen in splits)
+    return extreme / len(splits)
+
+
+def test_the_rank_test_is_the_enumerated_exact_p_with_and_without_ties():
+    # no ties: 4 against 4 completely separated, 2 of the C(8, 4) = 70 relabellings as extreme: p = 2/70
+    assert decision.rank_test([5, 6, 7, 8], [1, 2, 3, 4])["p"] == pytest.approx(2 / 70)
+    assert enumerated_p([5, 6, 7, 8], [1, 2, 3, 4]) == pytest.approx(2 / 70)
+    x, y = [1.0, 1.0, 2.0, 3.0], [1.0, 4.0, 5.0, 6.0]  # three values tied at 1
+    r = decision.rank_test(x, y)
+    assert r["method"] == "exact permutation of midranks (ties)"
+    assert r["p"] == pytest.approx(enumerated_p(x, y))
+    # by hand: midranks 2, 2, 2, 4, 5, 6, 7, 8, x's sum 13, the null's centre 18; sums <= 13: {2,2,2,4}, {2,2,2,5},
+    # {2,2,2,6}, {2,2,2,7} and the 3 ways of {2,2,4,5}; sums >= 23: {5,6,7,8}, {4,6,7,8}, {4,5,7,8}, {4,5,6,8} and
+    # the 3 ways of {2,6,7,8}: 14 of 70
+    assert enumerated_p(x, y) == pytest.approx(14 / 70)
+
+
+def test_two_groups_with_ties_take_the_permutation_p_and_count_their_undefined_runs():
+    group, reference = [1.0, 1.0, 2.0, 3.0, float("nan")], [1.0, 4.0, 5.0, 6.0]
+    r = decision.summarise_two_groups(group, reference, -1, resamples=200)
+    assert r["p"] == pytest.approx(enumerated_p(group[:4], reference))  # not the untied exact p of scipy's default
+    assert r["undefined"] == dict(group=1, reference=0) and r["defined"] == 4
+    assert r["summary"] == pytest.approx(1.5 - 4.5)
+
+
+def test_a_label_confounded_with_the_generation_has_no_effect_but_undefined():
+    from tt_jax.study import sums
+    from tt_jax.turn_taking.analysis import claims
+
+    rows = [dict(generation=0, label_majority="regular", y=1.0), dict(generation=0, label_majority="regular", y=2.0),
+            dict(generation=1000, label_majority="chaotic", y=3.0),
+            dict(generation=1000, label_majority="chaotic", y=5.0)]
+    X = [[1, r["generation"] / 1000, r["label_majority"] == "chaotic"] for r in rows]
+    assert np.linalg.matrix_rank(np.asarray(X, float)) == 2  # the oracle: numpy's SVD rank
+    with pytest.raises(ValueError, match="rank-deficient"):
+        sums.least_squares(X, [r["y"] for r in rows])
+    assert math.isnan(claims.label_effect(rows, lambda r: r["y"]))
+    rows.append(dict(generation=500, label_majority="chaotic", y=4.0))  # a third generation: defined again
+    assert math.isfinite(claims.label_effect(rows, lambda r: r["y"]))

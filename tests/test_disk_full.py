@@ -11,7 +11,7 @@ from tt_jax.cli import main
 from tt_jax.cli.args import DISK_FULL
 from tt_jax.run import archive
 
-from conftest import ROOT, tiny_config
+from conftest import ROOT, SYSTEM_TESTS, system_tests, tiny_config
 from test_archive import contents
 
 
@@ -87,6 +87,8 @@ def small_disk(path):
     import subprocess
 
     path.mkdir()
+    if not system_tests():
+        pytest.skip(f"a real full disk mounts a tmpfs: set {SYSTEM_TESTS}=1 to let the tests mount one (as root)")
     if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(path)],
                                            capture_output=True).returncode != 0:
         pytest.skip("a real full disk needs a tmpfs, which only root may mount here")

@@ -3,8 +3,11 @@ slurm.conf of the test's own and no accounting database), the smoke study run th
 one evolve job cancelled with scancel while it runs. The workflow resubmits it, the run resumes, and every file
 the study writes is the local run's, byte for byte.
 
-Where SLURM is missing and the tests run as root, Debian's slurm-wlm and munge are installed with apt-get (as
-the browser tests install chromium); elsewhere the test skips, with the reason."""
+It changes the machine (a slurm.conf under /etc, daemons, perhaps an apt install), so it runs only when asked:
+TT_JAX_SYSTEM_TESTS=1, as .ci/run sets it. Then, where SLURM is missing and the tests run as root, Debian's
+slurm-wlm and munge are installed with apt-get; elsewhere the test skips, with the reason. The conf it writes
+carries a marker line, so that one a killed run left behind is recognised and removed, never taken for a
+cluster of someone else's."""
 
 from __future__ import annotations
 
@@ -18,11 +21,12 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, run_smoke, smoke_files, smoke_study
+from conftest import ROOT, run_smoke, smoke_files, smoke_study, SYSTEM_TESTS, system_tests
 
 PROFILE = ROOT / "workflow" / "profiles" / "slurm"
 GENERATIONS = 60  # config/smoke_study/study.yaml
 SYSTEM_CONF = Path("/etc/slurm/slurm.conf")
+MARKER = "# written by tt-jax's tests/test_slurm.py; removed when the test ends"
 TOOLS = ("slurmctld", "slurmd", "sbatch", "squeue", "scancel", "sinfo", "munged", "munge")
 # a cluster without accounting: the executor must ask squeue, and squeue shows a finished job for MinJobAge
 # seconds, which must outlast the executor's longest pause between checks (its interval grows by 10 s a check)
@@ -64,7 +68,7 @@ def slurm_conf(folder: Path) -> Path:
         (folder / sub).mkdir()
     conf = folder / "slurm.conf"
     conf.write_text("\n".join([
-        "ClusterName=ttjax", f"SlurmctldHost={host}", "SlurmUser=root",
+        MARKER, "ClusterName=ttjax", f"SlurmctldHost={host}", "SlurmUser=root",
         f"SlurmctldPort={free_port()}", f"SlurmdPort={free_port()}",
         f"StateSaveLocation={folder / 'state'}", f"SlurmdSpoolDir={folder / 'spool'}",
         f"SlurmctldPidFile={folder / 'slurmctld.pid'}", f"SlurmdPidFile={folder / 'slurmd.pid'}",
@@ -78,6 +82,14 @@ def slurm_conf(folder: Path) -> Path:
     return conf
 
 
+def left_behind() -> None:
+    """A conf and daemons a killed run of this test left: recognised by the marker, stopped and removed."""
+    if SYSTEM_CONF.exists() and SYSTEM_CONF.read_text().startswith(MARKER):
+        for daemon in ("slurmctld", "slurmd"):
+            subprocess.run(["pkill", "-f", f"{which(daemon) or daemon} -D"], capture_output=True)
+        SYSTEM_CONF.unlink()
+
+
 def munge_works() -> bool:
     encoded = subprocess.run(["munge", "-n"], capture_output=True)
     return encoded.returncode == 0 and subprocess.run(["unmunge"], input=encoded.stdout,
@@ -87,9 +99,12 @@ def munge_works() -> bool:
 @pytest.fixture(scope="module")
 def slurm(tmp_path_factory):
     """A one-node cluster for this module: the environment its commands need (SLURM_CONF)."""
+    if not system_tests():
+        pytest.skip(f"the SLURM test writes {SYSTEM_CONF} and starts daemons: set {SYSTEM_TESTS}=1 to run it")
     why = install()
     if why:
         pytest.skip(why)
+    left_behind()
     started_munge = False
     if not munge_works():
         Path("/run/munge").mkdir(parents=True, exist_ok=True)

@@ -30,7 +30,7 @@ def compare(x, y, direction=1, band=0.1, family_size=1, resamples=2000):
     xs = {i: v for i, v in enumerate(x)}
     ys = {100 + i: v for i, v in enumerate(y)}
     rows = [dict(name=f"r{i}", family="f", null=0.0, band=band,
-                 **decision.summarise_shift(xs, ys, direction, resamples, seed=0)) for i in range(family_size)]
+                 **decision.summarise_shift(xs, ys, direction, resamples=resamples, seed=0)) for i in range(family_size)]
     return decision.decide(rows)[0]
 
 
@@ -340,3 +340,56 @@ def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_tab
         for key in ("p_corrected", "summary"):  # the JSON writes an undefined number as null
             want_value = float("nan") if want[key] is None else want[key]
             assert got[key] == pytest.approx(want_value, nan_ok=True), (want["name"], key)
+
+
+# --- the study's page, in a browser ---------------------------------------------------------------------------
+
+def open_page(browser, page: Path):
+    tab = browser.new_page(viewport={"width": 1200, "height": 900})
+    errors = []
+    tab.on("pageerror", lambda err: errors.append(str(err)))
+    tab.on("console", lambda msg: msg.type == "error" and errors.append(msg.text))
+    tab.goto(page.resolve().as_uri())
+    tab.wait_for_load_state("load")
+    return tab, errors
+
+
+def shown_images(tab) -> list[int]:
+    """The natural widths of the page's images: 0 for one that failed to decode."""
+    return tab.evaluate("Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)")
+
+
+@pytest.mark.slow
+def test_the_noise_studys_page_shows_its_plan_table_plot_curves_and_seeds(browser):
+    results = ROOT / "studies" / "noise" / "results"
+    decided = json.loads((results / "results.json").read_text())
+    tab, errors = open_page(browser, results / "index.html")
+    try:
+        assert tab.title() == "study noise"
+        rows = tab.locator("table").first.locator("tr")
+        assert rows.count() == 1 + len(decided["claims"])  # a header and a row a claim
+        for claim in decided["claims"]:
+            assert claim["name"] in rows.all_inner_texts()[1 + decided["claims"].index(claim)]
+            assert claim["verdict"] in tab.inner_text("body")
+        widths = shown_images(tab)
+        assert len(widths) == 2 and min(widths) > 400, widths  # the forest plot and the arms' curves, decoded
+        assert tab.locator("h2", has_text="The seeds").count() == 1
+        assert tab.locator("a", has_text="export").count() == 24  # every seed of the three arms
+        assert "scripts/report.py studies/noise/exports/noise_0.05/seed32" in tab.inner_text("body")
+        assert errors == []
+    finally:
+        tab.close()
+
+
+@pytest.mark.slow
+def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
+    root, _, code, out = smoke_local
+    assert code == 0, out
+    tab, errors = open_page(browser, root / "studies" / "smoke" / "results" / "index.html")
+    try:
+        text = tab.inner_text("body")
+        assert "Sequential: looks at 2, 3 seeds an arm" in text and "Status: decided" in text, text
+        assert min(shown_images(tab)) > 400 and errors == []
+        assert tab.locator("a", has_text="export").count() == 6
+    finally:
+        tab.close()

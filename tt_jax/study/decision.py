@@ -42,7 +42,7 @@ def sign_test(effects: dict, direction: int = 1, null: float = 0.0) -> dict:
                 undefined=sorted(s for s in effects if s not in values), p=p)
 
 
-def bootstrap_interval(values, statistic=np.median, resamples: int = RESAMPLES, seed: int = 0,
+def bootstrap_interval(values, statistic=np.median, *, resamples: int = RESAMPLES, seed: int = 0,
                        confidence: float = 0.95) -> list[float]:
     """Percentile interval of statistic over resamples of the values (seeds) with replacement; [nan, nan] for
     fewer than 2 values (one seed says nothing about the spread over seeds)."""
@@ -100,7 +100,7 @@ def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval,
     return "inconclusive"
 
 
-def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", seed: int = 0,
+def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", *, seed: int = 0,
               resamples: int = RESAMPLES) -> dict:
     """One row's across-seed numbers before correction: the sign test and the summary with its interval. For
     kind "occurs" the effects are 1 (occurs) or 0 (does not) and the null is 1/2."""
@@ -109,7 +109,7 @@ def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = 
     statistic = np.mean if kind == "occurs" else np.median
     summary = float(statistic(values)) if values else float("nan")
     return dict(**test, summary=summary, summary_of="fraction of seeds" if kind == "occurs" else "median",
-                interval=bootstrap_interval(values, statistic, resamples, seed))
+                interval=bootstrap_interval(values, statistic, resamples=resamples, seed=seed))
 
 
 def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False) -> list[dict]:
@@ -157,23 +157,27 @@ def two_group_n_min(m: int, alpha: float = ALPHA) -> int:
     return g
 
 
-def summarise_two_groups(group, reference, direction: int = 1, resamples: int = RESAMPLES, seed: int = 0) -> dict:
+def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int = RESAMPLES, seed: int = 0) -> dict:
     """A row's numbers for `group` against `reference` (runs as the unit, unpaired): the difference of their
-    medians with a percentile bootstrap interval (runs resampled within each group), the two-sided exact
-    Mann-Whitney p (scipy), and, for `word`, the side the difference is on (k = 1 on the paper's side, given by
-    `direction` as for sign_test; against = 1 on the other) and the smaller group's size as the runs defined."""
+    medians with a percentile bootstrap interval (runs resampled within each group), the two-sided rank test of
+    the two groups (`rank_test`: exact Mann-Whitney, or the exact permutation test of midranks with ties), and,
+    for `word`, the side the difference is on (k = 1 on the paper's side, given by `direction` as for sign_test;
+    against = 1 on the other) and the smaller group's size as the runs defined. Undefined (nan) runs are left
+    out and counted (`undefined`: how many of each group)."""
     g, r = np.asarray(group, float), np.asarray(reference, float)
+    dropped = dict(group=int(np.isnan(g).sum()), reference=int(np.isnan(r).sum()))
     g, r = g[~np.isnan(g)], r[~np.isnan(r)]
     if len(g) == 0 or len(r) == 0:
-        return dict(k=0, against=0, ties=0, n=0, defined=0, undefined=[], p=float("nan"), summary=float("nan"),
-                    summary_of="difference of medians", interval=[float("nan"), float("nan")], test="two groups")
+        return dict(k=0, against=0, ties=0, n=0, defined=0, undefined=dropped, p=float("nan"), summary=float("nan"),
+                    summary_of="difference of medians", interval=[float("nan"), float("nan")], test="two groups",
+                    method=None)
     difference = float(np.median(g) - np.median(r))
     rng = np.random.default_rng(seed)
     draws = (np.median(g[rng.integers(0, len(g), (resamples, len(g)))], axis=1)
              - np.median(r[rng.integers(0, len(r), (resamples, len(r)))], axis=1))
-    p = float(sps.mannwhitneyu(g, r, alternative="two-sided", method="exact").pvalue)
-    return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1, defined=int(min(len(g), len(r))),
-                undefined=[], p=p, summary=difference, summary_of="difference of medians",
+    return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1,
+                defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r, seed=seed),
+                summary=difference, summary_of="difference of medians",
                 interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))], test="two groups")
 
 
@@ -187,7 +191,7 @@ def hodges_lehmann(x, y) -> float:
     return float(np.median(np.subtract.outer(np.asarray(x, float), np.asarray(y, float))))
 
 
-def rank_test(x, y, seed: int = 0) -> dict:
+def rank_test(x, y, *, seed: int = 0) -> dict:
     """The two-sided rank test of two independent samples. Without ties: the exact Mann-Whitney test (scipy).
     With ties the exact null distribution of U is not the untied one, so the test is the permutation test of the
     rank sum over midranks (scipy.stats.permutation_test), over every relabelling of the pooled seeds where they
@@ -206,7 +210,7 @@ def rank_test(x, y, seed: int = 0) -> dict:
                 method="exact permutation of midranks (ties)" if exact else "random permutations of midranks (ties)")
 
 
-def summarise_shift(x: dict, y: dict, direction: int = 1, resamples: int = RESAMPLES, seed: int = 0) -> dict:
+def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resamples: int = RESAMPLES) -> dict:
     """A comparison row's numbers before correction, for the per-seed values `x` of arm X and `y` of arm Y
     ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with a percentile bootstrap
     interval (seeds resampled within each arm), the two-sided rank test, and for `word` the side the shift is on
@@ -223,10 +227,10 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, resamples: int = RESAM
                     interval=[float("nan"), float("nan")])
     shift = hodges_lehmann(vx, vy)
     if min(len(vx), len(vy)) < 2:  # one seed says nothing about the spread over seeds (as bootstrap_interval)
-        return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed),
+        return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
                     summary=shift, interval=[float("nan"), float("nan")])
     rng = np.random.default_rng(seed)
     draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
              for _ in range(resamples)]
-    return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed),
+    return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
                 summary=shift, interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))])

@@ -28,7 +28,10 @@ def least_squares(X, y) -> list[float]:
     """The coefficients b minimising |y - X b|^2, X [n, p] with n >= p and full column rank, from the normal
     equations (X'X) b = X'y. The columns are centred on their correctly rounded means first (the constant column,
     if any, is left as it is), which keeps X'X well conditioned for the few columns this project fits.
-    Raises ValueError for a rank-deficient X."""
+    Raises ValueError for a rank-deficient X: one whose elimination meets a pivot below RANK_TOLERANCE times the
+    largest diagonal entry of X'X (a relative test, as LAPACK's rank by rcond, on the squared condition number
+    the normal equations carry), so a column that is a combination of the others in all but its rounding, a
+    label confounded with the generation, is refused, not fitted to a large arbitrary coefficient."""
     X, y = np.asarray(X, float), np.asarray(y, float)
     n, p = X.shape
     if len(y) != n or n < p:
@@ -50,13 +53,17 @@ def least_squares(X, y) -> list[float]:
     return [float(v) for v in b]
 
 
+RANK_TOLERANCE = 1e-10  # relative to X'X's largest diagonal entry: cond(X)^2 up to 1e10, cond(X) up to 1e5
+
+
 def _solve(A: list[list[float]], r: list[float]) -> list[float]:
     """A x = r by Gaussian elimination with partial pivoting (the first largest pivot, so ties break the same way)."""
     p = len(r)
+    scale = max(abs(A[i][i]) for i in range(p))
     A = [row[:] + [r[i]] for i, row in enumerate(A)]
     for k in range(p):
         pivot = max(range(k, p), key=lambda i: abs(A[i][k]))
-        if A[pivot][k] == 0:
+        if abs(A[pivot][k]) <= RANK_TOLERANCE * scale:
             raise ValueError("least_squares: X is rank-deficient")
         A[k], A[pivot] = A[pivot], A[k]
         for i in range(k + 1, p):

@@ -60,8 +60,10 @@ def matched_effect(generations, labels, outcomes, width: int, min_pairs: int = M
 
 
 def linear_effect(generations, labels, outcomes, scale: float = 1000.0) -> float:
-    """The exploratory page's adjustment, kept for comparison in tests: the label's coefficient in the
-    least-squares fit outcome ~ 1 + generation / scale + chaotic (it extrapolates where one label is absent)."""
+    """The label's coefficient in the least-squares fit outcome ~ 1 + generation / scale + chaotic: the
+    exploratory claims' adjustment (claims.label_effect), which extrapolates where one label is absent from a
+    stretch of generations, unlike matched_effect. nan with fewer than four pairs, one label missing, or the
+    label confounded with the generation (a rank-deficient fit)."""
     g = np.asarray(generations, float)
     lab = np.asarray(labels, object)
     y = np.asarray(outcomes, float)
@@ -71,4 +73,7 @@ def linear_effect(generations, labels, outcomes, scale: float = 1000.0) -> float
     if len(y) < 4 or chaotic.sum() in (0, len(y)):
         return math.nan
     X = np.column_stack([np.ones(len(y)), g / scale, chaotic])
-    return sums.least_squares(X, y)[2]
+    try:
+        return sums.least_squares(X, y)[2]
+    except ValueError:  # the label confounded with the generation: no effect with the generation held fixed
+        return math.nan

@@ -20,7 +20,7 @@ import numpy as np
 
 from scipy import stats as sps
 
-from tt_jax.study import decision, sums
+from tt_jax.study import decision, windows
 from tt_jax.study.common import cell
 from tt_jax.study.stats import block_bootstrap, fisher_exact, median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import targets
@@ -31,17 +31,13 @@ PERTURBATION_STRENGTH = 1.0  # a fifth of a body radius: the "small noise" of se
 
 def label_effect(rows, outcome, label_key: str = "label_majority", scale: float = 1000.0) -> float:
     """The difference chaotic - regular in `outcome(row)` among the seed's turn-taking pairs with the generation
-    held fixed: the label's coefficient in the least-squares fit outcome ~ 1 + generation / scale + chaotic.
-    nan without at least one pair of each label and four pairs in all, or where an outcome is nan."""
-    tt = [r for r in rows if r[label_key] in ("regular", "chaotic")]
-    y = np.asarray([outcome(r) for r in tt], float)
-    keep = ~np.isnan(y)
-    tt, y = [r for r, k in zip(tt, keep) if k], y[keep]
-    chaotic = np.asarray([r[label_key] == "chaotic" for r in tt], float)
-    if len(tt) < 4 or chaotic.sum() == 0 or chaotic.sum() == len(tt):
-        return float("nan")
-    X = np.column_stack([np.ones(len(tt)), [r["generation"] / scale for r in tt], chaotic])
-    return sums.least_squares(X, y)[2]  # not np.linalg.lstsq: LAPACK's last bits depend on the CPU
+    held fixed: the label's coefficient in the least-squares fit outcome ~ 1 + generation / scale + chaotic
+    (`windows.linear_effect`, fitted by tt_jax.study.sums, not LAPACK, whose last bits depend on the CPU). nan
+    without at least one pair of each label and four pairs in all, where an outcome is nan, or where the label is
+    confounded with the generation (the fit is rank-deficient: the effect is undefined)."""
+    return windows.linear_effect([r["generation"] for r in rows], [r[label_key] for r in rows],
+                                 [outcome(r) if r[label_key] in ("regular", "chaotic") else float("nan") for r in rows],
+                                 scale)
 
 
 def order_auc(rows, label_key: str = "label_majority") -> float:
@@ -192,7 +188,7 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
         "regular turn-taking happens at almost the same place with and without noise; chaotic turn-taking does not",
         "chaotic - regular in log10 of the distance between the noise-free and the noisy trails' centres, "
         "generation held fixed (least squares on generation and label, turn-taking pairs)", seeds,
-        lambda rs: label_effect(rs, lambda r: np.log10(max(r["trail_centre_shift"], 1e-6))), seed=seed))
+        lambda rs: label_effect(rs, lambda r: math.log10(max(r["trail_centre_shift"], 1e-6))), seed=seed))
 
     def circle_chain(r):
         return bool(r["noise_free_one_sided"] and r["closed_orbit"] and not r.get("turn_taking_at_noise_0.02", False)

@@ -197,7 +197,7 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        measure_text=claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
                        measured=len(effects),
                        **decision.summarise(effects, registered["direction"], registered["null"], registered["kind"],
-                                            rule["bootstrap_seed"], rule["bootstrap_resamples"]))
+                                            seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
         else:
             x, y = (study.arm(a) for a in spec["arms"])
             value = MEASURES[spec["measure"]][1]
@@ -207,7 +207,7 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
                        band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
                        **decision.summarise_shift(per_arm[x.name], per_arm[y.name], spec["direction"],
-                                                  rule["bootstrap_resamples"], rule["bootstrap_seed"]))
+                                                  seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
         rows.append(row)
     undefined_word = decision.UNDEFINED in rule.get("words", {})
     decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word)]
