@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, design, power
+from tt_jax.study import decision, design, power, sequential
 
 # measures read from metrics.jsonl alone: a seed measured for them replays no game
 HISTORY_MEASURES = ("established_generation", "turn_taking_fraction", "final_best_fitness")
@@ -122,11 +122,9 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
     the plan's own power; the predicted time from `per_seed` ({evolve, measure}: a seed's predicted seconds, None
     where not measured). Returns a dict (the text is `text(...)`)."""
-    from tt_jax.turn_taking.analysis.study import looks as plan_looks
-
     rows = rows_of(plan, catalog)
     sizes = family_sizes(plan)
-    seq = plan_looks(study, plan)
+    seq = sequential.design(plan, max(len(a.seeds) for a in study.arms), study.plan)
     alpha = plan["rule"]["alpha"]
     pilot = draw = None
     if pilot_folder is not None:
