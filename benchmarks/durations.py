@@ -29,8 +29,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import tt_jax  # noqa: F401  (before machine() starts JAX: the instruction set it records is tt_jax's)
+import tt_jax
 from common import machine, result_path, write
+
+tt_jax.reproducible()  # before machine() starts JAX: the instruction set it records is the commands'
+
 
 ROOT = Path(__file__).resolve().parents[1]
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")

@@ -33,7 +33,10 @@ def measure(integrator: str, population: int, seeds: int, repeats: int) -> dict:
     """In this process: time the evaluation of the tt_jax found first on sys.path (this tree's or a baseline's)."""
     import resource
 
-    import tt_jax  # (before any JAX computation: picks the number of CPU devices)
+    import tt_jax
+
+    if hasattr(tt_jax, "reproducible"):  # before any JAX computation: the CPU devices, the instruction set (a
+        tt_jax.reproducible()            # baseline tree older than reproducible() did it on import)
 
     import jax
 
@@ -115,7 +118,9 @@ def main() -> None:
             git("worktree", "remove", "--force", str(worktree))
 
     sys.path.insert(0, str(ROOT))
-    import tt_jax  # noqa: F401
+    import tt_jax
+
+    tt_jax.reproducible()
 
     from common import machine, write
 

@@ -15,7 +15,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import tt_jax  # noqa: F401  (before jax: picks the number of CPU devices)
+import tt_jax
+
+tt_jax.reproducible()  # (before jax: picks the number of CPU devices)
 
 import jax
 import numpy as np

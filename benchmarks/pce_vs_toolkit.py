@@ -209,7 +209,9 @@ def run_tt_jax(fixture: Path, repeats: int) -> dict:
     import statistics
     from concurrent.futures import ThreadPoolExecutor
 
-    import tt_jax  # noqa: F401  (before any JAX computation: one CPU device per core)
+    import tt_jax
+
+    tt_jax.reproducible()  # (before any JAX computation: one CPU device per core)
 
     import jax
     import numpy as np

@@ -17,7 +17,9 @@ _compile_cache: str | None = None
 
 
 def pytest_configure(config):
-    """The test session shares its compiled programs through a compilation cache of its own.
+    """JAX set up as the commands set it (tt_jax.reproducible(): one CPU device a core, the instruction set), so
+    that what a test computes in-process is what the commands compute; and the test session shares its compiled
+    programs through a compilation cache of its own.
 
     Every `evolve` builds a new `Evaluator`, whose `jax.jit` is a new function, and many analyses jit a new
     lambda per call: without this, each of the suite's tiny evolutions and analysis commands compiles the same
@@ -31,6 +33,9 @@ def pytest_configure(config):
     that folder is used instead and kept: a later run of the fast loop then compiles only the programs that
     changed (JAX keys each entry by the program, the JAX and XLA versions and flags and the device; keep such a
     folder on the machine that filled it)."""
+    import tt_jax
+
+    tt_jax.reproducible()
     global _compile_cache
     if jax.config.jax_compilation_cache_dir is None:
         _compile_cache = tempfile.mkdtemp(prefix="tt_jax_tests_xla_")

@@ -69,8 +69,9 @@ def _python(code: str, **env) -> str:
 
 @pytest.mark.slow  # over 5 s on the 2-core machine (starts several fresh interpreters)
 @pytest.mark.skipif(not X86, reason="the instruction set is pinned on x86-64 only")
-def test_importing_tt_jax_holds_xla_to_one_instruction_set_and_the_users_choice_wins():
-    show = "import os, tt_jax; print(os.environ.get('XLA_FLAGS', '')); print(tt_jax.cpu_isa())"
+def test_reproducible_holds_xla_to_one_instruction_set_leaves_the_environment_and_the_users_choice_wins():
+    show = ("import os, tt_jax; print(tt_jax.reproducible()['cpu_isa']); print(os.environ.get('XLA_FLAGS', '')); "
+            "print(tt_jax.cpu_isa())")
     clean = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "TT_JAX_CPU_ISA")}
 
     def run(**env):
@@ -79,11 +80,34 @@ def test_importing_tt_jax_holds_xla_to_one_instruction_set_and_the_users_choice_
         assert out.returncode == 0, out.stderr
         return out.stdout.splitlines()
 
-    assert run() == ["--xla_cpu_max_isa=AVX2", "AVX2"]
-    assert run(TT_JAX_CPU_ISA="native") == ["", "native"]
-    assert run(XLA_FLAGS="--xla_cpu_max_isa=AVX") == ["--xla_cpu_max_isa=AVX", "AVX"]
-    assert run(XLA_FLAGS="--xla_force_host_platform_device_count=2")[0].split() == [
-        "--xla_force_host_platform_device_count=2", "--xla_cpu_max_isa=AVX2"]
+    assert run() == ["AVX2", "", "AVX2"]  # pinned for XLA, and XLA_FLAGS put back as it was: unset
+    assert run(TT_JAX_CPU_ISA="native") == ["native", "", "native"]
+    assert run(XLA_FLAGS="--xla_cpu_max_isa=AVX") == ["AVX", "--xla_cpu_max_isa=AVX", "AVX"]
+    assert run(XLA_FLAGS="--xla_force_host_platform_device_count=2") == [
+        "AVX2", "--xla_force_host_platform_device_count=2", "AVX2"]
+
+
+@pytest.mark.slow  # a fresh interpreter
+def test_importing_tt_jax_and_analysing_a_run_change_nothing_in_the_process():
+    code = """
+import os, sys, jax
+env, stderr, devices = dict(os.environ), sys.stderr, jax.config.jax_num_cpu_devices
+import tt_jax
+from tt_jax.run.archive import open_run
+from tt_jax.turn_taking.analysis import trails
+from tt_jax.study.common import best_pairs
+run = open_run("docs/runs/seed0")
+a, b = best_pairs(run, [9990])
+trails.trails(a, b, run.config, 50, 0.0, 0)
+assert dict(os.environ) == env, "os.environ changed"
+assert sys.stderr is stderr, "sys.stderr changed"
+assert jax.config.jax_num_cpu_devices == devices, "jax_num_cpu_devices changed"
+print(os.environ.get("XLA_FLAGS"), len(jax.devices()))
+"""
+    clean = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "TT_JAX_CPU_ISA", "TT_JAX_CPU_DEVICES")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=clean, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["None", "1"], out.stdout  # JAX's own single CPU device, as without tt_jax
 
 
 @pytest.mark.slow

@@ -1,74 +1,130 @@
-"""tt-jax: JAX-vectorised co-evolution of turn-taking agents (Iizuka & Ikegami 2004)."""
+"""tt-jax: JAX-vectorised co-evolution of turn-taking agents (Iizuka & Ikegami 2004).
+
+Importing tt_jax changes nothing in the process. `tt_jax.reproducible()` sets JAX up as every committed result
+was computed, before the first JAX computation: the commands call it first thing (tt_jax.cli.main), `evolve()`
+calls it, and a notebook calls it once, first, where it wants the commands' bytes and speed."""
 
 import os as _os
 import sys as _sys
 
+CPU_ISA = "AVX2"  # the instruction set every committed result was computed with (x86-64, with FMA)
+ISA_ORDER = ("SSE4_2", "AVX", "AVX2", "AVX512")  # XLA's --xla_cpu_max_isa values, narrowest first
 
-def _use_one_cpu_device_per_core() -> tuple[str, str] | None:
-    """On a CPU-only machine the engine splits each generation's games over one XLA host device per core: on
-    the project's 2-core machine two devices ran a generation about 1.7x faster than one device with XLA's own
-    threading. JAX takes the count (`jax_num_cpu_devices`) only before its backends start, which importing
-    `jax` does not do: so this works whether or not `jax` was imported first. The user's own choice wins:
-    TT_JAX_CPU_DEVICES=N, XLA_FLAGS=--xla_force_host_platform_device_count=N or jax_num_cpu_devices. Too late
-    (a JAX computation ran first), it returns what that costs and the flag that would have avoided it."""
-    if "xla_force_host_platform_device_count" in _os.environ.get("XLA_FLAGS", ""):
-        return
+_state: dict = {}  # what reproducible() found or set, once per process
+
+
+def _jax_started() -> bool:
+    """Whether JAX's backends have started, by public API only: the CPU device count can change only before."""
     import jax
 
-    if jax.config.jax_num_cpu_devices != -1:
-        return
-    cores = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
-    count = int(_os.environ.get("TT_JAX_CPU_DEVICES") or cores)
+    current = jax.config.jax_num_cpu_devices
     try:
-        jax.config.update("jax_num_cpu_devices", count)
-    except RuntimeError:  # a JAX computation ran before tt_jax was imported: the backends are fixed now
-        if count > 1 and jax.default_backend() == "cpu" and jax.local_device_count() < count:
-            return (f"it uses {jax.local_device_count()} CPU device(s), not the faster {count} (one per core)",
-                    f"--xla_force_host_platform_device_count={count}")
+        jax.config.update("jax_num_cpu_devices", current + 1 if current > 0 else 1)
+    except RuntimeError:
+        return True
+    jax.config.update("jax_num_cpu_devices", current)
+    return False
+
+
+def cpu_best_isa() -> str | None:
+    """The widest of ISA_ORDER this CPU has (from /proc/cpuinfo's flags), or None where it cannot tell."""
+    try:
+        flags = next((line.split(":", 1)[1].split() for line in open("/proc/cpuinfo") if line.startswith("flags")),
+                     [])
+    except OSError:
+        return None
+    has = set(flags)
+    for isa, needs in (("AVX512", {"avx512f"}), ("AVX2", {"avx2", "fma"}), ("AVX", {"avx"}), ("SSE4_2", {"sse4_2"})):
+        if needs <= has:
+            return isa
     return None
 
 
-
-CPU_ISA = "AVX2"  # the instruction set every committed result was computed with (x86-64, with FMA)
-
-
-def _pin_cpu_instruction_set() -> tuple[str, str] | None:
-    """XLA compiles for the CPU it runs on, so one seed and config gave another archive from generation 0 when
-    the compiler was held to AVX instead of AVX2 (tests/test_machine_bytes.py): vector width and fused
-    multiply-add change the last bits of a game, which chaos then grows. Holding XLA to one instruction set
-    (`--xla_cpu_max_isa`) makes every x86-64 CPU that has it compile the same code. The user's choice wins:
-    XLA_FLAGS=--xla_cpu_max_isa=..., or TT_JAX_CPU_ISA=native for whatever the CPU has. Like the device count,
-    XLA reads the flag only when its CPU backend starts: too late, it returns what that costs and the flag."""
+def _wanted_isa(flags: str) -> str | None:
+    """The instruction set the flags ask XLA for (the user's own --xla_cpu_max_isa, else tt-jax's unless
+    TT_JAX_CPU_ISA=native), or None: XLA's own choice. x86-64 only."""
     import platform
 
-    flags = _os.environ.get("XLA_FLAGS", "")
-    isa = _os.environ.get("TT_JAX_CPU_ISA", CPU_ISA)
-    if "xla_cpu_max_isa" in flags or isa.lower() == "native" or platform.machine().lower() not in ("x86_64", "amd64"):
-        return None
-    from jax._src import xla_bridge
-
-    if xla_bridge.backends_are_initialized():  # too late: record nothing that is not in effect
-        return ("XLA compiles for this CPU's own instruction set and results may differ in the last bits from other "
-                "machines'", f"--xla_cpu_max_isa={isa}")
-    _os.environ["XLA_FLAGS"] = f"{flags} --xla_cpu_max_isa={isa}".strip()
-    return None
-
-
-def _say_what_came_too_late(*late: tuple[str, str] | None) -> None:
-    """One line for everything a JAX computation before the import fixed, and how to avoid it."""
-    late = [found for found in late if found]
-    if late:
-        print(f"tt_jax: JAX started before tt_jax was imported, so {'; and '.join(cost for cost, _ in late)}; import "
-              f"tt_jax before any JAX computation or set XLA_FLAGS=\"{' '.join(flag for _, flag in late)}\"",
-              file=_sys.stderr)
-
-
-def cpu_isa() -> str:
-    """The instruction set XLA is held to (`native` when it is not), as run.json's computed_on records it."""
-    for flag in _os.environ.get("XLA_FLAGS", "").split():
+    for flag in flags.split():
         if flag.startswith("--xla_cpu_max_isa="):
             return flag.split("=", 1)[1]
+    isa = _os.environ.get("TT_JAX_CPU_ISA", CPU_ISA)
+    if isa.lower() == "native" or platform.machine().lower() not in ("x86_64", "amd64"):
+        return None
+    return isa
+
+
+def reproducible() -> dict:
+    """Hold XLA's CPU code to one instruction set and give it one CPU device per core, as every committed result
+    was computed; call it before the first JAX computation. Returns what is in effect: {cpu_isa, cpu_devices}.
+
+    - **Instruction set.** XLA compiles for the CPU it runs on, and a game compiled for AVX gave other last bits
+      than one for AVX2, which chaos then grows (tests/test_machine_bytes.py): `--xla_cpu_max_isa=AVX2` (or
+      TT_JAX_CPU_ISA, or the user's own XLA_FLAGS) makes every x86-64 CPU that has it compile the same code.
+      The flag is handed to XLA as its CPU backend starts here, and XLA_FLAGS is then put back as it was, so no
+      subprocess inherits it. TT_JAX_CPU_ISA=native lets XLA use all the CPU has.
+    - **Devices.** On a CPU-only machine the engine splits each generation's games over one XLA host device a
+      core: on the 2-core machine two devices ran a generation about 1.7x faster than one. The user's choice
+      wins: TT_JAX_CPU_DEVICES=N, --xla_force_host_platform_device_count or jax_num_cpu_devices.
+
+    Called again, it returns what the first call set. Too late (JAX had started), it changes nothing and says in
+    one line what that costs."""
+    if _state:
+        return dict(_state["effect"])
+    import jax
+
+    flags = _os.environ.get("XLA_FLAGS", "")
+    if _jax_started():
+        _state["effect"] = dict(cpu_isa=_user_isa(flags), cpu_devices=jax.local_device_count("cpu")
+                                if jax.default_backend() == "cpu" else None)
+        print("tt_jax: JAX started before tt_jax.reproducible(), so XLA compiles with the flags it started with "
+              "and results may differ in the last bits from the committed ones; call tt_jax.reproducible() before "
+              "any JAX computation", file=_sys.stderr)
+        return dict(_state["effect"])
+    if "xla_force_host_platform_device_count" not in flags and jax.config.jax_num_cpu_devices == -1:
+        cores = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
+        jax.config.update("jax_num_cpu_devices", int(_os.environ.get("TT_JAX_CPU_DEVICES") or cores))
+    isa = _wanted_isa(flags)
+    pinned = flags if isa is None or "xla_cpu_max_isa" in flags else f"{flags} --xla_cpu_max_isa={isa}".strip()
+    _os.environ["XLA_FLAGS"] = pinned
+    try:
+        import jax.numpy as jnp
+
+        jax.jit(lambda x: x + 1)(jnp.zeros(1, jnp.float32)).block_until_ready()  # XLA reads its flags now
+    finally:
+        if flags:
+            _os.environ["XLA_FLAGS"] = flags
+        else:
+            _os.environ.pop("XLA_FLAGS", None)
+    _state["effect"] = dict(cpu_isa=_effective(isa), cpu_devices=jax.local_device_count("cpu"))
+    return dict(_state["effect"])
+
+
+def _effective(isa: str | None) -> str:
+    """What XLA compiles for: the pinned set, or the CPU's own widest where that is narrower (a CPU without AVX2
+    held to AVX2 compiles for what it has); `native` where nothing is pinned."""
+    if isa is None:
+        return "native"
+    best = cpu_best_isa()
+    if best is None or isa not in ISA_ORDER:
+        return isa
+    return min(isa, best, key=ISA_ORDER.index)
+
+
+def _user_isa(flags: str) -> str:
+    for flag in flags.split():
+        if flag.startswith("--xla_cpu_max_isa="):
+            return _effective(flag.split("=", 1)[1])
     return "native"
 
 
-_say_what_came_too_late(_pin_cpu_instruction_set(), _use_one_cpu_device_per_core())
+def cpu_isa() -> str:
+    """The instruction set XLA compiles for in this process, as run.json's computed_on records it: the set
+    reproducible() held it to (narrowed to the CPU's own widest), `native` where none was, and before
+    reproducible() ran, the one the flags would give."""
+    if _state:
+        return _state["effect"]["cpu_isa"]
+    flags = _os.environ.get("XLA_FLAGS", "")
+    if _jax_started():  # without reproducible(): XLA took whatever the flags held when it started
+        return _user_isa(flags)
+    return _effective(_wanted_isa(flags))

@@ -27,7 +27,11 @@ def script(name: str) -> None:
 
 
 def main(name: str, argv: list[str] | None = None) -> int:
-    """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments)."""
+    """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments). JAX is
+    set up first as every committed result was computed (`tt_jax.reproducible()`: a no-op after the first call)."""
+    import tt_jax
+
+    tt_jax.reproducible()
     argv = sys.argv[1:] if argv is None else argv
     if name == "evolve":
         from tt_jax.cli.evolve import main as command

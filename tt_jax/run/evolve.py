@@ -17,6 +17,8 @@ from typing import Callable, NamedTuple
 import jax
 import numpy as np
 
+import tt_jax
+
 from tt_jax import ga, tasks
 from tt_jax.config import ConfigError, Sections
 from tt_jax.run import archive, distributed
@@ -128,7 +130,9 @@ def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: boo
     """Evolve several independent runs (one folder and seed each) in the same compiled calls: their populations
     are stacked on a leading axis, and each folder ends up as a single-seed run with that seed writes it.
     `plan` ({"plan": its path, "plan_sha256": its hash}): the registered plan of the study the runs belong to,
-    recorded in each new run's run.json and required of each resumed one."""
+    recorded in each new run's run.json and required of each resumed one. JAX is set up as the commands set it
+    (`tt_jax.reproducible()`), or, where a JAX computation ran first, run.json records what XLA compiled for."""
+    tt_jax.reproducible()
     outs = [Path(o) for o in outs]
     seeds = list(seeds) if seeds is not None else [None] * len(outs)
     if len(set(outs)) != len(outs):
