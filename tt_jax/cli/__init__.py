@@ -9,6 +9,22 @@ ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", 
 COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "new_study", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
 
 
+def entry() -> None:
+    """`tt-jax COMMAND [ARGS ...]`, the console script a wheel installs (and `python -m tt_jax COMMAND`): the
+    command scripts/COMMAND.py runs in a checkout, from any folder."""
+    args = sys.argv[1:]
+    if not args or args[0] in ("-h", "--help"):
+        print(f"usage: tt-jax COMMAND [ARGS ...] (tt-jax COMMAND --help for each)\ncommands: {', '.join(COMMANDS)}",
+              file=sys.stdout if args else sys.stderr)
+        sys.exit(0 if args else 2)
+    name = args[0].replace("-", "_")
+    if name not in COMMANDS:
+        print(f"tt-jax: error: no command {args[0]!r}; the commands are {', '.join(COMMANDS)}", file=sys.stderr)
+        sys.exit(2)
+    sys.argv = [f"tt-jax {args[0]}", *args[1:]]
+    script(name)
+
+
 def script(name: str) -> None:
     """A script's whole life: `main(name)` on the process's arguments, then exit with its code. After a full disk
     (exit code 4: one line said what is intact and how to resume) the process ends at once, without the

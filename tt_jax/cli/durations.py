@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import json
 from functools import cache
-from pathlib import Path
+from tt_jax import data
 
-# the checkout's committed measurements, beside this code (not the working folder: a command runs from anywhere)
-RESULTS = Path(__file__).resolve().parents[2] / "benchmarks" / "results"
+# the committed measurements, shipped in the package (tt_jax/data/benchmarks: benchmarks/results), so that a
+# command run from anywhere, or from a wheel, reads them
+RESULTS = data.path("benchmarks")
 NOT_MEASURED = "not measured"
 
 

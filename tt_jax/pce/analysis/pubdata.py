@@ -18,12 +18,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from tt_jax import data
 from tt_jax.config import ConfigError
 from tt_jax.pce.batch.evaluate import evaluate_pairs
 from tt_jax.pce.config import PCEParams
 from tt_jax.pce.model.dynamics import genotype_size
 
-FIXTURE_DIR = Path(__file__).resolve().parents[3] / "tests" / "fixtures" / "pce_pub_data"
+FIXTURE_DIR = data.path("pce_pub_data")  # shipped in the package: a link to tests/fixtures/pce_pub_data
 TOOLKIT = "https://github.com/oist/ecsu-cnru-pce-simulation"
 TOOLKIT_COMMIT = "6840b13e682d07d9e3bf9f293b11d6e9a0848482"  # tag 1.0.0
 

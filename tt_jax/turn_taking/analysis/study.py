@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tt_jax import data
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, sequential
 from tt_jax.study import plan as registry
@@ -25,15 +26,15 @@ from tt_jax.turn_taking.analysis import confirmatory, study_power, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
-# the registered catalog of paper claims: the confirmatory plan beside this checkout's code (so that a study run
-# from another folder, e.g. the smoke study's, finds it), else as given from the working folder
-BESIDE = Path(__file__).resolve().parents[3] / confirmatory.PLAN
+# the registered catalog of paper claims: the confirmatory plan with its hash, shipped in the package
+# (tt_jax/data: links to docs/results/confirmatory), so that a study anywhere, or a wheel, finds it
+CATALOG = data.path("confirmatory_plan.json")
 
 
 def paper_claims() -> dict:
     """The registered catalog of paper claims: every claim of the confirmatory plan that has a measure, by name,
     with its registered spec (kind, direction, null, band, whether it reads labels)."""
-    plan = confirmatory.load_plan(BESIDE if BESIDE.is_file() else confirmatory.PLAN)
+    plan = confirmatory.load_plan(CATALOG)
     return {c["name"]: c for c in plan["claims"] if c["name"] in confirmatory.CLAIMS}
 
 
