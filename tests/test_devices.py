@@ -16,6 +16,7 @@ SCRIPT = """
 import json, sys
 sys.path.insert(0, "tests")
 import tt_jax, jax, numpy as np
+tt_jax.reproducible()
 from conftest import tiny_config
 from tt_jax.run.evaluator import Evaluator
 from tt_jax.turn_taking.model import network
@@ -41,17 +42,20 @@ def test_one_and_two_devices_give_the_same_fitness():
     assert one == two
 
 
-@pytest.mark.parametrize("order", ["tt_jax first", "jax first", "jax used first"])
+@pytest.mark.parametrize("order", ["tt_jax first", "jax first", "jax used first", "no call"])
 def test_one_device_per_core_whatever_the_import_order(order):
-    """Importing jax before tt_jax (the usual order in a notebook) still gives the devices; only a JAX
-    computation before tt_jax's import fixes the count, and then one line says how to get the faster setting."""
-    first = {"tt_jax first": "import tt_jax, jax", "jax first": "import jax, tt_jax",
-             "jax used first": "import jax; jax.numpy.zeros(1).block_until_ready(); import tt_jax"}[order]
+    """tt_jax.reproducible() gives one CPU device a core whether jax or tt_jax is imported first (the usual order
+    in a notebook is jax first); only a JAX computation before it fixes the count, and then one line says how to
+    get the committed setting. Without the call, importing tt_jax leaves JAX's own single device."""
+    first = {"tt_jax first": "import tt_jax, jax; tt_jax.reproducible()",
+             "jax first": "import jax, tt_jax; tt_jax.reproducible()",
+             "jax used first": "import jax; jax.numpy.zeros(1).block_until_ready(); import tt_jax; tt_jax.reproducible()",
+             "no call": "import tt_jax, jax"}[order]
     env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"} | {"TT_JAX_CPU_DEVICES": "2", "JAX_PLATFORMS": "cpu"}
     out = subprocess.run([sys.executable, "-c", f"{first}; print(len(jax.devices()))"], cwd=ROOT, env=env,
                          capture_output=True, text=True, timeout=120, check=True)
     said = [line for line in out.stderr.splitlines() if line.startswith("tt_jax:")]
     if order == "jax used first":
-        assert out.stdout.split() == ["1"] and len(said) == 1 and "import tt_jax before" in said[0]
+        assert out.stdout.split() == ["1"] and len(said) == 1 and "call tt_jax.reproducible() before" in said[0]
     else:
-        assert out.stdout.split() == ["2"] and not said
+        assert out.stdout.split() == ["1" if order == "no call" else "2"] and not said

@@ -393,3 +393,41 @@ def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
         assert tab.locator("a", has_text="export").count() == 6
     finally:
         tab.close()
+
+
+def test_registration_prints_the_power_of_an_assumed_effect_and_writes_nothing_with_check_only(smoke, capsys):
+    assert register(["studies/smoke", "--check-only", "--underpowered", "--studies", "200", "--assume",
+                     "regular_fraction_loud_vs_quiet=2/1,turn_taking_fraction_loud_vs_quiet=0/1,"
+                     "turn_taking_evolves_quiet=0.5/0.2"]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split(" | ")[0].strip("| "): line.split(" | ") for line in out.splitlines() if line.startswith("| ")}
+    big, none = rows["regular_fraction_loud_vs_quiet"], rows["turn_taking_fraction_loud_vs_quiet"]
+    # a shift of 2 sd needs a handful of seeds an arm, no shift is never powered; the plan's 3 seeds an arm, below
+    # n_min, can reproduce nothing, whatever the effect
+    assert 4 <= int(big[3]) <= 12 and none[3] == "over 64", out
+    assert float(big[4]) == float(none[4]) == 0.0, out
+    assert "stops at (fraction of simulated studies) look 1:" in out and "time, on" in out, out
+    assert not (smoke / "plan.sha256").exists()
+    assert_refused(register, ["studies/smoke", "--check-only", "--underpowered", "--assume", "nonsense"],
+                   "ROW=EFFECT/SD", capsys, smoke)
+
+
+def test_the_status_of_a_study_before_its_first_run(smoke, capsys):
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    capsys.readouterr()
+    assert study_main(["studies/smoke", "--status"]) == 0
+    out = capsys.readouterr().out
+    assert "arm quiet: 0 of 3 seeds started (generations none); 0 exported, 0 measured" in out, out
+    assert "next: look 1 (2 seeds an arm); time left for it about" in out, out
+
+
+@pytest.mark.slow
+def test_the_status_of_the_smoke_study_once_it_ran(smoke_local):
+    root, env, code, out = smoke_local
+    assert code == 0, out
+    said = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "studies/smoke", "--status"], cwd=root,
+                          capture_output=True, text=True, env={**os.environ, **env})
+    assert said.returncode == 0, said.stderr
+    assert "arm loud: 3 of 3 seeds started" in said.stdout and "3 exported, 3 measured" in said.stdout, said.stdout
+    assert "look 1 (2 seeds an arm)" in said.stdout and "undecided rows remain" in said.stdout, said.stdout
+    assert "decided: nothing left to run" in said.stdout, said.stdout

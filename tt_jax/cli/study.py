@@ -15,7 +15,9 @@ from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
+from tt_jax.cli import register
 from tt_jax.study import common, design, forest
+from tt_jax.study import progress as progress_of
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_page, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
@@ -36,12 +38,21 @@ def main(argv=None) -> int:
     p.add_argument("--look", type=positive_int, default=None,
                    help="decide the looks up to K on their measured seeds and write RESULTS/looks/lookK.json (whether "
                         "the study stops there): the workflow's step between looks")
+    p.add_argument("--status", action="store_true",
+                   help="say where the study stands (per arm: runs started and their generations, exports, "
+                        "measured seeds; the looks decided; the time left) and change nothing")
     add_progress(p)
     args = p.parse_args(argv)
 
     def body() -> int:
         study = design.load(args.study)
         plan = tt_study.load_plan(study)
+        if args.status:
+            seconds = register.per_seed(plan, study.generations)
+            unit = None if None in (seconds["evolve"], seconds["measure"]) else seconds["evolve"] + seconds["measure"]
+            print(progress_of.text(progress_of.status(study, tt_study.looks(study, plan)["looks"], unit),
+                                   durations.figure))
+            return 0
         seeds = args.seeds if args.seeds is not None else measurable(study, plan)
         unknown = sorted(set(seeds) - set(study.seeds))
         if unknown:

@@ -80,6 +80,9 @@ def pilot_values(plan: dict, pilot_folder: Path) -> dict:
         if not match:
             raise ConfigError(f"--pilot {pilot_folder}: no row measures what {spec['name']!r} does (the same measure "
                               f"or claim on arms of the same names); plan it with --assume instead")
+        if spec.get("measure") == "established_generation":  # a run of G generations establishes before G or never
+            match = [{a: {s: (v if v is not None and v < plan["generations"] else None) for s, v in seeds.items()}
+                      for a, seeds in match[0].items()}]
         out[spec["name"]] = match[0]
     return out
 
@@ -109,6 +112,9 @@ def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
         if plan["generations"] < m["established_window"]:
             notes.append(f"never defined: {plan['generations']} generations are fewer than the running mean's "
                          f"window ({m['established_window']})")
+        elif pilot is not None:
+            notes.append(f"the pilot's seeds that established turn-taking within {plan['generations']} generations "
+                         f"are defined, the others not")
     if pilot is not None:
         for arm, values in pilot.items():
             rate = power.undefined_rate(list(values.values()))

@@ -1,0 +1,71 @@
+"""Where a running study stands (`scripts/study.py studies/NAME --status`): per arm, the seeds whose runs exist
+and the generations they have reached, the seeds exported and measured; the looks decided and what they said;
+and the time left at the measured per-seed rates, for the looks the rule may still need. Read from the files
+alone, so it can be asked at any time, from another terminal, while the workflow runs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from tt_jax.study import design
+
+
+def generations_done(run: Path) -> int:
+    """Generations a run folder holds (its metrics.jsonl's lines; 0 where there is none yet)."""
+    metrics = run / "metrics.jsonl"
+    if not metrics.is_file():
+        return 0
+    with open(metrics, "rb") as f:
+        return sum(1 for line in f if line.strip())
+
+
+def status(study: design.Study, looks: list[int], per_seed: float | None) -> dict:
+    """The study's state (module docstring). `looks`: seeds an arm at each look; `per_seed`: the predicted
+    seconds to evolve and measure one seed (None where not measured)."""
+    results = Path(study.results)
+    arms = {}
+    for arm in study.arms:
+        rows = []
+        for seed in arm.seeds:
+            run, export = Path(study.run_dir(arm.name, seed)), Path(study.export_dir(arm.name, seed))
+            rows.append(dict(seed=seed, generations=generations_done(run) if run.is_dir() else
+                             (study.generations if (export / "export.json").is_file() else 0),
+                             exported=(export / "export.json").is_file(),
+                             measured=(results / f"seed{seed}.json").is_file()))
+        arms[arm.name] = rows
+    decided = []
+    for k in range(1, len(looks) + 1):
+        path = results / "looks" / f"look{k}.json"
+        if not path.is_file():
+            break
+        decided.append(json.loads(path.read_text()))
+    stopped = bool(decided) and decided[-1]["stop"]
+    # the seeds the rule may still need: up to the next look not yet decided, or every look if none stopped it
+    upto = len(decided) if stopped else min(len(decided) + 1, len(looks))
+    needed = [r for rows in arms.values() for r in rows[:looks[upto - 1]] if not r["measured"]]
+    left = None if per_seed is None else sum(per_seed * (1 - r["generations"] / study.generations) for r in needed)
+    return dict(arms=arms, looks=looks, decided=[dict(look=d["look"], seeds=d["seeds"], stop=d["stop"],
+                                                      words=d["looks"][-1]["words"]) for d in decided],
+                stopped=stopped, next_look=None if stopped else upto, seconds_left=left)
+
+
+def text(state: dict, figure) -> str:
+    lines = []
+    for arm, rows in state["arms"].items():
+        started = [r for r in rows if r["generations"] > 0]
+        lines.append(f"arm {arm}: {len(started)} of {len(rows)} seeds started (generations "
+                     + (", ".join(f"{r['seed']}: {r['generations']}" for r in started) or "none") + f"); "
+                     f"{sum(r['exported'] for r in rows)} exported, {sum(r['measured'] for r in rows)} measured")
+    for d in state["decided"]:
+        words = ", ".join(f"{name}: {word}" for name, word in d["words"].items())
+        lines.append(f"look {d['look']} ({d['seeds']} seeds an arm): {words}; "
+                     + ("the study stops" if d["stop"] else "undecided rows remain"))
+    if state["stopped"]:
+        lines.append("decided: nothing left to run")
+    else:
+        k = state["next_look"]
+        left = state["seconds_left"]
+        lines.append(f"next: look {k} ({state['looks'][k - 1]} seeds an arm); time left for it "
+                     + ("not measured" if left is None else f"about {figure(left)}") + " on this machine")
+    return "\n".join(lines)
