@@ -21,7 +21,8 @@ ROLES = {  # the parts of a model's folder, the same for every model
     "analysis": "analysis",  # its re-analyses of archived runs
 }
 SHARED = {  # the longest matching prefix decides
-    "tt_jax": "base",  # the package root: only the CPU device count, before JAX starts
+    "tt_jax": "base",  # the package root: reproducible(), the instruction set and the CPU devices
+    "tt_jax.data": "base",  # the files the package reads at run time (links to the committed ones)
     "tt_jax.config": "base",  # what every task's config shares
     "tt_jax.protocol": "base",  # the Task protocol and the Evaluation record
     "tt_jax.placement": "base",  # arrays over devices and processes
@@ -31,6 +32,7 @@ SHARED = {  # the longest matching prefix decides
     "tt_jax.study": "study",  # the plan, the decision rule, windows, statistics, what analyses write
     "tt_jax.report": "front",
     "tt_jax.cli": "front",
+    "tt_jax.__main__": "front",  # python -m tt_jax COMMAND: the console script
 }
 
 
