@@ -3,10 +3,24 @@
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 ANALYSES = ("trails", "noise", "prediction", "virtual", "coupling", "classify", "evolution")
-COMMANDS = ("evolve", "calibrate", "export", "evidence", "confirm", "register", "new_study", "study", "attractors", "animate", "figures", "diversity", "structures", "targets", "report", "pce_replay", "pce_ghost", "sweep_windows") + ANALYSES
+# every command: the function that runs it on its arguments, as "module:function" (imported when it runs, so
+# that one command's --help does not import every other's dependencies); an analysis's function takes its name
+TABLE = {
+    "evolve": "tt_jax.cli.evolve:main", "calibrate": "tt_jax.cli.calibrate:main", "export": "tt_jax.cli.export:main",
+    "evidence": "tt_jax.cli.evidence:main", "confirm": "tt_jax.cli.confirm:main",
+    "register": "tt_jax.cli.register:main", "new_study": "tt_jax.cli.new_study:main", "study": "tt_jax.cli.study:main",
+    "attractors": "tt_jax.cli.attractors:main", "animate": "tt_jax.cli.analysis:animate_main",
+    "figures": "tt_jax.cli.analysis:figures_main", "diversity": "tt_jax.cli.analysis:diversity_main",
+    "structures": "tt_jax.cli.analysis:structures_main", "targets": "tt_jax.cli.analysis:targets_main",
+    "report": "tt_jax.cli.report:main", "pce_replay": "tt_jax.cli.pce_replay:main",
+    "pce_ghost": "tt_jax.cli.pce_ghost:main", "sweep_windows": "tt_jax.cli.calibrate:windows_main",
+    **{name: "tt_jax.cli.analysis:main" for name in ANALYSES},
+}
+COMMANDS = tuple(TABLE)
 
 
 def entry() -> None:
@@ -49,40 +63,10 @@ def main(name: str, argv: list[str] | None = None) -> int:
 
     tt_jax.reproducible()
     argv = sys.argv[1:] if argv is None else argv
-    if name == "evolve":
-        from tt_jax.cli.evolve import main as command
-    elif name == "calibrate":
-        from tt_jax.cli.calibrate import main as command
-    elif name == "export":
-        from tt_jax.cli.export import main as command
-    elif name == "evidence":
-        from tt_jax.cli.evidence import main as command
-    elif name == "confirm":
-        from tt_jax.cli.confirm import main as command
-    elif name == "register":
-        from tt_jax.cli.register import main as command
-    elif name == "study":
-        from tt_jax.cli.study import main as command
-    elif name == "new_study":
-        from tt_jax.cli.new_study import main as command
-    elif name == "attractors":
-        from tt_jax.cli.attractors import main as command
-    elif name == "report":
-        from tt_jax.cli.report import main as command
-    elif name == "sweep_windows":
-        from tt_jax.cli.calibrate import windows_main as command
-    elif name == "pce_replay":
-        from tt_jax.cli.pce_replay import main as command
-    elif name == "pce_ghost":
-        from tt_jax.cli.pce_ghost import main as command
-    elif name in ANALYSES:
-        from tt_jax.cli import analysis
-
-        return analysis.main(name, argv)
-    elif name in COMMANDS:
-        from tt_jax.cli import analysis
-
-        command = getattr(analysis, f"{name}_main")
-    else:
+    if name not in TABLE:
         raise ValueError(f"no command {name!r}; known: {', '.join(COMMANDS)}")
+    module, _, function = TABLE[name].partition(":")
+    command = getattr(importlib.import_module(module), function)
+    if name in ANALYSES:
+        return command(name, argv)
     return command(argv)
