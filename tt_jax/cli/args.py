@@ -180,20 +180,14 @@ def non_negative_float(text: str) -> float:
 
 
 def seed_list(text: str) -> list[int]:
-    """'0-7', '0,3,5' or a mix: distinct seeds >= 0."""
-    seeds = []
-    for part in text.split(","):
-        low, _, high = part.partition("-")
-        try:
-            first, last = int(low), int(high or low)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
-        if first < 0 or last < first:
-            raise argparse.ArgumentTypeError(f"expected seeds like 0-7 or 0,3,5, got {text!r}")
-        seeds.extend(range(first, last + 1))
-    if len(set(seeds)) != len(seeds):
-        raise argparse.ArgumentTypeError(f"seed listed twice in {text!r}")
-    return seeds
+    """'0-7', '0,3,5' or a mix: distinct seeds >= 0, read by the one seed parser (tt_jax.study.design), as a
+    study's seeds are."""
+    from tt_jax.study.design import parse_seeds
+
+    try:
+        return list(parse_seeds(text, "seeds"))
+    except ConfigError as err:
+        raise argparse.ArgumentTypeError(str(err).removeprefix("seeds: ")) from None
 
 
 def floats(text: str) -> list[float]:
