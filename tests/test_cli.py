@@ -89,7 +89,7 @@ def bad_inputs(tmp_path, existing_run):
         "zero generations": (["--generations", "0"], "generations"),
         "negative seed": (["--seed", "-1"], "seed"),
         "unknown option": (["--populaton", "3"], "unrecognized"),
-        "bad seed list": (["--seeds", "3-1"], "seeds like"),
+        "bad seed list": (["--seeds", "3-1"], "3-1 ends before it starts"),
         "config not an object": (["--config", write_config(tmp_path, [1, 2])], "JSON object"),
         "section not an object": (["--config", write_config(tmp_path, {"game": 5})], "JSON object"),
         "not a number": (["--config", write_config(tmp_path, '{"game": {"sensor_noise": NaN}}')], "finite"),
