@@ -129,8 +129,12 @@ def gpu_found() -> str | None:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="the whole path in miniature, on a GPU or on the CPU alone")
-    p.add_argument("--out", type=Path, default=None,
-                   help="the JSON (default benchmarks/results/accelerator_<device>.json; with --quick a temporary file)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="the JSON (default benchmarks/results/accelerator_<device>.json; with --quick a temporary file)",
+    )
     p.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.child:
@@ -191,15 +195,21 @@ def main() -> int:
         compared["cpu_vs_cpu"] = agreement(measured["cpu"], measured["cpu"], registered)  # the path, not a finding
     result["bit_for_bit"] = compared
     for name, a in compared.items():
-        print(f"{name}: switches {a['switches_equal']}/{a['dense_pairs']}, turn-taking {a['turn_taking_equal']}/"
-              f"{a['dense_pairs']}, labels {a['labels_equal']}/{a['dense_pairs']}, base switches "
-              f"{a['base_switches_equal']}/{a['base_pairs']}, whole file {'equal' if a['whole_file_equal'] else 'differs'}")
+        print(
+            f"{name}: switches {a['switches_equal']}/{a['dense_pairs']}, turn-taking {a['turn_taking_equal']}/"
+            f"{a['dense_pairs']}, labels {a['labels_equal']}/{a['dense_pairs']}, base switches "
+            f"{a['base_switches_equal']}/{a['base_pairs']}, whole file "
+            f"{'equal' if a['whole_file_equal'] else 'differs'}"
+        )
     sys.path.insert(0, str(HERE))
     from common import machine
 
     result["machine"] = machine()
-    out = args.out or (work / "accelerator_quick.json" if args.quick else
-                       HERE / "results" / f"accelerator_{re.sub(r'[^0-9A-Za-z]+', '_', device).strip('_').lower()}.json")
+    out = args.out or (
+        work / "accelerator_quick.json"
+        if args.quick
+        else HERE / "results" / f"accelerator_{re.sub(r'[^0-9A-Za-z]+', '_', device).strip('_').lower()}.json"
+    )
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {out}")
     return 0

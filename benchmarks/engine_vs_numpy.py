@@ -51,7 +51,11 @@ def main() -> None:
     numpy_s = time.perf_counter() - start
 
     result = dict(
-        benchmark="engine_vs_numpy", machine=machine(), integrator=args.integrator, population=P, episode_lengths=list(config.game.episode_lengths),
+        benchmark="engine_vs_numpy",
+        machine=machine(),
+        integrator=args.integrator,
+        population=P,
+        episode_lengths=list(config.game.episode_lengths),
         agent_rk4_steps_per_generation=work,
         engine=dict(**engine, agent_rk4_steps_per_s=work / engine["median_s"]),
         numpy_reference=dict(seconds_per_generation=numpy_s, agent_rk4_steps_per_s=work / numpy_s),

@@ -280,7 +280,9 @@ def main() -> None:
         p.error("--toolkit-python and --toolkit-src go together")
     fixture = FIXTURES / f"{args.run}.json"
     if not fixture.is_file():
-        p.error(f"no published run {fixture}; choose one of: {', '.join(f.stem for f in sorted(FIXTURES.glob('*.json')))}")
+        p.error(
+            f"no published run {fixture}; choose one of: {', '.join(f.stem for f in sorted(FIXTURES.glob('*.json')))}"
+        )
 
     sys.path.insert(0, str(Path(__file__).parent))
     from common import machine, write
@@ -294,8 +296,10 @@ def main() -> None:
     ours = run_tt_jax(fixture, args.repeats)
     load["after_tt_jax"] = load_average()
     one, split = ours["one_device"], ours["split_over_devices"]
-    print(f"tt-jax, one device: {one['median_s']:.3f} s per generation (min {one['min_s']:.3f}, max {one['max_s']:.3f}, "
-          f"{one['busy_cores']:.2f} cores busy); first call (compile) {one['first_call_s']:.2f} s")
+    print(
+        f"tt-jax, one device: {one['median_s']:.3f} s per generation (min {one['min_s']:.3f}, max {one['max_s']:.3f}, "
+        f"{one['busy_cores']:.2f} cores busy); first call (compile) {one['first_call_s']:.2f} s"
+    )
     print(f"tt-jax, split over {split['devices']} devices: {split['median_s']:.3f} s per generation "
           f"(min {split['min_s']:.3f}, max {split['max_s']:.3f}, {split['busy_cores']:.2f} cores busy)")
     print(f"tt-jax against the recorded performances: max |diff| {ours['max_abs_diff_vs_recorded']:.3g}")

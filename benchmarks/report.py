@@ -91,8 +91,15 @@ def main() -> None:
             rows.append(row)
     if args.screenshot is not None:
         print(f"screenshot {args.screenshot}: {args.screenshot.stat().st_size / 1e3:.0f} kB")
-    write("report", dict(benchmark="report", machine=machine(), command=" ".join(["python", "benchmarks/report.py"] + sys.argv[1:]),
-                         runs=rows))
+    write(
+        "report",
+        dict(
+            benchmark="report",
+            machine=machine(),
+            command=" ".join(["python", "benchmarks/report.py"] + sys.argv[1:]),
+            runs=rows,
+        ),
+    )
 
 
 if __name__ == "__main__":

@@ -218,7 +218,10 @@ def test_classify_labels_every_chosen_generation(run_folder, tmp_path):
 
 def test_animation_is_written(run_folder, tmp_path):
     out = tmp_path / "a.gif"
-    assert cli.animate_main([str(run_folder), "--generation", "5", "--steps", "20", "--every", "4", "--out", str(out)]) == 0
+    assert (
+        cli.animate_main([str(run_folder), "--generation", "5", "--steps", "20", "--every", "4", "--out", str(out)])
+        == 0
+    )
     assert out.read_bytes()[:3] == b"GIF"
 
 

@@ -1,4 +1,5 @@
-"""The three-attractor measure of the addendum (tt_jax.turn_taking.analysis.attractors): the classes of a stretch of game on
+"""The three-attractor measure of the addendum (tt_jax.turn_taking.analysis.attractors): the classes of a stretch of
+game on
 constructed numbers and trails, the start grid, and the measure's games against the engine's own."""
 
 import json
@@ -44,7 +45,9 @@ def test_mutual_chase_means_one_centre_not_two_spinners():
     t = np.arange(2000.0)
     spin = dict(xa=0 + 5 * np.cos(t), ya=5 * np.sin(t), xb=600 + 5 * np.cos(t), yb=5 * np.sin(t))
     phase = 2 * np.pi * t / 125
-    circle = dict(xa=100 * np.cos(phase), ya=100 * np.sin(phase), xb=100 * np.cos(phase + 2), yb=100 * np.sin(phase + 2))
+    circle = dict(
+        xa=100 * np.cos(phase), ya=100 * np.sin(phase), xb=100 * np.cos(phase + 2), yb=100 * np.sin(phase + 2)
+    )
     for trail, want in ((spin, at.OTHER), (circle, at.MUTUAL)):
         r = at.Record(turn_a=np.zeros((2000, 1), bool), turn_b=np.zeros((2000, 1), bool),
                       switched=np.zeros((2000, 1), bool), ha=np.zeros((2000, 1)), hb=np.zeros((2000, 1)),

@@ -1,11 +1,10 @@
-"""The confirmatory study's plan and claims (tt_jax.turn_taking.analysis.confirmatory): the registered plan's hash check, the
+"""The confirmatory study's plan and claims (tt_jax.turn_taking.analysis.confirmatory): the registered plan's hash
+check, the
 claims on constructed seeds (labels at every threshold, matched windows, ties), and the command on a tiny
 archive under a small registered plan."""
 
-import copy
 import json
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np

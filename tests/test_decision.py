@@ -96,10 +96,14 @@ def test_holm_decides_within_the_family_only():
     # 7 of 8 in the direction: p = 0.0703 two-sided, not significant even alone; 8 of 8: p = 0.0078, below
     # 0.05 / 2 in a family of two but not in a family of seven
     eight = {s: 0.5 for s in range(8)}
-    alone = decision.decide([row("a", eight, family="x"), row("b", {s: -0.1 if s else 0.1 for s in range(8)}, family="x")])
+    alone = decision.decide(
+        [row("a", eight, family="x"), row("b", {s: -0.1 if s else 0.1 for s in range(8)}, family="x")]
+    )
     assert alone[0]["verdict"] == "reproduced"
-    crowded = decision.decide([row("a", eight, family="y")] + [row(f"z{i}", {s: 0.1 * (-1) ** s for s in range(8)}, family="y")
-                                                               for i in range(6)])
+    crowded = decision.decide(
+        [row("a", eight, family="y")]
+        + [row(f"z{i}", {s: 0.1 * (-1) ** s for s in range(8)}, family="y") for i in range(6)]
+    )
     assert crowded[0]["p_corrected"] == pytest.approx(7 * 2 / 256)  # 0.055: not below 0.05
     assert crowded[0]["n_min"] == 9
     assert crowded[0]["verdict"] == "inconclusive (too few seeds)"

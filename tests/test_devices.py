@@ -47,11 +47,16 @@ def test_one_device_per_core_whatever_the_import_order(order):
     """tt_jax.reproducible() gives one CPU device a core whether jax or tt_jax is imported first (the usual order
     in a notebook is jax first); only a JAX computation before it fixes the count, and then one line says how to
     get the committed setting. Without the call, importing tt_jax leaves JAX's own single device."""
-    first = {"tt_jax first": "import tt_jax, jax; tt_jax.reproducible()",
-             "jax first": "import jax, tt_jax; tt_jax.reproducible()",
-             "jax used first": "import jax; jax.numpy.zeros(1).block_until_ready(); import tt_jax; tt_jax.reproducible()",
-             "no call": "import tt_jax, jax"}[order]
-    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"} | {"TT_JAX_CPU_DEVICES": "2", "JAX_PLATFORMS": "cpu"}
+    first = {
+        "tt_jax first": "import tt_jax, jax; tt_jax.reproducible()",
+        "jax first": "import jax, tt_jax; tt_jax.reproducible()",
+        "jax used first": "import jax; jax.numpy.zeros(1).block_until_ready(); import tt_jax; tt_jax.reproducible()",
+        "no call": "import tt_jax, jax",
+    }[order]
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"} | {
+        "TT_JAX_CPU_DEVICES": "2",
+        "JAX_PLATFORMS": "cpu",
+    }
     out = subprocess.run([sys.executable, "-c", f"{first}; print(len(jax.devices()))"], cwd=ROOT, env=env,
                          capture_output=True, text=True, timeout=120, check=True)
     said = [line for line in out.stderr.splitlines() if line.startswith("tt_jax:")]

@@ -86,7 +86,9 @@ def wait_for(condition, what: str, timeout: float, every: float = 0.002):
 
 
 @pytest.mark.parametrize("victim", [1, 0])
-def test_a_lost_process_stops_the_other_in_one_line_and_the_run_resumes_into_the_uninterrupted_archive(victim, tmp_path):
+def test_a_lost_process_stops_the_other_in_one_line_and_the_run_resumes_into_the_uninterrupted_archive(
+    victim, tmp_path
+):
     """SIGKILL of a worker (process 1), or of the writer (process 0) during an archive save: the survivor ends
     with exit code 3 and one line naming the lost process, the last intact step and the resume command; the
     folder's steps are all complete; resumed (on 2 processes after losing the worker, on 1 after losing the

@@ -103,9 +103,12 @@ def test_every_script_names_itself():
         assert f"scripts/{script.name}" in doc, f"{script.name}: {doc!r}"
 
 
-SOURCES = sorted(p for folder in ("tt_jax", "tests", "scripts", "benchmarks", "workflow", "config", "studies")
-                 for p in (ROOT / folder).rglob("*")
-                 if p.suffix in (".py", ".sh", ".smk", ".yaml", ".toml", ".md", ".js", ".html") or p.name == "Snakefile")
+SOURCES = sorted(
+    p
+    for folder in ("tt_jax", "tests", "scripts", "benchmarks", "workflow", "config", "studies")
+    for p in (ROOT / folder).rglob("*")
+    if p.suffix in (".py", ".sh", ".smk", ".yaml", ".toml", ".md", ".js", ".html") or p.name == "Snakefile"
+)
 
 
 def test_no_issue_numbers_in_code_tests_or_configs():

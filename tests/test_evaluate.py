@@ -27,7 +27,9 @@ def test_evaluation_matches_single_games_and_the_fitness_formula(form):
                 s = summarize(trace.turn_a, trace.turn_b, trace.prediction_error_a, trace.prediction_error_b, T,
                               config.game.min_turn_hold, trace.persistence_error_a, trace.persistence_error_b)
                 assert float(ev.games.turn_a[i, j, k]) == float(s.turn_a)
-                assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(float(s.prediction_error_b), rel=1e-5)
+                assert float(ev.games.prediction_error_b[i, j, k]) == pytest.approx(
+                    float(s.prediction_error_b), rel=1e-5
+                )
                 if form != "product":
                     assert float(ev.games.persistence_error_a[i, j, k]) == pytest.approx(
                         float(s.persistence_error_a), rel=1e-5)
@@ -67,8 +69,10 @@ def test_staged_games_equal_whole_games_with_the_same_noise():
     key = jax.random.PRNGKey(5)
     keys = jax.random.split(key, 4 * 3)  # game (length i, pair p) draws from keys[i * 3 + p]
     staged = jax.jit(play_games, static_argnums=3)(pop_a, pop_b, keys.reshape(4, 3, -1), config)
-    alone_game = jax.jit(lambda a, b, k, T: game.rollout(a, b, game.sensor_noise(k, T, config.game.sensor_noise), config),
-                         static_argnums=3)
+    alone_game = jax.jit(
+        lambda a, b, k, T: game.rollout(a, b, game.sensor_noise(k, T, config.game.sensor_noise), config),
+        static_argnums=3,
+    )
     for i, T in enumerate(config.game.episode_lengths):
         for p in range(3):
             trace = alone_game(pop_a[p], pop_b[p], keys[i * 3 + p], T)

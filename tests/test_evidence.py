@@ -1,4 +1,5 @@
-"""The pooled section-4 evidence (`tt_jax.turn_taking.analysis.evidence`, scripts/evidence.py): its tests of order and of
+"""The pooled section-4 evidence (`tt_jax.turn_taking.analysis.evidence`, scripts/evidence.py): its tests of order
+and of
 association on cases with known answers, the pooling on made-up rows, and the command on a tiny archive."""
 
 import json
@@ -40,25 +41,46 @@ def test_spearman_and_the_sign_test():
 
 
 def _row(g, label, lam, cv=0.1, **extra):
-    row = dict(generation=g, label=label, lyapunov=lam, interval_cv=cv, area=1e4 if label == "regular" else 1e5, noise_induced=False, critical_noise=None,
-               noise_free_turn_taking=label != "no turn-taking", trail_centre_shift=1.0 if label == "regular" else 50.0,
-               skill_a=0.1, skill_b=-0.2, skill_const_a=0.0, skill_const_b=0.0, predicts=False, switch_ratio=None,
-               persistence_switch_ratio=None, adaptability_a=g / 1000, adaptability_b=g / 1000)
+    row = dict(
+        generation=g,
+        label=label,
+        lyapunov=lam,
+        interval_cv=cv,
+        area=1e4 if label == "regular" else 1e5,
+        noise_induced=False,
+        critical_noise=None,
+        noise_free_turn_taking=label != "no turn-taking",
+        trail_centre_shift=1.0 if label == "regular" else 50.0,
+        skill_a=0.1,
+        skill_b=-0.2,
+        skill_const_a=0.0,
+        skill_const_b=0.0,
+        predicts=False,
+        switch_ratio=None,
+        persistence_switch_ratio=None,
+        adaptability_a=g / 1000,
+        adaptability_b=g / 1000,
+    )
     row.update(extra)
     return row
 
 
 def test_pooling_counts_labels_and_tests_the_papers_order():
-    seeds = {s: [_row(g, "regular", 0.001) for g in (0, 100, 200)] + [_row(g, "chaotic", 0.05, cv=0.6) for g in (300, 400, 500)]
-             + [_row(600, "no turn-taking", 0.0, noise_induced=True, critical_noise=0.06, noise_free_turn_taking=False)]
-             for s in range(3)}
+    seeds = {
+        s: [_row(g, "regular", 0.001) for g in (0, 100, 200)]
+        + [_row(g, "chaotic", 0.05, cv=0.6) for g in (300, 400, 500)]
+        + [_row(600, "no turn-taking", 0.0, noise_induced=True, critical_noise=0.06, noise_free_turn_taking=False)]
+        for s in range(3)
+    }
     out = evidence.pool(seeds)
     assert out["labels"]["pairs"] == 21 and out["labels"]["turn_taking"]["k"] == 18
     assert out["labels"]["chaotic_among_turn_taking"]["k"] == 9
     assert out["per_seed"][0]["order"]["auc"] == 1.0 and out["order"]["p"] < 0.01
     assert out["order_by_cv"]["pooled"]["p"] < 0.01  # periodic exchanges (CV 0.1) come first here too
     assert out["noise_trails"]["chaotic_further"]["p"] < 0.01
-    assert out["area_by_label"]["chaotic_roams_more"]["p"] < 0.01 and out["area_by_label"]["lambda_with_area"]["rho"] > 0.8
+    assert (
+        out["area_by_label"]["chaotic_roams_more"]["p"] < 0.01 and out["area_by_label"]["lambda_with_area"]["rho"] > 0.8
+    )
     assert out["noise_induced"]["among_all"]["k"] == 3 and out["noise_induced"]["critical_noise"]["median"] == 0.06
     default = [r for r in out["threshold_sweep"]["rows"] if r["threshold"] == 0.01][0]
     assert default["changed_from_default"] == 0 and default["agreement_with_cv"]["fraction"] == 1.0
@@ -93,7 +115,9 @@ def test_the_command_measures_pools_reuses_and_refuses_bad_input(tmp_path, capsy
     assert main("evidence", argv) == 0 and "reused" in capsys.readouterr().out  # same options: kept
     twin = tmp_path / "twin"
     shutil.copytree(FIXTURE, twin)
-    assert_refused(lambda a: main("evidence", a), [str(FIXTURE), str(twin), "--out", str(out)], "same seed", capsys, out)
+    assert_refused(
+        lambda a: main("evidence", a), [str(FIXTURE), str(twin), "--out", str(out)], "same seed", capsys, out
+    )
     assert_refused(lambda a: main("evidence", a), [str(FIXTURE), "--out", str(out), "--steps", "60", "--finite-time",
                                                    "50-100"], "--finite-time", capsys, out)
     assert_refused(lambda a: main("evidence", a), [str(tmp_path / "none"), "--out", str(out)], "does not exist",

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import assert_refused, snapshot
+from conftest import assert_refused
 from tt_jax.cli import main
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import Export, write_export
@@ -82,7 +82,9 @@ def test_bad_exports_are_refused_in_one_line_and_nothing_is_lost(exported, tmp_p
     assert_refused(export, [str(FIXTURE), "--out", str(other)], "is not an export", capsys, other)
     assert_refused(export, [str(FIXTURE), "--out", str(exported)], "--overwrite", capsys, exported)
     assert_refused(export, [str(exported), "--out", str(tmp_path / "x")], "already an export", capsys, exported)
-    assert_refused(export, [str(tmp_path / "missing"), "--out", str(tmp_path / "y")], "does not exist", capsys, tmp_path)
+    assert_refused(
+        export, [str(tmp_path / "missing"), "--out", str(tmp_path / "y")], "does not exist", capsys, tmp_path
+    )
     assert export([str(FIXTURE), "--out", str(exported), "--overwrite", "--best-every", "3"]) == 0
     assert open_run(exported).generations.tolist() == [0, 3, 5]  # elites every 100 (the default): 0 and the last
     capsys.readouterr()
@@ -152,7 +154,11 @@ def test_a_measure_of_the_elites_reads_the_elites_asked_for(exported, capsys):
     a, b = export.elites(4)
     pairwise = lambda x: np.mean([np.linalg.norm(x[i] - x[j]) for i in range(len(x)) for j in range(i + 1, len(x))])
     row = result["per_generation"][0]
-    assert row["elites"] == 2 and row["within_a"] == pytest.approx(pairwise(a)) and row["within_b"] == pytest.approx(pairwise(b))
+    assert (
+        row["elites"] == 2
+        and row["within_a"] == pytest.approx(pairwise(a))
+        and row["within_b"] == pytest.approx(pairwise(b))
+    )
     assert result["within"] == pytest.approx((pairwise(a) + pairwise(b)) / 2) and result["within"] > 0
     assert result["generation_0"]["within_a"] == pytest.approx(pairwise(export.elites(0)[0]))
     with pytest.raises(ArchiveError, match="keeps only the best pair"):

@@ -19,7 +19,9 @@ from test_archive import contents
 pytestmark = pytest.mark.slow  # subprocesses: `pytest -m "not slow"` skips them while developing
 
 ROOT = Path(__file__).resolve().parents[1]
-KILLS = int(os.environ.get("TT_JAX_KILLS", "20"))  # the suite's 20; a longer campaign: TT_JAX_KILLS=200 pytest -s -k sigkills
+KILLS = int(
+    os.environ.get("TT_JAX_KILLS", "20")
+)  # the suite's 20; a longer campaign: TT_JAX_KILLS=200 pytest -s -k sigkills
 
 
 def step_names(out):

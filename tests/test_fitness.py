@@ -77,7 +77,9 @@ def test_the_sum_form_of_f_predict_sees_both_agents():
     assert predict_fitness(summary(0.0, 50.0)) == 0.0
     assert predict_fitness(summary(0.0, 50.0), "sum") == -50.0
     # normalised per length: the mean error per step, summed over the two agents
-    assert float(game_score(summary(10.0, 30.0), FitnessParams(s1=0.0, s2=1.0, predict_form="sum"))) == pytest.approx(-0.4)
+    assert float(game_score(summary(10.0, 30.0), FitnessParams(s1=0.0, s2=1.0, predict_form="sum"))) == pytest.approx(
+        -0.4
+    )
 
 
 def test_the_skill_form_of_f_predict_is_relative_to_persistence():

@@ -137,8 +137,10 @@ def test_the_next_population_is_the_elites_then_mutated_copies_of_them(structure
     sigma = float(ga.mutation_schedule(c.ga)(state.generation))
     changed = 0
     for s in range(2):
-        for pops, elites, key in ((new.pops_a, record.elites_a, keys[s, 1]), (new.pops_b, record.elites_b,
-                                                                              keys[s, 1 if structure == "one_population" else 2])):
+        for pops, elites, key in (
+            (new.pops_a, record.elites_a, keys[s, 1]),
+            (new.pops_b, record.elites_b, keys[s, 1 if structure == "one_population" else 2]),
+        ):
             pop = np.asarray(pops[s])
             assert pop.shape == (P, D)
             np.testing.assert_array_equal(pop[:E], elites[s])  # the elites survive unchanged, best first

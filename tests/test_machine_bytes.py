@@ -233,7 +233,22 @@ def test_the_tables_from_reordered_per_seed_files_and_runs_listed_in_reverse_are
         (out / f"seed{seed}.json").write_text(json.dumps(kept))
     monkeypatch.chdir(ROOT)
     runs = [f"docs/runs/seed{s}" for s in reversed(range(8))]
-    assert confirm.main([*runs, "--set", "exploratory", "--out", str(out), "--plan", "docs/results/confirmatory/plan.json",
-                         "--addendum", "docs/results/confirmatory/addendum.json", "--no-progress"]) == 0
+    assert (
+        confirm.main(
+            [
+                *runs,
+                "--set",
+                "exploratory",
+                "--out",
+                str(out),
+                "--plan",
+                "docs/results/confirmatory/plan.json",
+                "--addendum",
+                "docs/results/confirmatory/addendum.json",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     for name in ("results.json", "table.md", "per_seed.md", "forest.png"):
         assert (out / name).read_bytes() == (committed / name).read_bytes(), name

@@ -120,6 +120,9 @@ def test_the_committed_seed_study_recomputes_from_the_committed_exports(tmp_path
     assert ghost_main(["--runs", *runs, "--shifts", "0,5,20,75", "--ghost", "1", "--out", str(out)]) == 0
     again = {r["run"]: r for r in json.loads(out.read_text())["runs"]}
     kept = {r["run"]: r for r in committed["runs"]}
-    assert set(again) == {"docs/runs/pce/seed0 (seed 0, generation 1999)", "docs/runs/pce/seed3 (seed 3, generation 1999)"}
+    assert set(again) == {
+        "docs/runs/pce/seed0 (seed 0, generation 1999)",
+        "docs/runs/pce/seed3 (seed 3, generation 1999)",
+    }
     for name, r in again.items():
         assert r == kept[name]

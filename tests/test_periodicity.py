@@ -1,4 +1,5 @@
-"""tt_jax.turn_taking.analysis.periodicity: the closed-orbit measure on orbits whose answer is known, and on model output."""
+"""tt_jax.turn_taking.analysis.periodicity: the closed-orbit measure on orbits whose answer is known, and on model
+output."""
 
 import math
 

@@ -5,8 +5,6 @@ replay's."""
 
 import hashlib
 import json
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -99,14 +97,18 @@ def test_the_pages_games_are_the_replay_to_their_rounding(run_folder):
     assert max(switches) > 0, "the tiny run's pairs no longer exchange the turn: the switch checks check nothing"
 
 
-@pytest.mark.slow  # needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+# needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+@pytest.mark.slow
 def test_the_noisy_game_is_another_game(run_folder):
     games = report_numbers(run_folder)["games"]
     assert games["noise"] == CONFIG.game.sensor_noise
-    assert any(decoded(q)["a"]["x"][-1] != decoded(n)["a"]["x"][-1] for q, n in zip(games["noisy"], games["noise_free"]))
+    assert any(
+        decoded(q)["a"]["x"][-1] != decoded(n)["a"]["x"][-1] for q, n in zip(games["noisy"], games["noise_free"])
+    )
 
 
-@pytest.mark.slow  # needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+# needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+@pytest.mark.slow
 def test_every_analysis_json_becomes_a_panel_and_a_broken_one_a_note(run_folder):
     numbers = report_numbers(run_folder)
     titles = [p["title"] for p in numbers["panels"]]
@@ -125,14 +127,18 @@ def test_every_analysis_json_becomes_a_panel_and_a_broken_one_a_note(run_folder)
     np.testing.assert_allclose(fitness["series"][0]["y"], history["best_fitness_a"], rtol=1e-3)
 
 
-@pytest.mark.slow  # needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+# needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+@pytest.mark.slow
 def test_the_report_is_one_offline_file(run_folder):
     text = (run_folder / "report.html").read_text()
-    assert "src=" not in text and "href=" not in text and "http://" not in text.replace("http://www.w3.org/2000/svg", "")
+    assert (
+        "src=" not in text and "href=" not in text and "http://" not in text.replace("http://www.w3.org/2000/svg", "")
+    )
     assert "https://" not in text and "fetch(" not in text
 
 
-@pytest.mark.slow  # needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+# needs the module's run and its report (a fixture of over 5 s on the 2-core machine): the full suite (CI) runs it
+@pytest.mark.slow
 def test_bad_inputs(run_folder, tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     run = str(run_folder)  # an --out whose folder cannot be written: test_disk_full (FILE_ERROR, not bad input)

@@ -134,12 +134,17 @@ def test_trial_choice():
 
 def test_the_report_is_one_offline_file_and_records_only_the_chosen_trials(run_folder, tmp_path):
     text = (run_folder / "report.html").read_text()
-    assert "src=" not in text and "href=" not in text and "http://" not in text.replace("http://www.w3.org/2000/svg", "")
+    assert (
+        "src=" not in text and "href=" not in text and "http://" not in text.replace("http://www.w3.org/2000/svg", "")
+    )
     assert "https://" not in text and "fetch(" not in text and 'id="ring"' in text
     out = tmp_path / "two.html"
     assert main("report", [str(run_folder), "--generations", "last", "--trials", "2,1", "--out", str(out)]) == 0
     numbers = page.unpack(page.data_block(out.read_text()))
-    assert numbers["games"]["trials"] == [1, 2] and [t["trial"] for t in numbers["games"]["pairs"][0]["trials"]] == [1, 2]
+    assert numbers["games"]["trials"] == [1, 2] and [t["trial"] for t in numbers["games"]["pairs"][0]["trials"]] == [
+        1,
+        2,
+    ]
     assert len(numbers["games"]["pairs"][0]["trial_performance"]) == 3  # the pair's score is over every trial
 
 

@@ -63,7 +63,10 @@ def interval(values, occurs: bool):
         return [float("nan")] * 2
     v = np.asarray(values, float)
     stat = np.mean if occurs else np.median
-    draws = stat(v[np.random.default_rng(RULE["bootstrap_seed"]).integers(0, len(v), (RULE["bootstrap_resamples"], len(v)))], axis=1)
+    draws = stat(
+        v[np.random.default_rng(RULE["bootstrap_seed"]).integers(0, len(v), (RULE["bootstrap_resamples"], len(v)))],
+        axis=1,
+    )
     return [float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))]
 
 
@@ -87,7 +90,9 @@ def test_every_row_recomputes_from_its_per_seed_effects(results):
     assert all(r["verdict"] != "not tested" for r in rows.values())  # the addendum measures the last one
     spec = {c["name"]: c for c in PLAN["claims"]}
     spec[ADDENDUM["claim"]["name"]] = ADDENDUM["claim"]
-    tests = {name: sign(effects(r["per_seed"]), spec[name]["direction"], spec[name]["null"]) for name, r in rows.items()}
+    tests = {
+        name: sign(effects(r["per_seed"]), spec[name]["direction"], spec[name]["null"]) for name, r in rows.items()
+    }
     families = {}
     for name in rows:
         families.setdefault(spec[name]["family"], []).append(name)
@@ -96,7 +101,7 @@ def test_every_row_recomputes_from_its_per_seed_effects(results):
         assert len(names) == m, family  # every registered row is in the table
         adjusted = holm({n: tests[n][3] for n in names}, m)
         for name in names:
-            r, (k, against, defined, p) = rows[name], tests[name]
+            r, (k, against, defined, _) = rows[name], tests[name]
             values = [e for e in effects(r["per_seed"]).values() if e is not None]
             low, high = interval(values, spec[name]["kind"] == "occurs")
             p_corrected = adjusted.get(name, float("nan"))

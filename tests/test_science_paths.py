@@ -242,8 +242,10 @@ def test_pool_perturbations_pools_the_turn_taking_pairs_of_every_seed(pairs, per
         g, si = virtual.TARGETS.index(row["target"]), STRENGTHS.index(row["strength"])
         for kind in ("regular", "chaotic"):
             members = [s for s, o in out.items() if "assessable" in o and label_of[s] == kind]
-            broken = sum(int(np.sum(1 - np.asarray(out[s][row["partner"]]["recovered"])[0, g, :, si]) > REPEATS * len(TIMES) / 2)
-                         for s in members)
+            broken = sum(
+                int(np.sum(1 - np.asarray(out[s][row["partner"]]["recovered"])[0, g, :, si]) > REPEATS * len(TIMES) / 2)
+                for s in members
+            )
             assert row[kind]["pairs"] == len(members) == EXPECTED[kind], row
             assert row[kind]["broken"] == broken, (row, kind)
             if row["strength"] == 0.0:

@@ -176,8 +176,11 @@ def test_rounding_replays_reproduce_the_labels_and_keep_robust_ones():
 def test_merge_reads_adaptability_from_the_right_axes_and_breaks_by_majority_of_cases():
     rows = [dict(generation=g, label="chaotic") for g in (0, 100, 200)]
     tt = np.array([[1, 1, 1], [0, 1, 0], [0, 0, 1]])  # A_0 takes turns with every B; B_0 only with its own A
-    supplement = dict(generations=[0, 100, 200], pairs=[dict(generation=g, label_majority="chaotic") for g in (0, 100, 200)],
-                      coupling=dict(turn_taking=tt, turn_taking_noisy=tt.T))
+    supplement = dict(
+        generations=[0, 100, 200],
+        pairs=[dict(generation=g, label_majority="chaotic") for g in (0, 100, 200)],
+        coupling=dict(turn_taking=tt, turn_taking_noisy=tt.T),
+    )
     # two assessable t0 x 2 repeats per pair; pair 0 fails 3 of 4 cases, pair 1 fails 2 of 4 (a tie: not broken)
     recovered = np.ones((2, 6, 2, 1, 2), bool)  # [pairs, targets, times, strengths, repeats]
     recovered[0, 0, 0, 0, :] = False

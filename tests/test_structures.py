@@ -85,7 +85,9 @@ def test_the_command_measures_each_structure_on_like_quantities(tmp_path, capsys
     assert one["within_b"] is None and one["between"] is None  # one population: B is A, one number
     two = result["structures"]["two_populations"]["runs"][0]
     assert two["genotypic"]["within_b"] is not None and two["genotypic"]["between"] > 0
-    assert two["genotypic"]["within"] == pytest.approx((two["genotypic"]["within_a"] + two["genotypic"]["within_b"]) / 2)
+    assert two["genotypic"]["within"] == pytest.approx(
+        (two["genotypic"]["within_a"] + two["genotypic"]["within_b"]) / 2
+    )
     for group in result["structures"].values():  # every row from 2 elites, generation 0 apart
         for r in group["runs"]:
             g = r["genotypic"]

@@ -29,8 +29,16 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workf
 def compare(x, y, direction=1, band=0.1, family_size=1, resamples=2000):
     xs = {i: v for i, v in enumerate(x)}
     ys = {100 + i: v for i, v in enumerate(y)}
-    rows = [dict(name=f"r{i}", family="f", null=0.0, band=band,
-                 **decision.summarise_shift(xs, ys, direction, resamples=resamples, seed=0)) for i in range(family_size)]
+    rows = [
+        dict(
+            name=f"r{i}",
+            family="f",
+            null=0.0,
+            band=band,
+            **decision.summarise_shift(xs, ys, direction, resamples=resamples, seed=0),
+        )
+        for i in range(family_size)
+    ]
     return decision.decide(rows)[0]
 
 
@@ -130,14 +138,18 @@ BAD_STUDIES = {
 BAD_PLANS = {
     "an unknown measure": (lambda p: first_comparison(p).update(measure="happiness"), "unknown measure 'happiness'"),
     "an unknown claim": (lambda p: p["claims"][-1].update(claim="robots_dream"), "unknown paper claim 'robots_dream'"),
-    "a comparison naming a missing arm": (lambda p: first_comparison(p).update(arms=["loud", "silent"]),
-                                          "arm 'silent' is not one of the study's arms"),
+    "a comparison naming a missing arm": (
+        lambda p: first_comparison(p).update(arms=["loud", "silent"]),
+        "arm 'silent' is not one of the study's arms",
+    ),
     "a band of the wrong sign": (lambda p: first_comparison(p).update(band=-0.1), "must be a number > 0"),
     "a zero band": (lambda p: first_comparison(p).update(band=0), "must be a number > 0"),
     "a direction of 0": (lambda p: first_comparison(p).update(direction=0), "'direction' is 1"),
     "an unlisted family": (lambda p: first_comparison(p).update(family="other"), "not one of the plan's families"),
-    "arms repeated with other seeds": (lambda p: p.update(arms={"quiet": {"seeds": [0, 1, 7]}, "loud": {"seeds": [3, 4, 5]}},
-                                                          generations=60), "must be the plan's"),
+    "arms repeated with other seeds": (
+        lambda p: p.update(arms={"quiet": {"seeds": [0, 1, 7]}, "loud": {"seeds": [3, 4, 5]}}, generations=60),
+        "must be the plan's",
+    ),
     "a last look short of the arms": (lambda p: p["sequential"].update(looks=[2, 4]), "the last look (4 seeds an arm)"),
     "looks out of order": (lambda p: p["sequential"].update(looks=[3, 2]), "increasing whole numbers"),
     "an unknown spending": (lambda p: p["sequential"].update(spending="haybittle"), "sequential.spending is one of"),

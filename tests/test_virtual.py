@@ -229,7 +229,10 @@ def test_wilson_interval_matches_the_textbook_formula():
     assert (round(low, 3), round(high, 3)) == (0.133, 0.531)
     # by hand: p = 5/17, z = 1.959964; centre (p + z^2/34) / (1 + z^2/17), half z sqrt(p q / 17 + z^2 / 1156) / (...)
     z, p, n = 1.959964, 5 / 17, 17
-    centre, half = (p + z * z / (2 * n)) / (1 + z * z / n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    centre, half = (
+        (p + z * z / (2 * n)) / (1 + z * z / n),
+        z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n),
+    )
     assert (low, high) == pytest.approx((centre - half, centre + half), abs=1e-6)
     assert stats.wilson_interval(0, 10)[0] == 0.0 and stats.wilson_interval(10, 10)[1] == 1.0
     assert all(math.isnan(x) for x in stats.wilson_interval(0, 0))

@@ -130,17 +130,27 @@ def _study(data, name):
 
 BAD_CONFIGS = {
     "group_size below 1": (lambda d: d.update(group_size=0), "group_size: 0 is less than the minimum of 1"),
-    "a range ending before its start": (lambda d: _study(d, "one_population").update(seeds="5-2"),
-                                        "studies.one_population.seeds: 5-2 ends before it starts"),
+    "a range ending before its start": (
+        lambda d: _study(d, "one_population").update(seeds="5-2"),
+        "studies.one_population.seeds: 5-2 ends before it starts",
+    ),
     "an empty seed list": (lambda d: _study(d, "one_population").update(seeds=[]), "studies.one_population.seeds"),
-    "seeds not the plan's set": (lambda d: _study(d, "confirmatory").update(seeds="32-271"),
-                                 "studies.confirmatory.seeds: the plan's confirmatory set is seeds 8-31"),
-    "a missing config file": (lambda d: _study(d, "same_genome").update(config="config/models/nothing.json"),
-                              "studies.same_genome.config: no config file config/models/nothing.json"),
-    "a missing plan": (lambda d: _study(d, "exploratory")["plan"].update(file="docs/nothing.json"),
-                       "studies.exploratory.plan.file: no such file docs/nothing.json"),
-    "two studies in one folder": (lambda d: _study(d, "same_genome").update(runs="checkpoints/structures/one_population"),
-                                  "as study 'one_population' does"),
+    "seeds not the plan's set": (
+        lambda d: _study(d, "confirmatory").update(seeds="32-271"),
+        "studies.confirmatory.seeds: the plan's confirmatory set is seeds 8-31",
+    ),
+    "a missing config file": (
+        lambda d: _study(d, "same_genome").update(config="config/models/nothing.json"),
+        "studies.same_genome.config: no config file config/models/nothing.json",
+    ),
+    "a missing plan": (
+        lambda d: _study(d, "exploratory")["plan"].update(file="docs/nothing.json"),
+        "studies.exploratory.plan.file: no such file docs/nothing.json",
+    ),
+    "two studies in one folder": (
+        lambda d: _study(d, "same_genome").update(runs="checkpoints/structures/one_population"),
+        "as study 'one_population' does",
+    ),
     "an unknown field": (lambda d: _study(d, "pce").update(generation=5), "Additional properties are not allowed"),
 }
 

@@ -42,9 +42,17 @@ def trails(run, args):
     noise = run.config.game.sensor_noise if args.noise is None else args.noise
     a, b = common.best_pairs(run, gens)
     result = t.trails(a, b, run.config, args.steps, noise, args.seed)
-    numbers = dict(generations=gens, noise=noise, **{
-        k: {s: result[k][s] for s in ("turn_performance", "switches", "turn_share_a", "mean_hold", "switch_steps", "a", "b")}
-        for k in ("noise_free", "noisy")})
+    numbers = dict(
+        generations=gens,
+        noise=noise,
+        **{
+            k: {
+                s: result[k][s]
+                for s in ("turn_performance", "switches", "turn_share_a", "mean_hold", "switch_steps", "a", "b")
+            }
+            for k in ("noise_free", "noisy")
+        },
+    )
     line = "; ".join(f"gen {g}: tp {result['noise_free']['turn_performance'][i]:.3f} noise-free "
                      f"({result['noise_free']['switches'][i]:.0f} switches), "
                      f"{result['noisy']['turn_performance'][i]:.3f} with noise {noise:g}" for i, g in enumerate(gens))
@@ -161,8 +169,10 @@ def coupling(run, args):
                                progress=lambda it, total, desc: progress(it, total, desc, not args.no_progress))
     numbers = dict(generations_a=ga, generations_b=gb, noise=args.noise, repeats=args.repeats, **result)
     diag = np.diag(result["turn_performance"]) if ga == gb else None
-    line = (f"{result['games']} games ({len(ga)} x {len(gb)} generations); mean tp {result['turn_performance'].mean():.3f}"
-            + (f", own pairs {diag.mean():.3f}" if diag is not None else ""))
+    line = (
+        f"{result['games']} games ({len(ga)} x {len(gb)} generations); mean tp {result['turn_performance'].mean():.3f}"
+        + (f", own pairs {diag.mean():.3f}" if diag is not None else "")
+    )
     return numbers, c.plot(result, ga, gb, focus_a, focus_b), line
 
 
@@ -236,63 +246,147 @@ TAKES = {
 
 
 ANALYSES = {
-    "trails": (trails, "Best pair's trails with and without sensor noise (paper 4.1).", "last",
-               lambda p: p.add_argument("--noise", type=non_negative_float, default=None,
-                                        help="noise amplitude of the noisy trail (default: the run's sensor_noise)")),
-    "noise": (noise, "Turn performance against noise strength; noise-induced turn-taking (paper 4.1).", "last",
-              _add_noise_options),
-    "prediction": (prediction, "Prediction error around role switches (paper 4.2).", "last",
-                   lambda p: (p.add_argument("--window", type=positive_int, default=10,
-                                             help="steps either side of a switch (default 10)"),
-                              p.add_argument("--permutations", type=positive_int, default=1000,
-                                             help="random placements of the switches for the p-value (default 1000)"))),
-    "virtual": (virtual, "Live against recorded (virtual) partner under perturbation (paper 4.3).", "last",
-                lambda p: (p.add_argument("--times", type=ints, default=[340], help="kick steps (default 340)"),
-                           p.add_argument("--target", type=_virtual_targets, default="trail",
-                                          help="trail: displace B (live) / its recorded trail (virtual), the "
-                                               "paper's; senses: kick A's inputs; or blip, noise, heading, "
-                                               "open_loop (tt_jax.turn_taking.analysis.virtual), a comma list or all: "
-                                               "every target of the list at once (default trail)"),
-                           p.add_argument("--strengths", type=floats, default=None,
-                                          help="displacements of B in distance units (default 0.1,1,5), or kick "
-                                               "sizes on A's inputs with --target senses (default 0.01,0.03,0.1); "
-                                               "with other or several targets distance units for all (senses: "
-                                               "kicks of strength / distance_scale; default 0.1,1,10)"),
-                           p.add_argument("--repeats", type=positive_int, default=16,
-                                          help="random kick directions per time, the same for every strength and "
-                                               "target (default 16)"),
-                           p.add_argument("--threshold", type=non_negative_float, default=20.0,
-                                          help="departure of A's trail (distance units) that counts as "
-                                               "divergence (default 20)"),
-                           p.add_argument("--settle", type=non_negative_int, default=100,
-                                          help="steps after the kick before role switches count towards "
-                                               "recovery (default 100)"))),
-    "coupling": (coupling, "Best agents coupled across generations (paper 4.4).", "spread:50",
-                 lambda p: (p.add_argument("--generations-b", default=None,
-                                           help="B's generations (default: as --generations)"),
-                            p.add_argument("--focus-a", type=non_negative_int, default=None,
-                                           help="A generation whose row is plotted (default the last)"),
-                            p.add_argument("--focus-b", type=non_negative_int, default=None,
-                                           help="B generation whose column is plotted (default the last)"),
-                            p.add_argument("--noise", type=non_negative_float, default=0.0, help="sensor noise (default 0)"),
-                            p.add_argument("--repeats", type=positive_int, default=1,
-                                           help="noise seeds per pairing (default 1)"))),
-    "classify": (classify, "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
-                 "of the coupled system, switch-interval CV, area covered); beside it the conditional exponents "
-                 "lambda_A|B and lambda_B|A (each agent against the other's recorded trail).", "spread:50",
-                 lambda p: (p.add_argument("--transient", type=non_negative_int, default=200,
-                                           help="steps before the exponent is measured (default 200)"),
-                            p.add_argument("--min-switches", type=non_negative_float, default=targets_.MIN_SWITCHES,
-                                           help="fewer role switches than this, or one agent above 70 %% of "
-                                                "the turn time: no turn-taking (default 6)"),
-                            p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
-                                           help="exponent per step above which a pair is chaotic (default 0.01)"),
-                            p.add_argument("--finite-time", default=None, metavar="A-B",
-                                           help="steps [A, B) of the game over which the finite-time exponents "
-                                                "are averaged, inside --steps (default 340-1000, left out when "
-                                                "the game is shorter)"))),
-    "evolution": (evolution, "Best fitness per generation and the best pair's trails in a grid (paper figs).",
-                  "spread:8", lambda p: None),
+    "trails": (
+        trails,
+        "Best pair's trails with and without sensor noise (paper 4.1).",
+        "last",
+        lambda p: p.add_argument(
+            "--noise",
+            type=non_negative_float,
+            default=None,
+            help="noise amplitude of the noisy trail (default: the run's sensor_noise)",
+        ),
+    ),
+    "noise": (
+        noise,
+        "Turn performance against noise strength; noise-induced turn-taking (paper 4.1).",
+        "last",
+        _add_noise_options,
+    ),
+    "prediction": (
+        prediction,
+        "Prediction error around role switches (paper 4.2).",
+        "last",
+        lambda p: (
+            p.add_argument(
+                "--window", type=positive_int, default=10, help="steps either side of a switch (default 10)"
+            ),
+            p.add_argument(
+                "--permutations",
+                type=positive_int,
+                default=1000,
+                help="random placements of the switches for the p-value (default 1000)",
+            ),
+        ),
+    ),
+    "virtual": (
+        virtual,
+        "Live against recorded (virtual) partner under perturbation (paper 4.3).",
+        "last",
+        lambda p: (
+            p.add_argument("--times", type=ints, default=[340], help="kick steps (default 340)"),
+            p.add_argument(
+                "--target",
+                type=_virtual_targets,
+                default="trail",
+                help="trail: displace B (live) / its recorded trail (virtual), the "
+                "paper's; senses: kick A's inputs; or blip, noise, heading, "
+                "open_loop (tt_jax.turn_taking.analysis.virtual), a comma list or all: "
+                "every target of the list at once (default trail)",
+            ),
+            p.add_argument(
+                "--strengths",
+                type=floats,
+                default=None,
+                help="displacements of B in distance units (default 0.1,1,5), or kick "
+                "sizes on A's inputs with --target senses (default 0.01,0.03,0.1); "
+                "with other or several targets distance units for all (senses: "
+                "kicks of strength / distance_scale; default 0.1,1,10)",
+            ),
+            p.add_argument(
+                "--repeats",
+                type=positive_int,
+                default=16,
+                help="random kick directions per time, the same for every strength and target (default 16)",
+            ),
+            p.add_argument(
+                "--threshold",
+                type=non_negative_float,
+                default=20.0,
+                help="departure of A's trail (distance units) that counts as divergence (default 20)",
+            ),
+            p.add_argument(
+                "--settle",
+                type=non_negative_int,
+                default=100,
+                help="steps after the kick before role switches count towards recovery (default 100)",
+            ),
+        ),
+    ),
+    "coupling": (
+        coupling,
+        "Best agents coupled across generations (paper 4.4).",
+        "spread:50",
+        lambda p: (
+            p.add_argument("--generations-b", default=None, help="B's generations (default: as --generations)"),
+            p.add_argument(
+                "--focus-a",
+                type=non_negative_int,
+                default=None,
+                help="A generation whose row is plotted (default the last)",
+            ),
+            p.add_argument(
+                "--focus-b",
+                type=non_negative_int,
+                default=None,
+                help="B generation whose column is plotted (default the last)",
+            ),
+            p.add_argument("--noise", type=non_negative_float, default=0.0, help="sensor noise (default 0)"),
+            p.add_argument("--repeats", type=positive_int, default=1, help="noise seeds per pairing (default 1)"),
+        ),
+    ),
+    "classify": (
+        classify,
+        "Label archived generations regular / chaotic / no turn-taking (Lyapunov exponent "
+        "of the coupled system, switch-interval CV, area covered); beside it the conditional exponents "
+        "lambda_A|B and lambda_B|A (each agent against the other's recorded trail).",
+        "spread:50",
+        lambda p: (
+            p.add_argument(
+                "--transient",
+                type=non_negative_int,
+                default=200,
+                help="steps before the exponent is measured (default 200)",
+            ),
+            p.add_argument(
+                "--min-switches",
+                type=non_negative_float,
+                default=targets_.MIN_SWITCHES,
+                help="fewer role switches than this, or one agent above 70 %% of "
+                "the turn time: no turn-taking (default 6)",
+            ),
+            p.add_argument(
+                "--lambda-threshold",
+                type=non_negative_float,
+                default=0.01,
+                help="exponent per step above which a pair is chaotic (default 0.01)",
+            ),
+            p.add_argument(
+                "--finite-time",
+                default=None,
+                metavar="A-B",
+                help="steps [A, B) of the game over which the finite-time exponents "
+                "are averaged, inside --steps (default 340-1000, left out when "
+                "the game is shorter)",
+            ),
+        ),
+    ),
+    "evolution": (
+        evolution,
+        "Best fitness per generation and the best pair's trails in a grid (paper figs).",
+        "spread:8",
+        lambda p: None,
+    ),
 }
 
 

@@ -4,7 +4,8 @@ on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
 long measurement resumes seed by seed), DIR/attractors/seed<N>.json (the addendum's measure of the seed, reused
 likewise under the same addendum), DIR/results.json (every claim: per-seed effects and pairs, the decision
-rule's numbers and the verdict, the plan's SHA-256), DIR/table.md, DIR/per_seed.md and DIR/forest.png (the forest plot)."""
+rule's numbers and the verdict, the plan's SHA-256), DIR/table.md, DIR/per_seed.md and DIR/forest.png (the forest
+plot)."""
 
 from __future__ import annotations
 
@@ -22,22 +23,33 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGE
 
 
 def main(argv=None) -> int:
-    p = Parser(prog="confirm.py",
-               writes=("OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
-                       "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md with "
-                       "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
-                       "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"),
-               takes=(f"to measure a seed, {durations.measure_text() or durations.NOT_MEASURED}; to decide a set "
-                      f"whose seeds are all measured, {durations.of('decide')} (start-up included); on "
-                      f"{durations.machine()}"),
-               description="The confirmatory study (docs/preregistration.md): measure each "
-               "seed's export by the registered plan and decide every claim by its one rule.")
+    p = Parser(
+        prog="confirm.py",
+        writes=(
+            "OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
+            "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md "
+            "with "
+            "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
+            "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"
+        ),
+        takes=(
+            f"to measure a seed, {durations.measure_text() or durations.NOT_MEASURED}; to decide a set "
+            f"whose seeds are all measured, {durations.of('decide')} (start-up included); on "
+            f"{durations.machine()}"
+        ),
+        description="The confirmatory study (docs/preregistration.md): measure each "
+        "seed's export by the registered plan and decide every claim by its one rule.",
+    )
     p.add_argument("runs", type=Path, nargs="+", help="exports (or run folders), one per seed of the set")
     p.add_argument("--set", choices=("confirmatory", "exploratory"), required=True,
                    help="which of the plan's seed sets the runs are (each set is analysed apart, never pooled)")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
-    p.add_argument("--plan", type=Path, default=confirmatory.PLAN,
-                   help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)")
+    p.add_argument(
+        "--plan",
+        type=Path,
+        default=confirmatory.PLAN,
+        help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)",
+    )
     p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
                    help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"
                         "addendum.md; its SHA-256 must match addendum.sha256 beside it): three attractors")
@@ -114,8 +126,14 @@ def main(argv=None) -> int:
         if compared:
             write_atomic(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
         for r in result["claims"]:
-            print(f"{r['section']} {r['name']}: {r['verdict']}"
-                  + ("" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"))
+            print(
+                f"{r['section']} {r['name']}: {r['verdict']}"
+                + (
+                    ""
+                    if r["verdict"] == "not tested"
+                    else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"
+                )
+            )
         print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
         return 0
 

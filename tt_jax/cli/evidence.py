@@ -13,7 +13,16 @@ import time
 from pathlib import Path
 
 from tt_jax.cli import durations
-from tt_jax.cli.args import add_progress, by_seed, guarded, non_negative_float, options_record, Parser, positive_int, progress
+from tt_jax.cli.args import (
+    add_progress,
+    by_seed,
+    guarded,
+    non_negative_float,
+    options_record,
+    Parser,
+    positive_int,
+    progress,
+)
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common
@@ -48,7 +57,9 @@ def main(argv=None) -> int:
                         "last, 0-9999:100 for a 10,000-generation run; each must be archived)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
     p.add_argument("--transient", type=positive_int, default=200, help="steps before the exponents (default 200)")
-    p.add_argument("--finite-time", default="340-1000", help="window A-B of the finite-time exponents (default 340-1000)")
+    p.add_argument(
+        "--finite-time", default="340-1000", help="window A-B of the finite-time exponents (default 340-1000)"
+    )
     p.add_argument("--lambda-threshold", type=non_negative_float, default=0.01,
                    help="exponent per step above which a turn-taking pair is chaotic (default 0.01)")
     p.add_argument("--noise-repeats", type=positive_int, default=8, help="noise seeds per level (default 8)")
@@ -131,10 +142,13 @@ def main(argv=None) -> int:
         for c in primary["claims"]:
             print(f"{c['section']} {c['name']}: {c['k']} of {c['n']} seeds, sign test p = {c['p']:.3g}")
         lab = pooled["labels"]
-        print(f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
-              f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = {pooled['order']['p']:.3g}; "
-              f"both agents beat persistence on {pooled['prediction']['both_beat_persistence']['k']} pairs; "
-              f"results in {args.out / 'evidence.json'}")
+        print(
+            f"{lab['pairs']} pairs of {lab['seeds']} runs: turn-taking {lab['turn_taking']['k']}, of which chaotic "
+            f"{lab['chaotic_among_turn_taking']['k']}; regular before chaotic: stratified p = "
+            f"{pooled['order']['p']:.3g}; "
+            f"both agents beat persistence on {pooled['prediction']['both_beat_persistence']['k']} pairs; "
+            f"results in {args.out / 'evidence.json'}"
+        )
         return 0
 
     return guarded("evidence.py", body)

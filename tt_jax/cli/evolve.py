@@ -118,9 +118,14 @@ def next_steps(run: Path, runs: int = 1) -> str:
     line that opens it in Python (for several runs, those of the first)."""
     folder = shlex.quote(str(run))
     if not isinstance(read_config(run), Config):  # another task: its analyses are not these
-        return "\n".join(["next steps:", f"  python scripts/report.py {folder}   # the ring player",
-                          f"  python scripts/export.py {folder} --out EXPORT",
-                          f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})"])
+        return "\n".join(
+            [
+                "next steps:",
+                f"  python scripts/report.py {folder}   # the ring player",
+                f"  python scripts/export.py {folder} --out EXPORT",
+                f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})",
+            ]
+        )
     return "\n".join([
         "next steps" + (f" (for each of the {runs} runs; the first shown):" if runs > 1 else ":"),
         f"  python scripts/figures.py {folder} --out {shlex.quote(str(run / 'analysis'))}   # the report shows them",

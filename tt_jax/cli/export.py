@@ -21,7 +21,9 @@ def main(argv=None) -> int:
                "with the last).")
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, required=True, help="folder of the export (new, empty, or an earlier export)")
-    p.add_argument("--best-every", type=positive_int, default=10, help="best pair of every K-th generation (default 10)")
+    p.add_argument(
+        "--best-every", type=positive_int, default=10, help="best pair of every K-th generation (default 10)"
+    )
     p.add_argument("--elites-every", type=positive_int, default=100,
                    help="all elites and fitness values of every K-th generation (default 100)")
     p.add_argument("--overwrite", action="store_true", help="replace an earlier export in --out")

@@ -119,8 +119,8 @@ def config_of(text: str, arm: str):
 
 
 def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs: str | None = None) -> str:
-    lines = [f"# written by scripts/new_study.py; the plan (plan.json) takes the arms, seeds and generations from "
-             f"here,", "# and its registered hash covers both files (docs/studies.md)",
+    lines = ["# written by scripts/new_study.py; the plan (plan.json) takes the arms, seeds and generations from "
+             "here,", "# and its registered hash covers both files (docs/studies.md)",
              f"study: {folder}", f"generations: {generations}", f"group_size: {group_size}",
              f"export_options: \"{study_template.export_options(generations)}\"   # keeps every generation the "
              f"plan samples"] + ([f"runs: {runs}"] if runs else []) + ["arms:"]

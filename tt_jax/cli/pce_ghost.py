@@ -75,9 +75,15 @@ def main(argv=None) -> int:
                    help="displacements of the live agent's start, ring units (default 0,5,20,75; 0 checks that "
                         "an unchanged ghost game is the live game)")
     p.add_argument("--ghost", type=int, choices=(0, 1), default=1, help="which agent is the ghost (default 1)")
-    p.add_argument("--runs", type=Path, nargs="+", default=None, metavar="RUN",
-                   help="tt-jax PCE run folders or exports (scripts/evolve.py --config config/models/pce_cs2.json) instead "
-                        "of the published runs: each run's elite pairs at its last generation")
+    p.add_argument(
+        "--runs",
+        type=Path,
+        nargs="+",
+        default=None,
+        metavar="RUN",
+        help="tt-jax PCE run folders or exports (scripts/evolve.py --config config/models/pce_cs2.json) instead "
+        "of the published runs: each run's elite pairs at its last generation",
+    )
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
     add_progress(p)
     p.add_argument("--rescore", type=Path, default=None, metavar="JSON",
@@ -90,7 +96,10 @@ def main(argv=None) -> int:
                             seed_level_command=f"python scripts/pce_ghost.py --rescore {args.rescore} --out {args.out}")
             args.out.write_text(json.dumps(rescored, indent=1) + "\n")
             for shift, row in rescored["seed_level"].items():
-                print(f"shift {shift}: {row['k']} of {row['n']} runs, p (Holm) = {row['p_corrected']:.3g}: {row['verdict']}")
+                print(
+                    f"shift {shift}: {row['k']} of {row['n']} runs, p (Holm) = {row['p_corrected']:.3g}: "
+                    f"{row['verdict']}"
+                )
             return 0
         if args.runs is not None and args.fixtures is not None:
             raise ConfigError("give either a fixture folder or --runs, not both")
@@ -112,16 +121,26 @@ def main(argv=None) -> int:
                        for k, s in enumerate(args.shifts)}
         best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
                                    for r in results) for k, s in enumerate(args.shifts)}
-        args.out.write_text(json.dumps({
-            "command": "python scripts/pce_ghost.py " + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
-                       + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
-                       f"--ghost {args.ghost} --out {args.out}",
-            "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
-            "ghost_agent": args.ghost, "runs": results,
-            "crossing_floor": floors, "seed_level": seed_level(results, args.shifts, floors),
-            "runs_with_median_pair_above_with_live_partner": runs_losing,
-            "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing, "n_runs": len(results)},
-            indent=1) + "\n")
+        args.out.write_text(
+            json.dumps(
+                {
+                    "command": "python scripts/pce_ghost.py "
+                    + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
+                    + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
+                    f"--ghost {args.ghost} --out {args.out}",
+                    "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
+                    "ghost_agent": args.ghost,
+                    "runs": results,
+                    "crossing_floor": floors,
+                    "seed_level": seed_level(results, args.shifts, floors),
+                    "runs_with_median_pair_above_with_live_partner": runs_losing,
+                    "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing,
+                    "n_runs": len(results),
+                },
+                indent=1,
+            )
+            + "\n"
+        )
         print(f"results in {args.out}")
         return 0
 

@@ -90,17 +90,25 @@ def supervise(argv: list[str], outs: list[Path], process_id: int, num_processes:
     def release_warnings():
         """Lines held since a warning, with the child still alive a while later: ordinary output after all."""
         with lock:
-            if held and WARNING.match(held[0].decode(errors="replace")) and time.monotonic() - since[0] > WARNING_GRACE_S \
-                    and not any(REPORT.match(x.decode(errors="replace")) and not WARNING.match(x.decode(errors="replace"))
-                                for x in held):
+            if (
+                held
+                and WARNING.match(held[0].decode(errors="replace"))
+                and time.monotonic() - since[0] > WARNING_GRACE_S
+                and not any(
+                    REPORT.match(x.decode(errors="replace")) and not WARNING.match(x.decode(errors="replace"))
+                    for x in held
+                )
+            ):
                 sys.stderr.buffer.write(b"".join(held))
                 sys.stderr.flush()
                 held.clear()
 
     reader = threading.Thread(target=relay, daemon=True)
     reader.start()
-    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, lambda s, f: child.send_signal(s)),
-                signal.SIGINT: signal.signal(signal.SIGINT, signal.SIG_IGN)}  # the terminal sends SIGINT to the child too
+    previous = {
+        signal.SIGTERM: signal.signal(signal.SIGTERM, lambda s, f: child.send_signal(s)),
+        signal.SIGINT: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    }  # the terminal sends SIGINT to the child too
     try:
         while True:
             try:

@@ -47,8 +47,11 @@ def history(run, plots_of: dict = HISTORY_PLOTS) -> dict:
     plots = {title: [c for c in names if c in h] for title, names in plots_of.items()}
     grouped = {c for names in plots.values() for c in names}
     plots.update({c.replace("_", " "): [c] for c in columns if c not in grouped and c not in constant})
-    return dict(generation=np.asarray(h.get("generation", [])).tolist(), constant=constant,
-                plots=[dict(title=t, series=[dict(name=c, y=rounded(h[c])) for c in cs]) for t, cs in plots.items() if cs])
+    return dict(
+        generation=np.asarray(h.get("generation", [])).tolist(),
+        constant=constant,
+        plots=[dict(title=t, series=[dict(name=c, y=rounded(h[c])) for c in cs]) for t, cs in plots.items() if cs],
+    )
 
 
 # --- the analyses: each JSON in the analysis folder becomes panels (line plots, label strips, heat maps, tables)
@@ -59,7 +62,9 @@ def lines(title, x, series: dict, xlabel, ylabel, **extra) -> dict:
 
 
 def table(title, rows: dict) -> dict:
-    return dict(kind="table", title=title, rows=[[k, v if isinstance(v, str) else json.dumps(v)] for k, v in rows.items()])
+    return dict(
+        kind="table", title=title, rows=[[k, v if isinstance(v, str) else json.dumps(v)] for k, v in rows.items()]
+    )
 
 
 # The coupled pair's exponent and each agent's own, driven by its partner's recorded trail (where classify has them).
@@ -98,7 +103,9 @@ def generic_panels(name: str, d: dict) -> list[dict]:
             continue
         flat.update({f"{k}.{j}": w for j, w in v.items()} if isinstance(v, dict) else {k: v})
     plain = lambda x: x is None or isinstance(x, (int, float, str, bool))
-    numeric = lambda v: isinstance(v, list) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    numeric = lambda v: (
+        isinstance(v, list) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    )
     series = {k: v for k, v in flat.items() if gens and len(gens) > 1 and numeric(v) and len(v) == len(gens)
               and k != "generations"}
     scalars = {k: v for k, v in flat.items() if k not in series and k != "generations" and

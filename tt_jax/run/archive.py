@@ -33,7 +33,8 @@ from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-expo
     FORMAT, METRICS, VERSION, ArchiveError, is_run, read_config, read_manifest, read_metrics, write_atomic)
 
 # What a generation computes, beyond the config: 2 is the counter-based sensor noise
-# (tt_jax/turn_taking/model/noise.py) and the elementwise network sums. Runs without the field were made by engine 1 (threefry noise): they open and are
+# (tt_jax/turn_taking/model/noise.py) and the elementwise network sums. Runs without the field were made by engine 1
+# (threefry noise): they open and are
 # analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
 ENGINE = 2
 STEPS = "steps"
@@ -146,7 +147,9 @@ class RunLock:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             handle.close()
-            raise ArchiveError(f"{self.path.parent} is being written by another process; wait for it or use another --out")
+            raise ArchiveError(
+                f"{self.path.parent} is being written by another process; wait for it or use another --out"
+            )
         self._handle = handle
         return self
 
@@ -189,7 +192,8 @@ class Writer:
 
     def record_machine(self, start: int, warn) -> None:
         """On resume at generation `start`: if this machine computes differently from the one before (another
-        platform, device kind, JAX version or CPU instruction set), say so in one line and record it in run.json's computed_on."""
+        platform, device kind, JAX version or CPU instruction set), say so in one line and record it in run.json's
+        computed_on."""
         manifest = read_manifest(self.path)
         history = manifest.get("computed_on", [])  # absent in runs made before it was recorded
         here = computed_on()
@@ -312,7 +316,9 @@ class Run:
         if not self.path.is_dir():
             raise ArchiveError(f"run folder {self.path} does not exist; pass the --out folder of scripts/evolve.py")
         if not is_run(self.path):
-            raise ArchiveError(f"{self.path} holds no tt-jax run (no run.json); pass the --out folder of scripts/evolve.py")
+            raise ArchiveError(
+                f"{self.path} holds no tt-jax run (no run.json); pass the --out folder of scripts/evolve.py"
+            )
         manifest = read_manifest(self.path)
         self.seed = int(manifest["seed"])
         self.config = read_config(self.path)
@@ -325,7 +331,9 @@ class Run:
         if not 0 <= int(generation) < len(self.generations):
             raise ArchiveError(
                 f"generation {generation} is not archived in {self.path}; archived generations are "
-                f"0..{len(self.generations) - 1}" if len(self.generations) else f"{self.path} has no archived generation yet"
+                f"0..{len(self.generations) - 1}"
+                if len(self.generations)
+                else f"{self.path} has no archived generation yet"
             )
 
     def _chunk(self, generation: int) -> tuple[dict, int]:

@@ -138,7 +138,9 @@ def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: boo
     if len(set(outs)) != len(outs):
         raise ArchiveError("two runs of one call share a folder; give each seed its own --out")
     overrides = {}
-    run_control = {k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None}
+    run_control = {
+        k: v for k, v in (("generations", generations), ("checkpoint_every", checkpoint_every)) if v is not None
+    }
     if run_control:
         overrides["ga"] = run_control
     if integrator is not None:
@@ -187,8 +189,9 @@ def _start(writers: list[archive.Writer], config: Sections, seeds: list[int], ta
         writer.record_machine(start, warn)
     if start:
         resumed = [writer.restore(start)["resume"] for writer in writers]
-        state = ga.init(seeds, config, start, [np.stack([np.asarray(r[k]) for r in resumed]) for k in ("pop_a", "pop_b")],
-                        task=task)
+        state = ga.init(
+            seeds, config, start, [np.stack([np.asarray(r[k]) for r in resumed]) for k in ("pop_a", "pop_b")], task=task
+        )
     else:
         state = ga.init(seeds, config, task=task)
     start, pops_a, pops_b = distributed.from_writer((np.int64(state.generation), state.pops_a, state.pops_b))

@@ -61,7 +61,9 @@ def write_export(run, out: Path, best_every: int = 10, elites_every: int = 100, 
         if not is_export(out):
             raise ArchiveError(f"{out} exists and is not an export; choose an empty or new --out folder")
         if not overwrite:
-            raise ArchiveError(f"{out} already holds an export; pass --overwrite to replace it, or choose another --out")
+            raise ArchiveError(
+                f"{out} already holds an export; pass --overwrite to replace it, or choose another --out"
+            )
     last = int(run.generations[-1])
     best_gens, elite_gens = kept_generations(last, best_every), kept_generations(last, elites_every)
 
@@ -152,7 +154,9 @@ class Export:
     def _require(self, name: str, data, keys) -> None:
         missing = [k for k in keys if k not in data]
         if missing:
-            self._refuse(f"{name} has no {', '.join(map(repr, missing))} (it holds {', '.join(map(repr, data)) or 'nothing'})")
+            self._refuse(
+                f"{name} has no {', '.join(map(repr, missing))} (it holds {', '.join(map(repr, data)) or 'nothing'})"
+            )
 
     def _arrays(self, name: str, keys) -> dict[str, np.ndarray]:
         """All arrays of the export's file `name`, which must hold `keys`."""

@@ -132,8 +132,19 @@ def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False)
         adjusted = holm({x["name"]: x["p"] for x in family}, m)
         least = two_group_n_min(m, alpha) if r.get("test") == "two groups" else n_min(m, alpha)
         r.update(m=m, n_min=least, p_corrected=adjusted[r["name"]])
-        r["verdict"] = word(r["p_corrected"], r["k"], r["against"], r["defined"], r["interval"], r["null"], r.get("band"),
-                            m, alpha, least, r.get("measured") if undefined_word else None)
+        r["verdict"] = word(
+            r["p_corrected"],
+            r["k"],
+            r["against"],
+            r["defined"],
+            r["interval"],
+            r["null"],
+            r.get("band"),
+            m,
+            alpha,
+            least,
+            r.get("measured") if undefined_word else None,
+        )
         out.append(r)
     return out
 
@@ -227,8 +238,14 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resa
                     interval=[float("nan"), float("nan")])
     shift = hodges_lehmann(vx, vy)
     if min(len(vx), len(vy)) < 2:  # one seed says nothing about the spread over seeds (as bootstrap_interval)
-        return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
-                    summary=shift, interval=[float("nan"), float("nan")])
+        return dict(
+            base,
+            k=int(shift * direction > 0),
+            against=int(shift * direction < 0),
+            **rank_test(vx, vy, seed=seed),
+            summary=shift,
+            interval=[float("nan"), float("nan")],
+        )
     rng = np.random.default_rng(seed)
     draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
              for _ in range(resamples)]

@@ -127,7 +127,10 @@ def validate(config: Config) -> None:
     need(n.context >= 0, f"network.context must be >= 0, got {n.context}")
     need(n.distance_scale > 0, f"network.distance_scale must be > 0, got {n.distance_scale}")
     need(n.init_scale >= 0, f"network.init_scale must be >= 0, got {n.init_scale}")
-    need(n.bearing_wrap in ("behind", "right"), f"network.bearing_wrap must be 'behind' or 'right', got {n.bearing_wrap!r}")
+    need(
+        n.bearing_wrap in ("behind", "right"),
+        f"network.bearing_wrap must be 'behind' or 'right', got {n.bearing_wrap!r}",
+    )
     need(f.predict_form in PREDICT_FORMS,
          f"fitness.predict_form must be one of {', '.join(PREDICT_FORMS)}, got {f.predict_form!r}")
     need(f.stage_form == "none" or f.stage_form in PREDICT_FORMS,
@@ -145,7 +148,10 @@ def validate(config: Config) -> None:
     need(g.sensor_noise >= 0, f"game.sensor_noise must be >= 0, got {g.sensor_noise}")
     need(g.min_turn_hold >= 1, f"game.min_turn_hold must be >= 1, got {g.min_turn_hold}")
     need(f.s1 >= 0 and f.s2 >= 0, f"fitness.s1 and fitness.s2 must be >= 0, got {f.s1}, {f.s2}")
-    need(f.s2_schedule in ("constant", "linear"), f"fitness.s2_schedule must be 'constant' or 'linear', got {f.s2_schedule!r}")
+    need(
+        f.s2_schedule in ("constant", "linear"),
+        f"fitness.s2_schedule must be 'constant' or 'linear', got {f.s2_schedule!r}",
+    )
     need(f.s2_schedule_begin >= 0 and f.s2_schedule_steps >= 1,
          "fitness.s2_schedule_begin must be >= 0 and fitness.s2_schedule_steps >= 1")
     validate_ga(ga, need)

@@ -78,7 +78,9 @@ def from_toolkit_run(folder, generation: int | None = None) -> dict:
     sim = json.loads((folder / "simulation.json").read_text())
     evos = {int(f.stem.split("_")[1]): f for f in folder.glob("evo_*.json")}
     if not evos or (generation is not None and generation not in evos):
-        raise ConfigError(f"no evo_*.json of generation {generation} in {folder}" if evos else f"no evo_*.json in {folder}")
+        raise ConfigError(
+            f"no evo_*.json of generation {generation} in {folder}" if evos else f"no evo_*.json in {folder}"
+        )
     evo = json.loads(evos[max(evos) if generation is None else generation].read_text())
     sim.pop("num_cores", None)
     return {"simulation": sim, "generation": evo["generation"],

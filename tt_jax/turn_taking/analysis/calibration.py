@@ -75,7 +75,9 @@ def prediction_skill(run, generation: int, steps: int = 1000) -> dict:
                               run.config, steps, record=True)
     out = {}
     for who in ("a", "b"):
-        s = prediction.skill(np.asarray(getattr(trace, f"prediction_{who}")), np.asarray(getattr(trace, f"inputs_{who}")))
+        s = prediction.skill(
+            np.asarray(getattr(trace, f"prediction_{who}")), np.asarray(getattr(trace, f"inputs_{who}"))
+        )
         out[f"skill_{who}"] = float(s["persistence"]["all"][0])
         out[f"skill_bearing_{who}"] = float(s["persistence"]["per_neuron"][0][0])
         out[f"prediction_mse_{who}"] = float(np.sum(s["agent_mse"][0]))
@@ -101,12 +103,14 @@ def markdown_table(results: dict[str, list[dict]]) -> str:
     lines = [head, "|" + "---|" * 14]
     for name, rows in results.items():
         for r in rows:
-            lines.append(f"| {name} | {r['seed']} | {r['generations']} | {r['pair_turn_performance']:.3f} | "
-                         f"{r['best_pair_turn_performance']:.3f} | {r['pair_switches']:.1f} | {r['pair_mean_hold']:.1f} | "
-                         f"{r['noise_free_turn_performance']:.3f} | {r['noise_free_switches']:.0f} | "
-                         f"{r['noise_free_turn_share_a']:.2f} | {'yes' if r['turn_taking'] else 'no'} | "
-                         f"{r.get('skill_a', float('nan')):.2f} | {r.get('skill_b', float('nan')):.2f} | "
-                         f"{'yes' if r.get('predicts') else 'no'} |")
+            lines.append(
+                f"| {name} | {r['seed']} | {r['generations']} | {r['pair_turn_performance']:.3f} | "
+                f"{r['best_pair_turn_performance']:.3f} | {r['pair_switches']:.1f} | {r['pair_mean_hold']:.1f} | "
+                f"{r['noise_free_turn_performance']:.3f} | {r['noise_free_switches']:.0f} | "
+                f"{r['noise_free_turn_share_a']:.2f} | {'yes' if r['turn_taking'] else 'no'} | "
+                f"{r.get('skill_a', float('nan')):.2f} | {r.get('skill_b', float('nan')):.2f} | "
+                f"{'yes' if r.get('predicts') else 'no'} |"
+            )
     return "\n".join(lines)
 
 
@@ -142,7 +146,10 @@ def sample_best_pairs(run, every: int = 10, steps: int = 1000, batch: int = 250,
             s = prediction.skill(predicted, inputs)["persistence"]
             out[f"skill_{who}"][idx], out[f"neuron_skill_{who}"][idx] = s["all"], s["per_neuron"]
             wrap = prediction.wrap_error_share(predicted, inputs)
-            out[f"wrap_share_{who}"][idx], out[f"wrap_share_persistence_{who}"][idx] = wrap["agent"], wrap["persistence"]
+            out[f"wrap_share_{who}"][idx], out[f"wrap_share_persistence_{who}"][idx] = (
+                wrap["agent"],
+                wrap["persistence"],
+            )
     out["takes_turns"] = targets.takes_turns(out["switches"], out["share"])
     out["both_predict"] = np.minimum(out["skill_a"], out["skill_b"]) > 0
     out["last"] = last
@@ -151,7 +158,8 @@ def sample_best_pairs(run, every: int = 10, steps: int = 1000, batch: int = 250,
 
 def score_windows(run, window: int = 500, every: int = 10, steps: int = 1000, batch: int = 250,
                   generations: int | None = None, samples: dict | None = None) -> list[dict]:
-    """Turn-taking against prediction over a run (docs/calibration.md): for every `window` generations [w - window, w), the
+    """Turn-taking against prediction over a run (docs/calibration.md): for every `window` generations [w - window,
+    w), the
     best pairs of every `every`-th generation (`sample_best_pairs`, or `samples` already made by it): the fraction
     that take turns noise-free, the fraction in which both agents beat persistence (skill > 0), and the fraction
     doing both; with the median skills. Windows end at window, 2 window, ... up to the run's last generation + 1,
@@ -190,7 +198,8 @@ def late_by_turn_taking(samples: dict, last_generations: int = 2000) -> dict:
 
 
 def meets_target(rows, last_generations: int = 2000, fraction: float = 0.5) -> bool:
-    """The calibration's target for one run (both at the paper's length): over the windows of its last `last_generations` generations, at least
+    """The calibration's target for one run (both at the paper's length): over the windows of its last
+    `last_generations` generations, at least
     `fraction` of the sampled best pairs both take turns and have both agents beat persistence."""
     end = rows[-1]["end"]
     late = [r for r in rows if r["end"] > end - last_generations]

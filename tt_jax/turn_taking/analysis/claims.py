@@ -243,13 +243,21 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
             "held fixed (linear probability fit on generation and label)", seeds,
             lambda rs, key=key: label_effect([r for r in rs if r.get(key) is not None], lambda r: float(r[key])),
             seed=seed))
-    rows.append(claim(
-        "live_partner_copes", "4.3", "with the live partner the same perturbation does not break turn-taking",
-        "fraction of turn-taking pairs that break against the shifted recording - fraction that break with the "
-        "live partner (strength 1, every t0 pooled)", seeds,
-        lambda rs: _mean([float(r["broken_trail_virtual"]) for r in tt(rs) if r.get("broken_trail_virtual") is not None])
-        - _mean([float(r["broken_trail_live"]) for r in tt(rs) if r.get("broken_trail_live") is not None]),
-        seed=seed))
+    rows.append(
+        claim(
+            "live_partner_copes",
+            "4.3",
+            "with the live partner the same perturbation does not break turn-taking",
+            "fraction of turn-taking pairs that break against the shifted recording - fraction that break with the "
+            "live partner (strength 1, every t0 pooled)",
+            seeds,
+            lambda rs: (
+                _mean([float(r["broken_trail_virtual"]) for r in tt(rs) if r.get("broken_trail_virtual") is not None])
+                - _mean([float(r["broken_trail_live"]) for r in tt(rs) if r.get("broken_trail_live") is not None])
+            ),
+            seed=seed,
+        )
+    )
 
     rows.append(claim(
         "adaptability_rises", "4.4", "agents of later generations adapt to partners of other generations better",
@@ -266,15 +274,31 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
         lambda rs: label_effect(rs, lambda r: (r["adaptability_tt_noisy_a"] + r["adaptability_tt_noisy_b"]) / 2),
         seed=seed))
     for name, paper, measure, key, direction in (
-            ("new_couplings_worse", "new couplings do worse than the original pairs",
-             "fraction of original pairs (the matrix's diagonal) taking turns - fraction of new couplings (off-diagonal)",
-             "original_minus_new", 1),
-            ("closer_genomes_collaborate", "genetically closer agents collaborate better",
-             "Spearman rho of |B_h - B_g| (the new partner's genome distance from A_g's own partner) with whether "
-             "A_g and B_h take turns; the paper's direction is negative", "distance_rho", -1),
-            ("regular_with_chaotic_chases", "a regular agent with a chaotic partner: one always chases, the roles do "
-             "not change", "fraction of regular x chaotic new couplings with at most one switch - the same fraction "
-             "among chaotic x chaotic couplings", "chase_excess", 1)):
+        (
+            "new_couplings_worse",
+            "new couplings do worse than the original pairs",
+            "fraction of original pairs (the matrix's diagonal) taking turns - fraction of new couplings "
+            "(off-diagonal)",
+            "original_minus_new",
+            1,
+        ),
+        (
+            "closer_genomes_collaborate",
+            "genetically closer agents collaborate better",
+            "Spearman rho of |B_h - B_g| (the new partner's genome distance from A_g's own partner) with whether "
+            "A_g and B_h take turns; the paper's direction is negative",
+            "distance_rho",
+            -1,
+        ),
+        (
+            "regular_with_chaotic_chases",
+            "a regular agent with a chaotic partner: one always chases, the roles do not change",
+            "fraction of regular x chaotic new couplings with at most one switch - the same fraction "
+            "among chaotic x chaotic couplings",
+            "chase_excess",
+            1,
+        ),
+    ):
         rows.append(claim(name, "4.4", paper, measure, {s: [dict(generation=0, v=coupling[s][key])] for s in seeds},
                           lambda rs: rs[0]["v"], direction=direction, bootstrap=False))
     return rows

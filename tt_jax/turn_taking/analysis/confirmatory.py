@@ -34,8 +34,10 @@ def load_plan(path: Path = PLAN) -> dict:
     plan, have = registry.registered(path, "plan", PLAN)
     names = [c["name"] for c in plan["claims"] if c["kind"] != "not tested"]
     if sorted(names) != sorted(CLAIMS):
-        raise ConfigError(f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the "
-                          f"plan {sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}")
+        raise ConfigError(
+            f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the "
+            f"plan {sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}"
+        )
     lab = plan["labels"]
     if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
         raise ConfigError(f"{path}: the labels' min_switches and max_share ({lab['min_switches']}, {lab['max_share']}) "
@@ -423,15 +425,19 @@ def _claim_text(r: dict) -> str:
 def markdown_table(result: dict) -> str:
     """The confirmatory table: per claim the across-seed effect with its interval, k of n (ties and undefined
     seeds), the corrected p, the verdict and the pairs per seed."""
-    head = ("| § | claim | measure (paper's direction) | effect across seeds [95 % interval] | k of n (ties; undefined) "
-            "| p (Holm, family) | verdict | pairs per seed (defined seeds) |")
+    head = (
+        "| § | claim | measure (paper's direction) | effect across seeds [95 % interval] | k of n (ties; undefined) "
+        "| p (Holm, family) | verdict | pairs per seed (defined seeds) |"
+    )
     lines = [head, "|" + "---|" * 8]
     for r in result["claims"]:
         if r["verdict"] == "not tested":
-            lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |")
+            lines.append(
+                f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |"
+            )
             continue
         side = {1: "> ", -1: "< "}[r["direction"]]
-        what = f"occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
+        what = "occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
         low, high = r["interval"]
         effect = f"{r['summary_of']} {fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]"
         kn = f"{r['k']} of {r['n']} ({r['ties']}; {len(r['undefined'])})"
@@ -441,8 +447,10 @@ def markdown_table(result: dict) -> str:
             # the plan: the verdict is the primary threshold's; where another threshold's word differs, say so
             verdict += ", threshold-dependent" if r.get("threshold_dependent") else ""
             verdict += " (λ " + ", ".join(f"{t}: {v['verdict']}" for t, v in r["thresholds"].items()) + ")"
-        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
-                     f"{verdict} | {cell(_pairs_text(r['per_seed']))} |")
+        lines.append(
+            f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
+            f"{verdict} | {cell(_pairs_text(r['per_seed']))} |"
+        )
     return "\n".join(lines)
 
 

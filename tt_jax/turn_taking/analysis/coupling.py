@@ -32,8 +32,15 @@ def plot(result: dict, generations_a, generations_b, focus_a: int, focus_b: int)
     fig, axes = figure(1, 2, figsize=(11, 4.4))
     tp = result["turn_performance"]
     ga, gb = np.asarray(generations_a), np.asarray(generations_b)
-    im = axes[0].imshow(tp, origin="lower", aspect="auto", cmap="viridis", vmin=0, vmax=max(tp.max(), 1e-3),
-                        extent=(gb[0] - 0.5, gb[-1] + 0.5, ga[0] - 0.5, ga[-1] + 0.5) if len(ga) > 1 and len(gb) > 1 else None)
+    im = axes[0].imshow(
+        tp,
+        origin="lower",
+        aspect="auto",
+        cmap="viridis",
+        vmin=0,
+        vmax=max(tp.max(), 1e-3),
+        extent=(gb[0] - 0.5, gb[-1] + 0.5, ga[0] - 0.5, ga[-1] + 0.5) if len(ga) > 1 and len(gb) > 1 else None,
+    )
     fig.colorbar(im, ax=axes[0], label="turn performance")
     axes[0].set_xlabel("generation of B")
     axes[0].set_ylabel("generation of A")

@@ -124,7 +124,9 @@ def measure_seed(run, generations, steps: int = 1000, transient: int = 200, wind
         row.update(noise_free_turn_taking=v["noise_free_turn_taking"], noise_induced=v["noise_induced"],
                    critical_noise=v["critical_noise"], noise_free_one_sided=v["noise_free_one_sided"])
         if small is not None:
-            row["turn_taking_at_noise_0.02"] = bool(tp[i, small] >= 0.1 and targets.takes_turns(sw[i, small], share[i, small], min_switches))
+            row["turn_taking_at_noise_0.02"] = bool(
+                tp[i, small] >= 0.1 and targets.takes_turns(sw[i, small], share[i, small], min_switches)
+            )
         row["trail_centre_shift"] = trails.centre_shift(nf, noisy, i)
         row["trail_median_distance_a"] = float(np.median(np.linalg.norm(nf["a"][i] - noisy["a"][i], axis=-1)))
         row["noisy_switches"] = float(noisy["switches"][i])
@@ -365,7 +367,9 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
          for rows in seeds.values()])
 
     # the label's threshold and its agreement with switch-interval regularity
-    cv_periodic = lambda r: r["interval_cv"] is not None and not math.isnan(r["interval_cv"]) and r["interval_cv"] < REGULAR_CV
+    cv_periodic = lambda r: (
+        r["interval_cv"] is not None and not math.isnan(r["interval_cv"]) and r["interval_cv"] < REGULAR_CV
+    )
     sweep = []
     for thr in thresholds:
         chaotic = [r["lyapunov"] > thr for r in turn_taking]
@@ -390,13 +394,23 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
     area = lambda kind: [r["area"] for r in turn_taking if r["label"] == kind]
     out["area_by_label"] = dict(
         measure="area of the rear-scope-sized grid cells either agent's noise-free trail visits",
-        regular=_summary(area("regular")), chaotic=_summary(area("chaotic")),
+        regular=_summary(area("regular")),
+        chaotic=_summary(area("chaotic")),
         chaotic_roams_more=stratified_mann_whitney(
-            [([r["area"] for r in rows if r["label"] == "regular"], [r["area"] for r in rows if r["label"] == "chaotic"])
-             for rows in seeds.values()]),
+            [
+                (
+                    [r["area"] for r in rows if r["label"] == "regular"],
+                    [r["area"] for r in rows if r["label"] == "chaotic"],
+                )
+                for rows in seeds.values()
+            ]
+        ),
         lambda_with_area=spearman([r["lyapunov"] for r in turn_taking], [r["area"] for r in turn_taking]),
-        lambda_with_cv=spearman([r["lyapunov"] for r in turn_taking],
-                                [np.nan if r["interval_cv"] is None else r["interval_cv"] for r in turn_taking]))
+        lambda_with_cv=spearman(
+            [r["lyapunov"] for r in turn_taking],
+            [np.nan if r["interval_cv"] is None else r["interval_cv"] for r in turn_taking],
+        ),
+    )
     cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
                         and not math.isnan(r["interval_cv"])]
     out["cv_by_label"] = {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
@@ -409,7 +423,10 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         measure="distance between the centres of the noise-free and the noisy game's trails (both agents)",
         regular=_summary([x for rows in seeds.values() for x in shift(rows, "regular")]),
         chaotic=_summary([x for rows in seeds.values() for x in shift(rows, "chaotic")]),
-        chaotic_further=stratified_mann_whitney([(shift(rows, "regular"), shift(rows, "chaotic")) for rows in seeds.values()]))
+        chaotic_further=stratified_mann_whitney(
+            [(shift(rows, "regular"), shift(rows, "chaotic")) for rows in seeds.values()]
+        ),
+    )
     induced = [r for r in every if r["noise_induced"]]
     not_noise_free = [r for r in every if not r["noise_free_turn_taking"]]
     out["noise_induced"] = dict(
@@ -417,7 +434,10 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         among_not_turn_taking_noise_free=proportion(len(induced), len(not_noise_free)),
         per_seed={s: sum(r["noise_induced"] for r in rows) for s, rows in seeds.items()},
         critical_noise=_summary([r["critical_noise"] for r in induced]),
-        circle_holds_at_0_02=proportion(sum(not r.get("turn_taking_at_noise_0.02", False) for r in induced), len(induced)))
+        circle_holds_at_0_02=proportion(
+            sum(not r.get("turn_taking_at_noise_0.02", False) for r in induced), len(induced)
+        ),
+    )
 
     # prediction
     both = [r for r in turn_taking if r["predicts"]]
@@ -433,29 +453,43 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
     gap = lambda rs: [abs(r["skill_a"] - r["skill_b"]) for r in rs]
     worse = lambda rs: [min(r["skill_a"], r["skill_b"]) for r in rs]
     out["prediction"] = dict(
-        skill_a=_summary([r["skill_a"] for r in turn_taking]), skill_b=_summary([r["skill_b"] for r in turn_taking]),
+        skill_a=_summary([r["skill_a"] for r in turn_taking]),
+        skill_b=_summary([r["skill_b"] for r in turn_taking]),
         skill_constant_a=_summary([r["skill_const_a"] for r in turn_taking]),
         skill_constant_b=_summary([r["skill_const_b"] for r in turn_taking]),
         both_beat_persistence=proportion(len(both), len(turn_taking)),
-        one_beats_persistence=proportion(sum((r["skill_a"] > 0) != (r["skill_b"] > 0) for r in turn_taking), len(turn_taking)),
+        one_beats_persistence=proportion(
+            sum((r["skill_a"] > 0) != (r["skill_b"] > 0) for r in turn_taking), len(turn_taking)
+        ),
         gap_smaller_late=stratified_mann_whitney([(gap(l), gap(e)) for e, l in early_late]),
         worse_agent_better_late=stratified_mann_whitney([(worse(e), worse(l)) for e, l in early_late]),
         switch_ratio_where_both_predict=dict(
             n=sum(r["switch_ratio"] is not None for r in both),
             agents=_summary([r["switch_ratio"] for r in both if r["switch_ratio"] is not None]),
-            persistence=_summary([r["persistence_switch_ratio"] for r in both if r["persistence_switch_ratio"] is not None])))
+            persistence=_summary(
+                [r["persistence_switch_ratio"] for r in both if r["persistence_switch_ratio"] is not None]
+            ),
+        ),
+    )
 
     # adaptability (section 4.4)
     adapt = lambda r: (r["adaptability_a"] + r["adaptability_b"]) / 2
     out["adaptability"] = dict(
-        measure="mean noise-free tp of a generation's best agent with the best partners of every other sampled generation "
-                "(mean of A's and B's)",
-        with_generation={s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
-                         for s, rows in seeds.items()},
+        measure="mean noise-free tp of a generation's best agent with the best partners of every other sampled "
+        "generation (mean of A's and B's)",
+        with_generation={
+            s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
+            for s, rows in seeds.items()
+        },
         chaotic_more_adaptable=stratified_mann_whitney(
-            [([adapt(r) for r in lab(rows, "regular")], [adapt(r) for r in lab(rows, "chaotic")]) for rows in seeds.values()]),
+            [
+                ([adapt(r) for r in lab(rows, "regular")], [adapt(r) for r in lab(rows, "chaotic")])
+                for rows in seeds.values()
+            ]
+        ),
         regular=_summary([adapt(r) for r in every if r["label"] == "regular"]),
-        chaotic=_summary([adapt(r) for r in every if r["label"] == "chaotic"]))
+        chaotic=_summary([adapt(r) for r in every if r["label"] == "chaotic"]),
+    )
     rhos = [v["rho"] for v in out["adaptability"]["with_generation"].values() if not math.isnan(v["rho"])]
     out["adaptability"]["seeds_rising"] = dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos),
                                                sign_test_p=_sign_test(sum(r > 0 for r in rhos), len(rhos)))

@@ -47,7 +47,9 @@ def largest_lyapunov(step, state, steps: int, key, transient: int = 0, xs=None):
     state -> step(state, x_t): x_t is a fixed input at step t, so no tangent flows through it."""
     leaves, treedef = jax.tree.flatten(state)
     keys = jax.random.split(key, len(leaves))
-    u = jax.tree.unflatten(treedef, [jax.random.normal(k, jnp.shape(x), jnp.result_type(x)) for k, x in zip(keys, leaves)])
+    u = jax.tree.unflatten(
+        treedef, [jax.random.normal(k, jnp.shape(x), jnp.result_type(x)) for k, x in zip(keys, leaves)]
+    )
 
     def norm(t):
         return jnp.sqrt(sum(jnp.sum(x ** 2) for x in jax.tree.leaves(t)))

@@ -50,7 +50,13 @@ def plot(sweep: dict, levels, generations, verdicts, evolution_noise: float):
     for name, ax in zip(("turn_performance", "switches"), axes):
         for i, g in enumerate(generations):
             mean, sd = sweep[name][i].mean(-1), sweep[name][i].std(-1)
-            line, = ax.plot(levels, mean, "o-", ms=3, label=f"gen {g}" + (" (noise-induced)" if verdicts[i]["noise_induced"] else ""))
+            (line,) = ax.plot(
+                levels,
+                mean,
+                "o-",
+                ms=3,
+                label=f"gen {g}" + (" (noise-induced)" if verdicts[i]["noise_induced"] else ""),
+            )
             ax.fill_between(levels, mean - sd, mean + sd, color=line.get_color(), alpha=0.15)
             if verdicts[i]["critical_noise"] is not None:
                 ax.axvline(verdicts[i]["critical_noise"], color=line.get_color(), ls="--", lw=0.8)

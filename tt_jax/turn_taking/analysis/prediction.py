@@ -103,10 +103,16 @@ def prediction_at_switches(genomes_a, genomes_b, config, steps: int, window: int
         # both beat persistence; an undefined skill (nan: persistence never errs) beats nothing
         row["predicts"] = bool(row["skill_a"]["persistence"]["all"] > 0 and row["skill_b"]["persistence"]["all"] > 0)
         rows.append(row)
-    return dict(per_pair=rows, error_a=np.asarray(trace.prediction_error_a), error_b=np.asarray(trace.prediction_error_b),
-                baseline_error=baseline,
-                holder=np.asarray(holder), turn_a=np.asarray(trace.turn_a), turn_b=np.asarray(trace.turn_b),
-                switch_steps=[np.flatnonzero(np.asarray(s)) for s in switched])
+    return dict(
+        per_pair=rows,
+        error_a=np.asarray(trace.prediction_error_a),
+        error_b=np.asarray(trace.prediction_error_b),
+        baseline_error=baseline,
+        holder=np.asarray(holder),
+        turn_a=np.asarray(trace.turn_a),
+        turn_b=np.asarray(trace.turn_b),
+        switch_steps=[np.flatnonzero(np.asarray(s)) for s in switched],
+    )
 
 
 def _ratio(num, den):
@@ -174,8 +180,10 @@ def plot(result: dict, generations, window: int):
         elif not r["predicts"]:
             verdict = "no switch ratio: an agent does not beat persistence"
         else:
-            verdict = (f"error within {window} steps of a switch / elsewhere = {r['ratio']:.2f} (p = {r['p_value']:.3f};"
-                       f" persistence {r['persistence']['ratio']:.2f})")
+            verdict = (
+                f"error within {window} steps of a switch / elsewhere = {r['ratio']:.2f} (p = {r['p_value']:.3f};"
+                f" persistence {r['persistence']['ratio']:.2f})"
+            )
         ax.set_title(f"gen {g}: {r['switches']} switches; {skills}; {verdict}", fontsize=8)
         ax.set_ylim(0, top)
         ax.set_ylabel("prediction error")

@@ -196,8 +196,14 @@ def tests(structures: dict) -> dict:
     for structure, group in structures.items():
         # a run with no other lineage (nan, None once read back from the JSON) has no effect: undefined
         pair = lambda st: (st["relatives"], st["others"])
-        effects = {r["seed"]: (None if None in pair(r["self_turn_taking"]) else
-                               r["self_turn_taking"]["relatives"] - r["self_turn_taking"]["others"]) for r in group["runs"]}
+        effects = {
+            r["seed"]: (
+                None
+                if None in pair(r["self_turn_taking"])
+                else r["self_turn_taking"]["relatives"] - r["self_turn_taking"]["others"]
+            )
+            for r in group["runs"]
+        }
         rows.append(dict(name=f"{structure}_relatives_better", family="relatives", null=0.0, band=BAND,
                          effects=effects, **decision.summarise(effects, 1, 0.0)))
     return {r["name"]: r for r in decision.decide(rows)}
@@ -224,11 +230,13 @@ def markdown(result: dict) -> str:
         med = lambda value: median_text([value(r) for r in runs])
         start = lambda r: r["genotypic"]["generation_0"]["within"] if r["genotypic"]["generation_0"] else None
         gens = sorted({r["generations"] for r in runs})
-        lines.append(f"| {name.replace('_', ' ')} | {len(runs)} | {', '.join(map(str, gens))} | "
-                     f"{med(lambda r: r['genotypic']['within'])} | {med(lambda r: r['genotypic']['within_median_late'])} | "
-                     f"{med(start)} | {med(lambda r: r['genotypic']['between'])} | "
-                     f"{med(lambda r: r['behavioural_diversity'])} | {med(lambda r: r['switch_rate'])} | "
-                     f"{med(lambda r: r['self_turn_taking']['relatives'])} | {med(lambda r: r['self_turn_taking']['others'])} |")
+        lines.append(
+            f"| {name.replace('_', ' ')} | {len(runs)} | {', '.join(map(str, gens))} | "
+            f"{med(lambda r: r['genotypic']['within'])} | {med(lambda r: r['genotypic']['within_median_late'])} | "
+            f"{med(start)} | {med(lambda r: r['genotypic']['between'])} | "
+            f"{med(lambda r: r['behavioural_diversity'])} | {med(lambda r: r['switch_rate'])} | "
+            f"{med(lambda r: r['self_turn_taking']['relatives'])} | {med(lambda r: r['self_turn_taking']['others'])} |"
+        )
     lines += ["", "| claim (paper §4.1) | effect [95 % interval] | runs | test | p (Holm, family) | verdict |",
               "|---|---|---|---|---|---|"]
     for key, test in result["tests"].items():
@@ -249,8 +257,14 @@ def markdown(result: dict) -> str:
 def plot(result: dict):
     fig, axes = common.figure(1, 3, figsize=(13, 4))
     names = list(result["structures"])
-    for ax, (key, label) in zip(axes, (("within", "genotypic diversity within a population (gens > 0)"),
-                                       ("behavioural", "behavioural diversity"), ("switch_rate", "switches / 100 steps"))):
+    for ax, (key, label) in zip(
+        axes,
+        (
+            ("within", "genotypic diversity within a population (gens > 0)"),
+            ("behavioural", "behavioural diversity"),
+            ("switch_rate", "switches / 100 steps"),
+        ),
+    ):
         for i, name in enumerate(names):
             runs = result["structures"][name]["runs"]
             values = [r["genotypic"]["within"] if key == "within" else

@@ -13,7 +13,6 @@ Holm corrects within each of the plan's families; n_min follows from the family'
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -260,8 +259,10 @@ def markdown_table(result: dict) -> str:
     """One row a claim: what it says, the effect with its interval, the seeds (n and n_min), the corrected p, the
     look that decided it and the word, with the reason where it is inconclusive."""
     fmt = confirmatory.fmt
-    lines = ["| family | claim | what | effect [95 % interval] | seeds (n; n_min) | p (Holm, family) | look | verdict |",
-             "|" + "---|" * 8]
+    lines = [
+        "| family | claim | what | effect [95 % interval] | seeds (n; n_min) | p (Holm, family) | look | verdict |",
+        "|" + "---|" * 8,
+    ]
     for r in result["claims"]:
         low, high = r["interval"]
         if r["kind"] == "paper":
@@ -270,7 +271,9 @@ def markdown_table(result: dict) -> str:
                      f"{r['defined']}; n_min {r['n_min']}")
         else:
             side = "above" if r["direction"] > 0 else "below"
-            what = f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g}): {r['measure_text']}"
+            what = (
+                f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g}): {r['measure_text']}"
+            )
             seeds = f"{r['defined_x']} and {r['defined_y']} defined ({r['method']}); n_min {r['n_min']}"
         look = r.get("decided_at_look")
         look_text = (f"{look} ({r['look_seeds']} an arm)" if look else

@@ -153,7 +153,9 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     seeds = sum(len(a.seeds) for a in study.arms)
     first = seq["looks"][0] * len(study.arms)
     expected = None if plan_power is None else plan_power["expected_seeds"] * len(study.arms)
-    unit = None if per_seed["evolve"] is None or per_seed["measure"] is None else per_seed["evolve"] + per_seed["measure"]
+    unit = (
+        None if per_seed["evolve"] is None or per_seed["measure"] is None else per_seed["evolve"] + per_seed["measure"]
+    )
     time = dict(per_seed=per_seed, seconds_per_seed=unit, seeds_max=seeds, seeds_first_look=first,
                 seeds_expected=expected, nodes=nodes,
                 here_max=None if unit is None else unit * seeds, here_first_look=None if unit is None else unit * first,

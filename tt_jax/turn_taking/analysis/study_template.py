@@ -47,12 +47,13 @@ def rule(generations: int) -> dict:
         "alpha": 0.05,
         "unit": "seed",
         "test": "two-sided exact sign test (scipy.stats.binomtest, p = 1/2) of the seeds on the paper's side of the "
-                "null against those on the other side",
+        "null against those on the other side",
         "ties": "a seed whose effect equals the null exactly is dropped from the test's n (and counted as a tie)",
         "undefined": "a seed where the effect is undefined (see each claim's 'defined') is left out of n and of the "
-                     "interval",
+        "interval",
         "correction": "holm",
-        "summary": "median of the defined per-seed effects (for 'occurs' claims: the fraction of seeds where it occurs)",
+        "summary": ("median of the defined per-seed effects (for 'occurs' claims: the fraction of seeds where it "
+                    "occurs)"),
         "interval": "95 % percentile bootstrap over the defined seeds",
         "bootstrap_resamples": 10000 if generations >= LONG else 1000,
         "bootstrap_seed": 0,
@@ -61,33 +62,33 @@ def rule(generations: int) -> dict:
             "reproduced": "Holm-corrected p < alpha and more seeds on the paper's side than on the other",
             "contradicted": "Holm-corrected p < alpha and more seeds on the other side",
             "no effect": "not the above, at least n_min seeds defined, and the interval lies inside "
-                         "[null - band, null + band]",
+            "[null - band, null + band]",
             "inconclusive (undefined)": "not the above and fewer than n_min seeds defined although at least n_min "
-                                        "were measured: the measure is undefined on too many seeds, which more "
-                                        "generations or another measure may mend and more seeds may not",
+            "were measured: the measure is undefined on too many seeds, which more "
+            "generations or another measure may mend and more seeds may not",
             "inconclusive (too few seeds)": "not the above and fewer than n_min seeds measured: even every seed on "
-                                            "one side could not reach corrected significance",
+            "one side could not reach corrected significance",
             "inconclusive": "anything else: the seeds point both ways and the interval is wider than the band",
         },
         "n_min": "the smallest n with 2 * 0.5**n < alpha / m, m the number of claims in the family (at a look, "
-                 "alpha is the look's)",
+        "alpha is the look's)",
         "comparison": {
             "unit": "seed; the seeds of two arms are independent samples",
             "test": "two-sided exact Mann-Whitney test (scipy.stats.mannwhitneyu, method='exact') of arm X's per-seed "
-                    "values against arm Y's",
+            "values against arm Y's",
             "ties": "where any two pooled values are equal, the exact permutation test of the midrank sum over every "
-                    "relabelling of the pooled seeds (scipy.stats.permutation_test, two-sided) instead",
+            "relabelling of the pooled seeds (scipy.stats.permutation_test, two-sided) instead",
             "undefined": "a seed whose value is undefined is left out of its arm",
             "summary": "the Hodges-Lehmann shift X - Y (the median of all differences x_i - y_j)",
             "interval": "95 % percentile bootstrap of the shift, seeds resampled within each arm",
             "words": "as for a paper claim, with the registered direction's side for 'the paper's side', the null 0 "
-                     "and the row's band; seeds: the smaller arm's",
+            "and the row's band; seeds: the smaller arm's",
             "n_min": "the smallest g with 2 / C(2g, g) < alpha / m (two completely separated arms of g seeds reach "
-                     "corrected significance)",
+            "corrected significance)",
         },
         "paper_claims": "a paper claim is decided on its arm's seeds exactly as in the confirmatory study: the "
-                        "registered catalog's kind, direction, null and band, the sign test, at the primary label "
-                        "threshold",
+        "registered catalog's kind, direction, null and band, the sign test, at the primary label "
+        "threshold",
     }
 
 

@@ -177,7 +177,9 @@ def perturbations(key, targets, times, strengths, repeats: int, steps: int, conf
                 jax.random.uniform(k[3], (3,), minval=-1.0, maxval=1.0),
                 jnp.where(jax.random.bernoulli(k[4], 0.5), 1.0, -1.0))
 
-    u, e, sign, v, turn = jax.vmap(lambda t0: jax.vmap(lambda r: randoms(t0, r))(jnp.arange(repeats)))(times)  # [T, R, ...]
+    u, e, sign, v, turn = jax.vmap(lambda t0: jax.vmap(lambda r: randoms(t0, r))(jnp.arange(repeats)))(
+        times
+    )  # [T, R, ...]
     after = (t[None, :] >= times[:, None]).astype(jnp.float32)[:, None, None, :]  # [T, 1(S), 1(R), steps]
     at = (t[None, :] == times[:, None]).astype(jnp.float32)[:, None, None, :]
     s = strengths[None, :, None, None]  # [1, S, 1, 1]
@@ -245,8 +247,13 @@ def _batch(genomes_a, genomes_b, keys, times, strengths, threshold, settle, conf
             crossed = (departure > threshold) & (t[None, :] >= t0[:, None])
             first = jnp.where(crossed.any(-1), jnp.argmax(crossed, -1) - t0, -1)
             after = t[None, :] >= t0[:, None]
-            at = jnp.stack([jnp.where(((departure > d) & after).any(-1), jnp.argmax((departure > d) & after, -1) - t0, -1)
-                            for d in DIVERGENCE_THRESHOLDS], -1)  # [C, thresholds]
+            at = jnp.stack(
+                [
+                    jnp.where(((departure > d) & after).any(-1), jnp.argmax((departure > d) & after, -1) - t0, -1)
+                    for d in DIVERGENCE_THRESHOLDS
+                ],
+                -1,
+            )  # [C, thresholds]
             numbers = dict(time_to_divergence=first, time_to_divergence_at=at, final_departure=departure[:, -1],
                            max_departure=departure.max(-1), switches=switches(turn_a, turn_b))
             numbers = {k: v.reshape(*lead, *v.shape[1:]) for k, v in numbers.items()}
@@ -311,17 +318,33 @@ def perturbation_batch(genomes_a, genomes_b, config, steps: int, times, strength
     base_switches = out["unperturbed_switches"]  # [N, T]
     required = np.maximum(MIN_BASE_SWITCHES, np.ceil(recover_fraction * base_switches))
     assessable = base_switches >= MIN_BASE_SWITCHES
-    result = dict(targets=list(targets), times=times, divergence_thresholds=list(DIVERGENCE_THRESHOLDS), strengths=strengths, repeats=repeats, steps=steps,
-                  threshold=float(threshold), settle=int(settle), recover_fraction=float(recover_fraction),
-                  unperturbed_switches=base_switches, required_switches=required, assessable=assessable,
-                  replay_max_deviation=out["replay_max_deviation"], curve_time=times[0],
-                  curves={k: out[f"{k}_curve"] for k in PARTNERS}, trail_a=out["trail_a"], trail_b=out["trail_b"])
+    result = dict(
+        targets=list(targets),
+        times=times,
+        divergence_thresholds=list(DIVERGENCE_THRESHOLDS),
+        strengths=strengths,
+        repeats=repeats,
+        steps=steps,
+        threshold=float(threshold),
+        settle=int(settle),
+        recover_fraction=float(recover_fraction),
+        unperturbed_switches=base_switches,
+        required_switches=required,
+        assessable=assessable,
+        replay_max_deviation=out["replay_max_deviation"],
+        curve_time=times[0],
+        curves={k: out[f"{k}_curve"] for k in PARTNERS},
+        trail_a=out["trail_a"],
+        trail_b=out["trail_b"],
+    )
     for k in PARTNERS:
         numbers = dict(out[k])
         for name in ("time_to_divergence", "time_to_divergence_at"):
             ttd = numbers[name].astype(float)
             numbers[name] = np.where(ttd < 0, np.nan, ttd)
-        numbers["recovered"] = (numbers["switches"] >= required[:, None, :, None, None]) & assessable[:, None, :, None, None]
+        numbers["recovered"] = (numbers["switches"] >= required[:, None, :, None, None]) & assessable[
+            :, None, :, None, None
+        ]
         result[k] = numbers
     return result
 

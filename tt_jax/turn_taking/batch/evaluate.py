@@ -44,7 +44,8 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
 
     def play(weights, state, keys, start, end):
         # Each step draws the next step's noise (tt_jax.turn_taking.model.noise) and carries it: XLA then writes it
-        # once, where drawn inside the step it was fused into, and recomputed by, each of the network's uses of an input.
+        # once, where drawn inside the step it was fused into, and recomputed by, each of the network's uses of an
+        # input.
         def one_step(carry, t):
             s, noise_t = carry
             s, record = game.step(weights, s, noise_t, config)
