@@ -186,3 +186,36 @@ def test_trying_the_out_folder_leaves_nothing_behind(tmp_path):
     (tmp_path / "kept" / "result.json").write_text("{}")
     try_writing(tmp_path / "kept")
     assert [p.name for p in (tmp_path / "kept").iterdir()] == ["result.json"]
+
+
+def test_a_failed_save_puts_stderr_back_and_quiets_only_orbaxs_aftermath(monkeypatch):
+    """In a notebook a full disk is one exception, and sys.stderr and absl's logger are as they were afterwards;
+    from then on only the late tracebacks that run through orbax, tensorstore or asyncio are dropped, and an
+    exception of the caller's own still reaches the hook it had."""
+    import logging
+    import sys
+    import threading
+
+    from tt_jax.run import archive
+
+    seen = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: seen.append(str(args.exc_value)))
+    monkeypatch.setattr(sys, "unraisablehook", sys.unraisablehook)
+    monkeypatch.setattr(archive._quiet_aftermath, "done", False, raising=False)
+    absl = logging.getLogger("absl")
+    kept = {name: list(logging.getLogger(name).filters) for name in ("absl", "asyncio")}
+    before, handlers = sys.stderr, (absl.handlers[:], absl.propagate)
+    try:
+        with pytest.raises(OSError):
+            with archive.held_output():
+                print("held, and dropped with the failure", file=sys.stderr)
+                raise OSError(errno.ENOSPC, "No space left on device")
+        assert sys.stderr is before and (absl.handlers, absl.propagate) == handlers
+        try:
+            raise RuntimeError("a fault of the caller's own")
+        except RuntimeError as err:
+            threading.excepthook(threading.ExceptHookArgs([type(err), err, err.__traceback__, None]))
+        assert seen == ["a fault of the caller's own"]
+    finally:
+        for name, filters in kept.items():
+            logging.getLogger(name).filters[:] = filters

@@ -40,20 +40,11 @@ def entry() -> None:
 
 
 def script(name: str) -> None:
-    """A script's whole life: `main(name)` on the process's arguments, then exit with its code. After a full disk
-    (exit code 4: one line said what is intact and how to resume) the process ends at once, without the
-    interpreter's teardown, where orbax's and tensorstore's pending callbacks would print tracebacks about an
-    event loop already closed under that line; every file is closed, and whole or untouched, by then."""
-    import os
-
-    from tt_jax.cli.args import DISK_FULL
-
-    code = main(name)
-    if code == DISK_FULL:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(code)
-    sys.exit(code)
+    """A script's whole life: `main(name)` on the process's arguments, then exit with its code, through the
+    interpreter's teardown (atexit handlers, jax.distributed's shutdown). After a failed save the archive
+    quiets what orbax's and tensorstore's pending callbacks print of it at teardown (run.archive's
+    _quiet_aftermath), so a full disk stays one line."""
+    sys.exit(main(name))
 
 
 def main(name: str, argv: list[str] | None = None) -> int:

@@ -19,6 +19,7 @@ import fcntl
 import io
 import json
 import logging
+import threading
 import os
 import sys
 from pathlib import Path
@@ -39,7 +40,25 @@ from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-expo
 ENGINE = 2
 STEPS = "steps"
 
-logging.getLogger("absl").setLevel(logging.ERROR)  # orbax logs every save at INFO through absl
+
+
+class OrbaxChatter(logging.Filter):
+    """Drops what orbax logs through absl below ERROR (every save at INFO; "read only" warnings whenever a run is
+    opened for reading), and passes everything else: attached to absl's logger only while tt-jax calls orbax
+    (`quiet_orbax`), so that importing tt-jax leaves the process's logging as it was."""
+
+    def filter(self, record: logging.LogRecord) -> bool:  # absl's records all name absl's own file, not orbax's
+        return record.levelno >= logging.ERROR
+
+
+@contextlib.contextmanager
+def quiet_orbax():
+    logger, chatter = logging.getLogger("absl"), OrbaxChatter()
+    logger.addFilter(chatter)
+    try:
+        yield
+    finally:
+        logger.removeFilter(chatter)
 
 
 def _ocp():
@@ -54,10 +73,11 @@ def _manager(path: Path, read_only: bool):
     if jax.process_count() > 1:  # several processes share the run, but only this one reads or writes here
         me = jax.process_index()
         extra["multiprocessing_options"] = ocp.options.MultiprocessingOptions(primary_host=me, active_processes={me})
-    options = ocp.CheckpointManagerOptions(
-        max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False, **extra
-    )
-    return ocp.CheckpointManager(path.absolute() / STEPS, options=options)  # orbax needs an absolute path
+    with quiet_orbax():
+        options = ocp.CheckpointManagerOptions(
+            max_to_keep=None, create=not read_only, read_only=read_only, enable_async_checkpointing=False, **extra
+        )
+        return ocp.CheckpointManager(path.absolute() / STEPS, options=options)  # orbax needs an absolute path
 
 
 def computed_on() -> dict:
@@ -109,28 +129,73 @@ def terminal():
 
 @contextlib.contextmanager
 def held_output(name: str = "absl"):
-    """Hold the `name` logger's records and what is written to sys.stderr while a save runs. A failed write in
-    orbax's background threads is logged through absl, with its traceback, and tensorstore's pending callbacks
-    print tracebacks about orbax's closed event loop, all before the failure reaches the writer, which reports it
-    in one line (a full disk: tt_jax.cli.args). So: when the save succeeds, what was held is passed on as usual;
-    when it fails, it is dropped, and both stay held for the rest of the process, since orbax's threads and
-    tensorstore's callbacks may still print the same failure after the save has raised: the one line goes to
-    `terminal()`."""
+    """Hold the `name` logger's records and what is written to sys.stderr while a save runs, and always put both
+    back. A failed write in orbax's background threads is logged through absl, with its traceback, and
+    tensorstore's pending callbacks print tracebacks about orbax's closed event loop, all before the failure
+    reaches the writer, which reports it in one line (a full disk: tt_jax.cli.args). So: when the save succeeds,
+    what was held is passed on as usual; when it fails, it is dropped, and what orbax's threads and tensorstore's
+    callbacks print of the same failure afterwards is dropped too (`_quiet_aftermath`)."""
     logger = logging.getLogger(name)
     hold, before = _Held(), (logger.handlers[:], logger.propagate)
     logger.handlers[:], logger.propagate = [hold], False
     stderr = sys.stderr
-    sys.stderr = sink = _Sink(terminal())
+    sys.stderr = sink = _Sink(stderr)
+    failed = False
     try:
         yield
     except BaseException:
-        hold.records.clear()  # the caller reports the failure in one line; everything else stays held
+        failed = True
         raise
-    logger.handlers[:], logger.propagate = before
-    sys.stderr = stderr
-    stderr.write(sink.getvalue())
-    for record in hold.records:
-        logger.handle(record)
+    finally:
+        logger.handlers[:], logger.propagate = before
+        sys.stderr = stderr
+        if failed:
+            _quiet_aftermath(name)
+        else:
+            stderr.write(sink.getvalue())
+            for record in hold.records:
+                logger.handle(record)
+
+
+NOISY = ("orbax", "tensorstore", "asyncio", "concurrent")  # where an aborted save's late tracebacks come from
+
+
+def _from_orbax(tb) -> bool:
+    while tb is not None:
+        if any(part in tb.tb_frame.f_code.co_filename for part in NOISY):
+            return True
+        tb = tb.tb_next
+    return False
+
+
+class _Aftermath(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:  # absl's records of orbax's still-failing threads
+        return False
+
+
+def _quiet_aftermath(name: str) -> None:
+    """After a failed save, the failure is reported in one line; orbax's threads, asyncio and tensorstore's
+    pending callbacks go on reporting it, with tracebacks, until the interpreter ends. Those, and only those, are
+    dropped: `name`'s records (absl: orbax alone logs through it), and the uncaught thread exceptions
+    (threading.excepthook) and unraisable exceptions (sys.unraisablehook) whose traceback runs through orbax,
+    tensorstore or asyncio. Everything else still reaches the original hooks."""
+    if getattr(_quiet_aftermath, "done", False):
+        return
+    _quiet_aftermath.done = True
+    logging.getLogger(name).addFilter(_Aftermath())
+    logging.getLogger("asyncio").addFilter(_Aftermath())
+    thread_hook, unraisable_hook = threading.excepthook, sys.unraisablehook
+
+    def thread_quiet(args):
+        if not _from_orbax(args.exc_traceback):
+            thread_hook(args)
+
+    def unraisable_quiet(unraisable):
+        if not (_from_orbax(unraisable.exc_traceback) or any(
+                part in repr(unraisable.object) for part in NOISY)):
+            unraisable_hook(unraisable)
+
+    threading.excepthook, sys.unraisablehook = thread_quiet, unraisable_quiet
 
 
 class RunLock:
@@ -240,7 +305,7 @@ class Writer:
     def save(self, step: int, resume: dict, chunk: dict) -> None:
         """Write step `step` (generations completed) and then its metrics lines."""
         ocp = _ocp()
-        with held_output():
+        with held_output(), quiet_orbax():
             try:
                 self._manager.save(step, args=ocp.args.StandardSave(dict(resume=resume, chunk=chunk)))
                 self._manager.wait_until_finished()
@@ -285,7 +350,8 @@ class Writer:
 def _restore(manager, step: int, path: Path) -> dict:
     ocp = _ocp()
     try:
-        return manager.restore(step, args=ocp.args.StandardRestore())
+        with quiet_orbax():
+            return manager.restore(step, args=ocp.args.StandardRestore())
     except Exception as err:  # orbax raises many types for a damaged step; all mean the same to the user
         raise ArchiveError(f"step {step} of {path} is unreadable ({type(err).__name__}); the checkpoint is corrupt")
 
