@@ -77,8 +77,8 @@ def main(argv=None) -> int:
         common.write_results(out, "results", result)
         write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
         write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
-        forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result),
-                                                                    f"study {study.name}"))
+        forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}",
+                                                                    groups=list(result["arms"])))
         histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
         write_atomic(out / "index.html", study_page.page(study, plan, result, forest_png, histories, out))
         for r in result["claims"]:

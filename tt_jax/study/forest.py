@@ -17,9 +17,10 @@ def _finite(values) -> list[float]:
     return [float(v) for v in values if v is not None and math.isfinite(float(v))]
 
 
-def draw(rows: list[dict], title: str):
+def draw(rows: list[dict], title: str, groups=()):
     """`rows`: dicts with family, label, points ({group: [values]}), summary, interval, null, band (or None),
-    verdict and summary_of, in the order the plan lists them. Returns a matplotlib Figure."""
+    verdict and summary_of, in the order the plan lists them; `groups`: names (arms) whose colours are fixed in
+    this order, as the study's other figures colour them. Returns a matplotlib Figure."""
     if not rows:
         raise ValueError("a forest plot needs at least one decided claim")
     families = list(dict.fromkeys(r["family"] for r in rows))
@@ -30,7 +31,7 @@ def draw(rows: list[dict], title: str):
     fig.suptitle(title, fontsize=10, y=1.0, va="bottom")  # above the first panel; savefig's tight box keeps it
     panels = fig.subfigures(len(families), 1, height_ratios=[c + 0.8 for c in counts], squeeze=False)[:, 0]
     legend: dict = {}
-    colours: dict = {}
+    colours: dict = {g: COLOURS[i % len(COLOURS)] for i, g in enumerate(groups)}
     for panel, family, count in zip(panels, families, counts):
         panel.suptitle(f"family {family}", fontsize=9, x=0.02, ha="left")
         axes = panel.subplots(count, 1, squeeze=False)[:, 0]
