@@ -237,3 +237,13 @@ def test_a_label_confounded_with_the_generation_has_no_effect_but_undefined():
     assert math.isnan(claims.label_effect(rows, lambda r: r["y"]))
     rows.append(dict(generation=500, label_majority="chaotic", y=4.0))  # a third generation: defined again
     assert math.isfinite(claims.label_effect(rows, lambda r: r["y"]))
+
+
+def test_a_measure_undefined_on_too_many_seeds_is_its_own_word_where_the_plan_registers_it():
+    # 8 seeds measured, 2 defined: enough seeds (n_min 6 for a family of 1), too few defined
+    effects = {s: (0.3 if s < 2 else None) for s in range(8)}
+    row = dict(name="r", family="f", null=0.0, band=0.1, measured=8, **decision.summarise(effects, resamples=200))
+    assert decision.decide([dict(row)])[0]["verdict"] == "inconclusive (too few seeds)"  # the older plans' words
+    assert decision.decide([dict(row)], undefined_word=True)[0]["verdict"] == decision.UNDEFINED
+    few = dict(row, measured=3)  # 3 seeds measured: too few seeds, whatever is defined
+    assert decision.decide([few], undefined_word=True)[0]["verdict"] == "inconclusive (too few seeds)"

@@ -215,14 +215,16 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
 
 
 def reason(row: dict) -> str:
-    """Why an inconclusive row is so, in words with its numbers; "" for a decided row."""
+    """Why an inconclusive row is so, in words with its numbers ("undefined on 4 of 8 seeds of noise_0.05"); ""
+    for a decided row."""
     if row["verdict"] not in ("inconclusive", "inconclusive (too few seeds)", decision.UNDEFINED):
         return ""
     if row["kind"] == "comparison":
-        parts = [f"{arm}: {sum(v is not None for v in values.values())} of {len(values)} seeds defined"
-                 for arm, values in row["per_arm"].items()]
+        counts = [(arm, sum(v is None for v in values.values()), len(values)) for arm, values in row["per_arm"].items()]
     else:
-        parts = [f"{row['defined']} of {row['measured']} seeds defined"]
+        counts = [(row["arm"], row["measured"] - row["defined"], row["measured"])]
+    parts = [f"undefined on {k} of {n} seeds of {arm}" if k else f"defined on all {n} seeds of {arm}"
+             for arm, k, n in counts]
     if row["verdict"] == "inconclusive":
         return f"the seeds point both ways, or the interval is wider than the band ({'; '.join(parts)})"
     return f"n_min {row['n_min']} at alpha {row['alpha']:.3g}; " + "; ".join(parts)
