@@ -126,13 +126,18 @@ def first_comparison(plan) -> dict:
 
 
 BAD_STUDIES = {
-    "an arm without seeds": (lambda d: d["arms"]["quiet"].pop("seeds"), "has no seeds"),
+    "an arm without seeds": (lambda d: d["arms"]["quiet"].pop("seeds"), "arms.quiet: 'seeds' is a required property"),
     "a range ending before its start": (lambda d: d["arms"]["quiet"].update(seeds="5-2"), "5-2 ends before it starts"),
-    "an empty list of seeds": (lambda d: d["arms"]["quiet"].update(seeds=[]), "needs at least one seed"),
+    "an empty list of seeds": (
+        lambda d: d["arms"]["quiet"].update(seeds=[]),
+        "arms.quiet.seeds: [] should be non-empty",
+    ),
     "two arms sharing a seed": (lambda d: d["arms"]["loud"].update(seeds="1-4"), "share no seed"),
-    "an unknown field": (lambda d: d.update(generation=5), "unknown field 'generation'"),
-    "an impossible config": (lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}),
-                             "sensor_noise"),
+    "an unknown field": (lambda d: d.update(generation=5), "('generation' was unexpected)"),
+    "an impossible config": (
+        lambda d: d["arms"]["quiet"].update(config={"game": {"sensor_noise": -1}}),
+        "sensor_noise",
+    ),
     "a wrong folder": (lambda d: d.update(study="studies/other"), "'study' must be the study's folder"),
 }
 BAD_PLANS = {
@@ -142,9 +147,15 @@ BAD_PLANS = {
         lambda p: first_comparison(p).update(arms=["loud", "silent"]),
         "arm 'silent' is not one of the study's arms",
     ),
-    "a band of the wrong sign": (lambda p: first_comparison(p).update(band=-0.1), "must be a number > 0"),
-    "a zero band": (lambda p: first_comparison(p).update(band=0), "must be a number > 0"),
-    "a direction of 0": (lambda p: first_comparison(p).update(direction=0), "'direction' is 1"),
+    "a band of the wrong sign": (
+        lambda p: first_comparison(p).update(band=-0.1),
+        "claims.0.band: -0.1 is less than or equal",
+    ),
+    "a zero band": (lambda p: first_comparison(p).update(band=0), "claims.0.band: 0 is less than or equal"),
+    "a direction of 0": (
+        lambda p: first_comparison(p).update(direction=0),
+        "claims.0.direction: 0 is not one of [1, -1]",
+    ),
     "an unlisted family": (lambda p: first_comparison(p).update(family="other"), "not one of the plan's families"),
     "arms repeated with other seeds": (
         lambda p: p.update(arms={"quiet": {"seeds": [0, 1, 7]}, "loud": {"seeds": [3, 4, 5]}}, generations=60),
@@ -152,7 +163,10 @@ BAD_PLANS = {
     ),
     "a last look short of the arms": (lambda p: p["sequential"].update(looks=[2, 4]), "the last look (4 seeds an arm)"),
     "looks out of order": (lambda p: p["sequential"].update(looks=[3, 2]), "increasing whole numbers"),
-    "an unknown spending": (lambda p: p["sequential"].update(spending="haybittle"), "sequential.spending is one of"),
+    "an unknown spending": (
+        lambda p: p["sequential"].update(spending="haybittle"),
+        "sequential.spending: 'haybittle' is not one of",
+    ),
 }
 
 
@@ -227,7 +241,7 @@ def test_an_arm_config_is_a_mapping_a_file_or_left_out(smoke, capsys):
     assert design.load(smoke.relative_to(smoke.parents[1])).arm("quiet").config == {}
     (smoke / "plan.sha256").unlink()
     edit_yaml(smoke, lambda d: d["arms"]["quiet"].update(config=5))
-    assert_refused(register, ["studies/smoke", "--underpowered"], "'config' is a config file's path, a mapping",
+    assert_refused(register, ["studies/smoke", "--underpowered"], "arms.quiet.config: 5 is not of type",
                    capsys, smoke)
     edit_yaml(smoke, lambda d: d["arms"]["quiet"].update(config="no/such.json"))
     assert_refused(register, ["studies/smoke", "--underpowered"], "config file no/such.json does not exist", capsys,

@@ -11,8 +11,9 @@ fault is a `ConfigError` of one line that names the field. Model-free: the turn-
 
 from __future__ import annotations
 
-import math
+import json
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 from tt_jax import tasks
@@ -21,7 +22,6 @@ from tt_jax.study import sequential
 
 STUDY_FILE = "study.yaml"
 PLAN_FILE = "plan.json"
-KINDS = ("paper", "comparison")
 
 
 @dataclass(frozen=True)
@@ -64,6 +64,24 @@ class Study:
 
     def export_dir(self, arm: str, seed: int) -> str:
         return f"{self.exports}/{arm}/seed{seed}"
+
+
+@cache
+def _schema(name: str) -> dict:
+    return json.loads((Path(__file__).parent / "schemas" / f"{name}.schema.json").read_text(encoding="utf-8"))
+
+
+def validate(data, name: str, where) -> None:
+    """`data` against tt_jax/study/schemas/NAME.schema.json (the types, ranges, required and unknown fields), as
+    the workflow's config is validated: the most relevant fault in one line naming its field. What a schema cannot
+    say (seed ranges, seeds shared by arms, rows naming arms and families, the catalogs) is checked beside it."""
+    import jsonschema
+
+    errors = list(jsonschema.Draft202012Validator(_schema(name)).iter_errors(data))
+    if errors:
+        error = jsonschema.exceptions.best_match(errors)
+        field = ".".join(str(p) for p in error.absolute_path)
+        raise ConfigError(f"{where}: {field + ': ' if field else ''}{error.message} (docs/studies.md)")
 
 
 def parse_seeds(spec, where: str) -> tuple[int, ...]:
@@ -115,7 +133,6 @@ def _read_yaml(path: Path) -> dict:
     return data
 
 
-FIELDS = {"study", "generations", "group_size", "runs", "exports", "results", "export_options", "arms"}
 
 
 def load(folder) -> Study:
@@ -123,32 +140,15 @@ def load(folder) -> Study:
     folder = Path(folder)
     path = folder / STUDY_FILE
     data = _read_yaml(path)
-    unknown = sorted(set(data) - FIELDS - WORKFLOW_FIELDS)
-    if unknown:
-        raise ConfigError(f"{path}: unknown field {unknown[0]!r}; a study has {', '.join(sorted(FIELDS))}")
-    named = data.get("study")
-    if not isinstance(named, str) or Path(named) != folder:
+    validate(data, "study", path)
+    named = data["study"]
+    if Path(named) != folder:
         raise ConfigError(f"{path}: 'study' must be the study's folder as the workflow sees it ({str(folder)!r}), "
                           f"got {named!r}")
-    generations = data.get("generations")
-    if not isinstance(generations, int) or isinstance(generations, bool) or generations < 1:
-        raise ConfigError(f"{path}: 'generations' must be a whole number >= 1, got {generations!r}")
-    group = data.get("group_size", 4)
-    if not isinstance(group, int) or isinstance(group, bool) or group < 1:
-        raise ConfigError(f"{path}: 'group_size' (seeds in one evolve job) must be a whole number >= 1, got {group!r}")
-    arms_data = data.get("arms")
-    if not isinstance(arms_data, dict) or not arms_data:
-        raise ConfigError(f"{path}: 'arms' must map each arm's name to its config and seeds")
+    generations, group, arms_data = data["generations"], data.get("group_size", 4), data["arms"]
     arms, owner = [], {}
     for name, spec in arms_data.items():
         where = f"{path}: arm {name!r}"
-        if not isinstance(name, str) or not name or "/" in name or name.startswith("."):
-            raise ConfigError(f"{path}: an arm's name must be a plain folder name, got {name!r}")
-        if not isinstance(spec, dict) or "seeds" not in spec:
-            raise ConfigError(f"{where} has no seeds; give it 'seeds' (e.g. \"32-39\") and 'config'")
-        extra = sorted(set(spec) - {"config", "seeds"})
-        if extra:
-            raise ConfigError(f"{where}: unknown field {extra[0]!r}; an arm has 'config' and 'seeds'")
         seeds = parse_seeds(spec["seeds"], f"{where} seeds")
         for s in seeds:
             if s in owner:
@@ -166,8 +166,6 @@ def load(folder) -> Study:
                  arms=tuple(arms))
 
 
-# fields the workflow's own config (config/config.yaml) merges into a study's, which the study may set too
-WORKFLOW_FIELDS = {"rerun_evolution", "resources", "targets", "studies", "analyses"}
 
 
 def _text(data: dict, key: str, default: str, path: Path) -> str:
@@ -202,71 +200,40 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
     claim's name to its registered spec (direction, null, band, kind, family of the catalog), `measures` maps a
     per-seed measure's name to its description."""
     where = study.plan
-    for key in ("sampling", "labels", "measures", "rule", "families", "claims"):
-        if key not in plan:
-            raise ConfigError(f"{where}: no {key!r}; a study's plan holds sampling, labels, measures, rule, families "
-                              f"and claims (docs/studies.md)")
+    validate({k: v for k, v in plan.items() if k not in ("design_from", "sha256")}, "plan", where)
     if "arms" in plan or "generations" in plan:
         check_repeated_design(study, plan)
     arms = {a.name: a for a in study.arms}
-    rule = plan["rule"]
-    alpha = rule.get("alpha")
-    if not isinstance(alpha, (int, float)) or not 0 < alpha < 1:
-        raise ConfigError(f"{where}: rule.alpha must be in (0, 1), got {alpha!r}")
-    for key in ("bootstrap_resamples", "bootstrap_seed", "min_pairs"):
-        if not isinstance(rule.get(key), int) or rule[key] < (1 if key != "bootstrap_seed" else 0):
-            raise ConfigError(f"{where}: rule.{key} must be a whole number, got {rule.get(key)!r}")
     families = plan["families"]
-    if not isinstance(families, dict) or not families:
-        raise ConfigError(f"{where}: 'families' maps each family to 'primary' or 'secondary'")
     sizes = {len(a.seeds) for a in study.arms}
     if "sequential" in plan:
         if len(sizes) != 1:
             raise ConfigError(f"{where}: a sequential plan's arms list the same number of seeds (the last look), "
                               f"got {sorted(sizes)}")
         sequential.design(plan, sizes.pop(), where)
-    if "underpowered" in plan and not isinstance(plan["underpowered"], list):
-        raise ConfigError(f"{where}: 'underpowered' lists the rows registered below n_min (register.py "
-                          f"--underpowered)")
-    rows = plan["claims"]
-    if not isinstance(rows, list) or not rows:
-        raise ConfigError(f"{where}: 'claims' is a list of at least one claim")
     names = set()
-    for i, row in enumerate(rows):
-        name = row.get("name") if isinstance(row, dict) else None
-        at = f"{where}: claim {name or i!r}"
-        if not isinstance(name, str) or not name:
-            raise ConfigError(f"{where}: claim {i} has no name")
-        if name in names:
+    for row in plan["claims"]:
+        at = f"{where}: claim {row['name']!r}"
+        if row["name"] in names:
             raise ConfigError(f"{at} is named twice")
-        names.add(name)
-        if row.get("family") not in families:
-            raise ConfigError(f"{at}: family {row.get('family')!r} is not one of the plan's families "
-                              f"{sorted(families)}")
-        kind = row.get("kind")
-        if kind == "paper":
-            if row.get("claim") not in claims:
-                raise ConfigError(f"{at}: unknown paper claim {row.get('claim')!r}; the catalog holds "
+        names.add(row["name"])
+        if row["family"] not in families:
+            raise ConfigError(f"{at}: family {row['family']!r} is not one of the plan's families {sorted(families)}")
+        if row["kind"] == "paper":
+            if row["claim"] not in claims:
+                raise ConfigError(f"{at}: unknown paper claim {row['claim']!r}; the catalog holds "
                                   f"{', '.join(sorted(claims))}")
-            if row.get("arm") not in arms:
-                raise ConfigError(f"{at}: arm {row.get('arm')!r} is not one of the study's arms {sorted(arms)}")
-        elif kind == "comparison":
-            if row.get("measure") not in measures:
-                raise ConfigError(f"{at}: unknown measure {row.get('measure')!r}; the catalog holds "
+            if row["arm"] not in arms:
+                raise ConfigError(f"{at}: arm {row['arm']!r} is not one of the study's arms {sorted(arms)}")
+        else:
+            if row["measure"] not in measures:
+                raise ConfigError(f"{at}: unknown measure {row['measure']!r}; the catalog holds "
                                   f"{', '.join(sorted(measures))} (docs/studies.md)")
-            pair = row.get("arms")
-            if not isinstance(pair, list) or len(pair) != 2 or pair[0] == pair[1]:
+            if row["arms"][0] == row["arms"][1]:
                 raise ConfigError(f"{at}: 'arms' is [X, Y], two different arms (the shift is X - Y)")
-            for a in pair:
+            for a in row["arms"]:
                 if a not in arms:
                     raise ConfigError(f"{at}: arm {a!r} is not one of the study's arms {sorted(arms)}")
-            if row.get("direction") not in (1, -1):
-                raise ConfigError(f"{at}: 'direction' is 1 (X above Y) or -1 (X below Y), got {row.get('direction')!r}")
-            band = row.get("band")
-            if not isinstance(band, (int, float)) or isinstance(band, bool) or not math.isfinite(band) or band <= 0:
-                raise ConfigError(f"{at}: 'band' (the negligible shift) must be a number > 0, got {band!r}")
-        else:
-            raise ConfigError(f"{at}: 'kind' must be one of {', '.join(KINDS)}, got {kind!r}")
 
 
 def check_repeated_design(study: Study, plan: dict) -> None:
