@@ -118,11 +118,26 @@ def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: 
     if reached < look and not result["stop"]:
         raise ConfigError(f"look {look} needs {n} seeds an arm measured; only look {reached}'s are")
     record = dict(plan_sha256=plan["sha256"], look=look, seeds=n, stop=bool(result["stop"]), looks=result["looks"],
-                  status=result["status"])
+                  status=result["status"], rows=[look_numbers(r) for r in result["claims"]])
     common.write_results(out / "looks", f"look{look}", record)
     print(f"look {look} ({n} seeds an arm): " + ("the study stops" if record["stop"] else
                                                    f"undecided rows remain: look {look + 1} is needed"))
     return 0
+
+
+def look_numbers(row: dict) -> dict:
+    """A row's numbers as a look decided them: the word, the look, the summary with its interval, the p values,
+    and each arm's defined seeds and median (a comparison) or the k of n (a paper claim)."""
+    import numpy as np
+
+    out = {k: row[k] for k in ("name", "verdict", "decided_at_look", "look_seeds", "alpha", "summary_of", "summary",
+                               "interval", "p", "p_corrected", "n_min", "reason")}
+    if row["kind"] == "comparison":
+        out["arms"] = {arm: dict(seeds=len(v), defined=len(d := [x for x in v.values() if x is not None]),
+                                 median=float(np.median(d)) if d else None) for arm, v in row["per_arm"].items()}
+    else:
+        out.update(k=row["k"], n=row["n"])
+    return out
 
 
 def checked_run(study: design.Study, plan: dict, seed: int):
