@@ -40,14 +40,21 @@ def cpu_best_isa() -> str | None:
     return None
 
 
+def _flag_isa(flags: str) -> str | None:
+    """The instruction set an --xla_cpu_max_isa among `flags` names, or None."""
+    for flag in flags.split():
+        if flag.startswith("--xla_cpu_max_isa="):
+            return flag.split("=", 1)[1]
+    return None
+
+
 def _wanted_isa(flags: str) -> str | None:
     """The instruction set the flags ask XLA for (the user's own --xla_cpu_max_isa, else tt-jax's unless
     TT_JAX_CPU_ISA=native), or None: XLA's own choice. x86-64 only."""
     import platform
 
-    for flag in flags.split():
-        if flag.startswith("--xla_cpu_max_isa="):
-            return flag.split("=", 1)[1]
+    if _flag_isa(flags) is not None:
+        return _flag_isa(flags)
     isa = _os.environ.get("TT_JAX_CPU_ISA", CPU_ISA)
     if isa.lower() == "native" or platform.machine().lower() not in ("x86_64", "amd64"):
         return None
@@ -75,7 +82,7 @@ def reproducible() -> dict:
 
     flags = _os.environ.get("XLA_FLAGS", "")
     if _jax_started():
-        _state["effect"] = dict(cpu_isa=_user_isa(flags), cpu_devices=jax.local_device_count("cpu")
+        _state["effect"] = dict(cpu_isa=_effective(_flag_isa(flags)), cpu_devices=jax.local_device_count("cpu")
                                 if jax.default_backend() == "cpu" else None)
         print("tt_jax: JAX started before tt_jax.reproducible(), so XLA compiles with the flags it started with "
               "and results may differ in the last bits from the committed ones; call tt_jax.reproducible() before "
@@ -111,13 +118,6 @@ def _effective(isa: str | None) -> str:
     return min(isa, best, key=ISA_ORDER.index)
 
 
-def _user_isa(flags: str) -> str:
-    for flag in flags.split():
-        if flag.startswith("--xla_cpu_max_isa="):
-            return _effective(flag.split("=", 1)[1])
-    return "native"
-
-
 def cpu_isa() -> str:
     """The instruction set XLA compiles for in this process, as run.json's computed_on records it: the set
     reproducible() held it to (narrowed to the CPU's own widest), `native` where none was, and before
@@ -126,5 +126,5 @@ def cpu_isa() -> str:
         return _state["effect"]["cpu_isa"]
     flags = _os.environ.get("XLA_FLAGS", "")
     if _jax_started():  # without reproducible(): XLA took whatever the flags held when it started
-        return _user_isa(flags)
+        return _effective(_flag_isa(flags))
     return _effective(_wanted_isa(flags))

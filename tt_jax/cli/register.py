@@ -115,8 +115,9 @@ def per_seed(plan: dict, generations: int) -> dict:
     games, first = durations.seed_generation(4), durations.first_call(4)
     evolve = None if None in (games, first) else generations * games + first / 4
     level = study_power.needs(plan)
-    item = {"history": "study_history", "dense": "study_dense", "all": "study"}[level]
-    return dict(evolve=evolve, measure=durations.seconds(item), needs=level)
+    measure = durations.seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
+    total = None if None in (evolve, measure) else evolve + measure
+    return dict(evolve=evolve, measure=measure, total=total, needs=level)
 
 
 def read_plan(path: Path) -> dict:

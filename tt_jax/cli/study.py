@@ -9,13 +9,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax.cli import durations, register
 from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
 from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
-from tt_jax.cli import register
 from tt_jax.study import common, design, forest
 from tt_jax.study import progress as progress_of
 from tt_jax.turn_taking.analysis import study as tt_study
@@ -48,9 +47,8 @@ def main(argv=None) -> int:
         study = design.load(args.study)
         plan = tt_study.load_plan(study)
         if args.status:
-            seconds = register.per_seed(plan, study.generations)
-            unit = None if None in (seconds["evolve"], seconds["measure"]) else seconds["evolve"] + seconds["measure"]
-            print(progress_of.text(progress_of.status(study, tt_study.looks(study, plan)["looks"], unit),
+            unit = register.per_seed(plan, study.generations)["total"]
+            print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
                                    durations.figure))
             return 0
         seeds = args.seeds if args.seeds is not None else measurable(study, plan)
@@ -94,7 +92,7 @@ def main(argv=None) -> int:
 def measurable(study: design.Study, plan: dict) -> list[int]:
     """The seeds a decision reads: every seed of a plan without looks; of a sequential plan, the first look's
     and those of every later look whose exports all exist (the workflow exports a look only when it is needed)."""
-    seq = tt_study.looks(study, plan)
+    seq = design.looks(study, plan)
     if seq["spending"] is None:
         return study.seeds
     seeds = []
@@ -108,7 +106,7 @@ def measurable(study: design.Study, plan: dict) -> list[int]:
 
 def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: Path) -> int:
     """RESULTS/looks/look<K>.json: the looks up to K decided, and whether the study stops at or before K."""
-    seq = tt_study.looks(study, plan)
+    seq = design.looks(study, plan)
     if look > len(seq["looks"]):
         raise ConfigError(f"--look {look}: the plan has {len(seq['looks'])} looks")
     n = seq["looks"][look - 1]

@@ -200,7 +200,7 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
     claim's name to its registered spec (direction, null, band, kind, family of the catalog), `measures` maps a
     per-seed measure's name to its description."""
     where = study.plan
-    validate({k: v for k, v in plan.items() if k not in ("design_from", "sha256")}, "plan", where)
+    validate(plan, "plan", where)
     if "arms" in plan or "generations" in plan:
         check_repeated_design(study, plan)
     arms = {a.name: a for a in study.arms}
@@ -234,6 +234,11 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
             for a in row["arms"]:
                 if a not in arms:
                     raise ConfigError(f"{at}: arm {a!r} is not one of the study's arms {sorted(arms)}")
+
+
+def looks(study: Study, plan: dict) -> dict:
+    """The plan's looks ({looks, spending, alphas}; one look at every seed where the plan declares none)."""
+    return sequential.design(plan, max(len(a.seeds) for a in study.arms), study.plan)
 
 
 def check_repeated_design(study: Study, plan: dict) -> None:

@@ -192,5 +192,5 @@ def seeds_for_power(rows: list[Row], draw, alpha: float, family_sizes: dict, tar
 
 def undefined_rate(values) -> float:
     """The fraction of a pilot arm's seeds whose value is undefined."""
-    v = [x for x in values]
+    v = list(values)
     return sum(x is None or (isinstance(x, float) and math.isnan(x)) for x in v) / len(v) if v else float("nan")

@@ -42,7 +42,7 @@ def study_export_input(arm, seed) -> list:
 
 
 DECIDED = [f"{STUDY.results}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png", "index.html")]
-LOOKS = tt_study.looks(STUDY, STUDY_PLAN)["looks"]  # seeds an arm at each look; one look at every seed without any
+LOOKS = design.looks(STUDY, STUDY_PLAN)["looks"]  # seeds an arm at each look; one look at every seed without any
 
 
 def look_seeds(k) -> list:

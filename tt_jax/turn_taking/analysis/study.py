@@ -94,12 +94,7 @@ def with_design(study: design.Study, plan: dict) -> dict:
     if "arms" in plan or "generations" in plan:
         return plan
     return dict(plan, arms={a.name: dict(seeds=list(a.seeds), config=a.config) for a in study.arms},
-                generations=study.generations, design_from=design.STUDY_FILE)
-
-
-def looks(study: design.Study, plan: dict) -> dict:
-    """The plan's looks ({looks, spending, alphas}; one look at every seed where it has none)."""
-    return sequential.design(plan, max(len(a.seeds) for a in study.arms), study.plan)
+                generations=study.generations)
 
 
 def check(study: design.Study, plan: dict) -> None:
@@ -140,7 +135,7 @@ def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
     a plan without looks has one, at every seed): each look's rows on the first n_k seeds of each arm at the look's
     alpha, until every row is decided, the last look is reached, or the next look's seeds are not all measured
     (then the study waits for them). A row decided at a look keeps that look's numbers and word."""
-    seq = looks(study, plan)
+    seq = design.looks(study, plan)
     available = min(_leading(a.seeds, measured) for a in study.arms)
     if available < seq["looks"][0]:
         first = sorted(s for a in study.arms for s in a.seeds[:seq["looks"][0]] if s not in measured)

@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, design, power, sequential
+from tt_jax.study import decision, design, power
 
 # measures read from metrics.jsonl alone: a seed measured for them replays no game
 HISTORY_MEASURES = ("established_generation", "turn_taking_fraction", "final_best_fitness")
@@ -126,11 +126,11 @@ def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
 def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_folder=None,
           assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16) -> dict:
     """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
-    the plan's own power; the predicted time from `per_seed` ({evolve, measure}: a seed's predicted seconds, None
-    where not measured). Returns a dict (the text is `text(...)`)."""
+    the plan's own power; the predicted time from `per_seed` ({evolve, measure, total}: a seed's predicted
+    seconds, None where not measured). Returns a dict (the text is `text(...)`)."""
     rows = rows_of(plan, catalog)
     sizes = family_sizes(plan)
-    seq = sequential.design(plan, max(len(a.seeds) for a in study.arms), study.plan)
+    seq = design.looks(study, plan)
     alpha = plan["rule"]["alpha"]
     pilot = draw = None
     if pilot_folder is not None:
@@ -153,9 +153,7 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     seeds = sum(len(a.seeds) for a in study.arms)
     first = seq["looks"][0] * len(study.arms)
     expected = None if plan_power is None else plan_power["expected_seeds"] * len(study.arms)
-    unit = (
-        None if per_seed["evolve"] is None or per_seed["measure"] is None else per_seed["evolve"] + per_seed["measure"]
-    )
+    unit = per_seed["total"]
     time = dict(per_seed=per_seed, seconds_per_seed=unit, seeds_max=seeds, seeds_first_look=first,
                 seeds_expected=expected, nodes=nodes,
                 here_max=None if unit is None else unit * seeds, here_first_look=None if unit is None else unit * first,
