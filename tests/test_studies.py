@@ -457,3 +457,16 @@ def test_the_status_of_the_smoke_study_once_it_ran(smoke_local):
     assert "arm loud: 3 of 3 seeds started" in said.stdout and "3 exported, 3 measured" in said.stdout, said.stdout
     assert "look 1 (2 seeds an arm)" in said.stdout and "undecided rows remain" in said.stdout, said.stdout
     assert "decided: nothing left to run" in said.stdout, said.stdout
+
+
+def test_a_registered_plans_table_is_printed_and_written_and_the_plan_left_alone(smoke, capsys):
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    hashed = (smoke / "plan.sha256").read_bytes(), (smoke / "plan.json").read_bytes()
+    capsys.readouterr()
+    # the plan records its underpowered rows, so the table needs no flag; --check-only writes only the JSON asked for
+    assert register(["studies/smoke", "--check-only", "--power-json", "power.json"]) == 0
+    out = capsys.readouterr().out
+    assert "registered already" in out and "| regular_fraction_loud_vs_quiet | 2 | 5, 5 |" in out, out
+    table = json.loads((smoke.parents[1] / "power.json").read_text())
+    assert [r["n_min_last"] for r in table["rows"]] == [5, 5, 6] and table["looks"]["looks"] == [2, 3]
+    assert ((smoke / "plan.sha256").read_bytes(), (smoke / "plan.json").read_bytes()) == hashed

@@ -16,7 +16,7 @@ from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
-from tt_jax.study import design
+from tt_jax.study import common, design
 from tt_jax.study.plan import digest, registered_hash
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_power
@@ -44,7 +44,9 @@ def main(argv=None) -> int:
     p.add_argument("--amend", action="store_true",
                    help="re-register a changed plan while no run or export of its seeds exists; the old hash is "
                         "recorded in the plan's 'amends'")
-    p.add_argument("--check-only", action="store_true", help="print the table; write nothing")
+    p.add_argument("--check-only", action="store_true", help="print the table; write nothing (but --power-json)")
+    p.add_argument("--power-json", type=Path, default=None, metavar="FILE",
+                   help="also write the table's numbers (n_min, power, seeds, time) to FILE")
     args = p.parse_args(argv)
 
     def body() -> int:
@@ -55,9 +57,10 @@ def main(argv=None) -> int:
         want, have = registered_hash(hash_file), digest(study.plan)
         if want == have:
             print(f"{study.plan} is registered already ({have[:12]}...)")
-            return 0
-        data = existing_data(study)
-        if want is not None and not args.amend:
+            if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan
+                return 0
+        data = None if want == have else existing_data(study)
+        if want not in (None, have) and not args.amend:
             raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
                               f"{want[:12]}...); restore it with git" + (
                                   ", or register the new hypotheses as a new study with fresh seeds" if data else
@@ -70,8 +73,10 @@ def main(argv=None) -> int:
         t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study.generations), args.pilot,
                               args.assume, args.studies, args.shrink, args.nodes)
         print(study_power.text(t, durations.figure, durations.machine()))
+        if args.power_json is not None:
+            common.write_results(args.power_json.parent, args.power_json.stem, t)
         short = [r["name"] for r in t["rows"] if t["looks"]["looks"][-1] < r["n_min_last"]]
-        if short and not args.underpowered:
+        if short and not args.underpowered and not set(short) <= set(plan.get("underpowered", [])):
             raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({t['looks']['looks'][-1]}) than "
                               f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
                               f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
