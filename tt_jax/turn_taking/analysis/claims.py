@@ -162,38 +162,76 @@ def coupling_claims(seeds: dict, supplements: dict) -> dict:
 def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: int = 0) -> list[dict]:
     """Every claim of section 4 as a row (see the module docstring). `seeds`: {seed: merged rows};
     `coupling`: coupling_claims(...); `histories`: {seed: run.history()} for the noisy turn-taking of evolution."""
-    rows = []
-    lab = "label_majority"
-    tt = lambda rs: [r for r in rs if r[lab] in TT]
+    # the rows in the claims table's order (claims.md, evidence.json): the committed files depend on it
+    return [
+        *(_turn_taking_evolves(histories) if histories else []),
+        _regular_before_chaotic(seeds, seed),
+        _chaotic_trails_move_with_noise(seeds, seed),
+        _noise_induced_turn_taking(seeds),
+        not_tested("three_attractors", "4.1", "a pair with three attractors and noise-driven transitions between them",
+                   "no measure of several attractors of one pair was built"),
+        _both_predict_late(seeds, seed),
+        _one_first_both_later_gap(seeds, seed),
+        _one_first_both_later_worse(seeds, seed),
+        _error_rises_at_switches(seeds, seed),
+        *_recording_breaks_chaotic(seeds, seed),
+        _live_partner_copes(seeds, seed),
+        _adaptability_rises(seeds, seed),
+        _chaotic_more_adaptable(seeds, seed),
+        _chaotic_more_adaptable_noisy(seeds, seed),
+        *_coupling_matrix_claims(seeds, coupling),
+    ]
 
-    if histories:
-        def noisy_turn_taking(s):
-            h = histories[s]
-            last = slice(-2000, None)
-            return float(np.mean(targets.takes_turns(h["pair_switches"][last], h["pair_turn_share_a"][last])))
-        fractions = {s: noisy_turn_taking(s) for s in histories}
-        rows.append(claim(
-            "turn_taking_evolves", "4.1", "turn-taking evolves in both populations",
-            "fraction of the last 2,000 generations whose best pair takes turns in the evolution's own noisy games "
-            "(mean switches over the three lengths >= 6, neither agent above 70 % of the turn time); occurs on a "
-            "seed when above 1/2", {s: [dict(generation=0, f=fractions[s])] for s in histories},
-            lambda rs: rs[0]["f"], null=0.5, kind="occurs", bootstrap=False))
 
-    rows.append(claim(
+def _turn_taking(rows) -> list[dict]:
+    return [r for r in rows if r["label_majority"] in TT]
+
+
+def _worse_skill(r) -> float:
+    return min(r["skill_a"], r["skill_b"])
+
+
+def _turn_taking_evolves(histories: dict) -> list[dict]:
+    """Section 4.1, turn-taking evolves: read from the evolution's own noisy games, which only the run's history
+    holds (hence no row without `histories`)."""
+    def noisy_turn_taking(s):
+        h = histories[s]
+        last = slice(-2000, None)
+        return float(np.mean(targets.takes_turns(h["pair_switches"][last], h["pair_turn_share_a"][last])))
+    fractions = {s: noisy_turn_taking(s) for s in histories}
+    return [claim(
+        "turn_taking_evolves", "4.1", "turn-taking evolves in both populations",
+        "fraction of the last 2,000 generations whose best pair takes turns in the evolution's own noisy games "
+        "(mean switches over the three lengths >= 6, neither agent above 70 % of the turn time); occurs on a "
+        "seed when above 1/2", {s: [dict(generation=0, f=fractions[s])] for s in histories},
+        lambda rs: rs[0]["f"], null=0.5, kind="occurs", bootstrap=False)]
+
+
+def _regular_before_chaotic(seeds: dict, seed: int) -> dict:
+    """Section 4.1: regular turn-taking first, chaotic later."""
+    return claim(
         "regular_before_chaotic", "4.1", "regular turn-taking comes first, chaotic turn-taking later",
         "P(a chaotic pair's generation > a regular pair's) - 1/2 among the seed's sampled best pairs", seeds,
-        order_auc, seed=seed))
-    rows.append(claim(
+        order_auc, seed=seed)
+
+
+def _chaotic_trails_move_with_noise(seeds: dict, seed: int) -> dict:
+    """Section 4.1: noise moves a chaotic pair's trail, not a regular one's (in log10: the shifts span decades)."""
+    return claim(
         "chaotic_trails_move_with_noise", "4.1",
         "regular turn-taking happens at almost the same place with and without noise; chaotic turn-taking does not",
         "chaotic - regular in log10 of the distance between the noise-free and the noisy trails' centres, "
         "generation held fixed (least squares on generation and label, turn-taking pairs)", seeds,
-        lambda rs: label_effect(rs, lambda r: math.log10(max(r["trail_centre_shift"], 1e-6))), seed=seed))
+        lambda rs: label_effect(rs, lambda r: math.log10(max(r["trail_centre_shift"], 1e-6))), seed=seed)
 
+
+def _noise_induced_turn_taking(seeds: dict) -> dict:
+    """Section 4.1, noise-induced turn-taking: the paper's whole chain in one pair, with the counts of its first
+    links beside it to show where a seed's chain stops."""
     def circle_chain(r):
         return bool(r["noise_free_one_sided"] and r["closed_orbit"] and not r.get("turn_taking_at_noise_0.02", False)
                     and r["noise_induced"])
-    rows.append(claim(
+    return claim(
         "noise_induced_turn_taking", "4.1",
         "without noise the pair falls into a circular attractor in which one agent never gets the turn; small noise "
         "does not break it; above a critical noise the pair takes turns",
@@ -203,34 +241,52 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
         one_sided_closed={s: sum(bool(r["noise_free_one_sided"] and r["closed_orbit"]) for r in rs)
                           for s, rs in seeds.items()},
         one_sided={s: sum(bool(r["noise_free_one_sided"]) for r in rs) for s, rs in seeds.items()},
-        noise_induced_any={s: sum(bool(r["noise_induced"]) for r in rs) for s, rs in seeds.items()}))
-    rows.append(not_tested("three_attractors", "4.1", "a pair with three attractors and noise-driven transitions "
-                           "between them", "no measure of several attractors of one pair was built"))
+        noise_induced_any={s: sum(bool(r["noise_induced"]) for r in rs) for s, rs in seeds.items()})
 
-    both = lambda r: min(r["skill_a"], r["skill_b"])
-    rows.append(claim(
+
+def _both_predict_late(seeds: dict, seed: int) -> dict:
+    """Section 4.2: late in the run both agents predict (the worse one's skill, so that one agent is not enough)."""
+    return claim(
         "both_predict_late", "4.2", "after thousands of generations the agents predict their partner's movements",
         "median over the second half's turn-taking pairs of the worse agent's skill against persistence", seeds,
-        lambda rs: median_or_nan([both(r) for r in tt(_late(rs))]) if rs else float("nan"), seed=seed))
-    rows.append(claim(
+        lambda rs: median_or_nan([_worse_skill(r) for r in _turn_taking(_late(rs))]) if rs else float("nan"), seed=seed)
+
+
+def _one_first_both_later_gap(seeds: dict, seed: int) -> dict:
+    """Section 4.2, one agent first and both later, read as the gap between the agents closing."""
+    gap = lambda rs: median_or_nan([abs(r["skill_a"] - r["skill_b"]) for r in _turn_taking(rs)])
+    return claim(
         "one_first_both_later_gap", "4.2", "early on one agent predicts far better than the other, later both",
         "median |skill A - skill B| of the first half's turn-taking pairs - that of the second half's", seeds,
-        lambda rs: median_or_nan([abs(r["skill_a"] - r["skill_b"]) for r in tt(_early(rs))])
-        - median_or_nan([abs(r["skill_a"] - r["skill_b"]) for r in tt(_late(rs))]) if rs else float("nan"),
-        seed=seed))
-    rows.append(claim(
+        lambda rs: gap(_early(rs)) - gap(_late(rs)) if rs else float("nan"), seed=seed)
+
+
+def _one_first_both_later_worse(seeds: dict, seed: int) -> dict:
+    """Section 4.2, one agent first and both later, read as the worse agent catching up (a gap can also close
+    by the better agent getting worse)."""
+    worse = lambda rs: median_or_nan([_worse_skill(r) for r in _turn_taking(rs)])
+    return claim(
         "one_first_both_later_worse", "4.2", "later both agents predict well",
         "median worse agent's skill of the second half's turn-taking pairs - that of the first half's", seeds,
-        lambda rs: median_or_nan([both(r) for r in tt(_late(rs))]) - median_or_nan([both(r) for r in tt(_early(rs))])
-        if rs else float("nan"), seed=seed))
-    rows.append(claim(
+        lambda rs: worse(_late(rs)) - worse(_early(rs)) if rs else float("nan"), seed=seed)
+
+
+def _error_rises_at_switches(seeds: dict, seed: int) -> dict:
+    """Section 4.2: the error near role switches, less persistence's own rise there (any predictor's error rises
+    where the movement changes), only where both agents predict."""
+    return claim(
         "error_rises_at_switches", "4.2", "the prediction error rises sharply when the roles switch",
         "median over pairs where both agents beat persistence of (error ratio near switches - persistence's own "
         "ratio at the same steps)", seeds,
-        lambda rs: median_or_nan([r["switch_ratio"] - r["persistence_switch_ratio"] for r in rs
-                                  if r["predicts"] and r[lab] in TT and r["switch_ratio"] is not None
-                                  and r["persistence_switch_ratio"] is not None]), seed=seed))
+        lambda rs: median_or_nan([r["switch_ratio"] - r["persistence_switch_ratio"] for r in _turn_taking(rs)
+                                  if r["predicts"] and r["switch_ratio"] is not None
+                                  and r["persistence_switch_ratio"] is not None]), seed=seed)
 
+
+def _recording_breaks_chaotic(seeds: dict, seed: int) -> list[dict]:
+    """Section 4.3, one row per perturbation of the recorded partner: the paper's shifted recording and the
+    readings of "perturbed" it leaves open."""
+    rows = []
     for target, text in (("trail", "the recording shifted from t0 (the paper's reading)"),
                          ("blip", "a one-step blip of the recording"), ("noise", "per-step noise on the recording"),
                          ("heading", "noise on the recorded heading"), ("open_loop", "B re-simulated open-loop"),
@@ -243,65 +299,61 @@ def section4(seeds: dict, coupling: dict, histories: dict | None = None, seed: i
             "held fixed (linear probability fit on generation and label)", seeds,
             lambda rs, key=key: label_effect([r for r in rs if r.get(key) is not None], lambda r: float(r[key])),
             seed=seed))
-    rows.append(
-        claim(
-            "live_partner_copes",
-            "4.3",
-            "with the live partner the same perturbation does not break turn-taking",
-            "fraction of turn-taking pairs that break against the shifted recording - fraction that break with the "
-            "live partner (strength 1, every t0 pooled)",
-            seeds,
-            lambda rs: (
-                _mean([float(r["broken_trail_virtual"]) for r in tt(rs) if r.get("broken_trail_virtual") is not None])
-                - _mean([float(r["broken_trail_live"]) for r in tt(rs) if r.get("broken_trail_live") is not None])
-            ),
-            seed=seed,
-        )
-    )
+    return rows
 
-    rows.append(claim(
+
+def _live_partner_copes(seeds: dict, seed: int) -> dict:
+    """Section 4.3: the live partner against the recording, on the same pairs and the same shift."""
+    broken = lambda rs, key: _mean([float(r[key]) for r in _turn_taking(rs) if r.get(key) is not None])
+    return claim(
+        "live_partner_copes", "4.3", "with the live partner the same perturbation does not break turn-taking",
+        "fraction of turn-taking pairs that break against the shifted recording - fraction that break with the "
+        "live partner (strength 1, every t0 pooled)", seeds,
+        lambda rs: broken(rs, "broken_trail_virtual") - broken(rs, "broken_trail_live"), seed=seed)
+
+
+def _adaptability_rises(seeds: dict, seed: int) -> dict:
+    """Section 4.4: later agents adapt better to partners of other generations."""
+    return claim(
         "adaptability_rises", "4.4", "agents of later generations adapt to partners of other generations better",
         "Spearman rho of adaptability (fraction of the other sampled generations' partners with which the agent takes "
         "turns, noise-free, mean of A and B) with generation", seeds,
-        lambda rs: spearman_rho([r["generation"] for r in rs], [adapt(r) for r in rs]), seed=seed))
-    rows.append(claim(
+        lambda rs: spearman_rho([r["generation"] for r in rs], [adapt(r) for r in rs]), seed=seed)
+
+
+def _chaotic_more_adaptable(seeds: dict, seed: int) -> dict:
+    """Section 4.4: chaotic agents more adaptable, at a fixed generation (adaptability also rises with it)."""
+    return claim(
         "chaotic_more_adaptable", "4.4", "chaotic agents are more adaptable than regular ones",
         "chaotic - regular in adaptability (as above), generation held fixed (least squares on generation and label)",
-        seeds, lambda rs: label_effect(rs, adapt), seed=seed))
-    rows.append(claim(
+        seeds, lambda rs: label_effect(rs, adapt), seed=seed)
+
+
+def _chaotic_more_adaptable_noisy(seeds: dict, seed: int) -> dict:
+    """Section 4.4: the same with the evolution's noise, the condition the agents were selected in."""
+    return claim(
         "chaotic_more_adaptable_noisy", "4.4", "chaotic agents are more adaptable than regular ones (with noise)",
         "as above with the evolution's noise (turn-taking of the mean of 2 noisy games)", seeds,
         lambda rs: label_effect(rs, lambda r: (r["adaptability_tt_noisy_a"] + r["adaptability_tt_noisy_b"]) / 2),
-        seed=seed))
-    for name, paper, measure, key, direction in (
-        (
-            "new_couplings_worse",
-            "new couplings do worse than the original pairs",
-            "fraction of original pairs (the matrix's diagonal) taking turns - fraction of new couplings "
-            "(off-diagonal)",
-            "original_minus_new",
-            1,
-        ),
-        (
-            "closer_genomes_collaborate",
-            "genetically closer agents collaborate better",
-            "Spearman rho of |B_h - B_g| (the new partner's genome distance from A_g's own partner) with whether "
-            "A_g and B_h take turns; the paper's direction is negative",
-            "distance_rho",
-            -1,
-        ),
-        (
-            "regular_with_chaotic_chases",
-            "a regular agent with a chaotic partner: one always chases, the roles do not change",
-            "fraction of regular x chaotic new couplings with at most one switch - the same fraction "
-            "among chaotic x chaotic couplings",
-            "chase_excess",
-            1,
-        ),
-    ):
-        rows.append(claim(name, "4.4", paper, measure, {s: [dict(generation=0, v=coupling[s][key])] for s in seeds},
-                          lambda rs: rs[0]["v"], direction=direction, bootstrap=False))
-    return rows
+        seed=seed)
+
+
+def _coupling_matrix_claims(seeds: dict, coupling: dict) -> list[dict]:
+    """Section 4.4's claims on the whole coupling matrix: one number per seed (`coupling_claims`), so no
+    bootstrap over the seed's pairs."""
+    return [claim(name, "4.4", paper, measure, {s: [dict(generation=0, v=coupling[s][key])] for s in seeds},
+                  lambda rs: rs[0]["v"], direction=direction, bootstrap=False)
+            for name, paper, measure, key, direction in (
+                ("new_couplings_worse", "new couplings do worse than the original pairs",
+                 "fraction of original pairs (the matrix's diagonal) taking turns - fraction of new couplings "
+                 "(off-diagonal)", "original_minus_new", 1),
+                ("closer_genomes_collaborate", "genetically closer agents collaborate better",
+                 "Spearman rho of |B_h - B_g| (the new partner's genome distance from A_g's own partner) with whether "
+                 "A_g and B_h take turns; the paper's direction is negative", "distance_rho", -1),
+                ("regular_with_chaotic_chases",
+                 "a regular agent with a chaotic partner: one always chases, the roles do not change",
+                 "fraction of regular x chaotic new couplings with at most one switch - the same fraction "
+                 "among chaotic x chaotic couplings", "chase_excess", 1))]
 
 
 def generation_by_label(seeds: dict) -> dict:

@@ -344,36 +344,74 @@ def plot_perturbation_curves(perturbations: dict[int, dict], kind: str):
 def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
          thresholds=(0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)) -> dict:
     """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring)."""
-    per_seed, out = {}, {}
     seeds = in_order(seeds)
-    lab = lambda rows, kind: [r for r in rows if r["label"] == kind]
+    every = [r for rows in seeds.values() for r in rows]
+    turn_taking = _turn_taking(every)
+    return dict(
+        per_seed=_pool_per_seed(seeds),
+        labels=_pool_labels(seeds, every, turn_taking),
+        order=_pool_order(seeds),
+        threshold_sweep=_pool_threshold_sweep(seeds, turn_taking, lambda_threshold, thresholds),
+        order_by_cv=_pool_order_by_cv(seeds),
+        area_by_label=_pool_area_by_label(seeds, turn_taking),
+        cv_by_label=_pool_cv_by_label(turn_taking),
+        noise_trails=_pool_noise_trails(seeds),
+        noise_induced=_pool_noise_induced(seeds, every),
+        prediction=_pool_prediction(seeds, turn_taking),
+        adaptability=_pool_adaptability(seeds, every),
+    )
+
+
+def _with_label(rows, kind: str) -> list[dict]:
+    return [r for r in rows if r["label"] == kind]
+
+
+def _turn_taking(rows) -> list[dict]:
+    return [r for r in rows if r["label"] != "no turn-taking"]
+
+
+def _cv_periodic(r) -> bool:
+    """The switch-interval label, the regularity the paper's trails show, to set beside the Lyapunov label."""
+    return r["interval_cv"] is not None and not math.isnan(r["interval_cv"]) and r["interval_cv"] < REGULAR_CV
+
+
+def _pool_per_seed(seeds) -> dict:
+    """Section 4.1 within each seed: its label counts, its order test and the first generation of each label."""
+    per_seed = {}
     for s, rows in seeds.items():
-        reg, cha = lab(rows, "regular"), lab(rows, "chaotic")
+        reg, cha = _with_label(rows, "regular"), _with_label(rows, "chaotic")
         per_seed[s] = dict(
             pairs=len(rows), regular=len(reg), chaotic=len(cha), no_turn_taking=len(rows) - len(reg) - len(cha),
             order=one_sided_mann_whitney([r["generation"] for r in reg], [r["generation"] for r in cha]),
             first_regular=min((r["generation"] for r in reg), default=None),
             first_chaotic=min((r["generation"] for r in cha), default=None),
         )
-    out["per_seed"] = per_seed
-    every = [r for rows in seeds.values() for r in rows]
-    turn_taking = [r for r in every if r["label"] != "no turn-taking"]
-    out["labels"] = dict(pairs=len(every), seeds=len(seeds),
-                         turn_taking=proportion(len(turn_taking), len(every)),
-                         chaotic_among_turn_taking=proportion(sum(r["label"] == "chaotic" for r in turn_taking),
-                                                              len(turn_taking)))
-    out["order"] = stratified_mann_whitney(
-        [([r["generation"] for r in lab(rows, "regular")], [r["generation"] for r in lab(rows, "chaotic")])
+    return per_seed
+
+
+def _pool_labels(seeds, every, turn_taking) -> dict:
+    """Section 4.1: how often the best pairs take turns, and how often that turn-taking is chaotic."""
+    return dict(pairs=len(every), seeds=len(seeds),
+                turn_taking=proportion(len(turn_taking), len(every)),
+                chaotic_among_turn_taking=proportion(sum(r["label"] == "chaotic" for r in turn_taking),
+                                                     len(turn_taking)))
+
+
+def _pool_order(seeds) -> dict:
+    """Section 4.1, regular then chaotic: the order test stratified over seeds."""
+    return stratified_mann_whitney(
+        [([r["generation"] for r in _with_label(rows, "regular")],
+          [r["generation"] for r in _with_label(rows, "chaotic")])
          for rows in seeds.values()])
 
-    # the label's threshold and its agreement with switch-interval regularity
-    cv_periodic = lambda r: (
-        r["interval_cv"] is not None and not math.isnan(r["interval_cv"]) and r["interval_cv"] < REGULAR_CV
-    )
+
+def _pool_threshold_sweep(seeds, turn_taking, lambda_threshold, thresholds) -> dict:
+    """The label's threshold and its agreement with switch-interval regularity: whether the order of section 4.1
+    rests on the one threshold chosen."""
     sweep = []
     for thr in thresholds:
         chaotic = [r["lyapunov"] > thr for r in turn_taking]
-        agree = sum((not c) == cv_periodic(r) for c, r in zip(chaotic, turn_taking))
+        agree = sum((not c) == _cv_periodic(r) for c, r in zip(chaotic, turn_taking))
         changed = sum((r["lyapunov"] > thr) != (r["lyapunov"] > lambda_threshold) for r in turn_taking)
         order = stratified_mann_whitney(
             [([r["generation"] for r in rows if r["label"] != "no turn-taking" and r["lyapunov"] <= thr],
@@ -382,44 +420,50 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         sweep.append(dict(threshold=thr, regular=len(chaotic) - sum(chaotic), chaotic=sum(chaotic),
                           changed_from_default=changed, agreement_with_cv=proportion(agree, len(turn_taking)),
                           order_p=order["p"], order_strata=order["strata"]))
-    out["threshold_sweep"] = dict(cv_periodic_below=REGULAR_CV, default=lambda_threshold, rows=sweep,
-                                  cv_periodic=proportion(sum(cv_periodic(r) for r in turn_taking), len(turn_taking)))
-    # the same order test with the switch-interval label: periodic exchanges (CV < REGULAR_CV) against the rest
-    periodic = lambda rows, yes: [r["generation"] for r in rows
-                                  if r["label"] != "no turn-taking" and cv_periodic(r) == yes]
-    out["order_by_cv"] = dict(
+    return dict(cv_periodic_below=REGULAR_CV, default=lambda_threshold, rows=sweep,
+                cv_periodic=proportion(sum(_cv_periodic(r) for r in turn_taking), len(turn_taking)))
+
+
+def _pool_order_by_cv(seeds) -> dict:
+    """The order test of section 4.1 with the switch-interval label: periodic exchanges (CV < REGULAR_CV) against
+    the rest, so that the order does not hang on the Lyapunov exponent alone."""
+    periodic = lambda rows, yes: [r["generation"] for r in _turn_taking(rows) if _cv_periodic(r) == yes]
+    return dict(
         per_seed={s: one_sided_mann_whitney(periodic(rows, True), periodic(rows, False)) for s, rows in seeds.items()},
         pooled=stratified_mann_whitney([(periodic(rows, True), periodic(rows, False)) for rows in seeds.values()]))
-    # what the paper's trails show: a regular pair stays on one patch, a chaotic one roams (area covered)
+
+
+def _pool_area_by_label(seeds, turn_taking) -> dict:
+    """What the paper's trails show: a regular pair stays on one patch, a chaotic one roams (area covered)."""
     area = lambda kind: [r["area"] for r in turn_taking if r["label"] == kind]
-    out["area_by_label"] = dict(
+    return dict(
         measure="area of the rear-scope-sized grid cells either agent's noise-free trail visits",
         regular=_summary(area("regular")),
         chaotic=_summary(area("chaotic")),
         chaotic_roams_more=stratified_mann_whitney(
-            [
-                (
-                    [r["area"] for r in rows if r["label"] == "regular"],
-                    [r["area"] for r in rows if r["label"] == "chaotic"],
-                )
-                for rows in seeds.values()
-            ]
-        ),
+            [([r["area"] for r in _with_label(rows, "regular")], [r["area"] for r in _with_label(rows, "chaotic")])
+             for rows in seeds.values()]),
         lambda_with_area=spearman([r["lyapunov"] for r in turn_taking], [r["area"] for r in turn_taking]),
         lambda_with_cv=spearman(
             [r["lyapunov"] for r in turn_taking],
             [np.nan if r["interval_cv"] is None else r["interval_cv"] for r in turn_taking],
         ),
     )
+
+
+def _pool_cv_by_label(turn_taking) -> dict:
+    """How periodic each Lyapunov label's switch intervals are: the two labels' agreement seen from the CV."""
     cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
                         and not math.isnan(r["interval_cv"])]
-    out["cv_by_label"] = {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
-                                     periodic=proportion(sum(c < REGULAR_CV for c in cvs(kind)), len(cvs(kind))))
-                          for kind in ("regular", "chaotic")}
+    return {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
+                       periodic=proportion(sum(c < REGULAR_CV for c in cvs(kind)), len(cvs(kind))))
+            for kind in ("regular", "chaotic")}
 
-    # noise and trails: the chaotic pairs' trails move further with noise than the regular ones'
-    shift = lambda rows, kind: [r["trail_centre_shift"] for r in lab(rows, kind)]
-    out["noise_trails"] = dict(
+
+def _pool_noise_trails(seeds) -> dict:
+    """Section 4.1, noise and trails: the chaotic pairs' trails move further with noise than the regular ones'."""
+    shift = lambda rows, kind: [r["trail_centre_shift"] for r in _with_label(rows, kind)]
+    return dict(
         measure="distance between the centres of the noise-free and the noisy game's trails (both agents)",
         regular=_summary([x for rows in seeds.values() for x in shift(rows, "regular")]),
         chaotic=_summary([x for rows in seeds.values() for x in shift(rows, "chaotic")]),
@@ -427,9 +471,13 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
             [(shift(rows, "regular"), shift(rows, "chaotic")) for rows in seeds.values()]
         ),
     )
+
+
+def _pool_noise_induced(seeds, every) -> dict:
+    """Section 4.1, noise-induced turn-taking, and whether small noise (0.02) leaves the one-sided circle whole."""
     induced = [r for r in every if r["noise_induced"]]
     not_noise_free = [r for r in every if not r["noise_free_turn_taking"]]
-    out["noise_induced"] = dict(
+    return dict(
         among_all=proportion(len(induced), len(every)),
         among_not_turn_taking_noise_free=proportion(len(induced), len(not_noise_free)),
         per_seed={s: sum(r["noise_induced"] for r in rows) for s, rows in seeds.items()},
@@ -439,20 +487,21 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         ),
     )
 
-    # prediction
+
+def _pool_prediction(seeds, turn_taking) -> dict:
+    """Section 4.2: skill against persistence and the constant guess, one agent early and both later (each seed
+    split at its own middle generation), and the error near role switches where both agents predict."""
     both = [r for r in turn_taking if r["predicts"]]
     early_late = []
-    for s, rows in seeds.items():
-        tt = [r for r in rows if r["label"] != "no turn-taking"]
+    for rows in seeds.values():
+        tt = _turn_taking(rows)
         if not tt:
             continue
         mid = (max(r["generation"] for r in rows) + 1) / 2
-        early = [r for r in tt if r["generation"] < mid]
-        late = [r for r in tt if r["generation"] >= mid]
-        early_late.append((early, late))
+        early_late.append(([r for r in tt if r["generation"] < mid], [r for r in tt if r["generation"] >= mid]))
     gap = lambda rs: [abs(r["skill_a"] - r["skill_b"]) for r in rs]
     worse = lambda rs: [min(r["skill_a"], r["skill_b"]) for r in rs]
-    out["prediction"] = dict(
+    return dict(
         skill_a=_summary([r["skill_a"] for r in turn_taking]),
         skill_b=_summary([r["skill_b"] for r in turn_taking]),
         skill_constant_a=_summary([r["skill_const_a"] for r in turn_taking]),
@@ -472,28 +521,27 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
         ),
     )
 
-    # adaptability (section 4.4)
+
+def _pool_adaptability(seeds, every) -> dict:
+    """Section 4.4: adaptability against the generation (per seed, then the sign test over seeds) and regular
+    against chaotic."""
     adapt = lambda r: (r["adaptability_a"] + r["adaptability_b"]) / 2
-    out["adaptability"] = dict(
+    # seeded by the run's seed: a seed's p does not change with which other seeds are pooled beside it
+    with_generation = {s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
+                       for s, rows in seeds.items()}
+    rhos = [v["rho"] for v in with_generation.values() if not math.isnan(v["rho"])]
+    return dict(
         measure="mean noise-free tp of a generation's best agent with the best partners of every other sampled "
         "generation (mean of A's and B's)",
-        with_generation={
-            s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
-            for s, rows in seeds.items()
-        },
+        with_generation=with_generation,
         chaotic_more_adaptable=stratified_mann_whitney(
-            [
-                ([adapt(r) for r in lab(rows, "regular")], [adapt(r) for r in lab(rows, "chaotic")])
-                for rows in seeds.values()
-            ]
-        ),
-        regular=_summary([adapt(r) for r in every if r["label"] == "regular"]),
-        chaotic=_summary([adapt(r) for r in every if r["label"] == "chaotic"]),
+            [([adapt(r) for r in _with_label(rows, "regular")], [adapt(r) for r in _with_label(rows, "chaotic")])
+             for rows in seeds.values()]),
+        regular=_summary([adapt(r) for r in _with_label(every, "regular")]),
+        chaotic=_summary([adapt(r) for r in _with_label(every, "chaotic")]),
+        seeds_rising=dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos),
+                          sign_test_p=_sign_test(sum(r > 0 for r in rhos), len(rhos))),
     )
-    rhos = [v["rho"] for v in out["adaptability"]["with_generation"].values() if not math.isnan(v["rho"])]
-    out["adaptability"]["seeds_rising"] = dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos),
-                                               sign_test_p=_sign_test(sum(r > 0 for r in rhos), len(rhos)))
-    return out
 
 
 def _median(values):
