@@ -12,6 +12,7 @@ import pytest
 
 from conftest import assert_refused
 from tt_jax.cli import main
+from tt_jax.study import stats
 from tt_jax.turn_taking.analysis import evidence
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
@@ -29,15 +30,13 @@ def test_one_sided_and_stratified_mann_whitney():
     assert math.isnan(evidence.stratified_mann_whitney([([], [1.0])])["p"])
 
 
-def test_spearman_and_the_sign_test():
+def test_spearman_with_its_permutation_p():
     x = np.arange(12.0)
-    assert evidence.spearman(x, x ** 3)["rho"] == pytest.approx(1.0)
-    assert evidence.spearman(x, x ** 3)["p"] < 0.01
-    assert evidence.spearman(x, -x)["rho"] == pytest.approx(-1.0)
+    assert stats.spearman(x, x ** 3, permutations=2000)["rho"] == pytest.approx(1.0)
+    assert stats.spearman(x, x ** 3, permutations=2000)["p"] < 0.01
+    assert stats.spearman(x, -x)["rho"] == pytest.approx(-1.0)
     noise = np.random.default_rng(0).permutation(12).astype(float)
-    assert evidence.spearman(x, noise)["p"] > 0.05
-    assert evidence._sign_test(8, 8) == pytest.approx(2 / 256)
-    assert evidence._sign_test(4, 8) == pytest.approx(1.0)
+    assert stats.spearman(x, noise, permutations=2000)["p"] > 0.05
 
 
 def _row(g, label, lam, cv=0.1, **extra):

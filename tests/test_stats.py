@@ -1,6 +1,10 @@
 """The seed-level statistics of the claims table (tt_jax.turn_taking.analysis.claims, tt_jax.study.stats), and the
-hand-written statistics of tt_jax.study.stats and evidence checked against scipy's. The verdict words are
+statistics helpers of tt_jax.study.stats and evidence checked against independent oracles: values computed by
+hand from the textbook formulas, and exact p-values enumerated here relabelling by relabelling (the helpers call
+scipy, so a test against the same scipy call could not catch a wrong call). The verdict words are
 tt_jax.study.decision's alone (tests/test_decision.py)."""
+
+import itertools
 
 import math
 
@@ -8,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from tt_jax.study import stats
+from tt_jax.study import decision, stats
 from tt_jax.turn_taking.analysis import claims, evidence
 
 
@@ -93,47 +97,128 @@ def test_coupling_claims_on_a_made_up_matrix():
     assert out["chase_chaotic"] == pytest.approx(5 / 6) and out["chase_excess"] == pytest.approx(1 / 6)
 
 
-# --- the hand-written statistics against scipy ---------------------------------------------------------------
+# --- the helpers against oracles ------------------------------------------------------------------------------
 
-def test_wilson_interval_is_scipys():
-    for k, n in ((0, 10), (3, 10), (118, 496), (29, 29)):
-        ci = sps.binomtest(k, n).proportion_ci(0.95, method="wilson")
-        assert stats.wilson_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9)
+def test_wilson_interval_matches_the_textbook_formula():
+    low, high = stats.wilson_interval(5, 17)
+    assert (round(low, 3), round(high, 3)) == (0.133, 0.531)
+    # by hand: p = 5/17, z = 1.959964; centre (p + z^2/34) / (1 + z^2/17), half z sqrt(p q / 17 + z^2 / 1156) / (...)
+    z, p, n = 1.959964, 5 / 17, 17
+    centre, half = (
+        (p + z * z / (2 * n)) / (1 + z * z / n),
+        z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n),
+    )
+    assert (low, high) == pytest.approx((centre - half, centre + half), abs=1e-6)
+    assert stats.wilson_interval(0, 10)[0] == 0.0 and stats.wilson_interval(10, 10)[1] == 1.0
+    assert all(math.isnan(x) for x in stats.wilson_interval(0, 0))
+    with pytest.raises(ValueError):
+        stats.wilson_interval(4, 3)
 
 
-def test_mann_whitney_p_and_the_one_sided_tests_are_scipys():
+def test_auc_and_mann_whitney_by_hand():
+    assert stats.auc([3, 4, 5], [0, 1, 2]) == 1.0
+    assert stats.auc([0, 1], [2, 3]) == 0.0
+    assert stats.auc([1, 1], [1, 1]) == 0.5
+    assert stats.auc([2, 0], [1]) == 0.5
+    assert math.isnan(stats.auc([], [1]))
+    # x = 1..5 against y = 6..10: U = 0, mu = 12.5, sigma^2 = 25 x 11 / 12 = 22.9167, z = (12.5 - 0.5) / 4.7871 =
+    # 2.5067, p = erfc(z / sqrt 2) = 0.012186
+    assert stats.mann_whitney_u([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]) == 0.0
+    assert stats.mann_whitney_p([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]) == pytest.approx(0.012186, abs=1e-6)
+    # with ties: x = (1, 2, 2, 4), y = (2, 3, 5, 6, 7): U = 0 + 0.5 + 0.5 + 2 = 3, mu = 10, the value 2 tied 3
+    # times: sigma^2 = 20 / 12 (10 - 24 / 72) = 16.111, z = (7 - 0.5) / 4.0139 = 1.6194, p = 0.10536
+    x, y = [1, 2, 2, 4], [2, 3, 5, 6, 7]
+    assert stats.mann_whitney_u(x, y) == 3.0 and stats.mann_whitney_u(y, x) == 17.0
+    assert stats.u_moments(x, y) == pytest.approx((10.0, 20 / 12 * (10 - 24 / 72)))
+    assert stats.mann_whitney_p(x, y) == pytest.approx(0.10536, abs=1e-5)
+    assert stats.mann_whitney_p(x, y, continuity=False) == pytest.approx(0.08117, abs=1e-5)  # z = 7 / 4.0139
+    assert stats.mann_whitney_p([1, 1], [1, 1]) == 1.0
+    assert math.isnan(stats.mann_whitney_p([], [1.0]))
+    # one-sided, x below y: U(y > x) = 17, z = (17 - 10 - 0.5) / 4.0139 = 1.6194, p = Phi(-z) = 0.05268
+    one = evidence.one_sided_mann_whitney(x, y)
+    assert one["p"] == pytest.approx(0.05268, abs=1e-5) and one["auc"] == pytest.approx(17 / 20)
+    assert math.isnan(evidence.one_sided_mann_whitney([], y)["p"])
+
+
+def _relabellings(pos, neg):
+    """|AUC - 1/2| of every relabelling of the pooled scores into groups of len(pos) and len(neg)."""
+    pooled = np.concatenate([pos, neg])
+    out = []
+    for chosen in itertools.combinations(range(len(pooled)), len(pos)):
+        rest = [i for i in range(len(pooled)) if i not in chosen]
+        a, b = pooled[list(chosen)], pooled[rest]
+        u = sum((ai > bj) + 0.5 * (ai == bj) for ai in a for bj in b)
+        out.append(abs(u / (len(a) * len(b)) - 0.5))
+    return np.asarray(out)
+
+
+def test_the_auc_permutation_p_is_the_enumerated_one():
+    """With ties: C(9, 5) = 126 relabellings, each scored by brute force here; the helper enumerates them too."""
+    pos, neg = np.array([2, 3, 5, 6, 7.0]), np.array([1, 2, 2, 4.0])
+    distances = _relabellings(pos, neg)
+    observed = abs(17 / 20 - 0.5)
+    exact = np.mean(distances >= observed - 1e-12)
+    assert stats.auc_permutation_p(pos, neg, permutations=4000) == pytest.approx(exact, rel=1e-9)
+    # too many relabellings to enumerate (C(30, 15)): random ones, (k + 1) / (permutations + 1), near the normal p
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(0.6, 1, 15), rng.normal(0, 1, 15)
+    p = stats.auc_permutation_p(a, b, permutations=4000, seed=1)
+    assert p * 4001 == pytest.approx(round(p * 4001))
+    assert p == pytest.approx(stats.mann_whitney_p(a, b), abs=0.03)
+    assert math.isnan(stats.auc_permutation_p([], [1.0])) and math.isnan(stats.auc_permutation_p([2.0], [1.0, 0.0]))
+
+
+def test_the_stratified_test_sums_the_strata():
     rng = np.random.default_rng(1)
     x, y = rng.integers(0, 8, 23).astype(float), rng.integers(2, 10, 31).astype(float)  # with ties
-    ref = sps.mannwhitneyu(x, y, alternative="two-sided", method="asymptotic", use_continuity=True)
-    assert stats.mann_whitney_p(x, y) == pytest.approx(ref.pvalue, rel=1e-9)
-    one = evidence.one_sided_mann_whitney(x, y)  # x below y
-    ref = sps.mannwhitneyu(y, x, alternative="greater", method="asymptotic", use_continuity=True)
-    assert one["p"] == pytest.approx(ref.pvalue, rel=1e-9)
     # one stratum: van Elteren's test is the one-sided Mann-Whitney test
-    assert evidence.stratified_mann_whitney([(x, y)])["p"] == pytest.approx(ref.pvalue, rel=1e-9)
+    assert (evidence.stratified_mann_whitney([(x, y)])["p"]
+            == pytest.approx(evidence.one_sided_mann_whitney(x, y)["p"], rel=1e-9))
     # two strata: the sum of the strata's deviations over the root of the summed variances, one correction
     x2, y2 = rng.normal(0, 1, 12), rng.normal(0.5, 1, 9)
     dev = sum(stats.mann_whitney_u(b, a) - len(a) * len(b) / 2 for a, b in ((x, y), (x2, y2)))
     var = sum(stats.u_moments(a, b)[1] for a, b in ((x, y), (x2, y2)))
     z = (dev - 0.5) / math.sqrt(var)
-    assert evidence.stratified_mann_whitney([(x, y), (x2, y2)])["p"] == pytest.approx(sps.norm.sf(z), rel=1e-9)
+    assert evidence.stratified_mann_whitney([(x, y), (x2, y2)])["p"] == pytest.approx(0.5 * math.erfc(z / math.sqrt(2)))
+    assert math.isnan(evidence.stratified_mann_whitney([([], y)])["p"])
 
 
-def test_spearman_and_sign_test_are_scipys():
+def test_spearman_by_enumeration_and_against_the_t_approximation():
+    # x = 1..4, y = (1, 2, 4, 3): rho = 1 - 6 sum d^2 / (n (n^2 - 1)) = 1 - 12 / 60 = 0.8; of the 24 re-pairings,
+    # |rho| >= 0.8 where sum d^2 <= 2 (the identity and 3 adjacent swaps) or >= 18 (their 4 mirror images): 8 / 24
+    out = stats.spearman([1, 2, 3, 4], [1, 2, 4, 3], permutations=2000)
+    assert out["rho"] == pytest.approx(0.8) and out["p"] == pytest.approx(1 / 3) and out["n"] == 4
     rng = np.random.default_rng(2)
     x = rng.normal(size=40)
-    y = x + rng.normal(size=40)
-    out = evidence.spearman(x, y, permutations=2000)
-    assert out["rho"] == pytest.approx(sps.spearmanr(x, y).statistic, rel=1e-12)
-    rng = np.random.default_rng(2)
-    x, y = rng.normal(size=40), None
     y = 0.2 * x + rng.normal(size=40)  # a weak correlation: two-sided p = 0.24, so a one-sided p would show
-    ref = sps.spearmanr(x, y).pvalue
+    ref = sps.spearmanr(x, y).pvalue  # the t approximation: another method than the permutations
     assert 0.15 < ref < 0.35
-    assert evidence.spearman(x, y, permutations=4000)["p"] == pytest.approx(ref, abs=0.03)  # permutation vs t
-    assert stats.spearman_rho(x, y) == pytest.approx(sps.spearmanr(x, y).statistic)
-    for k, n in ((8, 8), (6, 8), (3, 7), (0, 5)):
-        assert evidence._sign_test(k, n) == pytest.approx(sps.binomtest(k, n, 0.5).pvalue, rel=1e-9)
+    assert stats.spearman(x, y, permutations=4000)["p"] == pytest.approx(ref, abs=0.03)
+    with_nan = stats.spearman(np.append(x, np.nan), np.append(y, 1.0))
+    assert with_nan["n"] == 40 and math.isnan(with_nan["p"])
+    assert math.isnan(stats.spearman_rho([1, 2, 3], [5, 5, 5])) and math.isnan(stats.spearman_rho([1, 2], [1, 2]))
+
+
+def test_the_sign_test_by_hand():
+    # two-sided exact binomial p against 1/2: 8 of 8: 2 / 2^8; 6 of 8: 2 (28 + 8 + 1) / 256; 0 of 5: 2 / 32;
+    # 3 of 7: the middle, 1
+    for (k, n), p in {(8, 8): 2 / 256, (6, 8): 74 / 256, (0, 5): 2 / 32, (3, 7): 1.0}.items():
+        effects = {i: 1.0 if i < k else -1.0 for i in range(n)}
+        assert decision.sign_test(effects)["p"] == pytest.approx(p, rel=1e-12)
+    assert math.isnan(decision.sign_test({0: 0.0})["p"])  # a tie only: n = 0
+
+
+def test_bootstrap_median():
+    rng = np.random.default_rng(0)
+    v = rng.normal(5.0, 1.0, 400)
+    median, low, high = stats.bootstrap_median(v)
+    assert median == np.median(v) and low < median < high and high - low < 0.4
+    assert stats.bootstrap_median([1.0, np.nan, 3.0])[0] == 2.0
+    assert stats.bootstrap_median([1.0, np.inf, np.inf])[0] == np.inf
+    assert stats.bootstrap_median([1.0, np.inf, np.inf, np.inf], seed=1)[2] == np.inf  # no interpolation into inf
+    assert all(math.isnan(x) for x in stats.bootstrap_median([np.nan]))
+    one = stats.bootstrap_median([3.0, np.nan])  # one value: its median, but no spread to speak of
+    assert one[0] == 3.0 and all(math.isnan(x) for x in one[1:])
 
 
 def test_bootstrap_median_interval_is_95_percent():

@@ -222,53 +222,6 @@ def test_break_summary_median_time_to_divergence_counts_never_as_infinite():
     assert rows[0]["chaotic"]["broken"] == 0 and rows[0]["auc"]["p_permutation"] is None
 
 
-# --- statistics ------------------------------------------------------------------------------------------------
-
-def test_wilson_interval_matches_the_textbook_formula():
-    low, high = stats.wilson_interval(5, 17)
-    assert (round(low, 3), round(high, 3)) == (0.133, 0.531)
-    # by hand: p = 5/17, z = 1.959964; centre (p + z^2/34) / (1 + z^2/17), half z sqrt(p q / 17 + z^2 / 1156) / (...)
-    z, p, n = 1.959964, 5 / 17, 17
-    centre, half = (
-        (p + z * z / (2 * n)) / (1 + z * z / n),
-        z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n),
-    )
-    assert (low, high) == pytest.approx((centre - half, centre + half), abs=1e-6)
-    assert stats.wilson_interval(0, 10)[0] == 0.0 and stats.wilson_interval(10, 10)[1] == 1.0
-    assert all(math.isnan(x) for x in stats.wilson_interval(0, 0))
-    assert stats.normal_quantile(0.975) == pytest.approx(1.959964, abs=1e-6)
-
-
-def test_auc_and_mann_whitney():
-    assert stats.auc([3, 4, 5], [0, 1, 2]) == 1.0
-    assert stats.auc([0, 1], [2, 3]) == 0.0
-    assert stats.auc([1, 1], [1, 1]) == 0.5
-    assert stats.auc([2, 0], [1]) == 0.5
-    assert math.isnan(stats.auc([], [1]))
-    # x = 1..5 against y = 6..10: U = 0, mu = 12.5, sigma^2 = 25 x 11 / 12 = 22.9167, z = (12.5 - 0.5) / 4.7871 =
-    # 2.5067, p = erfc(z / sqrt 2) = 0.012186
-    assert stats.mann_whitney_u([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]) == 0.0
-    assert stats.mann_whitney_p([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]) == pytest.approx(0.012186, abs=1e-6)
-    # with ties: x = (1, 2, 2, 4), y = (2, 3, 5, 6, 7): U = 0 + 0.5 + 0.5 + 2 = 3, mu = 10, the value 2 tied 3
-    # times: sigma^2 = 20 / 12 (10 - 24 / 72) = 16.111, z = (7 - 0.5) / 4.0139 = 1.6194, p = 0.10536
-    assert stats.mann_whitney_u([1, 2, 2, 4], [2, 3, 5, 6, 7]) == 3.0
-    assert stats.mann_whitney_p([1, 2, 2, 4], [2, 3, 5, 6, 7]) == pytest.approx(0.10536, abs=1e-5)
-    assert stats.mann_whitney_p([1, 2, 2, 4], [2, 3, 5, 6, 7], continuity=False) == pytest.approx(0.08117, abs=1e-5)
-    assert stats.mann_whitney_p([1, 1], [1, 1]) == 1.0
-    # the exact p of that case is 10 / 90 = 0.111 (scipy's exact test); the permutations come near it
-    assert stats.auc_permutation_p([2, 3, 5, 6, 7], [1, 2, 2, 4], permutations=4000) == pytest.approx(0.111, abs=0.02)
-
-
-def test_bootstrap_median():
-    rng = np.random.default_rng(0)
-    v = rng.normal(5.0, 1.0, 400)
-    median, low, high = stats.bootstrap_median(v)
-    assert median == np.median(v) and low < median < high and high - low < 0.4
-    assert stats.bootstrap_median([1.0, np.nan, 3.0])[0] == 2.0
-    assert stats.bootstrap_median([1.0, np.inf, np.inf])[0] == np.inf
-    assert all(math.isnan(x) for x in stats.bootstrap_median([np.nan]))
-
-
 # --- the command line ------------------------------------------------------------------------------------------
 
 @pytest.mark.slow  # over 5 s on the 2-core machine: the full suite (CI) runs it, the fast loop does not

@@ -18,6 +18,8 @@ import math
 import numpy as np
 from scipy import stats as sps
 
+from tt_jax.study.stats import bootstrap_interval, percentile_interval
+
 ALPHA = 0.05
 RESAMPLES = 10_000
 UNDEFINED = "inconclusive (undefined)"
@@ -40,19 +42,6 @@ def sign_test(effects: dict, direction: int = 1, null: float = 0.0) -> dict:
     p = float(sps.binomtest(k, n, 0.5, alternative="two-sided").pvalue) if n else float("nan")
     return dict(k=k, against=against, ties=len(side) - n, n=n, defined=len(values),
                 undefined=sorted(s for s in effects if s not in values), p=p)
-
-
-def bootstrap_interval(values, statistic=np.median, *, resamples: int = RESAMPLES, seed: int = 0,
-                       confidence: float = 0.95) -> list[float]:
-    """Percentile interval of statistic over resamples of the values (seeds) with replacement; [nan, nan] for
-    fewer than 2 values (one seed says nothing about the spread over seeds)."""
-    v = np.asarray(values, float)
-    if len(v) < 2:
-        return [float("nan"), float("nan")]
-    rng = np.random.default_rng(seed)
-    draws = statistic(v[rng.integers(0, len(v), (resamples, len(v)))], axis=1)
-    alpha = (1 - confidence) / 2
-    return [float(np.quantile(draws, alpha)), float(np.quantile(draws, 1 - alpha))]
 
 
 def holm(pvalues: dict, m: int | None = None) -> dict:
@@ -188,8 +177,8 @@ def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int
              - np.median(r[rng.integers(0, len(r), (resamples, len(r)))], axis=1))
     return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1,
                 defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r, seed=seed),
-                summary=difference, summary_of="difference of medians",
-                interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))], test="two groups")
+                summary=difference, summary_of="difference of medians", interval=percentile_interval(draws),
+                test="two groups")
 
 
 # --- two arms of a study: a per-seed measure compared between independent seed sets -------------------------
@@ -250,4 +239,4 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resa
     draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
              for _ in range(resamples)]
     return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
-                summary=shift, interval=[float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))])
+                summary=shift, interval=percentile_interval(draws))

@@ -1,50 +1,33 @@
-"""Small statistics helpers. In NumPy, checked against scipy.stats in tests/test_stats.py: Wilson score intervals
-of a proportion, the ROC AUC as the Mann-Whitney U statistic over n1 n0, its normal-approximation and
-permutation p-values, and a percentile-bootstrap interval of a median. On scipy.stats: a block bootstrap for one
-lineage's sampled generations, Spearman's rho and a median that skip undefined values, and Fisher's exact
-test. None of them gives a verdict word: that is `tt_jax.study.decision`'s alone."""
+"""Small statistics helpers on scipy.stats, each with the conventions the analyses need (nan for an empty
+group, undefined values skipped, inf kept as a censored value): Wilson score intervals of a proportion, the ROC
+AUC as the Mann-Whitney U statistic over n1 n0 with its normal-approximation and permutation p-values, the
+moments of U that the stratified test sums (the one formula scipy does not expose), percentile-bootstrap
+intervals (of any statistic, and a median's), a block bootstrap for one lineage's sampled generations,
+Spearman's rho, a median that skips undefined values, and Fisher's exact test. tests/test_stats.py checks
+them against hand-computed values. None of them gives a verdict word: that is `tt_jax.study.decision`'s
+alone."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from scipy import stats as sps
 
 
-def normal_quantile(p: float) -> float:
-    """The standard normal quantile Phi^-1(p), 0 < p < 1, by bisection on math.erfc (to ~1e-12)."""
-    if not 0 < p < 1:
-        raise ValueError(f"p must be in (0, 1), got {p}")
-    low, high = -40.0, 40.0
-    for _ in range(200):
-        mid = (low + high) / 2
-        if 0.5 * math.erfc(-mid / math.sqrt(2)) < p:
-            low = mid
-        else:
-            high = mid
-    return (low + high) / 2
-
-
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """The Wilson score interval of a proportion successes / n:
+    """The Wilson score interval of a proportion successes / n (scipy's binomtest(...).proportion_ci):
         (p + z^2 / 2n -+ z sqrt(p (1 - p) / n + z^2 / 4n^2)) / (1 + z^2 / n),   z = Phi^-1(1 - (1 - confidence) / 2).
     (nan, nan) for n = 0."""
     if n == 0:
         return float("nan"), float("nan")
     if not 0 <= successes <= n:
         raise ValueError(f"successes must be in [0, n], got {successes} of {n}")
-    z = normal_quantile(1 - (1 - confidence) / 2)
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    ci = sps.binomtest(int(successes), int(n)).proportion_ci(confidence, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def mann_whitney_u(x, y) -> float:
-    """U of x against y: the number of pairs (x_i, y_j) with x_i > y_j, ties counting one half."""
-    x, y = np.asarray(x, float)[:, None], np.asarray(y, float)[None, :]
-    return float(np.sum(x > y) + 0.5 * np.sum(x == y))
+    """U of x against y: the number of pairs (x_i, y_j) with x_i > y_j, ties counting one half (scipy's U1)."""
+    return float(sps.mannwhitneyu(np.asarray(x, float), np.asarray(y, float), method="asymptotic").statistic)
 
 
 def auc(positive_scores, negative_scores) -> float:
@@ -56,20 +39,9 @@ def auc(positive_scores, negative_scores) -> float:
     return mann_whitney_u(positive_scores, negative_scores) / (n1 * n0)
 
 
-def ranks(values) -> np.ndarray:
-    """Ranks 1..n of `values`, ties given their mean rank (midranks)."""
-    v = np.asarray(values, float)
-    order = np.argsort(v, kind="stable")
-    r = np.empty(len(v))
-    r[order] = np.arange(1, len(v) + 1)
-    for value in np.unique(v):
-        tied = v == value
-        r[tied] = r[tied].mean()
-    return r
-
-
 def u_moments(x, y) -> tuple[float, float]:
-    """Mean and tie-corrected variance of U (x against y) under the null:
+    """Mean and tie-corrected variance of U (x against y) under the null, which the stratified test sums over
+    strata (scipy's mannwhitneyu computes them but does not return them):
         mu = n1 n0 / 2,  sigma^2 = n1 n0 / 12 ((n + 1) - sum_k (t_k^3 - t_k) / (n (n - 1)))."""
     n1, n0 = len(x), len(y)
     n = n1 + n0
@@ -79,52 +51,69 @@ def u_moments(x, y) -> tuple[float, float]:
 
 
 def mann_whitney_p(x, y, continuity: bool = True) -> float:
-    """Two-sided p-value of U (x against y) by the normal approximation with the tie correction:
-        mu = n1 n0 / 2,  sigma^2 = n1 n0 / 12 ((n + 1) - sum_k (t_k^3 - t_k) / (n (n - 1))),
-        z = (|U - mu| - 1/2) / sigma (the 1/2 with `continuity`),  p = erfc(|z| / sqrt 2).
-    nan if either group is empty, 1 if every value is tied."""
+    """Two-sided p-value of U (x against y) by the normal approximation with the tie correction (scipy's
+    mannwhitneyu, method "asymptotic"): z = (|U - mu| - 1/2) / sigma (the 1/2 with `continuity`). nan if either
+    group is empty, 1 if every value is tied (no ordering to test)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if len(x) == 0 or len(y) == 0:
         return float("nan")
-    mean, var = u_moments(x, y)
-    if var <= 0:
+    if u_moments(x, y)[1] <= 0:
         return 1.0
-    deviation = abs(mann_whitney_u(x, y) - mean)
-    if continuity:
-        deviation = max(deviation - 0.5, 0.0)
-    return float(math.erfc(deviation / math.sqrt(var) / math.sqrt(2)))
+    return float(sps.mannwhitneyu(x, y, alternative="two-sided", method="asymptotic",
+                                  use_continuity=continuity).pvalue)
 
 
 def auc_permutation_p(positive_scores, negative_scores, permutations: int = 2000, seed: int = 0) -> float:
-    """Two-sided permutation p-value of the AUC against 1/2: the share of random relabellings (the observed one
-    included, (k + 1) / (permutations + 1)) whose |AUC - 1/2| is at least the observed one."""
+    """Two-sided permutation p-value of the AUC against 1/2: the share of relabellings whose |AUC - 1/2| is at
+    least the observed one (scipy's permutation_test: every relabelling where there are at most `permutations`,
+    else that many random ones with the observed one counted, (k + 1) / (permutations + 1)). nan for a group of
+    fewer than 2: scipy's test needs two, and one score against the rest ranks one case, not a tendency."""
     pos, neg = np.asarray(positive_scores, float), np.asarray(negative_scores, float)
-    n1, n0 = len(pos), len(neg)
-    if n1 == 0 or n0 == 0:
+    if len(pos) < 2 or len(neg) < 2:
         return float("nan")
-    scores = np.concatenate([pos, neg])
-    rank = ranks(scores)  # U from ranks (midranks for ties): U = R1 - n1 (n1 + 1) / 2
+    n1, n0 = len(pos), len(neg)
+    rank = sps.rankdata(np.concatenate([pos, neg]))  # U = R1 - n1 (n1 + 1) / 2, midranks for ties
+
+    def distance(r1, r0, axis):  # |AUC - 1/2| from the positives' rank sum
+        return np.abs((np.sum(r1, axis=axis) - n1 * (n1 + 1) / 2) / (n1 * n0) - 0.5)
+
+    result = sps.permutation_test((rank[:n1], rank[n1:]), distance, permutation_type="independent",
+                                  alternative="greater", vectorized=True, n_resamples=permutations,
+                                  rng=np.random.default_rng(seed))
+    return float(result.pvalue)
+
+
+def percentile_interval(draws, confidence: float = 0.95, *, method: str = "linear") -> list[float]:
+    """The percentile interval of bootstrap draws: their (1 - confidence) / 2 and 1 - (1 - confidence) / 2
+    quantiles (np.quantile's `method`; "inverted_cdf" does not interpolate, so an inf draw stays inf)."""
+    alpha = (1 - confidence) / 2
+    return [float(np.quantile(draws, alpha, method=method)), float(np.quantile(draws, 1 - alpha, method=method))]
+
+
+def bootstrap_interval(values, statistic=np.median, *, resamples: int = 10_000, seed: int = 0,
+                       confidence: float = 0.95, method: str = "linear") -> list[float]:
+    """Percentile interval of statistic over resamples of the values with replacement (`percentile_interval`);
+    [nan, nan] for fewer than 2 values: one value says nothing about the spread."""
+    v = np.asarray(values, float)
+    if len(v) < 2:
+        return [float("nan"), float("nan")]
     rng = np.random.default_rng(seed)
-    chosen = np.argsort(rng.random((permutations, len(scores))), axis=1)[:, :n1]
-    u = rank[chosen].sum(axis=1) - n1 * (n1 + 1) / 2
-    observed = abs(auc(pos, neg) - 0.5)
-    extreme = np.abs(u / (n1 * n0) - 0.5) >= observed - 1e-12
-    return float((extreme.sum() + 1) / (permutations + 1))
+    return percentile_interval(statistic(v[rng.integers(0, len(v), (resamples, len(v)))], axis=1), confidence,
+                               method=method)
 
 
-def bootstrap_median(values, confidence: float = 0.95, resamples: int = 2000, seed: int = 0):
-    """(median, low, high): the sample median and its percentile-bootstrap interval. nan values are dropped
-    ((nan, nan, nan) when none is left); inf stays, as a censored value larger than any other (a time to
-    divergence that never came), so the median and its bounds may be inf."""
+def bootstrap_median(values, confidence: float = 0.95, *, resamples: int = 2000, seed: int = 0):
+    """(median, low, high): the sample median and its percentile-bootstrap interval (`bootstrap_interval`,
+    undefined below 2 values). nan values are dropped ((nan, nan, nan) when none is left); inf stays, as a
+    censored value larger than any other (a time to divergence that never came), so the median and its bounds
+    may be inf: the quantiles do not interpolate."""
     v = np.asarray(values, float)
     v = v[~np.isnan(v)]
     if len(v) == 0:
         return float("nan"), float("nan"), float("nan")
-    rng = np.random.default_rng(seed)
-    medians = np.median(v[rng.integers(0, len(v), (resamples, len(v)))], axis=1)
-    alpha = (1 - confidence) / 2
-    bound = lambda q: float(np.quantile(medians, q, method="inverted_cdf"))  # no interpolation: inf stays inf
-    return float(np.median(v)), bound(alpha), bound(1 - alpha)
+    low, high = bootstrap_interval(v, np.median, resamples=resamples, seed=seed, confidence=confidence,
+                                   method="inverted_cdf")
+    return float(np.median(v)), low, high
 
 
 def block_bootstrap(rows, statistic, block: int = 10, resamples: int = 1000, seed: int = 0,
@@ -146,25 +135,45 @@ def block_bootstrap(rows, statistic, block: int = 10, resamples: int = 1000, see
     values = values[~np.isnan(values)]
     if len(values) < resamples / 2:
         return [float("nan"), float("nan")]
-    alpha = (1 - confidence) / 2
-    return [float(np.quantile(values, alpha)), float(np.quantile(values, 1 - alpha))]
+    return percentile_interval(values, confidence)
 
+
+def spearman(x, y, *, permutations: int = 0, seed: int = 0) -> dict:
+    """Spearman's rank correlation rho of the pairs where both values are defined (scipy's spearmanr), n, and
+    with `permutations` its two-sided permutation p: the share of re-pairings whose |rho| is at least the observed
+    one (scipy's permutation_test; every re-pairing where there are at most that many, else that many random
+    ones with the observed one counted; nan without). rho and p are nan below 3 pairs or when either variable is
+    constant."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    keep = ~(np.isnan(x) | np.isnan(y))
+    x, y = x[keep], y[keep]
+    if len(x) < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return dict(n=len(x), rho=float("nan"), p=float("nan"))
+    out = dict(n=len(x), rho=float(sps.spearmanr(x, y).statistic), p=float("nan"))
+    if not permutations:
+        return out
+    rx, ry = sps.rankdata(x), sps.rankdata(y)
+    ry = (ry - ry.mean()) / np.linalg.norm(ry - ry.mean())
+
+    def size(r, axis):  # |Pearson's r| of x's ranks (re-paired along axis) with y's: |rho|
+        r = np.moveaxis(r, axis, -1)
+        r = r - r.mean(axis=-1, keepdims=True)
+        return np.abs(r @ ry / np.linalg.norm(r, axis=-1))
+
+    result = sps.permutation_test((rx,), size, permutation_type="pairings", alternative="greater",
+                                  vectorized=True, n_resamples=permutations, rng=np.random.default_rng(seed))
+    return dict(out, p=float(result.pvalue))
 
 
 def spearman_rho(x, y) -> float:
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    keep = ~(np.isnan(x) | np.isnan(y))
-    if keep.sum() < 3 or np.ptp(x[keep]) == 0 or np.ptp(y[keep]) == 0:
-        return float("nan")
-    return float(sps.spearmanr(x[keep], y[keep]).statistic)
-
+    """Spearman's rho alone (`spearman`)."""
+    return spearman(x, y)["rho"]
 
 
 def median_or_nan(values) -> float:
     v = np.asarray([x for x in values if x is not None], float)
     v = v[~np.isnan(v)]
     return float(np.median(v)) if len(v) else float("nan")
-
 
 
 def fisher_exact(k1: int, n1: int, k0: int, n0: int) -> dict:

@@ -22,27 +22,28 @@ import math
 import jax
 import jax.numpy as jnp
 import numpy as np
+from scipy import stats as sps
 
 from tt_jax.study import stats
 from tt_jax.study.common import best_pairs, figure
 from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, targets, trails
 
 REGULAR_CV = 0.25  # switch intervals with a CV below this are "periodic" (the regularity the trails show)
+PERMUTATIONS = 2000  # of each Spearman permutation p: its floor is 1 / 2,001, about 5e-4
 
 
 # --- statistics the pooling needs beyond tt_jax.study.stats --------------------------------------------
 
 def one_sided_mann_whitney(low, high) -> dict:
     """Do values of `low` tend to lie below those of `high`? U, the AUC P(high > low), and the one-sided p of the
-    normal approximation (tie-corrected, continuity-corrected); p is nan if either group is empty."""
+    normal approximation (tie-corrected, continuity-corrected: scipy's mannwhitneyu, method "asymptotic"); p
+    is nan if either group is empty."""
     low, high = np.asarray(low, float), np.asarray(high, float)
     if len(low) == 0 or len(high) == 0:
         return dict(n_low=len(low), n_high=len(high), auc=float("nan"), p=float("nan"))
-    mean, var = stats.u_moments(low, high)
-    u = stats.mann_whitney_u(high, low)
-    z = (u - mean - 0.5) / math.sqrt(var) if var > 0 else 0.0
-    return dict(n_low=len(low), n_high=len(high), auc=u / (len(low) * len(high)),
-                p=0.5 * math.erfc(z / math.sqrt(2)))
+    test = sps.mannwhitneyu(high, low, alternative="greater", method="asymptotic", use_continuity=True)
+    return dict(n_low=len(low), n_high=len(high), auc=float(test.statistic) / (len(low) * len(high)),
+                p=float(test.pvalue))
 
 
 def stratified_mann_whitney(groups) -> dict:
@@ -62,27 +63,7 @@ def stratified_mann_whitney(groups) -> dict:
     if used == 0 or variance <= 0:
         return dict(strata=used, z=float("nan"), p=float("nan"))
     z = (deviation - 0.5) / math.sqrt(variance)
-    return dict(strata=used, z=z, p=0.5 * math.erfc(z / math.sqrt(2)))
-
-
-def spearman(x, y, permutations: int = 2000, seed: int = 0) -> dict:
-    """Spearman's rank correlation rho with its two-sided permutation p ((k + 1) / (permutations + 1))."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    keep = ~(np.isnan(x) | np.isnan(y))
-    x, y = x[keep], y[keep]
-    if len(x) < 3:
-        return dict(n=len(x), rho=float("nan"), p=float("nan"))
-    rx, ry = stats.ranks(x), stats.ranks(y)
-    rho = _pearson(rx, ry)
-    rng = np.random.default_rng(seed)
-    null = np.array([_pearson(rx, rng.permutation(ry)) for _ in range(permutations)])
-    return dict(n=len(x), rho=rho, p=float((np.sum(np.abs(null) >= abs(rho) - 1e-12) + 1) / (permutations + 1)))
-
-
-def _pearson(a, b):
-    a, b = a - a.mean(), b - b.mean()
-    denominator = math.sqrt(float(np.sum(a * a) * np.sum(b * b)))
-    return float(np.sum(a * b) / denominator) if denominator > 0 else float("nan")
+    return dict(strata=used, z=z, p=float(sps.norm.sf(z)))
 
 
 def proportion(k: int, n: int) -> dict:
@@ -443,10 +424,12 @@ def _pool_area_by_label(seeds, turn_taking) -> dict:
         chaotic_roams_more=stratified_mann_whitney(
             [([r["area"] for r in _with_label(rows, "regular")], [r["area"] for r in _with_label(rows, "chaotic")])
              for rows in seeds.values()]),
-        lambda_with_area=spearman([r["lyapunov"] for r in turn_taking], [r["area"] for r in turn_taking]),
-        lambda_with_cv=spearman(
+        lambda_with_area=stats.spearman([r["lyapunov"] for r in turn_taking], [r["area"] for r in turn_taking],
+                                        permutations=PERMUTATIONS),
+        lambda_with_cv=stats.spearman(
             [r["lyapunov"] for r in turn_taking],
             [np.nan if r["interval_cv"] is None else r["interval_cv"] for r in turn_taking],
+            permutations=PERMUTATIONS,
         ),
     )
 
@@ -455,7 +438,7 @@ def _pool_cv_by_label(turn_taking) -> dict:
     """How periodic each Lyapunov label's switch intervals are: the two labels' agreement seen from the CV."""
     cvs = lambda kind: [r["interval_cv"] for r in turn_taking if r["label"] == kind and r["interval_cv"] is not None
                         and not math.isnan(r["interval_cv"])]
-    return {kind: dict(n=len(cvs(kind)), median=_median(cvs(kind)),
+    return {kind: dict(n=len(cvs(kind)), median=stats.median_or_nan(cvs(kind)),
                        periodic=proportion(sum(c < REGULAR_CV for c in cvs(kind)), len(cvs(kind))))
             for kind in ("regular", "chaotic")}
 
@@ -527,7 +510,8 @@ def _pool_adaptability(seeds, every) -> dict:
     against chaotic."""
     adapt = lambda r: (r["adaptability_a"] + r["adaptability_b"]) / 2
     # seeded by the run's seed: a seed's p does not change with which other seeds are pooled beside it
-    with_generation = {s: spearman([r["generation"] for r in rows], [adapt(r) for r in rows], seed=int(s))
+    with_generation = {s: stats.spearman([r["generation"] for r in rows], [adapt(r) for r in rows],
+                                         permutations=PERMUTATIONS, seed=int(s))
                        for s, rows in seeds.items()}
     rhos = [v["rho"] for v in with_generation.values() if not math.isnan(v["rho"])]
     return dict(
@@ -539,14 +523,9 @@ def _pool_adaptability(seeds, every) -> dict:
              for rows in seeds.values()]),
         regular=_summary([adapt(r) for r in _with_label(every, "regular")]),
         chaotic=_summary([adapt(r) for r in _with_label(every, "chaotic")]),
-        seeds_rising=dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos),
-                          sign_test_p=_sign_test(sum(r > 0 for r in rhos), len(rhos))),
+        seeds_rising=dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos), sign_test_p=(
+            float(sps.binomtest(sum(r > 0 for r in rhos), len(rhos)).pvalue) if rhos else float("nan"))),
     )
-
-
-def _median(values):
-    v = [x for x in values if x is not None and not math.isnan(x)]
-    return float(np.median(v)) if v else float("nan")
 
 
 def _summary(values) -> dict:
@@ -556,17 +535,6 @@ def _summary(values) -> dict:
     median, low, high = stats.bootstrap_median(v)
     return dict(n=len(v), median=median, median_ci95=[low, high], q25=float(np.quantile(v, 0.25)),
                 q75=float(np.quantile(v, 0.75)))
-
-
-def _sign_test(k: int, n: int) -> float:
-    """Two-sided exact binomial test of k successes in n against 1/2."""
-    if n == 0:
-        return float("nan")
-    pmf = [math.comb(n, i) / 2 ** n for i in range(n + 1)]
-    return float(min(1.0, sum(p for p in pmf if p <= pmf[k] + 1e-15)))
-
-
-# --- figures -----------------------------------------------------------------------------------------------
 
 def plot_labels(seeds: dict[int, list[dict]]):
     """Labels over generations, one row per seed (the paper's regular-then-chaotic order)."""
