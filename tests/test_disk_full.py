@@ -60,25 +60,45 @@ def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, c
     into one line and FILE_ERROR (5); one that names no file is a fault of ours and passes through."""
     from tt_jax.cli.args import FILE_ERROR, guarded
 
-    def body():
+    @guarded("confirm.py")
+    def full(args):
         raise OSError(errno.ENOSPC, "No space left on device", "out/results.json")
 
-    assert guarded("confirm.py", body) == DISK_FULL
+    assert full(None) == DISK_FULL
     err = capsys.readouterr().err
     assert err.startswith("confirm.py: no space left on device writing out/results.json; ") and err.count("\n") == 1
 
-    def other():
+    @guarded("confirm.py")
+    def other(args):
         raise OSError(errno.EACCES, "Permission denied", "out")
 
-    assert guarded("confirm.py", other) == FILE_ERROR
+    assert other(None) == FILE_ERROR
     err = capsys.readouterr().err
     assert err.startswith("confirm.py: error: Permission denied (out)") and err.count("\n") == 1
 
-    def unnamed():
+    @guarded("confirm.py")
+    def unnamed(args):
         raise OSError(errno.EACCES, "Permission denied")
 
     with pytest.raises(PermissionError):
-        guarded("confirm.py", unnamed)
+        unnamed(None)
+
+
+def test_the_advice_after_a_full_disk_or_ctrl_c_may_name_the_commands_arguments(capsys):
+    """`full` and `interrupted` are text, or functions of the decorated command's arguments; the command's own
+    return value passes through."""
+    from tt_jax.cli.args import guarded, INTERRUPTED
+
+    @guarded("x.py", interrupted=lambda out, fail: f"x.py: interrupted; results so far in {out}",
+             full=lambda out, fail: f"free space in {out}")
+    def command(out, fail):
+        raise fail
+
+    assert command("DIR", OSError(errno.ENOSPC, "No space left on device", "DIR/a")) == DISK_FULL
+    assert capsys.readouterr().err == "x.py: no space left on device writing DIR/a; free space in DIR\n"
+    assert command("DIR", KeyboardInterrupt()) == INTERRUPTED
+    assert capsys.readouterr().err == "x.py: interrupted; results so far in DIR\n"
+    assert guarded("x.py", interrupted="stopped")(lambda: 3)() == 3
 
 
 def small_disk(path):

@@ -410,19 +410,19 @@ def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
 
 def main(name: str, argv=None) -> int:
     args = parser(name).parse_args(argv)
-
-    def body() -> int:
-        run = open_run(args.run)
-        out = args.out if args.out is not None else run.path / "analysis"
-        paths, line = run_analysis(name, run, args, out)
-        print(line)
-        print("wrote " + ", ".join(map(str, paths)))
-        return 0
-
-    return guarded(f"{name}.py", body)
+    return guarded(f"{name}.py")(analysis_command)(name, args)  # one function for every analysis: prog by its name
 
 
-def animate_main(argv=None) -> int:
+def analysis_command(name: str, args) -> int:
+    run = open_run(args.run)
+    out = args.out if args.out is not None else run.path / "analysis"
+    paths, line = run_analysis(name, run, args, out)
+    print(line)
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+def animate_parser() -> Parser:
     p = Parser(prog="animate.py", out_is_file=True,
                writes='--out: the animation (.gif, or .mp4 with ffmpeg)',
                takes=durations.takes("animate", "for the last generation's default game"),
@@ -434,34 +434,38 @@ def animate_main(argv=None) -> int:
     p.add_argument("--every", type=positive_int, default=5, help="steps per frame (default 5)")
     p.add_argument("--noise", type=non_negative_float, default=0.0, help="sensor noise amplitude (default 0)")
     p.add_argument("--out", type=Path, default=None, help="output .gif or .mp4 (default RUN/analysis/animation_G.gif)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        from tt_jax.turn_taking.analysis import animate, trails
 
-        if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
-            raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
-        run = open_run(args.run)
-        gens = common.parse_generations(args.generation, run)
-        if len(gens) != 1:
-            raise ArchiveError("--generation: give one generation")
-        g = gens[0]
-        a, b = common.best_pairs(run, [g])
-        result = trails.trails(a, b, run.config, args.steps, args.noise)["noisy" if args.noise else "noise_free"]
-        one = {k: v[0] for k, v in result.items()}
-        out = args.out if args.out is not None else run.path / "analysis" / f"animation_{g}.gif"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        frames = animate.animate(one, run.config, out, every=args.every)
-        print(f"wrote {out} ({frames} frames of generation {g})")
-        return 0
+def animate_main(argv=None) -> int:
+    return animate_command(animate_parser().parse_args(argv))
 
-    return guarded("animate.py", body)
+
+@guarded("animate.py")
+def animate_command(args) -> int:
+    from tt_jax.turn_taking.analysis import animate, trails
+
+    if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
+        raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
+    run = open_run(args.run)
+    gens = common.parse_generations(args.generation, run)
+    if len(gens) != 1:
+        raise ArchiveError("--generation: give one generation")
+    g = gens[0]
+    a, b = common.best_pairs(run, [g])
+    result = trails.trails(a, b, run.config, args.steps, args.noise)["noisy" if args.noise else "noise_free"]
+    one = {k: v[0] for k, v in result.items()}
+    out = args.out if args.out is not None else run.path / "analysis" / f"animation_{g}.gif"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    frames = animate.animate(one, run.config, out, every=args.every)
+    print(f"wrote {out} ({frames} frames of generation {g})")
+    return 0
 
 
 FIGURES = ("evolution", "trails", "noise", "prediction", "virtual", "coupling", "classify")
 
 
-def figures_main(argv=None) -> int:
+def figures_parser() -> Parser:
     p = Parser(prog="figures.py",
                writes='OUT/NAME.json and OUT/NAME.png of every analysis listed above, and the fitness figure',
                takes=durations.takes("figures", "for a 10,000-generation export at every analysis's defaults"),
@@ -470,22 +474,26 @@ def figures_main(argv=None) -> int:
     p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
     p.add_argument("--out", type=Path, required=True, help="folder for every NAME.json and NAME.png")
     p.add_argument("--only", default=None, help="comma-separated subset of: " + ", ".join(FIGURES))
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        names = args.only.split(",") if args.only else list(FIGURES)
-        unknown = [n for n in names if n not in FIGURES]
-        if unknown:
-            raise ConfigError(f"--only: unknown analysis {unknown[0]!r}; choose from {', '.join(FIGURES)}")
-        run = open_run(args.run)
-        for name in names:
-            options = parser(name).parse_args([str(args.run), "--out", str(args.out)])
-            paths, line = run_analysis(name, run, options, args.out)
-            print(f"{name}: {line}", flush=True)
-        print(f"figures in {args.out}")
-        return 0
 
-    return guarded("figures.py", body)
+def figures_main(argv=None) -> int:
+    return figures_command(figures_parser().parse_args(argv))
+
+
+@guarded("figures.py")
+def figures_command(args) -> int:
+    names = args.only.split(",") if args.only else list(FIGURES)
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise ConfigError(f"--only: unknown analysis {unknown[0]!r}; choose from {', '.join(FIGURES)}")
+    run = open_run(args.run)
+    for name in names:
+        options = parser(name).parse_args([str(args.run), "--out", str(args.out)])
+        paths, line = run_analysis(name, run, options, args.out)
+        print(f"{name}: {line}", flush=True)
+    print(f"figures in {args.out}")
+    return 0
 
 
 def _runs_parser(prog: str, description: str, writes: str, takes: str) -> Parser:
@@ -496,7 +504,7 @@ def _runs_parser(prog: str, description: str, writes: str, takes: str) -> Parser
     return p
 
 
-def diversity_main(argv=None) -> int:
+def diversity_parser() -> Parser:
     p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
                      "structures (ga.structure), on one common scale.", "diversity.json and diversity.png",
                      durations.takes("diversity", "for two runs at the default --generations spread:20"))
@@ -504,23 +512,27 @@ def diversity_main(argv=None) -> int:
                    help="generations of each run whose best pairs are described; the last must hold the elites, "
                         "whose genotypic diversity is reported (default spread:20)")
     p.add_argument("--steps", type=positive_int, default=1000, help="steps per game (default 1000)")
-    args = p.parse_args(argv)
-
-    def body() -> int:
-        from tt_jax.turn_taking.analysis import diversity
-
-        runs = [open_run(path) for path in args.runs]
-        result = diversity.compare(runs, args.generations, args.steps)
-        result["options"] = options_record(args)
-        paths = common.write_results(args.out, "diversity", result, diversity.plot(result))
-        print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
-        print("wrote " + ", ".join(map(str, paths)))
-        return 0
-
-    return guarded("diversity.py", body)
+    return p
 
 
-def structures_main(argv=None) -> int:
+def diversity_main(argv=None) -> int:
+    return diversity_command(diversity_parser().parse_args(argv))
+
+
+@guarded("diversity.py")
+def diversity_command(args) -> int:
+    from tt_jax.turn_taking.analysis import diversity
+
+    runs = [open_run(path) for path in args.runs]
+    result = diversity.compare(runs, args.generations, args.steps)
+    result["options"] = options_record(args)
+    paths = common.write_results(args.out, "diversity", result, diversity.plot(result))
+    print("; ".join(f"{k}: {v['mean']:.2f} over {v['runs']} runs" for k, v in result["by_structure"].items()))
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+def structures_parser() -> Parser:
     p = _runs_parser("structures.py", "Compare population structures (ga.structure) with the run as the unit: "
                      "genotypic diversity within and between populations, behavioural diversity and switch rates, "
                      "and turn-taking with the own lineage's relatives against other lineages.",
@@ -538,45 +550,49 @@ def structures_main(argv=None) -> int:
     p.add_argument("--rescore", action="store_true",
                    help="decide the claims again by the current rule from OUT/structures.json (an earlier call on "
                         "the same runs), without replaying any game")
-    args = p.parse_args(argv)
-
-    def body() -> int:
-        import json
-
-        from tt_jax.turn_taking.analysis import structures
-
-        if args.rescore:
-            kept = args.out / "structures.json"
-            if not kept.is_file():
-                raise ConfigError(f"--rescore: no {kept}; run without --rescore first")
-            result = json.loads(kept.read_text())
-            measured = sorted(r["run"] for g in result["structures"].values() for r in g["runs"])
-            if measured != sorted(str(path) for path in args.runs):
-                raise ConfigError(f"--rescore: {kept} was measured on other runs than those given")
-            result["tests"] = structures.tests(result["structures"])
-            paths = common.write_results(args.out, "structures", result)
-        else:
-            runs = [open_run(path) for path in args.runs]
-            result = structures.compare(runs, args.generations, args.self_generations, args.steps,
-                                        lambda it, total, desc: progress(it, total, desc, not args.no_progress))
-            # --rescore is how the command was asked, not what it measured (a rescore keeps these options)
-            result["options"] = {k: v for k, v in options_record(args).items() if k != "rescore"}
-            paths = common.write_results(args.out, "structures", result, structures.plot(result))
-        write_atomic(args.out / "structures.md", structures.markdown(result))
-        paths.append(args.out / "structures.md")
-        for name, group in result["structures"].items():
-            print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "
-                  f"{np.median([r['genotypic']['within'] for r in group['runs']]):.2f}, behavioural "
-                  f"{np.median([r['behavioural_diversity'] for r in group['runs']]):.2f} (medians)")
-        for name, test in result["tests"].items():
-            print(f"{name}: {test['verdict']} (p = {test['p_corrected']:.3g} after Holm)")
-        print("wrote " + ", ".join(map(str, paths)))
-        return 0
-
-    return guarded("structures.py", body)
+    return p
 
 
-def targets_main(argv=None) -> int:
+def structures_main(argv=None) -> int:
+    return structures_command(structures_parser().parse_args(argv))
+
+
+@guarded("structures.py")
+def structures_command(args) -> int:
+    import json
+
+    from tt_jax.turn_taking.analysis import structures
+
+    if args.rescore:
+        kept = args.out / "structures.json"
+        if not kept.is_file():
+            raise ConfigError(f"--rescore: no {kept}; run without --rescore first")
+        result = json.loads(kept.read_text())
+        measured = sorted(r["run"] for g in result["structures"].values() for r in g["runs"])
+        if measured != sorted(str(path) for path in args.runs):
+            raise ConfigError(f"--rescore: {kept} was measured on other runs than those given")
+        result["tests"] = structures.tests(result["structures"])
+        paths = common.write_results(args.out, "structures", result)
+    else:
+        runs = [open_run(path) for path in args.runs]
+        result = structures.compare(runs, args.generations, args.self_generations, args.steps,
+                                    lambda it, total, desc: progress(it, total, desc, not args.no_progress))
+        # --rescore is how the command was asked, not what it measured (a rescore keeps these options)
+        result["options"] = {k: v for k, v in options_record(args).items() if k != "rescore"}
+        paths = common.write_results(args.out, "structures", result, structures.plot(result))
+    write_atomic(args.out / "structures.md", structures.markdown(result))
+    paths.append(args.out / "structures.md")
+    for name, group in result["structures"].items():
+        print(f"{name}: {len(group['runs'])} runs, genotypic diversity within "
+              f"{np.median([r['genotypic']['within'] for r in group['runs']]):.2f}, behavioural "
+              f"{np.median([r['behavioural_diversity'] for r in group['runs']]):.2f} (medians)")
+    for name, test in result["tests"].items():
+        print(f"{name}: {test['verdict']} (p = {test['p_corrected']:.3g} after Holm)")
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+def targets_parser() -> Parser:
     p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz",
                      durations.takes("targets", "for two runs"))
@@ -584,24 +600,28 @@ def targets_main(argv=None) -> int:
                    help="generation to measure (default each run's last)")
     p.add_argument("--export", default="spread:8",
                    help="generations whose best pairs are exported (default spread:8: 8 evenly spaced)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        rows = []
-        for path in args.runs:
-            run = open_run(path)
-            g = int(run.generations[-1]) if args.generation is None else args.generation
-            common.parse_generations(str(g), run)  # refuses an unarchived generation
-            rows.append(dict(run=str(path), **targets_.measure(run, g)))
-            args.out.mkdir(parents=True, exist_ok=True)
-            targets_.export_pairs(run, common.parse_generations(args.export, run),
-                                  args.out / f"best_pairs_seed{run.seed}.npz")
-        targets_.write_summary(rows, args.out / "targets.json")
-        for r in rows:
-            print(f"seed {r['seed']} gen {r['generation']}: tp {r['turn_performance']:.3f} (0.5 first at "
-                  f"{r['first_generation_tp_0_5']}), noise-free {r['noise_free_switches']:.0f} switches, "
-                  f"share A {r['noise_free_turn_share_a']:.2f}")
-        print(f"wrote {args.out / 'targets.json'}")
-        return 0
 
-    return guarded("targets.py", body)
+def targets_main(argv=None) -> int:
+    return targets_command(targets_parser().parse_args(argv))
+
+
+@guarded("targets.py")
+def targets_command(args) -> int:
+    rows = []
+    for path in args.runs:
+        run = open_run(path)
+        g = int(run.generations[-1]) if args.generation is None else args.generation
+        common.parse_generations(str(g), run)  # refuses an unarchived generation
+        rows.append(dict(run=str(path), **targets_.measure(run, g)))
+        args.out.mkdir(parents=True, exist_ok=True)
+        targets_.export_pairs(run, common.parse_generations(args.export, run),
+                              args.out / f"best_pairs_seed{run.seed}.npz")
+    targets_.write_summary(rows, args.out / "targets.json")
+    for r in rows:
+        print(f"seed {r['seed']} gen {r['generation']}: tp {r['turn_performance']:.3f} (0.5 first at "
+              f"{r['first_generation_tp_0_5']}), noise-free {r['noise_free_switches']:.0f} switches, "
+              f"share A {r['noise_free_turn_share_a']:.2f}")
+    print(f"wrote {args.out / 'targets.json'}")
+    return 0

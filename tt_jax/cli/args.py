@@ -1,11 +1,12 @@
 """The argument layer every command line shares: a parser whose errors are one line, argument types, and the
-one wrapper that turns tt-jax's errors into one line and an exit code (2 for bad input)."""
+one decorator that turns tt-jax's errors into one line and an exit code (2 for bad input)."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
 import errno
+import functools
 import os
 import sys
 import tempfile
@@ -95,35 +96,44 @@ def disk_full(err: BaseException) -> OSError | None:
     return None
 
 
-def guarded(prog: str, body: Callable[[], int], interrupted: str | None = None,
-            full: Callable[[OSError], str] | None = None) -> int:
-    """body() under tt-jax's contract: a ConfigError or ArchiveError (bad input) is one line on stderr and exit
-    code 2, an EvolutionError (the run cannot go on) one line and 1, a full disk one line and DISK_FULL (4), its
-    text from `full` where the command says what to do (else: run the command again), any other OSError on a
-    named file or folder one line naming it and FILE_ERROR (5); Ctrl-C prints `interrupted` and gives 130
-    where the command says what it means, else it propagates."""
-    try:
-        return _body(prog, body, full)
-    except (ConfigError, ArchiveError) as err:
-        print(f"{prog}: error: {err}", file=terminal())
-        return 2
-    except EvolutionError as err:
-        print(f"{prog}: error: {err}", file=terminal())
-        return 1
-    except OSError as err:
-        if err.filename is None:  # not about a file the user named: a fault of ours, with its traceback
-            raise
-        print(f"{prog}: error: {err.strerror or err} ({err.filename}); nothing written before is lost: choose a "
-              f"folder this user can write", file=terminal())
-        return FILE_ERROR
-    except KeyboardInterrupt:
-        if interrupted is None:
-            raise
-        print(interrupted, file=terminal())
-        return INTERRUPTED
+def guarded(prog: str, interrupted: str | Callable[..., str] | None = None,
+            full: str | Callable[..., str] | None = None):
+    """A command's function under tt-jax's contract, as a decorator: `@guarded("export.py")` over `def
+    command(args) -> int`. A ConfigError or ArchiveError (bad input) is one line on stderr and exit code 2, an
+    EvolutionError (the run cannot go on) one line and 1, a full disk one line and DISK_FULL (4), its advice
+    `full` where the command says what to do (else: run the command again), any other OSError on a named file
+    or folder one line naming it and FILE_ERROR (5); Ctrl-C prints `interrupted` and gives 130 where the
+    command says what it means, else it propagates. `interrupted` and `full` are text, or functions of the
+    decorated function's arguments that give it (where it names what the options chose)."""
+    def decorate(command: Callable[..., int]) -> Callable[..., int]:
+        @functools.wraps(command)
+        def guarded_command(*args, **kwargs) -> int:
+            said = lambda text: text(*args, **kwargs) if callable(text) else text
+            try:
+                return _unless_full(prog, lambda: command(*args, **kwargs), lambda: said(full))
+            except (ConfigError, ArchiveError) as err:
+                print(f"{prog}: error: {err}", file=terminal())
+                return 2
+            except EvolutionError as err:
+                print(f"{prog}: error: {err}", file=terminal())
+                return 1
+            except OSError as err:
+                if err.filename is None:  # not about a file the user named: a fault of ours, with its traceback
+                    raise
+                print(f"{prog}: error: {err.strerror or err} ({err.filename}); nothing written before is lost: "
+                      f"choose a folder this user can write", file=terminal())
+                return FILE_ERROR
+            except KeyboardInterrupt:
+                if interrupted is None:
+                    raise
+                print(said(interrupted), file=terminal())
+                return INTERRUPTED
+        return guarded_command
+    return decorate
 
 
-def _body(prog: str, body: Callable[[], int], full: Callable[[OSError], str] | None) -> int:
+def _unless_full(prog: str, body: Callable[[], int], advice: Callable[[], str | None]) -> int:
+    """body(), or one line and DISK_FULL where it met a full disk (anywhere in the chain of causes)."""
     try:
         return body()
     except Exception as err:
@@ -131,8 +141,10 @@ def _body(prog: str, body: Callable[[], int], full: Callable[[OSError], str] | N
         if cause is None:
             raise
         where = f" writing {cause.filename}" if cause.filename else ""
-        what = full(cause) if full is not None else ("every file is written whole or not at all, so nothing "
-                                                     "written before is lost; free space and run the command again")
+        what = advice()
+        if what is None:
+            what = "every file is written whole or not at all, so nothing written before is lost; free space and run " \
+                   "the command again"
         print(f"{prog}: {cause.strerror.lower() if cause.strerror else 'no space left on device'}{where}; {what}",
               file=terminal())
         return DISK_FULL

@@ -14,7 +14,7 @@ from tt_jax.study import common
 from tt_jax.turn_taking.analysis import attractors, confirmatory
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="attractors.py",
                writes='OUT/attractors_seed<N>_g<G>.png and OUT/attractors_seed<N>_g<G>.json',
                takes=durations.takes("attractors", "for one pair"),
@@ -26,20 +26,24 @@ def main(argv=None) -> int:
     p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
                    help=f"the registered addendum whose measure is drawn (default {confirmatory.ADDENDUM})")
     p.add_argument("--plan", type=Path, default=confirmatory.PLAN, help=f"its plan (default {confirmatory.PLAN})")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        addendum = confirmatory.load_addendum(args.addendum, confirmatory.load_plan(args.plan))
-        run = open_run(args.run)
-        a, b = run.best_pair(args.generation)
-        fig, numbers = attractors.pair_figure(a, b, run.config, addendum["measure"], run.seed,
-                                              f"seed {run.seed}, generation {args.generation}: best pair")
-        name = f"attractors_seed{run.seed}_g{args.generation}"
-        path = common.write_figure(args.out, name, fig)
-        common.write_results(args.out, name, dict(run=str(args.run), generation=args.generation,
-                                                 addendum_sha256=addendum["sha256"], **numbers))
-        settled = ", ".join(f"{attractors.LABELS[c]} {v['starts']}" for c, v in numbers["noise_free"].items())
-        print(f"{path}: settled starts: {settled}; noisy game: {numbers['noisy']['changes']} changes of chase class")
-        return 0
 
-    return guarded("attractors.py", body)
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("attractors.py")
+def command(args) -> int:
+    addendum = confirmatory.load_addendum(args.addendum, confirmatory.load_plan(args.plan))
+    run = open_run(args.run)
+    a, b = run.best_pair(args.generation)
+    fig, numbers = attractors.pair_figure(a, b, run.config, addendum["measure"], run.seed,
+                                          f"seed {run.seed}, generation {args.generation}: best pair")
+    name = f"attractors_seed{run.seed}_g{args.generation}"
+    path = common.write_figure(args.out, name, fig)
+    common.write_results(args.out, name, dict(run=str(args.run), generation=args.generation,
+                                             addendum_sha256=addendum["sha256"], **numbers))
+    settled = ", ".join(f"{attractors.LABELS[c]} {v['starts']}" for c, v in numbers["noise_free"].items())
+    print(f"{path}: settled starts: {settled}; noisy game: {numbers['noisy']['changes']} changes of chase class")
+    return 0

@@ -12,7 +12,7 @@ from tt_jax.config import ConfigError
 from tt_jax.turn_taking.analysis.calibration import load_sweep, markdown_table, run_variant
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="calibrate.py",
                writes=("OUT/VARIANT/seed<N>/ (a run folder per variant and seed) and OUT/calibration.json (each "
                        "variant's scores; kept and added to by later calls)"),
@@ -29,46 +29,44 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, required=True, help="folder of the variants' run folders")
     p.add_argument("--only", default=None, help="comma-separated variant names to run (default all)")
     p.add_argument("--progress", action="store_true", help="progress bar per variant")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("calibrate.py", interrupted=lambda args: f"calibrate.py: interrupted; run the same command again to resume "
+                                                  f"(results so far in {args.out / 'calibration.json'})")
+def command(args) -> int:
     table = args.out / "calibration.json"
-
-    def body() -> int:
-        _, variants = load_sweep(args.sweep)
-        names = args.only.split(",") if args.only else list(variants)
-        unknown = [n for n in names if n not in variants]
-        if unknown:
-            raise ConfigError(f"--only: no variant {unknown[0]!r} in {args.sweep}; known: {', '.join(variants)}")
-        results = json.loads(table.read_text()) if table.exists() else {}
-        for name in names:
-            config = variants[name]
-            if args.generations is not None:
-                config = config.replace(ga={"generations": args.generations})
-            bar = ProgressBar(enabled=args.progress)
-            try:
-                result = run_variant(name, config, args.seeds, args.out, on_generation=bar)
-            finally:
-                bar.close()
-            args.out.mkdir(parents=True, exist_ok=True)
-            # read again before writing: another calibrate.py may be running other variants (--only) of the sweep
-            results = {**(json.loads(table.read_text()) if table.exists() else {}), name: result}
-            table.write_text(json.dumps(results, indent=1))
-            print(markdown_table({name: results[name]}), flush=True)
-        print(markdown_table(results))
-        print(f"results in {table}")
-        return 0
-
-    return guarded("calibrate.py", body, interrupted=f"calibrate.py: interrupted; run the same command again to "
-                                                      f"resume (results so far in {table})")
+    _, variants = load_sweep(args.sweep)
+    names = args.only.split(",") if args.only else list(variants)
+    unknown = [n for n in names if n not in variants]
+    if unknown:
+        raise ConfigError(f"--only: no variant {unknown[0]!r} in {args.sweep}; known: {', '.join(variants)}")
+    results = json.loads(table.read_text()) if table.exists() else {}
+    for name in names:
+        config = variants[name]
+        if args.generations is not None:
+            config = config.replace(ga={"generations": args.generations})
+        bar = ProgressBar(enabled=args.progress)
+        try:
+            result = run_variant(name, config, args.seeds, args.out, on_generation=bar)
+        finally:
+            bar.close()
+        args.out.mkdir(parents=True, exist_ok=True)
+        # read again before writing: another calibrate.py may be running other variants (--only) of the sweep
+        results = {**(json.loads(table.read_text()) if table.exists() else {}), name: result}
+        table.write_text(json.dumps(results, indent=1))
+        print(markdown_table({name: results[name]}), flush=True)
+    print(markdown_table(results))
+    print(f"results in {table}")
+    return 0
 
 
-def windows_main(argv=None) -> int:
-    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (docs/calibration.md)."""
-    from tt_jax.run import archive
-    from tt_jax.study import common
-    from tt_jax.turn_taking.analysis import calibration
-
+def windows_parser() -> Parser:
     p = Parser(prog="sweep_windows.py",
-
                writes="OUT/sweep_windows.json (every run's windows and each variant's summary) and OUT/front.png",
                takes=durations.takes("sweep_windows", "for a sweep of one run of 10,000 generations (it replays "
                                      "the best pair of every --every-th generation, 1,000 games of 1,000 steps)")
@@ -87,50 +85,59 @@ def windows_main(argv=None) -> int:
     p.add_argument("--rescore", action="store_true",
                    help="take the runs' scores from OUT/sweep_windows.json (an earlier call) instead of the run "
                         "folders, and only summarise the variants again by the current rule (no games)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        if args.rescore:
-            kept = args.out / "sweep_windows.json"
-            if not kept.is_file():
-                raise ConfigError(f"--rescore: no {kept} to summarise again; run without --rescore first")
-            result = json.loads(kept.read_text())
-            result["variants"] = calibration.by_variant(result["runs"])
-            for name, v in result["variants"].items():
-                print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds ({v['verdict']})")
-            common.write_results(args.out, "sweep_windows", result)
-            return 0
-        if not args.sweep_out.is_dir():
-            raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of scripts/calibrate.py")
-        runs = sorted(d for d in args.sweep_out.glob("*/seed*") if archive.is_run(d))
-        if not runs:
-            raise ConfigError(f"{args.sweep_out} holds no run folders VARIANT/seed<N>")
-        result = dict(options=dict(window=args.window, every=args.every, steps=args.steps), runs=[])
-        if args.generations is not None:
-            result["options"]["generations"] = args.generations
-        for path in runs:
-            run = archive.open_run(path)
-            have = int(run.generations[-1]) + 1
-            if args.generations is not None and have < args.generations:
-                raise ConfigError(f"{path} has {have} of the {args.generations} generations asked; finish it with "
-                                  f"scripts/calibrate.py, or leave it out of {args.sweep_out}")
-            samples = calibration.sample_best_pairs(run, args.every, args.steps, generations=args.generations)
-            rows = calibration.score_windows(run, args.window, samples=samples)
-            scored = args.generations or have
-            result["runs"].append(dict(variant=path.parent.name, seed=run.seed, run=str(path),
-                                       generations=scored, windows=rows,
-                                       late=calibration.late_by_turn_taking(samples),
-                                       meets_target=calibration.meets_target(rows)))
-            late = rows[-4:]
-            print(f"{path.parent.name} seed {run.seed}: {scored} generations; last 2,000: "
-                  f"turn-taking {sum(r['turn_taking'] for r in late) / len(late):.2f}, both predict "
-                  f"{sum(r['both_predict'] for r in late) / len(late):.2f}, both "
-                  f"{sum(r['both'] for r in late) / len(late):.2f}", flush=True)
+
+def windows_main(argv=None) -> int:
+    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (docs/calibration.md)."""
+    return windows_command(windows_parser().parse_args(argv))
+
+
+@guarded("sweep_windows.py")
+def windows_command(args) -> int:
+    from tt_jax.run import archive
+    from tt_jax.study import common
+    from tt_jax.turn_taking.analysis import calibration
+
+    if args.rescore:
+        kept = args.out / "sweep_windows.json"
+        if not kept.is_file():
+            raise ConfigError(f"--rescore: no {kept} to summarise again; run without --rescore first")
+        result = json.loads(kept.read_text())
         result["variants"] = calibration.by_variant(result["runs"])
         for name, v in result["variants"].items():
             print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds ({v['verdict']})")
-        common.write_results(args.out, "sweep_windows", result, calibration.plot_front(result))
-        print(f"results in {args.out / 'sweep_windows.json'}")
+        common.write_results(args.out, "sweep_windows", result)
         return 0
-
-    return guarded("sweep_windows.py", body)
+    if not args.sweep_out.is_dir():
+        raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of scripts/calibrate.py")
+    runs = sorted(d for d in args.sweep_out.glob("*/seed*") if archive.is_run(d))
+    if not runs:
+        raise ConfigError(f"{args.sweep_out} holds no run folders VARIANT/seed<N>")
+    result = dict(options=dict(window=args.window, every=args.every, steps=args.steps), runs=[])
+    if args.generations is not None:
+        result["options"]["generations"] = args.generations
+    for path in runs:
+        run = archive.open_run(path)
+        have = int(run.generations[-1]) + 1
+        if args.generations is not None and have < args.generations:
+            raise ConfigError(f"{path} has {have} of the {args.generations} generations asked; finish it with "
+                              f"scripts/calibrate.py, or leave it out of {args.sweep_out}")
+        samples = calibration.sample_best_pairs(run, args.every, args.steps, generations=args.generations)
+        rows = calibration.score_windows(run, args.window, samples=samples)
+        scored = args.generations or have
+        result["runs"].append(dict(variant=path.parent.name, seed=run.seed, run=str(path),
+                                   generations=scored, windows=rows,
+                                   late=calibration.late_by_turn_taking(samples),
+                                   meets_target=calibration.meets_target(rows)))
+        late = rows[-4:]
+        print(f"{path.parent.name} seed {run.seed}: {scored} generations; last 2,000: "
+              f"turn-taking {sum(r['turn_taking'] for r in late) / len(late):.2f}, both predict "
+              f"{sum(r['both_predict'] for r in late) / len(late):.2f}, both "
+              f"{sum(r['both'] for r in late) / len(late):.2f}", flush=True)
+    result["variants"] = calibration.by_variant(result["runs"])
+    for name, v in result["variants"].items():
+        print(f"{name}: target met on {v['runs_meeting_target']} of {v['runs']} seeds ({v['verdict']})")
+    common.write_results(args.out, "sweep_windows", result, calibration.plot_front(result))
+    print(f"results in {args.out / 'sweep_windows.json'}")
+    return 0

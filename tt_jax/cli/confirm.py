@@ -22,7 +22,7 @@ from tt_jax.turn_taking.analysis import attractors, confirmatory
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(
         prog="confirm.py",
         writes=(
@@ -61,83 +61,119 @@ def main(argv=None) -> int:
                         "it on the exploratory seeds (frozen: docs/results/evidence/earlier_rule.json)")
     p.add_argument("--compare-exploratory", type=Path, metavar="RESULTS_JSON",
                    help="with --compare: also the exploratory set's verdicts under the plan (its results.json)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        plan = confirmatory.load_plan(args.plan)
-        addendum = confirmatory.load_addendum(args.addendum, plan)
-        listed = by_seed(args.runs, [open_run(r) for r in args.runs])
-        paths, runs = [p for p, _ in listed], [r for _, r in listed]
-        seeds = [r.seed for r in runs]
-        wanted = plan["seeds"][args.set]
-        if len(set(seeds)) != len(seeds):
-            raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
-        if not set(seeds) <= set(wanted):
-            raise ConfigError(f"seeds {sorted(set(seeds) - set(wanted))} are not in the plan's {args.set} set "
-                              f"({wanted[0]}-{wanted[-1]}); the sets are analysed apart")
-        if not args.measure_only and sorted(seeds) != sorted(wanted):
-            raise ConfigError(f"the {args.set} set is seeds {wanted[0]}-{wanted[-1]}; missing "
-                              f"{sorted(set(wanted) - set(seeds))} (measure what there is with --measure-only)")
-        last = plan["seeds"]["generations"] - 1
-        for path, run in listed:
-            if int(run.generations[-1]) != last:
-                raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
-                                   f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
-        if args.compare_exploratory and not args.compare:
-            raise ConfigError("--compare-exploratory goes with --compare EARLIER_JSON (the earlier rule's words, "
-                              "docs/results/evidence/earlier_rule.json)")
-        compared = []
-        for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
-            if file is None:
-                continue
-            try:
-                compared.append(json.loads(file.read_text(encoding="utf-8")))
-            except FileNotFoundError:
-                raise ArchiveError(f"{option} {file}: no such file") from None
-            except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
-                raise ArchiveError(f"{option} {file}: not a readable results JSON ({err})") from None
-            if not isinstance(compared[-1], dict) or not isinstance(compared[-1].get("claims"), list):
-                raise ArchiveError(f"{option} {file}: no 'claims' list (pass "
-                                   "docs/results/evidence/earlier_rule.json or results.json of scripts/confirm.py)")
-        previous = args.out / "results.json"
-        if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
-            raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
-        measured, added = {}, {}
-        shown = not args.no_progress
-        for path, run in progress(listed, len(runs), "seeds", shown, "seed"):
-            stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
-            measured[run.seed] = measured_file(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("confirm.py")
+def command(args) -> int:
+    plan = confirmatory.load_plan(args.plan)
+    addendum = confirmatory.load_addendum(args.addendum, plan)
+    listed = checked_runs(args, plan)
+    compared = compared_results(args)
+    previous = args.out / "results.json"
+    if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
+        raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
+    measured, added = measure_seeds(args, listed, plan, addendum)
+    if args.measure_only:
+        return 0
+    result = decide_and_write(args, [p for p, _ in listed], plan, addendum, measured, added, compared)
+    print_summary(args, result, plan)
+    return 0
+
+
+def checked_runs(args, plan: dict) -> list[tuple]:
+    """The runs as (path, run) pairs in seed order, refused unless they are one run per seed of the plan's --set
+    (any of it with --measure-only), each of the plan's generations."""
+    listed = by_seed(args.runs, [open_run(r) for r in args.runs])
+    seeds = [r.seed for _, r in listed]
+    wanted = plan["seeds"][args.set]
+    if len(set(seeds)) != len(seeds):
+        raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
+    if not set(seeds) <= set(wanted):
+        raise ConfigError(f"seeds {sorted(set(seeds) - set(wanted))} are not in the plan's {args.set} set "
+                          f"({wanted[0]}-{wanted[-1]}); the sets are analysed apart")
+    if not args.measure_only and sorted(seeds) != sorted(wanted):
+        raise ConfigError(f"the {args.set} set is seeds {wanted[0]}-{wanted[-1]}; missing "
+                          f"{sorted(set(wanted) - set(seeds))} (measure what there is with --measure-only)")
+    last = plan["seeds"]["generations"] - 1
+    for path, run in listed:
+        if int(run.generations[-1]) != last:
+            raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
+                               f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
+    return listed
+
+
+def compared_results(args) -> list[dict]:
+    """The results JSONs of --compare and --compare-exploratory (those given), each with its 'claims' list."""
+    if args.compare_exploratory and not args.compare:
+        raise ConfigError("--compare-exploratory goes with --compare EARLIER_JSON (the earlier rule's words, "
+                          "docs/results/evidence/earlier_rule.json)")
+    compared = []
+    for option, file in (("--compare", args.compare), ("--compare-exploratory", args.compare_exploratory)):
+        if file is None:
+            continue
+        try:
+            compared.append(json.loads(file.read_text(encoding="utf-8")))
+        except FileNotFoundError:
+            raise ArchiveError(f"{option} {file}: no such file") from None
+        except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+            raise ArchiveError(f"{option} {file}: not a readable results JSON ({err})") from None
+        if not isinstance(compared[-1], dict) or not isinstance(compared[-1].get("claims"), list):
+            raise ArchiveError(f"{option} {file}: no 'claims' list (pass "
+                               "docs/results/evidence/earlier_rule.json or results.json of scripts/confirm.py)")
+    return compared
+
+
+def measure_seeds(args, listed: list[tuple], plan: dict, addendum: dict) -> tuple[dict, dict]:
+    """Each seed's numbers under the plan and under the addendum, by seed: each reused from OUT/seed<N>.json and
+    OUT/attractors/seed<N>.json (`measured_file`), else measured."""
+    measured, added = {}, {}
+    shown = not args.no_progress
+    for path, run in progress(listed, len(listed), "seeds", shown, "seed"):
+        stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
+        measured[run.seed] = measured_file(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
                                            lambda: measure_seed(run, plan, stages()), run.seed, "the plan",
                                            lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and "
                                                      f"{len(n['matched']['pairs'])} matched pairs")
-            added[run.seed] = measured_file(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
+        added[run.seed] = measured_file(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
                                         "addendum_sha256", path,
                                         lambda: attractors.measure_seed(run, plan, addendum["measure"]), run.seed,
                                         "the addendum", lambda n: f"{len(n['pairs'])} base pairs' attractors")
-        if args.measure_only:
-            return 0
-        result = confirmatory.analyse(measured, plan, addendum, added)
-        result.update(set=args.set, runs=[str(r) for r in paths], plan=str(args.plan), addendum=str(args.addendum))
-        common.write_results(args.out, "results", result)
-        write_atomic(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
-        write_atomic(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
-        common.write_figure(args.out, "forest", forest.draw(confirmatory.forest_rows(result),
-                                                            f"the {args.set} seeds under the registered plan"))
-        if compared:
-            write_atomic(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
-        for r in result["claims"]:
-            print(
-                f"{r['section']} {r['name']}: {r['verdict']}"
-                + (
-                    ""
-                    if r["verdict"] == "not tested"
-                    else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"
-                )
-            )
-        print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
-        return 0
+    return measured, added
 
-    return guarded("confirm.py", body)
+
+def decide_and_write(args, paths: list, plan: dict, addendum: dict, measured: dict, added: dict,
+                     compared: list[dict]) -> dict:
+    """Every claim decided on the measured seeds (`confirmatory.analyse`), written as OUT/results.json,
+    OUT/table.md, OUT/per_seed.md, OUT/forest.png and, with --compare, OUT/comparison.md."""
+    result = confirmatory.analyse(measured, plan, addendum, added)
+    result.update(set=args.set, runs=[str(r) for r in paths], plan=str(args.plan), addendum=str(args.addendum))
+    common.write_results(args.out, "results", result)
+    write_atomic(args.out / "table.md", confirmatory.markdown_table(result) + "\n")
+    write_atomic(args.out / "per_seed.md", confirmatory.per_seed_table(result) + "\n")
+    common.write_figure(args.out, "forest", forest.draw(confirmatory.forest_rows(result),
+                                                        f"the {args.set} seeds under the registered plan"))
+    if compared:
+        write_atomic(args.out / "comparison.md", confirmatory.comparison_table(result, *compared) + "\n")
+    return result
+
+
+def print_summary(args, result: dict, plan: dict) -> None:
+    """Each claim's verdict (with its count and corrected p where it was tested), then where the results are."""
+    for r in result["claims"]:
+        print(
+            f"{r['section']} {r['name']}: {r['verdict']}"
+            + (
+                ""
+                if r["verdict"] == "not tested"
+                else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"
+            )
+        )
+    print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
 
 
 def measured_file(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:

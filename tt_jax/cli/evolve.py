@@ -138,43 +138,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser().parse_args(argv)
     if args.coordinator is not None and not supervise.is_worker():
-        return guarded("evolve.py", lambda: supervised(args, argv))
+        return supervised(args, argv)
     if supervise.is_worker():
         supervise.die_with_parent()
-    progress = ProgressBar(enabled=not args.no_progress)
-
-    def body() -> int:
-        if check_distributed(args):
-            distributed.initialize(args.coordinator, args.num_processes, args.process_id, args.heartbeat_timeout)
-        progress.enabled = progress.enabled and distributed.is_writer()
-        config = tasks.load_config(args.config) if args.config is not None else None
-        if args.integrator is not None and config is not None and not isinstance(config, Config):
-            raise ConfigError(f"--integrator is a setting of the turn-taking vehicles; {args.config} is a "
-                              f"{tasks.of(config).name} config: leave --integrator out")
-        seeds, outs = run_folders(args)
-        plan = None
-        if args.plan is not None:
-            plan = dict(plan=str(args.plan), plan_sha256=registered(args.plan, "plan", args.plan)[1])
-        try:
-            results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,
-                                  generations=args.generations, checkpoint_every=args.checkpoint_every,
-                                  integrator=args.integrator, on_generation=progress, plan=plan)
-        finally:
-            progress.close()
-        where = ", ".join(str(r.path) for r in results)
-        again = f"--seeds {','.join(map(str, seeds))}" + (f" --out {args.out}" if args.out else "") \
-            if args.seeds is not None else f"--out {results[0].path}"
-        if results[0].interrupted:
-            print(f"interrupted after {results[0].generations} generations; results in {where} "
-                  f"(continue with: python scripts/evolve.py --resume {again})")
-            return INTERRUPTED
-        print(f"{results[0].generations} generations; results in {where}")
-        print(next_steps(results[0].path, len(results)))
-        return 0
-
-    return guarded("evolve.py", body, interrupted="\nevolve.py: stopped at once; resume with --resume "
-                                                  "(work since the last step is recomputed)",
-                   full=lambda err: disk_full_advice(args, argv))
+    return command(args, argv)
 
 
 def disk_full_advice(args, argv: list[str]) -> str:
@@ -190,6 +157,42 @@ def disk_full_advice(args, argv: list[str]) -> str:
             f"--resume {again}").rstrip()
 
 
+@guarded("evolve.py", interrupted="\nevolve.py: stopped at once; resume with --resume (work since the last step is "
+                                   "recomputed)", full=disk_full_advice)
+def command(args, argv: list[str]) -> int:
+    """The runs the options name, evolved in this process (one of several with --coordinator, under
+    `supervised`)."""
+    progress = ProgressBar(enabled=not args.no_progress)
+    if check_distributed(args):
+        distributed.initialize(args.coordinator, args.num_processes, args.process_id, args.heartbeat_timeout)
+    progress.enabled = progress.enabled and distributed.is_writer()
+    config = tasks.load_config(args.config) if args.config is not None else None
+    if args.integrator is not None and config is not None and not isinstance(config, Config):
+        raise ConfigError(f"--integrator is a setting of the turn-taking vehicles; {args.config} is a "
+                          f"{tasks.of(config).name} config: leave --integrator out")
+    seeds, outs = run_folders(args)
+    plan = None
+    if args.plan is not None:
+        plan = dict(plan=str(args.plan), plan_sha256=registered(args.plan, "plan", args.plan)[1])
+    try:
+        results = evolve_many(outs, config=config, seeds=seeds, resume=args.resume,
+                              generations=args.generations, checkpoint_every=args.checkpoint_every,
+                              integrator=args.integrator, on_generation=progress, plan=plan)
+    finally:
+        progress.close()
+    where = ", ".join(str(r.path) for r in results)
+    again = f"--seeds {','.join(map(str, seeds))}" + (f" --out {args.out}" if args.out else "") \
+        if args.seeds is not None else f"--out {results[0].path}"
+    if results[0].interrupted:
+        print(f"interrupted after {results[0].generations} generations; results in {where} "
+              f"(continue with: python scripts/evolve.py --resume {again})")
+        return INTERRUPTED
+    print(f"{results[0].generations} generations; results in {where}")
+    print(next_steps(results[0].path, len(results)))
+    return 0
+
+
+@guarded("evolve.py")
 def supervised(args, argv: list[str]) -> int:
     """One process of a distributed run, as a child watched by this process (see `tt_jax.cli.supervise`)."""
     check_distributed(args)  # bad options: one line here, no child started

@@ -11,7 +11,7 @@ from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import is_export, write_export
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="export.py",
                writes=("OUT/: export.json, config.json, metrics.jsonl and the kept generations' genomes (a run's "
                        "export, small enough to commit; every analysis opens it as it opens the run)"),
@@ -27,16 +27,20 @@ def main(argv=None) -> int:
     p.add_argument("--elites-every", type=positive_int, default=100,
                    help="all elites and fitness values of every K-th generation (default 100)")
     p.add_argument("--overwrite", action="store_true", help="replace an earlier export in --out")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        if is_export(args.run):
-            raise ArchiveError(f"{args.run} is already an export; pass the run folder written by scripts/evolve.py")
-        run = open_run(args.run)
-        info = write_export(run, args.out, args.best_every, args.elites_every, source=str(args.run),
-                            overwrite=args.overwrite)
-        size = sum(f.stat().st_size for f in args.out.iterdir()) / 1e6
-        print(f"exported {info['generations']} generations of {args.run} to {args.out} ({size:.1f} MB)")
-        return 0
 
-    return guarded("export.py", body)
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("export.py")
+def command(args) -> int:
+    if is_export(args.run):
+        raise ArchiveError(f"{args.run} is already an export; pass the run folder written by scripts/evolve.py")
+    run = open_run(args.run)
+    info = write_export(run, args.out, args.best_every, args.elites_every, source=str(args.run),
+                        overwrite=args.overwrite)
+    size = sum(f.stat().st_size for f in args.out.iterdir()) / 1e6
+    print(f"exported {info['generations']} generations of {args.run} to {args.out} ({size:.1f} MB)")
+    return 0

@@ -23,7 +23,7 @@ from tt_jax.turn_taking.analysis import study_template
 SIDES = {"above": 1, "below": -1}
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="new_study.py", writes="STUDY/study.yaml, STUDY/plan.json, STUDY/preregistration.md (a new "
                                           "folder; nothing already there is overwritten)",
                takes=durations.takes("register", "(it validates the study as register.py does)"),
@@ -47,64 +47,68 @@ def main(argv=None) -> int:
     p.add_argument("--group-size", type=positive_int, default=4, help="seeds of an arm in one evolve job (4)")
     p.add_argument("--runs", default=None, help="where the run folders go (default checkpoints/studies/NAME)")
     p.add_argument("--title", default=None, help="the plan's title (default: the folder's name)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        folder = args.study
-        written = [folder / design.STUDY_FILE, folder / design.PLAN_FILE, folder / "preregistration.md"]
-        there = [f for f in written if f.exists()]
-        if there:
-            raise ConfigError(f"{there[0]} exists; new_study.py writes a new study and overwrites nothing: choose "
-                              f"another folder, or edit the files there")
-        arms = {}
-        for spec in args.arm:
-            if len(spec) not in (2, 3):
-                raise ConfigError(f"--arm {' '.join(spec)}: give NAME SEEDS [CONFIG]")
-            arms[spec[0]] = dict(seeds=spec[1], **({"config": config_of(spec[2], spec[0])} if len(spec) == 3 else {}))
-        rows, families = [], {}
-        for measure, x, side, y, band in args.compare:
-            if side not in SIDES:
-                raise ConfigError(f"--compare {measure} {x} {side} {y}: the side is 'above' or 'below', got {side!r}")
-            try:
-                band = float(band)
-            except ValueError:
-                raise ConfigError(f"--compare {measure}: the band must be a number > 0, got {band!r}") from None
-            families["comparisons"] = "primary"
-            rows.append(dict(name=f"{measure.replace('claim:', '')}_{x}_vs_{y}", kind="comparison",
-                             family="comparisons", measure=measure, arms=[x, y], direction=SIDES[side], band=band,
-                             hypothesis="(why X should lie on this side of Y: fill in)"))
-        for claim, arm in args.paper:
-            families["paper"] = "primary"
-            rows.append(dict(name=f"{claim}_{arm}", kind="paper", family="paper", claim=claim, arm=arm))
-        if not rows:
-            raise ConfigError("a study needs at least one row: --compare or --paper")
-        seq = None
-        if args.looks is not None:
-            try:
-                looks = [int(n) for n in args.looks.split(",")]
-            except ValueError:
-                raise ConfigError(f"--looks: seeds an arm, like 16,32,48, got {args.looks!r}") from None
-            seq = dict(looks=looks, spending=args.spending)
-        study_yaml = study_text(folder, args.generations, args.group_size, arms, args.runs)
-        plan = study_template.plan(args.title or f"The study {folder.name}", args.generations, families, rows, seq,
-                                   document=str(folder / "preregistration.md"))
-        # checked as register.py checks it, before anything is written
-        folder.mkdir(parents=True, exist_ok=True)
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("new_study.py")
+def command(args) -> int:
+    folder = args.study
+    written = [folder / design.STUDY_FILE, folder / design.PLAN_FILE, folder / "preregistration.md"]
+    there = [f for f in written if f.exists()]
+    if there:
+        raise ConfigError(f"{there[0]} exists; new_study.py writes a new study and overwrites nothing: choose "
+                          f"another folder, or edit the files there")
+    arms = {}
+    for spec in args.arm:
+        if len(spec) not in (2, 3):
+            raise ConfigError(f"--arm {' '.join(spec)}: give NAME SEEDS [CONFIG]")
+        arms[spec[0]] = dict(seeds=spec[1], **({"config": config_of(spec[2], spec[0])} if len(spec) == 3 else {}))
+    rows, families = [], {}
+    for measure, x, side, y, band in args.compare:
+        if side not in SIDES:
+            raise ConfigError(f"--compare {measure} {x} {side} {y}: the side is 'above' or 'below', got {side!r}")
         try:
-            write_atomic(folder / design.STUDY_FILE, study_yaml)
-            write_atomic(folder / design.PLAN_FILE, json.dumps(plan, indent=1) + "\n")
-            study = design.load(folder)
-            tt_study.check(study, tt_study.with_design(study, plan))
-        except ConfigError:
-            for f in written[:2]:
-                f.unlink(missing_ok=True)
-            raise
-        write_atomic(folder / "preregistration.md", preregistration(study, plan))
-        print(f"wrote {', '.join(str(f) for f in written)}. Fill in preregistration.md, then: "
-              f"python scripts/register.py {folder} --pilot PILOT (or --assume ...)")
-        return 0
-
-    return guarded("new_study.py", body)
+            band = float(band)
+        except ValueError:
+            raise ConfigError(f"--compare {measure}: the band must be a number > 0, got {band!r}") from None
+        families["comparisons"] = "primary"
+        rows.append(dict(name=f"{measure.replace('claim:', '')}_{x}_vs_{y}", kind="comparison",
+                         family="comparisons", measure=measure, arms=[x, y], direction=SIDES[side], band=band,
+                         hypothesis="(why X should lie on this side of Y: fill in)"))
+    for claim, arm in args.paper:
+        families["paper"] = "primary"
+        rows.append(dict(name=f"{claim}_{arm}", kind="paper", family="paper", claim=claim, arm=arm))
+    if not rows:
+        raise ConfigError("a study needs at least one row: --compare or --paper")
+    seq = None
+    if args.looks is not None:
+        try:
+            looks = [int(n) for n in args.looks.split(",")]
+        except ValueError:
+            raise ConfigError(f"--looks: seeds an arm, like 16,32,48, got {args.looks!r}") from None
+        seq = dict(looks=looks, spending=args.spending)
+    study_yaml = study_text(folder, args.generations, args.group_size, arms, args.runs)
+    plan = study_template.plan(args.title or f"The study {folder.name}", args.generations, families, rows, seq,
+                               document=str(folder / "preregistration.md"))
+    # checked as register.py checks it, before anything is written
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        write_atomic(folder / design.STUDY_FILE, study_yaml)
+        write_atomic(folder / design.PLAN_FILE, json.dumps(plan, indent=1) + "\n")
+        study = design.load(folder)
+        tt_study.check(study, tt_study.with_design(study, plan))
+    except ConfigError:
+        for f in written[:2]:
+            f.unlink(missing_ok=True)
+        raise
+    write_atomic(folder / "preregistration.md", preregistration(study, plan))
+    print(f"wrote {', '.join(str(f) for f in written)}. Fill in preregistration.md, then: "
+          f"python scripts/register.py {folder} --pilot PILOT (or --assume ...)")
+    return 0
 
 
 def config_of(text: str, arm: str):

@@ -57,11 +57,8 @@ def summarize(study, name: str, recorded) -> dict:
                 best_pair_recorded_performance=float(np.max(recorded)), shifts=rows)
 
 
-def main(argv=None) -> int:
-    from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
-
+def parser() -> Parser:
     p = Parser(prog="pce_ghost.py", out_is_file=True,
-
                writes="--out: one JSON of every shift's overlaps and the decision rule's reading",
                takes=(f"{durations.of('pce_ghost')} for the published runs, {durations.of('ghost')} for the 8 "
                       f"exports of docs/runs/pce at the workflow's shifts; start-up included, on "
@@ -88,63 +85,69 @@ def main(argv=None) -> int:
     add_progress(p)
     p.add_argument("--rescore", type=Path, default=None, metavar="JSON",
                    help="decide an earlier study's seed-level block again by the current rule (no games), into --out")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        if args.rescore is not None:
-            rescored = dict(rescore(args.rescore),
-                            seed_level_command=f"python scripts/pce_ghost.py --rescore {args.rescore} --out {args.out}")
-            args.out.write_text(json.dumps(rescored, indent=1) + "\n")
-            for shift, row in rescored["seed_level"].items():
-                print(
-                    f"shift {shift}: {row['k']} of {row['n']} runs, p (Holm) = {row['p_corrected']:.3g}: "
-                    f"{row['verdict']}"
-                )
-            return 0
-        if args.runs is not None and args.fixtures is not None:
-            raise ConfigError("give either a fixture folder or --runs, not both")
-        named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
-        runs = (engine_runs(args.runs) if args.runs is not None else
-                pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR))
-        if not args.out.parent.is_dir():
-            raise ConfigError(f"no folder {args.out.parent} for --out")
-        results = []
-        for run in progress(runs, len(runs), "runs", not args.no_progress, "run"):
-            study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
-            results.append(summarize(study, run.name, run.recorded))
-            for row in results[-1]["shifts"]:
-                print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
-                      f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
-                      "pairs above with the live partner")
-        floors = [crossing_floor(run.params) for run in runs]
-        runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
-                       for k, s in enumerate(args.shifts)}
-        best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
-                                   for r in results) for k, s in enumerate(args.shifts)}
-        args.out.write_text(
-            json.dumps(
-                {
-                    "command": "python scripts/pce_ghost.py "
-                    + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
-                    + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
-                    f"--ghost {args.ghost} --out {args.out}",
-                    "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
-                    "ghost_agent": args.ghost,
-                    "runs": results,
-                    "crossing_floor": floors,
-                    "seed_level": seed_level(results, args.shifts, floors),
-                    "runs_with_median_pair_above_with_live_partner": runs_losing,
-                    "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing,
-                    "n_runs": len(results),
-                },
-                indent=1,
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("pce_ghost.py")
+def command(args) -> int:
+    from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
+
+    if args.rescore is not None:
+        rescored = dict(rescore(args.rescore),
+                        seed_level_command=f"python scripts/pce_ghost.py --rescore {args.rescore} --out {args.out}")
+        args.out.write_text(json.dumps(rescored, indent=1) + "\n")
+        for shift, row in rescored["seed_level"].items():
+            print(
+                f"shift {shift}: {row['k']} of {row['n']} runs, p (Holm) = {row['p_corrected']:.3g}: "
+                f"{row['verdict']}"
             )
-            + "\n"
-        )
-        print(f"results in {args.out}")
         return 0
-
-    return guarded("pce_ghost.py", body)
+    if args.runs is not None and args.fixtures is not None:
+        raise ConfigError("give either a fixture folder or --runs, not both")
+    named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
+    runs = (engine_runs(args.runs) if args.runs is not None else
+            pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR))
+    if not args.out.parent.is_dir():
+        raise ConfigError(f"no folder {args.out.parent} for --out")
+    results = []
+    for run in progress(runs, len(runs), "runs", not args.no_progress, "run"):
+        study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
+        results.append(summarize(study, run.name, run.recorded))
+        for row in results[-1]["shifts"]:
+            print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
+                  f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
+                  "pairs above with the live partner")
+    floors = [crossing_floor(run.params) for run in runs]
+    runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
+                   for k, s in enumerate(args.shifts)}
+    best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
+                               for r in results) for k, s in enumerate(args.shifts)}
+    args.out.write_text(
+        json.dumps(
+            {
+                "command": "python scripts/pce_ghost.py "
+                + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
+                + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
+                f"--ghost {args.ghost} --out {args.out}",
+                "source": [str(r) for r in args.runs] if args.runs is not None else str(named),
+                "ghost_agent": args.ghost,
+                "runs": results,
+                "crossing_floor": floors,
+                "seed_level": seed_level(results, args.shifts, floors),
+                "runs_with_median_pair_above_with_live_partner": runs_losing,
+                "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing,
+                "n_runs": len(results),
+            },
+            indent=1,
+        )
+        + "\n"
+    )
+    print(f"results in {args.out}")
+    return 0
 
 
 def engine_runs(paths):

@@ -11,11 +11,8 @@ from tt_jax.cli.args import guarded, non_negative_float, Parser
 from tt_jax.config import ConfigError
 
 
-def main(argv=None) -> int:
-    from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
-
+def parser() -> Parser:
     p = Parser(prog="pce_replay.py", out_is_file=True,
-
                writes=("--out: one JSON of each published run's recorded and replayed performances and their largest "
                        "difference"),
                takes=durations.takes("pce_replay", "for the three published runs"),
@@ -28,28 +25,34 @@ def main(argv=None) -> int:
                    help="JSON file of the results (default: pce_replay.json)")
     p.add_argument("--tolerance", type=non_negative_float, default=1e-12,
                    help="largest |ours - recorded| that counts as agreement (default 1e-12)")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as recorded
-        runs = pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR)
-        if not args.out.parent.is_dir():
-            raise ConfigError(f"no folder {args.out.parent} for --out")
-        results = []
-        for run in runs:
-            r = pubdata.replay(run)
-            worse = int((abs(r.ours - r.recorded) > args.tolerance).sum())
-            results.append({"run": r.name, "pairs": len(r.ours), "max_abs_diff": r.max_abs_diff,
-                            "pairs_beyond_tolerance": worse})
-            print(f"{r.name}: {len(r.ours)} pairs, max |ours - recorded| = {r.max_abs_diff:.3g}"
-                  + (f", {worse} beyond {args.tolerance:g}" if worse else ""))
-        args.out.write_text(json.dumps({"fixtures": str(named), "tolerance": args.tolerance,
-                                        "runs": results}, indent=2) + "\n")
-        bad = sum(r["pairs_beyond_tolerance"] for r in results)
-        if bad:
-            print(f"{bad} pair(s) differ by more than {args.tolerance:g}; results in {args.out}")
-            return 1
-        print(f"every pair within {args.tolerance:g}; results in {args.out}")
-        return 0
 
-    return guarded("pce_replay.py", body)
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("pce_replay.py")
+def command(args) -> int:
+    from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
+
+    named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as recorded
+    runs = pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR)
+    if not args.out.parent.is_dir():
+        raise ConfigError(f"no folder {args.out.parent} for --out")
+    results = []
+    for run in runs:
+        r = pubdata.replay(run)
+        worse = int((abs(r.ours - r.recorded) > args.tolerance).sum())
+        results.append({"run": r.name, "pairs": len(r.ours), "max_abs_diff": r.max_abs_diff,
+                        "pairs_beyond_tolerance": worse})
+        print(f"{r.name}: {len(r.ours)} pairs, max |ours - recorded| = {r.max_abs_diff:.3g}"
+              + (f", {worse} beyond {args.tolerance:g}" if worse else ""))
+    args.out.write_text(json.dumps({"fixtures": str(named), "tolerance": args.tolerance,
+                                    "runs": results}, indent=2) + "\n")
+    bad = sum(r["pairs_beyond_tolerance"] for r in results)
+    if bad:
+        print(f"{bad} pair(s) differ by more than {args.tolerance:g}; results in {args.out}")
+        return 1
+    print(f"every pair within {args.tolerance:g}; results in {args.out}")
+    return 0

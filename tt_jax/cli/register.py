@@ -22,7 +22,7 @@ from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_power
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="register.py", writes="STUDY/plan.sha256 (the plan's SHA-256); with --underpowered or --amend "
                                           "also the field they record in STUDY/plan.json",
                takes=durations.takes("register", "for the smoke study (it validates it and loads the claim catalog)")
@@ -47,59 +47,63 @@ def main(argv=None) -> int:
     p.add_argument("--check-only", action="store_true", help="print the table; write nothing (but --power-json)")
     p.add_argument("--power-json", type=Path, default=None, metavar="FILE",
                    help="also write the table's numbers (n_min, power, seeds, time) to FILE")
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        study = design.load(args.study)
-        plan = read_plan(study.plan)
-        tt_study.check(study, tt_study.with_design(study, plan))
-        hash_file = study.plan.with_suffix(".sha256")
-        want, have = registered_hash(hash_file), digest(study.plan)
-        if want == have:
-            print(f"{study.plan} is registered already ({have[:12]}...)")
-            if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan
-                return 0
-        data = None if want == have else existing_data(study)
-        if want not in (None, have) and not args.amend:
-            raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
-                              f"{want[:12]}...); restore it with git" + (
-                                  ", or register the new hypotheses as a new study with fresh seeds" if data else
-                                  ", or, as none of its seeds has run yet, re-register it with --amend"))
-        if data:
-            raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
-                              (": after data a changed plan is a new study with fresh seeds" if want else
-                               ": choose fresh seeds"))
-        full = tt_study.with_design(study, plan)
-        t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study.generations), args.pilot,
-                              args.assume, args.studies, args.shrink, args.nodes)
-        print(study_power.text(t, durations.figure, durations.machine()))
-        if args.power_json is not None:
-            common.write_results(args.power_json.parent, args.power_json.stem, t)
-        short = [r["name"] for r in t["rows"] if t["looks"]["looks"][-1] < r["n_min_last"]]
-        if short and not args.underpowered and not set(short) <= set(plan.get("underpowered", [])):
-            raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({t['looks']['looks'][-1]}) than "
-                              f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
-                              f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
-        if args.check_only:
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("register.py")
+def command(args) -> int:
+    study = design.load(args.study)
+    plan = read_plan(study.plan)
+    tt_study.check(study, tt_study.with_design(study, plan))
+    hash_file = study.plan.with_suffix(".sha256")
+    want, have = registered_hash(hash_file), digest(study.plan)
+    if want == have:
+        print(f"{study.plan} is registered already ({have[:12]}...)")
+        if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan
             return 0
-        changed = False
-        if short:
-            plan["underpowered"] = short
-            changed = True
-        if want is not None:  # --amend, before any data
-            plan["amends"] = list(plan.get("amends", [])) + [want]
-            changed = True
-        if changed:
-            write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
-            have = digest(study.plan)
-        write_atomic(hash_file, have + "\n")
-        arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
-        print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}"
-              + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
-              f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
+    data = None if want == have else existing_data(study)
+    if want not in (None, have) and not args.amend:
+        raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
+                          f"{want[:12]}...); restore it with git" + (
+                              ", or register the new hypotheses as a new study with fresh seeds" if data else
+                              ", or, as none of its seeds has run yet, re-register it with --amend"))
+    if data:
+        raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
+                          (": after data a changed plan is a new study with fresh seeds" if want else
+                           ": choose fresh seeds"))
+    full = tt_study.with_design(study, plan)
+    t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study.generations), args.pilot,
+                          args.assume, args.studies, args.shrink, args.nodes)
+    print(study_power.text(t, durations.figure, durations.machine()))
+    if args.power_json is not None:
+        common.write_results(args.power_json.parent, args.power_json.stem, t)
+    short = [r["name"] for r in t["rows"] if t["looks"]["looks"][-1] < r["n_min_last"]]
+    if short and not args.underpowered and not set(short) <= set(plan.get("underpowered", [])):
+        raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({t['looks']['looks'][-1]}) than "
+                          f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
+                          f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
+    if args.check_only:
         return 0
-
-    return guarded("register.py", body)
+    changed = False
+    if short:
+        plan["underpowered"] = short
+        changed = True
+    if want is not None:  # --amend, before any data
+        plan["amends"] = list(plan.get("amends", [])) + [want]
+        changed = True
+    if changed:
+        write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
+        have = digest(study.plan)
+    write_atomic(hash_file, have + "\n")
+    arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
+    print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}"
+          + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
+          f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
+    return 0
 
 
 def existing_data(study: design.Study) -> str | None:

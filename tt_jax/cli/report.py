@@ -77,26 +77,26 @@ def task_options(args, run) -> dict:
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
+    return command(parser().parse_args(argv))
 
-    def body() -> int:
-        from tt_jax.report import page
 
-        run = open_run(args.run)
-        gens = common.parse_generations(args.generations, run)
-        options = task_options(args, run)
-        out = args.out if args.out is not None else run.path / "report.html"
-        refuse_a_folder(out)
-        analysis = args.analysis if args.analysis is not None else run.path / "analysis"
-        text, info = page.build(run, gens, options["steps"], options["noise_seed"], analysis,
-                                f"tt-jax run report: {args.run}", options["trials"])
-        write(out, text)
-        for note in info["notes"]:
-            print(f"report.py: {note}")
-        games = (f"games of {info['steps']} steps" if info["trials"] is None else
-                 f"best pairs, {len(info['trials'])} trials of {info['steps']} steps each")
-        print(f"wrote {out}: {out.stat().st_size / 1e6:.2f} MB, {len(gens)} generations' {games} "
-              f"(generations {gens[0]}..{gens[-1]}), {info['panels']} analysis panels, in {info['seconds']:.1f} s")
-        return 0
+@guarded("report.py")
+def command(args) -> int:
+    from tt_jax.report import page
 
-    return guarded("report.py", body)
+    run = open_run(args.run)
+    gens = common.parse_generations(args.generations, run)
+    options = task_options(args, run)
+    out = args.out if args.out is not None else run.path / "report.html"
+    refuse_a_folder(out)
+    analysis = args.analysis if args.analysis is not None else run.path / "analysis"
+    text, info = page.build(run, gens, options["steps"], options["noise_seed"], analysis,
+                            f"tt-jax run report: {args.run}", options["trials"])
+    write(out, text)
+    for note in info["notes"]:
+        print(f"report.py: {note}")
+    games = (f"games of {info['steps']} steps" if info["trials"] is None else
+             f"best pairs, {len(info['trials'])} trials of {info['steps']} steps each")
+    print(f"wrote {out}: {out.stat().st_size / 1e6:.2f} MB, {len(gens)} generations' {games} "
+          f"(generations {gens[0]}..{gens[-1]}), {info['panels']} analysis panels, in {info['seconds']:.1f} s")
+    return 0

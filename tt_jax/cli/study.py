@@ -22,7 +22,7 @@ from tt_jax.turn_taking.analysis import study_page, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 
 
-def main(argv=None) -> int:
+def parser() -> Parser:
     p = Parser(prog="study.py",
                writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
                       "per_seed.md, forest.png and index.html; with --look K, RESULTS/looks/lookK.json (RESULTS: "
@@ -41,52 +41,56 @@ def main(argv=None) -> int:
                    help="say where the study stands (per arm: runs started and their generations, exports, "
                         "measured seeds; the looks decided; the time left) and change nothing")
     add_progress(p)
-    args = p.parse_args(argv)
+    return p
 
-    def body() -> int:
-        study = design.load(args.study)
-        plan = tt_study.load_plan(study)
-        if args.status:
-            unit = register.per_seed(plan, study.generations)["total"]
-            print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
-                                   durations.figure))
-            return 0
-        seeds = args.seeds if args.seeds is not None else measurable(study, plan)
-        unknown = sorted(set(seeds) - set(study.seeds))
-        if unknown:
-            raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
-        if args.seeds is not None and not args.measure_only:
-            raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
-        out = Path(study.results)
-        runs = {s: checked_run(study, plan, s) for s in seeds}
-        level = study_power.needs(plan)
-        shown = not args.no_progress
-        measured = {}
-        for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
-            stages = lambda: progress(None, len(LEVELS[level]), f"seed {seed}", shown, "stage")
-            measured[seed] = measured_file(out / f"seed{seed}.json", plan["sha256"], "plan_sha256", path,
-                                           lambda: tt_study.measure(run, plan, stages()), seed, "the plan",
-                                           lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
-        if args.measure_only:
-            return 0
-        if args.look is not None:
-            return write_look(study, plan, measured, args.look, out)
-        result = tt_study.analyse(study, plan, measured)
-        common.write_results(out, "results", result)
-        write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
-        write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
-        forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}",
-                                                                    groups=list(result["arms"])))
-        histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
-        write_atomic(out / "index.html", study_page.page(study, plan, result, forest_png, histories, out))
-        for r in result["claims"]:
-            print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
-                  f"p = {r['p_corrected']:.2g})")
-        print(f"{result['status']}; results in {out / 'results.json'} and {out / 'index.html'} (plan "
-              f"{plan['sha256'][:12]})")
+
+def main(argv=None) -> int:
+    return command(parser().parse_args(argv))
+
+
+@guarded("study.py")
+def command(args) -> int:
+    study = design.load(args.study)
+    plan = tt_study.load_plan(study)
+    if args.status:
+        unit = register.per_seed(plan, study.generations)["total"]
+        print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
+                               durations.figure))
         return 0
-
-    return guarded("study.py", body)
+    seeds = args.seeds if args.seeds is not None else measurable(study, plan)
+    unknown = sorted(set(seeds) - set(study.seeds))
+    if unknown:
+        raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
+    if args.seeds is not None and not args.measure_only:
+        raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
+    out = Path(study.results)
+    runs = {s: checked_run(study, plan, s) for s in seeds}
+    level = study_power.needs(plan)
+    shown = not args.no_progress
+    measured = {}
+    for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
+        stages = lambda: progress(None, len(LEVELS[level]), f"seed {seed}", shown, "stage")
+        measured[seed] = measured_file(out / f"seed{seed}.json", plan["sha256"], "plan_sha256", path,
+                                       lambda: tt_study.measure(run, plan, stages()), seed, "the plan",
+                                       lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
+    if args.measure_only:
+        return 0
+    if args.look is not None:
+        return write_look(study, plan, measured, args.look, out)
+    result = tt_study.analyse(study, plan, measured)
+    common.write_results(out, "results", result)
+    write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
+    write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
+    forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}",
+                                                                groups=list(result["arms"])))
+    histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
+    write_atomic(out / "index.html", study_page.page(study, plan, result, forest_png, histories, out))
+    for r in result["claims"]:
+        print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
+              f"p = {r['p_corrected']:.2g})")
+    print(f"{result['status']}; results in {out / 'results.json'} and {out / 'index.html'} (plan "
+          f"{plan['sha256'][:12]})")
+    return 0
 
 
 def measurable(study: design.Study, plan: dict) -> list[int]:
