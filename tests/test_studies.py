@@ -197,7 +197,7 @@ def test_registration_writes_the_hash_once_and_refuses_a_changed_plan(smoke, cap
 def test_the_hash_covers_study_yaml_where_the_plan_takes_its_arms_from_it(smoke, capsys):
     assert register(["studies/smoke", "--underpowered"]) == 0
     edit_yaml(smoke, lambda d: d["arms"]["loud"].update(seeds="3-4,9"))  # a seed swapped after registration
-    assert_refused(register, ["studies/smoke"], "changed after it was registered", capsys, smoke)
+    assert_refused(register, ["studies/smoke"], "is not the registered plan", capsys, smoke)
     assert_refused(study_main, ["studies/smoke"], "is not the registered plan", capsys, smoke)
 
 

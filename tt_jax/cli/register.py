@@ -17,7 +17,7 @@ from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design
-from tt_jax.study.plan import digest, registered_hash
+from tt_jax.study import plan as registry
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_power
 
@@ -57,18 +57,17 @@ def main(argv=None) -> int:
 @guarded("register.py")
 def command(args) -> int:
     study = design.load(args.study)
-    plan = read_plan(study.plan)
+    plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
+                                             "scripts/new_study.py writes one)")
     tt_study.check(study, tt_study.with_design(study, plan))
-    hash_file = study.plan.with_suffix(".sha256")
-    want, have = registered_hash(hash_file), digest(study.plan)
+    want, have = registry.registration(study.plan)
     if want == have:
         print(f"{study.plan} is registered already ({have[:12]}...)")
         if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan
             return 0
     data = None if want == have else existing_data(study)
     if want not in (None, have) and not args.amend:
-        raise ConfigError(f"{study.plan} changed after it was registered (SHA-256 {have[:12]}..., registered "
-                          f"{want[:12]}...); restore it with git" + (
+        raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; restore it with git" + (
                               ", or register the new hypotheses as a new study with fresh seeds" if data else
                               ", or, as none of its seeds has run yet, re-register it with --amend"))
     if data:
@@ -97,8 +96,7 @@ def command(args) -> int:
         changed = True
     if changed:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
-        have = digest(study.plan)
-    write_atomic(hash_file, have + "\n")
+    have = registry.write_hash(study.plan)
     arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
     print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}"
           + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
@@ -127,16 +125,3 @@ def per_seed(plan: dict, generations: int) -> dict:
     measure = durations.seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
     total = None if None in (evolve, measure) else evolve + measure
     return dict(evolve=evolve, measure=measure, total=total, needs=level)
-
-
-def read_plan(path: Path) -> dict:
-    if not path.is_file():
-        raise ConfigError(f"no plan at {path}; a study's hypotheses are its plan.json (docs/studies.md; "
-                          f"scripts/new_study.py writes one)")
-    try:
-        plan = json.loads(path.read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path} is not JSON: {err}") from None
-    if not isinstance(plan, dict):
-        raise ConfigError(f"{path}: expected a JSON object (docs/studies.md)")
-    return plan

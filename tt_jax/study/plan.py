@@ -1,8 +1,10 @@
 """A registered plan: a JSON file whose SHA-256 was committed beside it (`.sha256`) before any result it
-decides. `registered` refuses a file whose hash differs, with one line saying how to restore or register it;
-`load_addendum` adds an addendum to a plan (docs/preregistration-addendum.md). A model's study names its files
-and checks its plan's claims against its own code on top of these (`tt_jax.turn_taking.analysis.confirmatory`).
-"""
+decides. The one home of a plan's file: `read` reads it, `digest` hashes it, `registration` says what is
+registered and what the file is now, `write_hash` registers it, `registered` refuses a file whose hash differs,
+each with one line saying what to do; `load_addendum` adds an addendum to a plan
+(docs/preregistration-addendum.md). What a plan must say is checked on top of these: a study's by
+`tt_jax.study.design.check_plan` (its schema and cross-references), a model's claims and labels against its own
+code (`tt_jax.turn_taking.analysis.confirmatory`)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ import json
 from pathlib import Path
 
 from tt_jax.config import ConfigError
+from tt_jax.run.files import write_atomic
+
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
@@ -44,28 +48,52 @@ def registered_hash(hash_file: Path) -> str | None:
     return words[0] if words else None
 
 
+def read(path: Path, what: str = "plan", missing: str = "") -> dict:
+    """The JSON object at `path`: one line where it is missing (with `missing`, what to do), not JSON, or not
+    an object."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"no {what} at {path}" + (f"; {missing}" if missing else ""))
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path} is not a JSON {what}: {err}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a JSON object, the {what} (docs/studies.md)")
+    return data
+
+
+def registration(path: Path) -> tuple[str | None, str]:
+    """(the hash registered beside the plan at `path`, None where none is; the plan's hash now)."""
+    return registered_hash(Path(path).with_suffix(".sha256")), digest(path)
+
+
+def write_hash(path: Path) -> str:
+    """Register the plan at `path` as it is now: its hash into the `.sha256` beside it; returns the hash."""
+    have = digest(path)
+    write_atomic(Path(path).with_suffix(".sha256"), have + "\n")
+    return have
+
+
 def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
     """The JSON at `path` and its SHA-256, after checking it is the one registered beside it (`.sha256`); `what`
     names it in the messages ("plan", "addendum"), `default` is the registered one's path."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"no {what} at {path}; pass --{what} PATH (the registered one is "
-                          f"{default})")
-    hash_file = path.with_suffix(".sha256")
-    want = registered_hash(hash_file)
+    data = read(path, what, f"pass --{what} PATH (the registered one is {default})")
+    want, have = registration(path)
     if want is None:
         article = "an" if what[0] in "aeiou" else "a"
-        raise ConfigError(f"{path} has no registered hash beside it ({hash_file}); {article} {what} is registered "
-                          f"by committing its SHA-256 there before any result it decides")
-    have = digest(path)
+        raise ConfigError(f"{path} has no registered hash beside it ({path.with_suffix('.sha256')}); {article} "
+                          f"{what} is registered by committing its SHA-256 there before any result it decides")
     if want != have:
-        raise ConfigError(f"{path} is not the registered {what} (SHA-256 {have[:12]}..., registered {want[:12]}...); "
-                          f"restore it with git, or record the change under 'Deviations from the plan' and register "
-                          f"a new {what}")
-    try:
-        return json.loads(path.read_text(encoding="utf-8")), have
-    except (ValueError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path} is not a JSON {what}: {err}") from None
+        raise ConfigError(mismatch(path, what, have, want) + "; restore it with git, or record the change under "
+                          f"'Deviations from the plan' and register a new {what}")
+    return data, have
+
+
+def mismatch(path: Path, what: str, have: str, want: str) -> str:
+    """The words for a plan whose hash is not the registered one; the caller adds what to do."""
+    return f"{path} is not the registered {what} (SHA-256 {have[:12]}..., registered {want[:12]}...)"
 
 
 def load_addendum(path: Path, plan: dict, default: Path) -> dict:

@@ -38,13 +38,20 @@ def load_plan(path: Path = PLAN) -> dict:
             f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the "
             f"plan {sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}"
         )
-    lab = plan["labels"]
-    if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
-        raise ConfigError(f"{path}: the labels' min_switches and max_share ({lab['min_switches']}, {lab['max_share']}) "
-                          f"differ from tt_jax.turn_taking.analysis.targets ({targets.MIN_SWITCHES}, "
-                          f"{targets.MAX_SHARE})")
+    check_labels(plan["labels"], path)
     plan["sha256"] = have
     return plan
+
+
+def check_labels(labels: dict, where) -> None:
+    """A plan's `labels` against this model's code: the turn-taking criterion (min_switches, max_share) is
+    `targets`' own, and the primary threshold is one of the thresholds."""
+    if (labels["min_switches"], labels["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
+        raise ConfigError(f"{where}: the labels' min_switches and max_share ({labels['min_switches']}, "
+                          f"{labels['max_share']}) differ from tt_jax.turn_taking.analysis.targets "
+                          f"({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
+    if labels["primary_threshold"] not in labels["thresholds"]:
+        raise ConfigError(f"{where}: labels.primary_threshold is not one of labels.thresholds")
 
 
 def load_addendum(path: Path, plan: dict) -> dict:

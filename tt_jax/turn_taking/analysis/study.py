@@ -21,7 +21,7 @@ from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, sequential
 from tt_jax.study import plan as registry
 from tt_jax.study.common import cell
-from tt_jax.turn_taking.analysis import confirmatory, study_power, targets
+from tt_jax.turn_taking.analysis import confirmatory, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
@@ -98,18 +98,10 @@ def with_design(study: design.Study, plan: dict) -> dict:
 
 
 def check(study: design.Study, plan: dict) -> None:
-    """Everything register.py checks of a plan before it hashes it."""
-    design.check_plan(study, plan, paper_claims(), MEASURES)
-    lab = plan["labels"]
-    for key in ("thresholds", "primary_threshold", "min_switches", "max_share"):
-        if key not in lab:
-            raise ConfigError(f"{study.plan}: labels.{key} is missing (docs/studies.md)")
-    if (lab["min_switches"], lab["max_share"]) != (targets.MIN_SWITCHES, targets.MAX_SHARE):
-        raise ConfigError(f"{study.plan}: the labels' min_switches and max_share ({lab['min_switches']}, "
-                          f"{lab['max_share']}) differ from tt_jax.turn_taking.analysis.targets "
-                          f"({targets.MIN_SWITCHES}, {targets.MAX_SHARE})")
-    if lab["primary_threshold"] not in lab["thresholds"]:
-        raise ConfigError(f"{study.plan}: labels.primary_threshold is not one of labels.thresholds")
+    """Everything register.py checks of a plan before it hashes it: its schema and cross-references
+    (design.check_plan) and its labels against this model's code (confirmatory.check_labels)."""
+    design.check_plan(study, plan, paper_claims(), MEASURES)  # the schema requires every labels field
+    confirmatory.check_labels(plan["labels"], study.plan)
 
 
 # --- a seed ---------------------------------------------------------------------------------------------------
