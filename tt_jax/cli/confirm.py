@@ -179,12 +179,12 @@ def print_summary(args, result: dict, plan: dict) -> None:
 def measured_file(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
     """A seed's numbers: reused from `file` when it was measured under the same plan (or addendum, `sha` under
     `key`) from the same run path, else measured and written atomically."""
-    kept = json.loads(file.read_text()) if file.exists() else {}
+    kept = common.read_numbers(file)
     if kept.get(key) == sha and kept.get("run") == str(path):
         print(f"seed {seed}: reused {file}", flush=True)
         return kept["numbers"]
     start = time.perf_counter()
-    numbers = common.to_jsonable(measure())
+    numbers = common.canonical(common.to_jsonable(measure()))
     file.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
     print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)

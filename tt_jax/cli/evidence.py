@@ -109,7 +109,7 @@ def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) 
     spec = args.generations or default_generations(run)
     gens = common.parse_generations(spec, run)
     file = args.out / f"seed{run.seed}.json"
-    kept = json.loads(file.read_text()) if file.exists() else {}
+    kept = common.read_numbers(file)
     seed_options = dict(options, generations=spec)  # as resolved for this run
     supplement_options = dict(steps=args.steps, transient=args.transient, lambda_threshold=args.lambda_threshold,
                               rounding_epsilon=evidence.ROUNDING_EPSILON, evolution_noise_repeats=2)
@@ -117,7 +117,7 @@ def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) 
     start = time.perf_counter()
     done = []
     if same:
-        rows = sorted(kept["pairs"], key=lambda r: r["generation"])
+        rows = kept["pairs"]
     else:
         rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
                                      noise_repeats=args.noise_repeats, seed=run.seed)
@@ -134,6 +134,7 @@ def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) 
         extra = dict(options=supplement_options, **evidence.measure_supplement(
             run, rows, args.steps, args.transient, args.lambda_threshold, seed=run.seed))
         done.append("supplement")
+    rows, perturbed, extra = (common.canonical(x) for x in (rows, perturbed, extra))  # as a later call reads them
     if done:
         args.out.mkdir(parents=True, exist_ok=True)
         write_seed_file(file, path, seed_options, rows, perturbed, extra)

@@ -1,4 +1,5 @@
-"""What every analysis shares: choosing archived generations, the best pair, and writing numbers and figures."""
+"""What every analysis shares: choosing archived generations, the best pair, reading and writing numbers (in one
+canonical order) and figures."""
 
 from __future__ import annotations
 
@@ -115,3 +116,28 @@ def figure(*args, figsize=None, **kwargs):
 
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(*args, **kwargs)
+
+
+def canonical(numbers):
+    """`numbers` in the one order every analysis reads: each mapping keyed by whole numbers (generations, seeds)
+    in increasing order, each list of rows by generation. Applied where per-seed files are read and written
+    (`read_numbers`, and the writers), so a mean over a mapping's values, a bootstrap over rows, depends on
+    the values only, not on the order a file was written or edited in; the analyses sort nothing again."""
+    if isinstance(numbers, dict):
+        items = [(k, canonical(v)) for k, v in numbers.items()]
+        if items and all(str(k).lstrip("-").isdigit() for k, _ in items):
+            items.sort(key=lambda kv: int(kv[0]))
+        return dict(items)
+    if isinstance(numbers, list):
+        rows = [canonical(v) for v in numbers]
+        if rows and all(isinstance(r, dict) and isinstance(r.get("generation"), int) for r in rows):
+            rows.sort(key=lambda r: r["generation"])
+        return rows
+    return numbers
+
+
+def read_numbers(file: Path) -> dict:
+    """A per-seed file's numbers in canonical order; {} where there is none yet."""
+    file = Path(file)
+    return canonical(json.loads(file.read_text())) if file.exists() else {}
+

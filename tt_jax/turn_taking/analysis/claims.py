@@ -56,8 +56,7 @@ def claim(name: str, section: str, paper: str, measure: str, seeds: dict, statis
     and the decision rule's sign test of the effects (k of n on the paper's side, two-sided p, uncorrected: this
     page registers no family). `seeds`: {seed: rows}."""
     per_seed = {}
-    for s, rows in sorted(seeds.items()):
-        rows = sorted(rows, key=lambda r: r["generation"])
+    for s, rows in seeds.items():  # in canonical order (tt_jax.study.common.canonical), as the files are read
         effect = statistic(rows)
         per_seed[s] = dict(effect=effect, ci95=(block_bootstrap(rows, statistic, seed=seed + int(s))
                                                 if bootstrap and not math.isnan(effect) else None))
@@ -83,7 +82,7 @@ def merge(rows, supplement, perturbations) -> list[dict]:
     index = {g: i for i, g in enumerate(supplement["generations"])}
     broken = _broken_by_generation(perturbations)
     out = []
-    for r in sorted(rows, key=lambda r: r["generation"]):  # the same rows in any order give the same numbers
+    for r in rows:
         i = index[r["generation"]]
         row = {**r, **by_gen[r["generation"]]}
         row["adaptability_tt_a"] = float(tt[i][off[i]].mean()) if G > 1 else float("nan")

@@ -68,28 +68,11 @@ def addendum_effect(measured: dict) -> dict:
 
 # --- one seed's view ----------------------------------------------------------------------------------------
 
-def in_generation_order(numbers):
-    """`numbers` with every mapping keyed by generations (or seeds) in increasing order and every list of rows
-    by generation: a mean over a mapping's values then depends on the values only, not on the order a
-    per-seed file was written or edited in."""
-    if isinstance(numbers, dict):
-        items = [(k, in_generation_order(v)) for k, v in numbers.items()]
-        if items and all(str(k).lstrip("-").isdigit() for k, _ in items):
-            items.sort(key=lambda kv: int(kv[0]))
-        return dict(items)
-    if isinstance(numbers, list):
-        rows = [in_generation_order(v) for v in numbers]
-        if rows and all(isinstance(r, dict) and isinstance(r.get("generation"), int) for r in rows):
-            rows.sort(key=lambda r: r["generation"])
-        return rows
-    return numbers
-
-
 class Seed:
-    """One seed's measured numbers (confirmatory_measure.measure_seed) read at one label threshold."""
+    """One seed's measured numbers (confirmatory_measure.measure_seed, in canonical order: common.canonical) read
+    at one label threshold."""
 
     def __init__(self, data: dict, plan: dict, threshold: float):
-        data = in_generation_order(data)
         self.data, self.plan, self.threshold = data, plan, threshold
         self.labels = labels_at(data["dense"], threshold, plan)
         # the base rows labelled at this threshold: copies, since the views of every threshold share `data`

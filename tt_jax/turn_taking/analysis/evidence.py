@@ -245,19 +245,12 @@ def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES
     return out
 
 
-def in_order(seeds: dict[int, list[dict]]) -> dict[int, list[dict]]:
-    """{seed: rows} with the seeds in increasing order and each seed's rows by generation: every pooled number
-    then depends on the rows' values only, not on the order the runs were given or the rows were stored in."""
-    return {s: sorted(rows, key=lambda r: r["generation"]) for s, rows in sorted(seeds.items())}
-
-
 def pool_perturbations(seeds: dict[int, list[dict]], perturbations: dict[int, dict], permutations: int = 2000) -> dict:
     """`virtual.break_summary` over the turn-taking pairs of every seed at once: the fraction of regular and of
     chaotic pairs that break, per partner x target x time x strength, with Wilson intervals, and the AUC of
     finite-time lambda_{A|B} for breaking."""
     from tt_jax.turn_taking.analysis import virtual
 
-    seeds, perturbations = in_order(seeds), dict(sorted(perturbations.items()))
     first = next(iter(perturbations.values()))
     labels, scores, assessable = [], [], []
     numbers = {partner: dict(recovered=[], time_to_divergence=[]) for partner in virtual.PARTNERS}
@@ -324,8 +317,9 @@ def plot_perturbation_curves(perturbations: dict[int, dict], kind: str):
 
 def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
          thresholds=(0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)) -> dict:
-    """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring)."""
-    seeds = in_order(seeds)
+    """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring). `seeds`
+    in canonical order (tt_jax.study.common.canonical: seeds increasing, rows by generation), as
+    scripts/evidence.py reads and measures them."""
     every = [r for rows in seeds.values() for r in rows]
     turn_taking = _turn_taking(every)
     return dict(
