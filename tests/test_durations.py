@@ -182,3 +182,23 @@ def test_the_checks_catch_what_they_are_for(monkeypatch, capsys):
     assert [durations.figure(s) for s in (0.0338, 50.2, 1004.7, 16224)] == ["0.034 s", "50 s", "17 minutes",
                                                                             "4.5 hours"]
     assert durations.span([87, 485]) == "87-485 s" and durations.about(None) == durations.NOT_MEASURED
+
+
+def test_a_studys_predicted_evolve_time_is_for_its_own_group_size(monkeypatch):
+    """register.py times a seed as evolved in groups of the study's group_size, by the nearest group size timed
+    (generation_<S>seeds.json: 1, 4 and 64 seeds); study.yaml's group_size is what changes it."""
+    from dataclasses import replace
+
+    from tt_jax.cli import register
+    from tt_jax.study import design
+    from tt_jax.turn_taking.analysis import study as tt_study
+
+    assert [durations.timed_group(n) for n in (1, 2, 3, 4, 8, 40, 100)] == [1, 1, 4, 4, 4, 64, 64]
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])  # the study names its folder as the workflow sees it
+    study = design.load(Path("studies/noise_followup"))
+    plan = tt_study.load_plan(study)
+    one, four = (register.per_seed(plan, replace(study, group_size=g)) for g in (1, 4))
+    assert (one["timed_as"], four["timed_as"]) == (1, 4) and four["group"] == 4
+    per_generation = lambda s: durations.seed_generation(s) * study.generations + durations.first_call(s) / s
+    assert one["evolve"] == pytest.approx(per_generation(1)) and four["evolve"] == pytest.approx(per_generation(4))
+    assert one["evolve"] != four["evolve"]

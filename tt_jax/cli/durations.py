@@ -103,6 +103,14 @@ def seed_generation(seeds: int) -> float | None:
     return None if found is None else found["results"]["exact"]["this tree"]["seconds_per_seed_generation"]
 
 
+def timed_group(seeds: int) -> int | None:
+    """The number of seeds in one program nearest to `seeds` whose generation was timed
+    (benchmarks/results/generation_<S>seeds.json; the smaller on a tie), or None where none was."""
+    sizes = [int(f.name.removeprefix("generation_").removesuffix("seeds.json"))
+             for f in RESULTS.glob("generation_*seeds.json")]
+    return min(sizes, key=lambda s: (abs(s - seeds), s)) if sizes else None
+
+
 def first_call(seeds: int) -> float | None:
     """Seconds of the first generation's call (compilation included) of `seeds` seeds in one program."""
     found = load(f"generation_{seeds}seeds")

@@ -75,7 +75,7 @@ def command(args) -> int:
                           (": after data a changed plan is a new study with fresh seeds" if want else
                            ": choose fresh seeds"))
     full = tt_study.with_design(study, plan)
-    t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study.generations), args.pilot,
+    t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study), args.pilot,
                           args.assume, args.studies, args.shrink, args.nodes)
     print(study_power.text(t, durations.figure, durations.machine()))
     if args.power_json is not None:
@@ -114,14 +114,16 @@ def existing_data(study: design.Study) -> str | None:
     return None
 
 
-def per_seed(plan: dict, generations: int) -> dict:
-    """A seed's predicted seconds: evolving (the games of a generation of 4 seeds in one program, as
-    generation_4seeds.json measured them, and its first call's compilation shared by the 4) and measuring for
-    what the plan's rows need (durations.json's study items). The archive's share is left out: 23 minutes for
-    10,000 generations of 4 seeds (the noise study's jobs) is the games' time alone, to a few per cent."""
-    games, first = durations.seed_generation(4), durations.first_call(4)
-    evolve = None if None in (games, first) else generations * games + first / 4
+def per_seed(plan: dict, study: design.Study) -> dict:
+    """A seed's predicted seconds: evolving (the games of a generation of the study's group of seeds in one
+    program, as generation_<S>seeds.json timed them for the nearest group size S that was timed, and its first
+    call's compilation shared by the group) and measuring for what the plan's rows need (durations.json's study
+    items). The archive's share is left out: 23 minutes for 10,000 generations of 4 seeds (the noise study's
+    jobs) is the games' time alone, to a few per cent."""
+    timed = durations.timed_group(study.group_size)
+    games, first = (None, None) if timed is None else (durations.seed_generation(timed), durations.first_call(timed))
+    evolve = None if None in (games, first) else study.generations * games + first / timed
     level = study_power.needs(plan)
     measure = durations.seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
     total = None if None in (evolve, measure) else evolve + measure
-    return dict(evolve=evolve, measure=measure, total=total, needs=level)
+    return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size, timed_as=timed)

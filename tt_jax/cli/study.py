@@ -53,7 +53,7 @@ def command(args) -> int:
     study = design.load(args.study)
     plan = tt_study.load_plan(study)
     if args.status:
-        unit = register.per_seed(plan, study.generations)["total"]
+        unit = register.per_seed(plan, study)["total"]
         print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
                                durations.figure))
         return 0

@@ -193,8 +193,10 @@ def text(t: dict, figure, machine: str) -> str:
         lines.append("time: not measured (benchmarks/results/ lacks the evolve or measure figures)")
     else:
         ps = tm["per_seed"]
+        timed = "" if ps["timed_as"] in (None, ps["group"]) else f", timed as groups of {ps['timed_as']}"
         lines.append(f"time, on {machine}: a seed {f(tm['seconds_per_seed'])} (evolving "
-                     f"{f(ps['evolve'])}, measuring {f(ps['measure'])} for {ps['needs']}); the first look "
+                     f"{f(ps['evolve'])} in groups of {ps['group']} seeds{timed}, measuring {f(ps['measure'])} "
+                     f"for {ps['needs']}); the first look "
                      f"({tm['seeds_first_look']} seeds) {f(tm['here_first_look'])}, every look "
                      f"({tm['seeds_max']} seeds) {f(tm['here_max'])}"
                      + ("" if tm["here_expected"] is None else f", expected {f(tm['here_expected'])}")
