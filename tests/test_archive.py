@@ -13,6 +13,11 @@ from tt_jax.turn_taking.model import network
 from conftest import damage_step, tiny_config
 
 
+# orbax leaves an asyncio callback behind when a deliberately damaged step fails to restore; it is reported when the
+# event loop closes, as an unraisable exception, and is no fault of the archive's
+ORBAX_LEFTOVER = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+
+
 def contents(path):
     """Everything a run archives, as plain data: what 'the same archive' means."""
     run = archive.open_run(path)
@@ -99,6 +104,7 @@ def test_unarchived_generation_and_missing_folder(reference, tmp_path):
         archive.open_run(tmp_path / "empty")
 
 
+@ORBAX_LEFTOVER
 def test_corrupt_step_is_refused_with_a_clear_error(reference, tmp_path):
     path = tmp_path / "run"
     shutil.copytree(reference, path)
@@ -132,6 +138,7 @@ def test_relative_run_folder(tmp_path, monkeypatch):
     assert archive.open_run("checkpoints/seed0").generations.tolist() == list(range(5))
 
 
+@ORBAX_LEFTOVER
 @pytest.mark.parametrize("damage", ["garbage", "truncate", "delete"])
 def test_resume_falls_back_from_a_damaged_newest_step(reference, tmp_path, capsys, damage):
     path = tmp_path / "run"
