@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy import stats as sps
 
 from tt_jax.study import decision, windows
 
@@ -19,7 +18,7 @@ def test_ties_and_undefined_are_dropped_from_n():
     t = decision.sign_test({0: 0.0, 1: 0.2, 2: 0.3, 3: -0.1, 4: None, 5: float("nan")})
     assert (t["k"], t["against"], t["ties"], t["n"], t["defined"]) == (2, 1, 1, 3, 4)
     assert t["undefined"] == [4, 5]
-    assert t["p"] == pytest.approx(sps.binomtest(2, 3, 0.5).pvalue)
+    assert t["p"] == pytest.approx(1.0)  # 2 of 3: P(X >= 2) = 4 / 8, doubled
 
 
 def test_direction_minus_one_counts_effects_below_the_null():

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import stats as sps
 
 from conftest import assert_refused, run_smoke, smoke_files
+from test_decision import enumerated_p
 from tt_jax.cli.register import main as register
 from tt_jax.cli.study import main as study_main
 from tt_jax.study import decision, design
@@ -46,7 +46,8 @@ def test_the_shift_is_hodges_lehmann_and_the_test_mann_whitney():
     x, y = [0.9, 1.3, 1.1, 1.7, 1.2, 1.5, 1.0, 1.4], [0.2, 0.5, 0.1, 0.4, 0.7, 0.3, 0.0, 0.6]
     r = compare(x, y)
     assert r["summary"] == pytest.approx(np.median([a - b for a in x for b in y]))
-    assert r["p"] == pytest.approx(sps.mannwhitneyu(x, y, method="exact").pvalue)
+    assert r["p"] == pytest.approx(2 / 12870)  # completely separated: 2 of the C(16, 8) relabellings as extreme
+    assert r["p"] == pytest.approx(enumerated_p(x, y))
     assert r["method"] == "exact Mann-Whitney" and r["test"] == "two groups"
 
 
@@ -89,10 +90,7 @@ def test_ties_use_the_exact_permutation_test_and_undefined_seeds_leave_their_arm
     assert (r["defined_x"], r["defined_y"], r["defined"]) == (4, 4, 4)
     assert r["undefined"] == [4, 13]
     assert r["method"] == "exact permutation of midranks (ties)"
-    ranks = sps.rankdata([1, 1, 2, 3, 0, 1, 0, -1])
-    want = sps.permutation_test((ranks[:4], ranks[4:]), lambda a, b, axis: np.sum(a, axis=axis),
-                                permutation_type="independent", n_resamples=np.inf, vectorized=True).pvalue
-    assert r["p"] == pytest.approx(want)
+    assert r["p"] == pytest.approx(enumerated_p([1, 1, 2, 3], [0, 1, 0, -1]))  # every one of C(8, 4) relabellings
     empty = decision.summarise_shift({0: None}, {1: 1.0}, resamples=10)
     assert np.isnan(empty["p"]) and np.isnan(empty["summary"]) and empty["defined"] == 0
 
