@@ -78,6 +78,11 @@ def snapshot(folder: Path) -> dict[str, str]:
     }
 
 
+# on the tests that damage a step: orbax leaves an asyncio callback behind when the damaged step fails to
+# restore, reported when the event loop closes as an unraisable exception; no fault of tt-jax's
+ORBAX_LEFTOVER = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+
+
 def damage_step(run: Path, step: int, how: str = "garbage") -> None:
     """Damage the array files of one archive step: overwrite them ("garbage"), cut them in half ("truncate"),
     or remove the step ("delete")."""

@@ -18,7 +18,7 @@ from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, t
 from tt_jax.turn_taking.batch import replay
 from tt_jax.turn_taking.model import game, network, vehicle
 
-from conftest import assert_refused, damage_step, tiny_config
+from conftest import assert_refused, damage_step, ORBAX_LEFTOVER, tiny_config
 
 CONFIG = tiny_config(generations=8, checkpoint_every=4)
 
@@ -231,6 +231,7 @@ def test_figures_renders_a_subset(run_folder, tmp_path, capsys):
     assert {p.name for p in tmp_path.glob("*.png")} >= {"trails.png", "evolution_1.png", "evolution_2.png"}
 
 
+@ORBAX_LEFTOVER
 def test_bad_analysis_inputs_give_one_line_and_exit_2(run_folder, tmp_path, capsys):
     corrupt = tmp_path / "corrupt"
     shutil.copytree(run_folder, corrupt)

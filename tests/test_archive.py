@@ -10,12 +10,7 @@ from tt_jax.run.archive import ArchiveError
 from tt_jax.run.evolve import evolve
 from tt_jax.turn_taking.model import network
 
-from conftest import damage_step, tiny_config
-
-
-# orbax leaves an asyncio callback behind when a deliberately damaged step fails to restore; it is reported when the
-# event loop closes, as an unraisable exception, and is no fault of the archive's
-ORBAX_LEFTOVER = pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+from conftest import damage_step, ORBAX_LEFTOVER, tiny_config
 
 
 def contents(path):
@@ -194,3 +189,21 @@ def test_archives_are_bitwise_those_made_before_the_ga_state_refactor(structure,
         return data
 
     assert raw(tmp_path / "run") == raw(fixture)
+
+
+def test_a_probe_of_the_lock_conflicts_with_a_writer_but_not_with_another_probe(tmp_path):
+    """The processes of one distributed run each probe the folder at the same moment before process 0 takes
+    the lock: a probe held by one (a shared flock) must not look like a writer to the other."""
+    import fcntl
+
+    (tmp_path / ".lock").touch()
+    with open(tmp_path / ".lock") as other_probe:
+        fcntl.flock(other_probe, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        archive.probe_lock(tmp_path)  # no error: the other is only probing
+    writer = archive.RunLock(tmp_path).acquire()
+    try:
+        with pytest.raises(ArchiveError, match="being written by another process"):
+            archive.probe_lock(tmp_path)
+    finally:
+        writer.release()
+    archive.probe_lock(tmp_path)

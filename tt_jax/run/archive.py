@@ -226,13 +226,15 @@ class RunLock:
 
 
 def probe_lock(path: Path) -> None:
-    """Raise ArchiveError if another process holds the run's lock; create nothing."""
+    """Raise ArchiveError if another process holds the run's lock; create nothing. The probe takes a shared
+    lock: it conflicts with a writer's exclusive one but not with another probe, so the processes of one
+    distributed run, each checking the folder at the same moment, do not take each other for a writer."""
     lock = Path(path) / ".lock"
     if not lock.exists():
         return
     with open(lock) as handle:
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
         except BlockingIOError:
             raise ArchiveError(f"{path} is being written by another process; wait for it or use another --out")
         fcntl.flock(handle, fcntl.LOCK_UN)
