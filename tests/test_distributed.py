@@ -73,14 +73,24 @@ def start_two_processes(out: Path, config: Path, port: int, *extra):
     env = dict(os.environ, TT_JAX_CPU_DEVICES="1", JAX_PLATFORMS="cpu", PYTHONUNBUFFERED="1")
     return {i: subprocess.Popen(evolve_command(out, config, *extra, "--coordinator", f"127.0.0.1:{port}",
                                                "--num-processes", "2", "--process-id", str(i),
-                                               "--heartbeat-timeout", "5"),
+                                               "--heartbeat-timeout", "20"),
                                 cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             for i in (1, 0)}
 
 
-def wait_for(condition, what: str, timeout: float, every: float = 0.002):
+def wait_for(condition, what: str, timeout: float, every: float = 0.002, alive: dict | None = None):
+    """Wait until condition(); with `alive` ({id: Popen}), fail at once, with its output, where one of those
+    processes ended first (a run that stopped early would otherwise look like a slow one)."""
     end = time.monotonic() + timeout
     while not condition():
+        for i, p in (alive or {}).items():
+            if p.poll() is not None:
+                others = [q for q in alive.values() if q is not p]
+                for q in others:
+                    q.kill()
+                out, err = p.communicate()
+                pytest.fail(f"process {i} ended (exit code {p.returncode}) before {what}:\n{err[-3000:]}\n"
+                            f"{out[-1000:]}")
         assert time.monotonic() < end, f"gave up waiting for {what}"
         time.sleep(every)
 
@@ -98,9 +108,10 @@ def test_a_lost_process_stops_the_other_in_one_line_and_the_run_resumes_into_the
     out, steps = tmp_path / "multi", tmp_path / "multi" / "steps"
     procs = start_two_processes(out, config, free_port())
     try:
-        wait_for(lambda: (steps / "12").exists(), "archive step 12", 300, every=0.05)
+        wait_for(lambda: (steps / "12").exists(), "archive step 12", 300, every=0.05, alive=procs)
         if victim == 0:  # during a save: as soon as orbax's temporary folder of the next step appears
-            wait_for(lambda: any(".orbax-checkpoint-tmp" in p.name for p in steps.iterdir()), "a save", 60)
+            wait_for(lambda: any(".orbax-checkpoint-tmp" in p.name for p in steps.iterdir()), "a save", 60,
+                     alive=procs)
         start = time.monotonic()
         procs[victim].send_signal(signal.SIGKILL)
         _, err = procs[1 - victim].communicate(timeout=180)
@@ -116,7 +127,8 @@ def test_a_lost_process_stops_the_other_in_one_line_and_the_run_resumes_into_the
     newest = max(int(p.name) for p in steps.iterdir() if p.name.isdigit())
     assert f"process {victim} of 2 stopped responding" in said[0], said[0]
     assert f"intact up to generation {newest}" in said[0] and "--resume" in said[0], said[0]
-    assert stopped_after < 120  # loose: heartbeat 5 s; measured 0.3 s (writer lost) and 5-6 s (worker lost)
+    assert stopped_after < 120  # loose: the heartbeat is 20 s, a margin for a process starved while both compile on
+    # two cores (with 5 s, a clean-clone CI run once never reached step 12; wait_for now shows why, if again)
     run = archive.open_run(out)  # every complete step restores
     assert run.generations.tolist() == list(range(newest))
     assert all(run.elites(g)[0].shape[0] == 2 for g in run.generations)
