@@ -53,8 +53,9 @@ def _wanted_isa(flags: str) -> str | None:
     TT_JAX_CPU_ISA=native), or None: XLA's own choice. x86-64 only."""
     import platform
 
-    if _flag_isa(flags) is not None:
-        return _flag_isa(flags)
+    own = _flag_isa(flags)
+    if own is not None:
+        return own
     isa = _os.environ.get("TT_JAX_CPU_ISA", CPU_ISA)
     if isa.lower() == "native" or platform.machine().lower() not in ("x86_64", "amd64"):
         return None

@@ -230,7 +230,11 @@ def ints(text: str) -> list[int]:
 
 def by_seed(paths, runs) -> list[tuple]:
     """(path, run) pairs in increasing seed order: a command over several runs gives the same bytes whatever
-    order its runs were listed in (a shell glob's, a directory listing's)."""
+    order its runs were listed in (a shell glob's, a directory listing's). Refused where two runs have one seed:
+    the seeds are the unit these commands count."""
+    seeds = [run.seed for run in runs]
+    if len(set(seeds)) != len(seeds):
+        raise ArchiveError(f"two runs have the same seed ({sorted(seeds)}); pass one run per seed")
     return sorted(zip(paths, runs), key=lambda pair: pair[1].seed)
 
 

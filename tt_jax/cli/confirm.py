@@ -28,8 +28,7 @@ def parser() -> Parser:
         writes=(
             "OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
             "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md "
-            "with "
-            "--compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
+            "with --compare); the runs must be the whole --set (any of it with --measure-only): confirmatory is "
             "seeds 8-31, exploratory seeds 0-7 (the plan's sets), each of 10,000 generations"
         ),
         takes=(
@@ -91,8 +90,6 @@ def checked_runs(args, plan: dict) -> list[tuple]:
     listed = by_seed(args.runs, [open_run(r) for r in args.runs])
     seeds = [r.seed for _, r in listed]
     wanted = plan["seeds"][args.set]
-    if len(set(seeds)) != len(seeds):
-        raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
     if not set(seeds) <= set(wanted):
         raise ConfigError(f"seeds {sorted(set(seeds) - set(wanted))} are not in the plan's {args.set} set "
                           f"({wanted[0]}-{wanted[-1]}); the sets are analysed apart")
@@ -165,14 +162,9 @@ def decide_and_write(args, paths: list, plan: dict, addendum: dict, measured: di
 def print_summary(args, result: dict, plan: dict) -> None:
     """Each claim's verdict (with its count and corrected p where it was tested), then where the results are."""
     for r in result["claims"]:
-        print(
-            f"{r['section']} {r['name']}: {r['verdict']}"
-            + (
-                ""
-                if r["verdict"] == "not tested"
-                else f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})"
-            )
-        )
+        tested = ("" if r["verdict"] == "not tested" else
+                  f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})")
+        print(f"{r['section']} {r['name']}: {r['verdict']}{tested}")
     print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
 
 

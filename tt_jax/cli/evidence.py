@@ -24,7 +24,7 @@ from tt_jax.cli.args import (
     progress,
 )
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.run.archive import open_run, write_atomic
 from tt_jax.study import common
 from tt_jax.turn_taking.analysis import claims, evidence
 
@@ -77,9 +77,6 @@ def command(args) -> int:
     window = finite_time_window(args)
     listed = by_seed(args.runs, [open_run(r) for r in args.runs])
     paths, runs = [p for p, _ in listed], [r for _, r in listed]
-    seeds = [r.seed for r in runs]
-    if len(set(seeds)) != len(seeds):
-        raise ArchiveError(f"two runs have the same seed ({seeds}); pass one run per seed")
     options = {k: v for k, v in options_record(args).items() if k not in ("runs", "out")}
     measured, perturbations, supplements = {}, {}, {}
     for path, run in progress(listed, len(runs), "seeds", not args.no_progress, "seed"):
@@ -105,7 +102,8 @@ def finite_time_window(args) -> tuple[int, int]:
 def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) -> tuple[list, dict, dict]:
     """One run's numbers: its sampled pairs' rows, section 4.3's perturbations and the supplement, each reused
     from OUT/seed<N>.json where that was measured with the same options from the same run path, else measured;
-    the file is written again (atomically) when any of them was measured."""
+    the file is written again (atomically) when any of them was measured. Each is in canonical order
+    (common.canonical), as read or as measured, so a later call reads what this one pooled."""
     spec = args.generations or default_generations(run)
     gens = common.parse_generations(spec, run)
     file = args.out / f"seed{run.seed}.json"
@@ -119,22 +117,23 @@ def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) 
     if same:
         rows = kept["pairs"]
     else:
-        rows = evidence.measure_seed(run, gens, args.steps, args.transient, window, args.lambda_threshold,
-                                     noise_repeats=args.noise_repeats, seed=run.seed)
+        rows = common.canonical(evidence.measure_seed(run, gens, args.steps, args.transient, window,
+                                                      args.lambda_threshold, noise_repeats=args.noise_repeats,
+                                                      seed=run.seed))
         done.append("pairs")
     if same and "divergence_thresholds" in kept["perturbations"]:
         perturbed = kept["perturbations"]
     else:
-        perturbed = evidence.measure_perturbations(run, rows, args.steps, repeats=args.perturbation_repeats,
-                                                   seed=run.seed)
+        perturbed = common.canonical(evidence.measure_perturbations(run, rows, args.steps,
+                                                                    repeats=args.perturbation_repeats,
+                                                                    seed=run.seed))
         done.append("section 4.3")
     if same and kept.get("supplement", {}).get("options") == supplement_options:
         extra = kept["supplement"]
     else:
-        extra = dict(options=supplement_options, **evidence.measure_supplement(
-            run, rows, args.steps, args.transient, args.lambda_threshold, seed=run.seed))
+        extra = common.canonical(dict(options=supplement_options, **evidence.measure_supplement(
+            run, rows, args.steps, args.transient, args.lambda_threshold, seed=run.seed)))
         done.append("supplement")
-    rows, perturbed, extra = (common.canonical(x) for x in (rows, perturbed, extra))  # as a later call reads them
     if done:
         args.out.mkdir(parents=True, exist_ok=True)
         write_seed_file(file, path, seed_options, rows, perturbed, extra)

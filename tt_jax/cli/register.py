@@ -59,7 +59,8 @@ def command(args) -> int:
     study = design.load(args.study)
     plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
                                              "scripts/new_study.py writes one)")
-    tt_study.check(study, tt_study.with_design(study, plan))
+    full = tt_study.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
+    tt_study.check(study, full)
     want, have = registry.registration(study.plan)
     if want == have:
         print(f"{study.plan} is registered already ({have[:12]}...)")
@@ -74,7 +75,6 @@ def command(args) -> int:
         raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
                           (": after data a changed plan is a new study with fresh seeds" if want else
                            ": choose fresh seeds"))
-    full = tt_study.with_design(study, plan)
     t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study), args.pilot,
                           args.assume, args.studies, args.shrink, args.nodes)
     print(study_power.text(t, durations.figure, durations.machine()))
@@ -87,14 +87,11 @@ def command(args) -> int:
                           f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
     if args.check_only:
         return 0
-    changed = False
     if short:
         plan["underpowered"] = short
-        changed = True
     if want is not None:  # --amend, before any data
         plan["amends"] = list(plan.get("amends", [])) + [want]
-        changed = True
-    if changed:
+    if short or want is not None:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
     have = registry.write_hash(study.plan)
     arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)

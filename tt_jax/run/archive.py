@@ -35,11 +35,10 @@ from tt_jax.run.files import (  # noqa: F401  (the plain files' readers, re-expo
 
 # What a generation computes, beyond the config: 2 is the counter-based sensor noise
 # (tt_jax/turn_taking/model/noise.py) and the elementwise network sums. Runs without the field were made by engine 1
-# (threefry noise): they open and are
-# analysed as before, but are not resumed, since their continuation would not be the archive they would have had.
+# (threefry noise): they open and are analysed as before, but are not resumed, since their continuation would not
+# be the archive they would have had.
 ENGINE = 2
 STEPS = "steps"
-
 
 
 class OrbaxChatter(logging.Filter):
@@ -212,9 +211,7 @@ class RunLock:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             handle.close()
-            raise ArchiveError(
-                f"{self.path.parent} is being written by another process; wait for it or use another --out"
-            )
+            raise _busy(self.path.parent)
         self._handle = handle
         return self
 
@@ -236,8 +233,12 @@ def probe_lock(path: Path) -> None:
         try:
             fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise ArchiveError(f"{path} is being written by another process; wait for it or use another --out")
+            raise _busy(path)
         fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _busy(path: Path) -> ArchiveError:
+    return ArchiveError(f"{path} is being written by another process; wait for it or use another --out")
 
 
 class Writer:

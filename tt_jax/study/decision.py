@@ -226,17 +226,11 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resa
         return dict(base, k=0, against=0, n=0, p=float("nan"), method=None, summary=float("nan"),
                     interval=[float("nan"), float("nan")])
     shift = hodges_lehmann(vx, vy)
-    if min(len(vx), len(vy)) < 2:  # one seed says nothing about the spread over seeds (as bootstrap_interval)
-        return dict(
-            base,
-            k=int(shift * direction > 0),
-            against=int(shift * direction < 0),
-            **rank_test(vx, vy, seed=seed),
-            summary=shift,
-            interval=[float("nan"), float("nan")],
-        )
-    rng = np.random.default_rng(seed)
-    draws = [hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))], vy[rng.integers(0, len(vy), len(vy))])
-             for _ in range(resamples)]
+    interval = [float("nan"), float("nan")]  # one seed says nothing about the spread over seeds (as bootstrap_interval)
+    if min(len(vx), len(vy)) >= 2:
+        rng = np.random.default_rng(seed)
+        interval = percentile_interval([hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))],
+                                                       vy[rng.integers(0, len(vy), len(vy))])
+                                        for _ in range(resamples)])
     return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
-                summary=shift, interval=percentile_interval(draws))
+                summary=shift, interval=interval)

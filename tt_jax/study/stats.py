@@ -57,7 +57,7 @@ def mann_whitney_p(x, y, continuity: bool = True) -> float:
     x, y = np.asarray(x, float), np.asarray(y, float)
     if len(x) == 0 or len(y) == 0:
         return float("nan")
-    if u_moments(x, y)[1] <= 0:
+    if np.ptp(np.concatenate([x, y])) == 0:  # scipy's z is 0 / 0 there without the continuity correction
         return 1.0
     return float(sps.mannwhitneyu(x, y, alternative="two-sided", method="asymptotic",
                                   use_continuity=continuity).pvalue)

@@ -29,7 +29,7 @@ from tt_jax.study.common import best_pairs, figure
 from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, targets, trails
 
 REGULAR_CV = 0.25  # switch intervals with a CV below this are "periodic" (the regularity the trails show)
-PERMUTATIONS = 2000  # of each Spearman permutation p: its floor is 1 / 2,001, about 5e-4
+PERMUTATIONS = 2000  # of each permutation p (Spearman's, the 4.3 AUCs'): its floor is 1 / 2,001, about 5e-4
 
 
 # --- statistics the pooling needs beyond tt_jax.study.stats --------------------------------------------
@@ -245,7 +245,8 @@ def measure_perturbations(run, rows, steps: int = 1000, times=PERTURBATION_TIMES
     return out
 
 
-def pool_perturbations(seeds: dict[int, list[dict]], perturbations: dict[int, dict], permutations: int = 2000) -> dict:
+def pool_perturbations(seeds: dict[int, list[dict]], perturbations: dict[int, dict],
+                       permutations: int = PERMUTATIONS) -> dict:
     """`virtual.break_summary` over the turn-taking pairs of every seed at once: the fraction of regular and of
     chaotic pairs that break, per partner x target x time x strength, with Wilson intervals, and the AUC of
     finite-time lambda_{A|B} for breaking."""
