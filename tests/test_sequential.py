@@ -1,7 +1,12 @@
 """The registered sequential rule (tt_jax/study/sequential.py): alpha spent over the looks as the published
-spending functions spend it, and, over 10,000 simulated studies decided by the real decision code (the rank test,
-Holm, the words, the walk over the looks), a type I error at or below alpha under the null, where testing every
-look at the whole alpha exceeds it; the power and expected seeds under one alternative are reported."""
+spending functions spend it, and, over simulated studies decided by the real decision code (the rank test, Holm,
+the interval at the look's level, the words, the walk over the looks), both errors within alpha:
+- "reproduced" or "contradicted" where the true shift is 0 (10,000 studies), where testing every look at the
+  whole alpha exceeds it;
+- "no effect" where the true shift is the band's edge (10,000 normal studies at the follow-up's looks, 5,000 of
+  tied, zero-inflated values), where the registered plans' rule (the 95 % interval at every look, its edges
+  inside the band) exceeds it on tied values.
+The power and expected seeds under one alternative are reported."""
 
 import math
 
@@ -9,10 +14,11 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from tt_jax.study import power, sequential
+from tt_jax.study import decision, power, sequential
 
 LOOKS = [8, 16, 24]
 ROW = [power.Row("shift", "f", "comparison", ("x", "y"), 1, band=0.1)]
+AT_THE_LOOK = decision.NoEffect(level="look", interval_method="moses")  # what new plans register
 
 
 def test_spending_is_the_lan_demets_functions():
@@ -48,12 +54,12 @@ def shifted_draw(rng, n):
 @pytest.mark.parametrize("spending", ["obrien-fleming", "pocock"])
 def test_ten_thousand_null_studies_keep_the_type_one_error_within_alpha(spending):
     alphas = sequential.look_alphas(LOOKS, 0.05, spending)
-    null = power.simulate(ROW, null_draw, LOOKS, alphas, {"f": 1}, 10_000, seed=1)
+    null = power.simulate(ROW, null_draw, LOOKS, alphas, {"f": 1}, 10_000, seed=1, no_effect=AT_THE_LOOK)
     rate = null["reproduced"]["shift"] + null["contradicted"]["shift"]
     upper = sps.binomtest(round(rate * 10_000), 10_000).proportion_ci(0.95).high
     print(f"{spending}: type I error {rate:.4f} (95 % upper bound {upper:.4f}) over 10,000 null studies")
     assert rate <= 0.05
-    alternative = power.simulate(ROW, shifted_draw, LOOKS, alphas, {"f": 1}, 2_000, seed=2)
+    alternative = power.simulate(ROW, shifted_draw, LOOKS, alphas, {"f": 1}, 2_000, seed=2, no_effect=AT_THE_LOOK)
     print(f"{spending}: under a shift of 1 sd, power {alternative['reproduced']['shift']:.3f}, expected seeds an arm "
           f"{alternative['expected_seeds']:.1f} of {LOOKS[-1]}, stopped at looks {alternative['stopped_at']}")
     assert alternative["reproduced"]["shift"] > 0.7 and alternative["expected_seeds"] < LOOKS[-1]
@@ -64,6 +70,67 @@ def test_every_look_at_the_whole_alpha_is_what_the_rule_prevents():
     """The same simulation can fail: three looks each at alpha 0.05 reject a true null more often than 0.05."""
     naive = power.simulate(ROW, null_draw, LOOKS, [0.05] * 3, {"f": 1}, 10_000, seed=1)
     assert naive["reproduced"]["shift"] + naive["contradicted"]["shift"] > 0.06
+
+
+def upper_limit(rate: float, studies: int) -> float:
+    return sps.binomtest(round(rate * studies), studies).proportion_ci(0.95).high
+
+
+@pytest.mark.slow
+def test_no_effect_where_the_shift_is_the_band_edge_stays_within_alpha_at_the_follow_ups_looks():
+    """The noise follow-up's design: looks 16/32/48, O'Brien-Fleming, band 0.1; normal arms of sd 0.15 (about the
+    spread of its seeds' regular fractions), X shifted by the band."""
+    looks = [16, 32, 48]
+    alphas = sequential.look_alphas(looks, 0.05, "obrien-fleming")
+    bound = math.fsum(min(a, 0.05 / 2) for a in alphas)
+
+    def at_the_edge(rng, n):
+        return {"shift": (rng.normal(0.1, 0.15, n), rng.normal(0.0, 0.15, n))}
+
+    studies = 10_000
+    result = power.simulate(ROW, at_the_edge, looks, alphas, {"f": 1}, studies, seed=3, no_effect=AT_THE_LOOK)
+    rate = result["no_effect"]["shift"]
+    print(f"false 'no effect' {rate:.4f} (95 % upper bound {upper_limit(rate, studies):.4f}; union bound {bound:.4f}) "
+          f"over {studies:,} studies at a true shift of the band's edge")
+    assert upper_limit(rate, studies) <= 0.05
+    assert result["reproduced"]["shift"] > 0.5  # the shift is there to be found: the rule is not merely silent
+
+
+def tied_at_the_edge(rng, n):
+    """Values on a 0.05 grid, a third of them 0 (clipped): X is Y moved down by exactly the band."""
+    def one(size):
+        return np.maximum(0.0, np.round(rng.normal(0.05, 0.08, size) / 0.05) * 0.05)
+    return {"shift": (one(n) - 0.1, one(n))}
+
+
+@pytest.mark.slow
+def test_no_effect_on_tied_values_at_the_band_edge_within_alpha_where_the_registered_rule_is_not():
+    alphas = sequential.look_alphas(LOOKS, 0.05, "obrien-fleming")
+    studies = 5_000
+    result = power.simulate(ROW, tied_at_the_edge, LOOKS, alphas, {"f": 1}, studies, seed=4, no_effect=AT_THE_LOOK)
+    rate = result["no_effect"]["shift"]
+    print(f"tied values: false 'no effect' {rate:.4f} (95 % upper bound {upper_limit(rate, studies):.4f})")
+    assert upper_limit(rate, studies) <= 0.05
+    # the same draws read as the registered plans read them: the 95 % interval at every look, an interval that
+    # ends on the band's edge counted inside. On a grid the interval's ends are differences of grid values, so
+    # they fall on the edge, and the rule says "no effect" far more often than alpha allows.
+    registered = decision.NoEffect(level="fixed", interval_method="moses")
+    old = power.simulate(ROW, tied_at_the_edge, LOOKS, alphas, {"f": 1}, 2_000, seed=4, no_effect=registered)
+    print(f"tied values, the registered rule: false 'no effect' {old['no_effect']['shift']:.4f}")
+    assert old["no_effect"]["shift"] > 0.05
+
+
+def test_the_look_level_is_never_laxer_than_one_look_and_a_bootstrap_rule_is_not_simulated():
+    alphas = sequential.look_alphas([16, 32, 48], 0.05, "obrien-fleming")
+    levels = [AT_THE_LOOK.confidence(a) for a in alphas]
+    assert levels == pytest.approx([1 - 2 * alphas[0], 1 - 2 * alphas[1], 0.95])  # 99.86 %, 96.86 %, 95 %
+    assert AT_THE_LOOK.confidence(0.05) == pytest.approx(0.95)  # a single look: the registered 95 %
+    assert decision.NoEffect().confidence(alphas[0]) == 0.95 and decision.NoEffect().edges_inside
+    assert not AT_THE_LOOK.edges_inside
+    result = power.simulate(ROW, null_draw, [8], [0.05], {"f": 1}, 20, seed=1)
+    assert result["no_effect"] == {"shift": None}  # a bootstrap interval is not drawn: its rate is undefined
+    with pytest.raises(ValueError, match="no_effect_level"):
+        decision.NoEffect(level="each")
 
 
 def test_a_pilot_draw_keeps_undefined_seeds_and_shrinks_the_shift():

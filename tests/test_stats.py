@@ -292,3 +292,38 @@ def test_the_block_bootstrap_of_independent_rows_is_scipys_95_percent_interval()
     ours = stats.block_bootstrap(rows, lambda rs: np.mean([r["v"] for r in rs]), block=1, resamples=4000)
     ref = sps.bootstrap((v,), np.mean, method="percentile", n_resamples=4000, random_state=0).confidence_interval
     assert ours == pytest.approx([ref.low, ref.high], abs=0.008)  # a 90 % interval would be 0.02 inside
+
+
+def test_the_untied_u_distribution_is_the_enumerated_one():
+    for m, n in ((3, 4), (5, 5), (2, 7)):
+        counts = np.zeros(m * n + 1)
+        for chosen in itertools.combinations(range(m + n), m):  # x's ranks among the pooled 0 ... m + n - 1
+            counts[sum(rank - i for i, rank in enumerate(chosen))] += 1  # U: the y's below each x
+        assert stats.u_distribution(m, n) == pytest.approx(counts / counts.sum())
+
+
+def test_the_moses_interval_is_the_set_of_shifts_the_exact_test_does_not_reject():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        x, y = rng.normal(0, 1, 7), rng.normal(0, 1, 9)
+        low, high = stats.moses_interval(x, y, 0.95)
+        d = np.sort(np.subtract.outer(x, y).ravel())
+        for shift in (d[1:] + d[:-1]) / 2:  # between neighbouring differences: no ties with the shifted values
+            kept = sps.mannwhitneyu(x - shift, y, method="exact").pvalue > 0.05
+            assert kept == (low < shift < high)
+    # 3 against 3: the smallest tail is 1 / C(6, 3) = 0.05, so no 95 % interval exists (k = 0), but a 90 % one does
+    assert np.isnan(stats.moses_interval([1, 2, 3], [4, 5, 6], 0.95)).all()
+    assert stats.moses_interval([1, 2, 3], [4, 5, 6], 0.9) == [-5.0, -1.0]
+
+
+def test_the_midrank_sum_p_is_the_enumerated_permutation_p_with_ties():
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        x, y = np.round(rng.normal(0, 1, 6)), np.round(rng.normal(0.5, 1, 7), 1)
+        ranks = sps.rankdata(np.concatenate([x, y]))
+        full = sps.permutation_test((ranks[:6], ranks[6:]), lambda a, b, axis: np.sum(a, axis=axis),
+                                    permutation_type="independent", alternative="two-sided", vectorized=True,
+                                    n_resamples=np.inf)
+        assert stats.midrank_sum_p(x, y) == pytest.approx(min(1.0, full.pvalue), abs=1e-12)
+        assert stats.midrank_sum_p(y, x) == pytest.approx(stats.midrank_sum_p(x, y), abs=1e-12)
+    assert np.isnan(stats.midrank_sum_p([], [1.0]))

@@ -17,6 +17,7 @@ from conftest import assert_refused, run_smoke, smoke_files
 from test_decision import enumerated_p
 from tt_jax.cli.register import main as register
 from tt_jax.cli.study import main as study_main
+from tt_jax.config import ConfigError
 from tt_jax.study import decision, design
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -468,3 +469,55 @@ def test_a_registered_plans_table_is_printed_and_written_and_the_plan_left_alone
     table = json.loads((smoke.parents[1] / "power.json").read_text())
     assert [r["n_min_last"] for r in table["rows"]] == [5, 5, 6] and table["looks"]["looks"] == [2, 3]
     assert ((smoke / "plan.sha256").read_bytes(), (smoke / "plan.json").read_bytes()) == hashed
+
+
+def test_registration_refuses_the_generators_placeholder_hypothesis(smoke, capsys):
+    from tt_jax.turn_taking.analysis import study_template
+
+    plan = json.loads((smoke / "plan.json").read_text())
+    plan["claims"][0]["hypothesis"] = study_template.HYPOTHESIS_PLACEHOLDER
+    (smoke / "plan.json").write_text(json.dumps(plan, indent=1) + "\n")
+    assert register(["studies/smoke", "--underpowered"]) == 2
+    err = capsys.readouterr().err
+    assert "regular_fraction_loud_vs_quiet is still new_study.py's placeholder" in err and err.count("\n") == 1, err
+    assert not (smoke / "plan.sha256").exists()
+
+
+def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp_path, monkeypatch):
+    """A study whose deviations.json corrects the rule: every row carries the registered rule's word beside the
+    corrected one, and a word only the corrected rule gives is inconclusive where the deviation keeps both."""
+    from tt_jax.study import design
+    from tt_jax.turn_taking.analysis import study as tt_study
+
+    folder = Path("studies/noise_followup")
+    shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("exports"))
+    monkeypatch.chdir(tmp_path)
+    study = design.load(folder)
+    plan = tt_study.load_plan(study)
+    assert plan["rule"]["no_effect_level"] == "look" and plan["registered_rule"].get("no_effect_level") is None
+    assert plan["rule"]["comparison"]["interval_method"] == "moses"
+    assert plan["rule"]["comparison"]["test"] == plan["registered_rule"]["comparison"]["test"]  # merged, not replaced
+    # looks 1 and 2 as measured (their seeds' committed numbers): the registered rule says "no effect" at look 2,
+    # its 95 % bootstrap interval inside the band; the corrected one does not, and the study goes on to look 3
+    looks = design.looks(study, plan)["looks"]
+    measured = {s: json.loads((folder / "results" / f"seed{s}.json").read_text())["numbers"]
+                for a in study.arms for s in a.seeds[:looks[1]]}
+    result = tt_study.analyse(study, plan, measured)
+    row = result["claims"][0]
+    assert [x["registered_words"][row["name"]] for x in result["looks"]] == ["inconclusive", "no effect"]
+    assert [x["words"][row["name"]] for x in result["looks"]] == ["inconclusive", "inconclusive"]
+    assert not result["stop"] and result["status"].startswith("waiting for look 3")
+    assert row["interval_confidence"] == pytest.approx(1 - 2 * result["looks"][1]["alpha"])
+    low, high = row["interval"]
+    assert low < -row["band"] < high < row["band"]  # the look's exact interval crosses the band's lower edge
+    assert -row["band"] <= row["registered_interval"][0] and row["registered_interval"][1] <= row["band"]
+    # a word only the corrected rule gives is undecided where the deviation keeps the registered rule
+    assert tt_study.kept_word("no effect", "inconclusive", keeps=True) == "inconclusive"
+    assert tt_study.kept_word("no effect", "inconclusive", keeps=False) == "no effect"
+    assert tt_study.kept_word("inconclusive", "no effect", keeps=True) == "inconclusive"
+    assert tt_study.kept_word("reproduced", "reproduced", keeps=True) == "reproduced"
+    (folder / "deviations.json").write_text("{\"deviations\": 3}")
+    with pytest.raises(ConfigError, match="not a deviations record"):
+        tt_study.load_plan(design.load(folder))
+    (folder / "deviations.json").unlink()
+    assert "registered_rule" not in tt_study.load_plan(design.load(folder))

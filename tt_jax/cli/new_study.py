@@ -78,7 +78,7 @@ def command(args) -> int:
         families["comparisons"] = "primary"
         rows.append(dict(name=f"{measure.replace('claim:', '')}_{x}_vs_{y}", kind="comparison",
                          family="comparisons", measure=measure, arms=[x, y], direction=SIDES[side], band=band,
-                         hypothesis="(why X should lie on this side of Y: fill in)"))
+                         hypothesis=study_template.HYPOTHESIS_PLACEHOLDER))
     for claim, arm in args.paper:
         families["paper"] = "primary"
         rows.append(dict(name=f"{claim}_{arm}", kind="paper", family="paper", claim=claim, arm=arm))

@@ -2,10 +2,11 @@
 
 Checks study.yaml and plan.json (the arms, their seeds and configs, the claims against the catalogs, the bands,
 the looks), prints whether the study can decide (n_min per row, the seeds an arm for 80 % power from a pilot or
-an assumed effect, the plan's own power) and how long it will take, refuses a row below n_min unless
---underpowered, refuses if a run or an export of any of the study's seeds exists, and writes plan.sha256 beside
-the plan. A plan already registered is checked against its hash: the same plan is registered already (exit 0), a
-changed one is refused, unless --amend while none of its seeds has data."""
+an assumed effect, the plan's own power) and how long it will take, refuses a comparison whose hypothesis is
+still new_study.py's placeholder, refuses a row below n_min unless --underpowered, refuses if a run or an export
+of any of the study's seeds exists, and writes plan.sha256 beside the plan. A plan already registered is checked
+against its hash: the same plan is registered already (exit 0), a changed one is refused, unless --amend while
+none of its seeds has data."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design
 from tt_jax.study import plan as registry
 from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_power
+from tt_jax.turn_taking.analysis import study_power, study_template
 
 
 def parser() -> Parser:
@@ -62,6 +63,11 @@ def command(args) -> int:
     full = tt_study.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
     tt_study.check(study, full)
     want, have = registry.registration(study.plan)
+    unwritten = [c["name"] for c in plan["claims"] if c.get("hypothesis") == study_template.HYPOTHESIS_PLACEHOLDER]
+    if unwritten and want != have:
+        raise ConfigError(f"{study.plan}: the hypothesis of {', '.join(unwritten)} is still new_study.py's "
+                          f"placeholder {study_template.HYPOTHESIS_PLACEHOLDER!r}; write why X should lie on that side "
+                          f"of Y in the plan's 'hypothesis', then register")
     if want == have:
         print(f"{study.plan} is registered already ({have[:12]}...)")
         if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan

@@ -134,6 +134,10 @@ def look_numbers(row: dict) -> dict:
 
     out = {k: row[k] for k in ("name", "verdict", "decided_at_look", "look_seeds", "alpha", "summary_of", "summary",
                                "interval", "p", "p_corrected", "n_min", "reason")}
+    out.update({k: row[k] for k in ("interval_confidence", "interval_method", "registered_verdict",
+                                    "registered_interval", "registered_interval_confidence",
+                                    "registered_interval_method") if k in row})  # a rule not the registered plans'
+
     if row["kind"] == "comparison":
         out["arms"] = {arm: dict(seeds=len(v), defined=len(d := [x for x in v.values() if x is not None]),
                                  median=float(np.median(d)) if d else None) for arm, v in row["per_arm"].items()}

@@ -9,20 +9,32 @@ effects in, a verdict word out that tells "the paper's direction" from "the oppo
 - the test is the two-sided exact sign test across seeds, corrected by Holm within the claim's family;
 - the words: reproduced / contradicted (corrected p < alpha, by the side most seeds are on), no effect (the
   interval inside the negligible band, with enough seeds), inconclusive (too few seeds), inconclusive.
+
+"No effect" is an equivalence test: the interval inside (null - band, null + band) is the two one-sided tests of
+"the effect is at least the band" (TOST), each at (1 - confidence) / 2. `NoEffect` says at which confidence. The
+registered plans (no `no_effect_level`, or "fixed") read the 95 % interval at every look, band edges included.
+At level "look" a look of alpha_k reads the interval at 1 - 2 min(alpha_k, alpha / 2), edges excluded: "no
+effect" where the true effect is the band's edge then happens at look k with probability at most alpha_k / 2 ...
+min(alpha_k, alpha / 2), and over the looks, by the union bound, at most alpha (the bound `tests/test_sequential.py`
+checks by simulation), as "reproduced" under a true null. A single look reads the 95 % interval, as before.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats as sps
 
-from tt_jax.study.stats import bootstrap_interval, percentile_interval
+from tt_jax.study.stats import bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval
 
 ALPHA = 0.05
 RESAMPLES = 10_000
 UNDEFINED = "inconclusive (undefined)"
+REGISTERED_CONFIDENCE = 0.95  # the registered plans' interval: "95 % percentile bootstrap", at every look
+LEVELS = ("fixed", "look")
+INTERVAL_METHODS = ("bootstrap", "moses")
 WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds)", UNDEFINED, "inconclusive",
          "not tested")
 
@@ -30,6 +42,52 @@ WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds
 def defined(effects: dict) -> dict:
     """The seeds whose effect is a number."""
     return {s: float(e) for s, e in effects.items() if e is not None and not math.isnan(float(e))}
+
+
+@dataclass(frozen=True)
+class NoEffect:
+    """How a rule reads "no effect" (module docstring): `level` "fixed" (the registered 95 % at every look, the
+    band's edges inside it) or "look" (1 - 2 min(alpha_k, alpha / 2) at a look of alpha_k, the edges outside);
+    `interval_method` of a comparison's shift: "bootstrap" (the percentile bootstrap) or "moses" (the exact
+    distribution-free interval, `stats.moses_interval`); `alpha` the family's whole alpha."""
+    level: str = "fixed"
+    interval_method: str = "bootstrap"
+    alpha: float = ALPHA
+
+    def __post_init__(self):
+        if self.level not in LEVELS:
+            raise ValueError(f"no_effect_level is one of {', '.join(LEVELS)}, got {self.level!r}")
+        if self.interval_method not in INTERVAL_METHODS:
+            raise ValueError(f"interval_method is one of {', '.join(INTERVAL_METHODS)}, got {self.interval_method!r}")
+
+    @classmethod
+    def of(cls, rule: dict) -> "NoEffect":
+        """A plan's `rule` read: the fields it lacks at the registered plans' values."""
+        return cls(level=rule.get("no_effect_level", "fixed"),
+                   interval_method=rule.get("comparison", {}).get("interval_method", "bootstrap"),
+                   alpha=rule["alpha"])
+
+    def confidence(self, look_alpha: float) -> float:
+        """The interval's confidence at a look tested at `look_alpha`."""
+        if self.level == "fixed":
+            return REGISTERED_CONFIDENCE
+        return 1 - 2 * min(look_alpha, self.alpha / 2)
+
+    @property
+    def edges_inside(self) -> bool:
+        """Whether an interval ending exactly on null +- band lies inside the band (the registered plans' rule)."""
+        return self.level == "fixed"
+
+
+def inside_band(interval, null: float, band, *, edges: bool) -> bool:
+    """Whether `interval` lies inside the band around `null`, its edges counting as inside where `edges`; never
+    for an undefined interval or a row without a band."""
+    low, high = interval
+    if band is None or math.isnan(low) or math.isnan(high):
+        return False
+    if edges:
+        return null - band <= low and high <= null + band
+    return null - band < low and high < null + band
 
 
 def sign_test(effects: dict, direction: int = 1, null: float = 0.0) -> dict:
@@ -72,40 +130,42 @@ def n_min(m: int, alpha: float = ALPHA) -> int:
 
 
 def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval, null: float, band, m: int,
-         alpha: float = ALPHA, least: int | None = None, measured: int | None = None) -> str:
+         alpha: float = ALPHA, least: int | None = None, measured: int | None = None, *, edges: bool = True) -> str:
     """The verdict word of one row (module docstring); `band` None for claims with no negligible band. "Too few
     seeds" counts the seeds with a defined effect, ties included: many seeds exactly at the null are evidence of
     no effect, not a lack of seeds. Given `measured` (the seeds measured, defined or not; the plans that register
     the word), a row short of defined seeds although enough were measured is "inconclusive (undefined)": the
-    measure, not the number of seeds, is what failed."""
+    measure, not the number of seeds, is what failed. `edges`: whether an interval ending on the band's edge is
+    inside it (`NoEffect.edges_inside`)."""
     if not math.isnan(p_corrected) and p_corrected < alpha and k != against:
         return "reproduced" if k > against else "contradicted"
     least = n_min(m, alpha) if least is None else least
     if seeds_defined < least:
         return UNDEFINED if measured is not None and measured >= least else "inconclusive (too few seeds)"
-    low, high = interval
-    if band is not None and not math.isnan(low) and null - band <= low and high <= null + band:
+    if inside_band(interval, null, band, edges=edges):
         return "no effect"
     return "inconclusive"
 
 
 def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", *, seed: int = 0,
-              resamples: int = RESAMPLES) -> dict:
-    """One row's across-seed numbers before correction: the sign test and the summary with its interval. For
-    kind "occurs" the effects are 1 (occurs) or 0 (does not) and the null is 1/2."""
+              resamples: int = RESAMPLES, confidence: float = REGISTERED_CONFIDENCE) -> dict:
+    """One row's across-seed numbers before correction: the sign test and the summary with its interval at
+    `confidence` (resamples 0: no interval, [nan, nan], as a simulation of the tests alone needs). For kind
+    "occurs" the effects are 1 (occurs) or 0 (does not) and the null is 1/2."""
     test = sign_test(effects, direction, null)
     values = list(defined(effects).values())
     statistic = np.mean if kind == "occurs" else np.median
     summary = float(statistic(values)) if values else float("nan")
     return dict(**test, summary=summary, summary_of="fraction of seeds" if kind == "occurs" else "median",
-                interval=bootstrap_interval(values, statistic, resamples=resamples, seed=seed))
+                interval=bootstrap_interval(values, statistic, resamples=resamples, seed=seed, confidence=confidence)
+                if resamples else [float("nan"), float("nan")])
 
 
-def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False) -> list[dict]:
+def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False, *, edges: bool = True) -> list[dict]:
     """Holm within each family, then each row's word. A row: {name, family, null, band, ...summarise(...)};
     rows with family None are "not tested". Every row of a family counts in its m, whether or not its p is
-    defined: m is the family's registered size (the plan's "Families"), for Holm and for n_min alike. Returns the
-    rows with m, n_min, p_corrected and verdict added."""
+    defined: m is the family's registered size (the plan's "Families"), for Holm and for n_min alike. `edges` as
+    for `word`. Returns the rows with m, n_min, p_corrected and verdict added."""
     families: dict = {}
     for r in rows:
         if r.get("family") is not None:
@@ -133,6 +193,7 @@ def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False)
             alpha,
             least,
             r.get("measured") if undefined_word else None,
+            edges=edges,
         )
         out.append(r)
     return out
@@ -176,47 +237,39 @@ def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int
     draws = (np.median(g[rng.integers(0, len(g), (resamples, len(g)))], axis=1)
              - np.median(r[rng.integers(0, len(r), (resamples, len(r)))], axis=1))
     return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1,
-                defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r, seed=seed),
+                defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r),
                 summary=difference, summary_of="difference of medians", interval=percentile_interval(draws),
                 test="two groups")
 
 
 # --- two arms of a study: a per-seed measure compared between independent seed sets -------------------------
 
-EXACT_PERMUTATIONS = 200_000  # relabellings enumerated in full up to this many (C(16, 8) = 12,870)
-
-
 def hodges_lehmann(x, y) -> float:
     """The Hodges-Lehmann shift of x against y: the median of all differences x_i - y_j."""
     return float(np.median(np.subtract.outer(np.asarray(x, float), np.asarray(y, float))))
 
 
-def rank_test(x, y, *, seed: int = 0) -> dict:
-    """The two-sided rank test of two independent samples. Without ties: the exact Mann-Whitney test (scipy).
-    With ties the exact null distribution of U is not the untied one, so the test is the permutation test of the
-    rank sum over midranks (scipy.stats.permutation_test), over every relabelling of the pooled seeds where they
-    are at most EXACT_PERMUTATIONS, else over that many seeded random ones."""
+def rank_test(x, y) -> dict:
+    """The two-sided exact rank test of two independent samples. Without ties: the exact Mann-Whitney test
+    (scipy). With ties the exact null distribution of U is not the untied one, so the test is the exact
+    permutation test of the midrank sum, over every relabelling of the pooled seeds (`stats.midrank_sum_p`)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     pooled = np.concatenate([x, y])
     if len(np.unique(pooled)) == len(pooled):
         return dict(p=float(sps.mannwhitneyu(x, y, alternative="two-sided", method="exact").pvalue),
                     method="exact Mann-Whitney")
-    ranks = sps.rankdata(pooled)
-    exact = math.comb(len(pooled), len(x)) <= EXACT_PERMUTATIONS
-    result = sps.permutation_test((ranks[:len(x)], ranks[len(x):]), lambda a, b, axis: np.sum(a, axis=axis),
-                                  permutation_type="independent", alternative="two-sided", vectorized=True,
-                                  n_resamples=np.inf if exact else EXACT_PERMUTATIONS, rng=np.random.default_rng(seed))
-    return dict(p=float(min(1.0, result.pvalue)),
-                method="exact permutation of midranks (ties)" if exact else "random permutations of midranks (ties)")
+    return dict(p=midrank_sum_p(x, y), method="exact permutation of midranks (ties)")
 
 
-def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resamples: int = RESAMPLES) -> dict:
+def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resamples: int = RESAMPLES,
+                    interval_method: str = "bootstrap", confidence: float = REGISTERED_CONFIDENCE) -> dict:
     """A comparison row's numbers before correction, for the per-seed values `x` of arm X and `y` of arm Y
-    ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with a percentile bootstrap
-    interval (seeds resampled within each arm), the two-sided rank test, and for `word` the side the shift is on
-    (k = 1 on the registered `direction`'s side, against = 1 on the other, both 0 at no shift) and the smaller
-    arm's number of defined seeds as the seeds defined. With an arm empty every number is undefined (nan), with
-    an arm of one seed the interval."""
+    ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with its interval at
+    `confidence` (`interval_method` "bootstrap": percentile bootstrap, seeds resampled within each arm, none with
+    resamples 0; "moses": the exact Moses interval), the two-sided rank test, and for `word` the side the shift
+    is on (k = 1 on the registered `direction`'s side, against = 1 on the other, both 0 at no shift) and the
+    smaller arm's number of defined seeds as the seeds defined. With an arm empty every number is undefined
+    (nan), with an arm of one seed the interval."""
     gx, gy = defined(x), defined(y)
     vx, vy = np.asarray(list(gx.values()), float), np.asarray(list(gy.values()), float)
     base = dict(ties=0, n=1, defined=int(min(len(vx), len(vy))), defined_x=len(vx), defined_y=len(vy),
@@ -227,10 +280,12 @@ def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resa
                     interval=[float("nan"), float("nan")])
     shift = hodges_lehmann(vx, vy)
     interval = [float("nan"), float("nan")]  # one seed says nothing about the spread over seeds (as bootstrap_interval)
-    if min(len(vx), len(vy)) >= 2:
+    if min(len(vx), len(vy)) >= 2 and interval_method == "moses":
+        interval = moses_interval(vx, vy, confidence)
+    elif min(len(vx), len(vy)) >= 2 and resamples:
         rng = np.random.default_rng(seed)
         interval = percentile_interval([hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))],
                                                        vy[rng.integers(0, len(vy), len(vy))])
-                                        for _ in range(resamples)])
-    return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy, seed=seed),
+                                        for _ in range(resamples)], confidence)
+    return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy),
                 summary=shift, interval=interval)

@@ -1,6 +1,7 @@
 """The forest plot of a decided study: one panel per family, one row per claim. Each row shows the per-seed
 values as dots (one colour per group of seeds; seeds with equal values stacked, so each can be counted), the
-summary (median, fraction of seeds or shift) as a diamond with its 95 % interval, the null as a line, the
+summary (median, fraction of seeds or shift) as a diamond with the interval its word was decided by (95 % unless
+the row's x label names another), the null as a line, the
 negligible band shaded, and the verdict word beside it, with n under it. The claims of one family measure
 different things, so each row has its own x axis, labelled with its unit. A row with no defined seed says why
 in place of its dots. One legend for the figure names the groups."""

@@ -1,11 +1,13 @@
 """Power before the first run (docs/studies.md, "Can it decide?"): simulated studies decided by the plan's own
 test, correction and words, at its own looks.
 
-A simulated study draws every arm's seeds, decides each look's rows exactly as `tt_jax.study.decision` decides
-the real study (the rank test or the sign test, Holm within the family at its registered size m, at the look's
-alpha, the word), and walks the looks with `tt_jax.study.sequential.walk`. The bootstrap interval is not drawn:
-it can only change "no effect", never reproduced or contradicted, so power is exact without it, and the
-expected seeds assume no row stops early for "no effect" (an upper bound).
+A simulated study draws every arm's seeds, decides each look's rows by the real study's decision
+(`tt_jax.study.decision.summarise_shift` or `summarise`, then `decide`: the rank test or the sign test, Holm
+within the family at its registered size m, at the look's alpha, the interval at the look's level, the word), and
+walks the looks with `tt_jax.study.sequential.walk`. A comparison's exact Moses interval (a rule of
+`interval_method` "moses") is drawn, so "no effect" and its stop are simulated too. A bootstrap interval (10,000
+resamples a row a look) is not: there the simulation gives "no effect" never, its rate is undefined (None), and
+the expected seeds assume no row stops early for "no effect" (an upper bound).
 
 Where the seeds come from:
 - **a pilot** (a decided study's results.json): each arm's seeds are resampled with replacement, a seed's values
@@ -43,68 +45,71 @@ class Row:
     claim_kind: str = "effect"  # a paper claim's kind: "occurs" effects are 0 or 1
 
 
-def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_sizes: dict) -> dict:
+def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_sizes: dict,
+                no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
     """{row name: word} of one look on the first n seeds an arm of `values` ({row name: (x, y)} for a
-    comparison, {row name: effects} for a paper claim; nan undefined)."""
+    comparison, {row name: effects} for a paper claim; nan undefined), decided as the real study decides it under
+    the rule `no_effect` (its interval drawn only where it is the exact Moses interval)."""
+    confidence = no_effect.confidence(alpha)
     numbers = []
     for r in rows:
         if r.kind == "comparison":
-            x, y = (v[:n] for v in values[r.name])
-            x, y = x[~np.isnan(x)], y[~np.isnan(y)]
-            if len(x) == 0 or len(y) == 0:
-                numbers.append(dict(name=r.name, family=r.family, p=float("nan"), k=0, against=0, defined=0,
-                                    test="two groups"))
-                continue
-            shift = decision.hodges_lehmann(x, y)
-            numbers.append(dict(name=r.name, family=r.family, p=decision.rank_test(x, y)["p"],
-                                k=int(shift * r.direction > 0), against=int(shift * r.direction < 0),
-                                defined=int(min(len(x), len(y))), test="two groups"))
+            x, y = (dict(enumerate(v[:n].tolist())) for v in values[r.name])
+            moses = no_effect.interval_method == "moses"
+            numbers.append(dict(name=r.name, family=r.family, null=0.0, band=r.band,
+                                **decision.summarise_shift(x, y, r.direction, resamples=0,
+                                                           interval_method="moses" if moses else "bootstrap",
+                                                           confidence=confidence)))
         else:
-            effects = values[r.name][:n]
-            test = decision.sign_test(dict(enumerate(effects.tolist())), r.direction, r.null)
-            numbers.append(dict(name=r.name, family=r.family, p=test["p"], k=test["k"], against=test["against"],
-                                defined=test["defined"], test="sign"))
-    words = {}
+            effects = dict(enumerate(values[r.name][:n].tolist()))
+            numbers.append(dict(name=r.name, family=r.family, null=r.null, band=r.band,
+                                **decision.summarise(effects, r.direction, r.null, r.claim_kind, resamples=0)))
     for family in dict.fromkeys(r.family for r in rows):
-        members = [x for x in numbers if x["family"] == family]
-        m = family_sizes[family]
-        adjusted = decision.holm({x["name"]: x["p"] for x in members}, m)
-        for x in members:
-            least = (decision.two_group_n_min(m, alpha) if x["test"] == "two groups" else decision.n_min(m, alpha))
-            words[x["name"]] = decision.word(adjusted[x["name"]], x["k"], x["against"], x["defined"],
-                                             [float("nan")] * 2, 0.0, None, m, alpha, least)
-    return words
+        given = sum(r.family == family for r in rows)
+        if family_sizes[family] != given:
+            raise ValueError(f"family {family!r}: {given} rows simulated, registered m {family_sizes[family]}")
+    return {r["name"]: r["verdict"] for r in decision.decide(numbers, alpha, edges=no_effect.edges_inside)}
 
 
 def simulate(rows: list[Row], draw, looks: list[int], alphas: list[float], family_sizes: dict,
-             studies: int, *, seed: int = 0) -> dict:
-    """Power and seeds of `studies` simulated studies. `draw(rng, n)` gives one study's values at n seeds an arm
-    (as decide_look reads them). Returns, per row, the fraction reproduced and contradicted; the fraction of
-    studies that stopped at each look; the expected seeds an arm; and the fraction where every row was
-    reproduced."""
+             studies: int, *, seed: int = 0, no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
+    """Power and seeds of `studies` simulated studies under the rule `no_effect`. `draw(rng, n)` gives one
+    study's values at n seeds an arm (as decide_look reads them). Returns, per row, the fraction reproduced,
+    contradicted and no effect (None for a row whose interval is not drawn: a bootstrap, or a paper claim); the
+    fraction of studies that stopped at each look; the expected seeds an arm; and the fraction where every row
+    was reproduced."""
     rng = np.random.default_rng(seed)
     reproduced = {r.name: 0 for r in rows}
     contradicted = {r.name: 0 for r in rows}
+    none = {r.name: 0 for r in rows}
     stopped = [0] * len(looks)
     seeds = 0
     every = 0
     for _ in range(studies):
         values = draw(rng, looks[-1])
         reached = sequential.walk(looks, looks[-1],
-                                  lambda k, n: decide_look(rows, values, n, alphas[k - 1], family_sizes))
+                                  lambda k, n: decide_look(rows, values, n, alphas[k - 1], family_sizes,
+                                                           no_effect))
         last = reached[-1]
         final = {name: reached[last["decided"][name] - 1]["words"][name] if name in last["decided"] else w
                  for name, w in last["words"].items()}
         for name, w in final.items():
             reproduced[name] += w == "reproduced"
             contradicted[name] += w == "contradicted"
+            none[name] += w == "no effect"
         every += all(w == "reproduced" for w in final.values())
         stopped[last["look"] - 1] += 1
         seeds += last["seeds"]
     return dict(studies=studies, reproduced={k: v / studies for k, v in reproduced.items()},
                 contradicted={k: v / studies for k, v in contradicted.items()},
+                no_effect={r.name: none[r.name] / studies if drawn(r, no_effect) else None for r in rows},
                 stopped_at=[s / studies for s in stopped], expected_seeds=seeds / studies,
                 all_reproduced=every / studies)
+
+
+def drawn(row: Row, no_effect: decision.NoEffect) -> bool:
+    """Whether a simulation draws the row's interval, and so gives its "no effect" (module docstring)."""
+    return row.kind == "comparison" and row.band is not None and no_effect.interval_method == "moses"
 
 
 # --- where the seeds come from --------------------------------------------------------------------------------
@@ -172,7 +177,8 @@ def from_assumption(rows: list[Row], effects: dict):
 
 
 def seeds_for_power(rows: list[Row], draw, alpha: float, family_sizes: dict, target: float = 0.8,
-                    studies: int = 1000, most: int = 64, *, seed: int = 0) -> dict:
+                    studies: int = 1000, most: int = 64, *, seed: int = 0,
+                    no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
     """Per row, the fewest seeds an arm at which a single look at the whole alpha reproduces it in at least
     `target` of the simulated studies (searched over 4, 6, ..., most), or None where `most` is not enough; and
     the power at each size tried."""
@@ -180,7 +186,7 @@ def seeds_for_power(rows: list[Row], draw, alpha: float, family_sizes: dict, tar
     found: dict = {r.name: None for r in rows}
     curve: dict = {r.name: {} for r in rows}
     for n in sizes:
-        result = simulate(rows, draw, [n], [alpha], family_sizes, studies, seed=seed)
+        result = simulate(rows, draw, [n], [alpha], family_sizes, studies, seed=seed, no_effect=no_effect)
         for r in rows:
             curve[r.name][n] = result["reproduced"][r.name]
             if found[r.name] is None and result["reproduced"][r.name] >= target:

@@ -19,7 +19,9 @@ statistics; it is valid for exact rank and sign tests on a handful of seeds, whe
 - "bonferroni": alpha / K at every look.
 
 A row is *decided* once its word is reproduced, contradicted or no effect; that word is kept from the look that
-gave it. Stopping for "no effect" only ever removes rejections, so it keeps the type I error within alpha.
+gave it. Stopping for "no effect" only removes rejections, so it keeps the false "reproduced" within alpha; its
+own error, "no effect" where the effect is at the band's edge, is bounded the same way only where a look reads
+its interval at that look's level (`decision.NoEffect`, level "look"), and `tests/test_sequential.py` simulates it.
 """
 
 from __future__ import annotations

@@ -3,11 +3,16 @@ group, undefined values skipped, inf kept as a censored value): Wilson score int
 AUC as the Mann-Whitney U statistic over n1 n0 with its normal-approximation and permutation p-values, the
 moments of U that the stratified test sums (the one formula scipy does not expose), percentile-bootstrap
 intervals (of any statistic, and a median's), a block bootstrap for one lineage's sampled generations,
-Spearman's rho, a median that skips undefined values, and Fisher's exact test. tests/test_stats.py checks
-them against hand-computed values. None of them gives a verdict word: that is `tt_jax.study.decision`'s
+Spearman's rho, a median that skips undefined values, Fisher's exact test, and the exact null distributions of
+two-sample rank statistics (Mann-Whitney U without ties, the midrank sum with ties) with the Moses interval of a
+Hodges-Lehmann shift that the untied one gives. tests/test_stats.py checks them against hand-computed values
+and full enumeration. None of them gives a verdict word: that is `tt_jax.study.decision`'s
 alone."""
 
 from __future__ import annotations
+
+import math
+from functools import lru_cache
 
 import numpy as np
 from scipy import stats as sps
@@ -182,3 +187,83 @@ def fisher_exact(k1: int, n1: int, k0: int, n0: int) -> dict:
         return dict(odds_ratio=float("nan"), p=float("nan"))
     result = sps.fisher_exact([[k1, n1 - k1], [k0, n0 - k0]], alternative="greater")
     return dict(odds_ratio=float(result.statistic), p=float(result.pvalue))
+
+
+# --- exact null distributions of two-sample rank statistics ----------------------------------------------------
+
+@lru_cache(maxsize=256)
+def u_distribution(m: int, n: int) -> np.ndarray:
+    """P(U = u), u = 0 ... m n, for two untied samples of m and n under the null (every one of the C(m + n, m)
+    relabellings equally likely). The number of relabellings with U = u is the coefficient of q^u in the Gaussian
+    binomial [m + n choose m]_q, built by its recurrence c(i, j) = c(i, j - 1) + q^j c(i - 1, j) (the last of the
+    i + j pooled values is a y, which adds nothing to U, or an x, above all j y's). Read-only: it is cached."""
+    if m < 0 or n < 0:
+        raise ValueError(f"sample sizes must be >= 0, got {m} and {n}")
+    rows = [np.ones(1)] * (n + 1)  # c(0, j) = 1 for every j
+    for i in range(1, m + 1):
+        new = [np.ones(1)]  # c(i, 0) = 1
+        for j in range(1, n + 1):
+            c = np.zeros(i * j + 1)
+            left = new[j - 1]
+            c[:len(left)] += left
+            up = rows[j]
+            c[j:j + len(up)] += up
+            new.append(c)
+        rows = new
+    counts = rows[n]
+    out = counts / counts.sum()
+    out.setflags(write=False)
+    return out
+
+
+def moses_interval(x, y, confidence: float = 0.95) -> list[float]:
+    """The exact distribution-free interval of the Hodges-Lehmann shift of x against y (Moses 1953; Lehmann,
+    Nonparametrics, 1975, 2.6): [D_(k), D_(mn - k + 1)] of the m n sorted differences x_i - y_j, k the largest
+    whole number with P(U <= k - 1) <= (1 - confidence) / 2 under the untied null (`u_distribution`). Covers a
+    true location shift with probability at least `confidence`, exactly so for continuous values; with ties the
+    closed interval covers it at least as often. [nan, nan] where no interval reaches `confidence` (k = 0: too
+    few values) or a sample is empty."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    m, n = len(x), len(y)
+    if m == 0 or n == 0:
+        return [float("nan"), float("nan")]
+    cdf = np.cumsum(u_distribution(m, n))
+    # a relative 1e-12 keeps a tail that equals the level exactly (e.g. 1 / C(m + n, m)) from being lost to the
+    # rounding of the cumulative sum
+    k = int(np.sum(cdf <= (1 - confidence) / 2 * (1 + 1e-12)))
+    if k == 0:
+        return [float("nan"), float("nan")]
+    d = np.sort(np.subtract.outer(x, y).ravel())
+    return [float(d[k - 1]), float(d[m * n - k])]
+
+
+def midrank_sum_p(x, y) -> float:
+    """The two-sided exact p of the midrank sum of x among the pooled values, ties and all: the sum's exact
+    distribution over every relabelling, by a dynamic program over the tie groups (a group of t values of doubled
+    midrank r gives j of its values to x in C(t, j) ways, adding j r), and p = min(1, 2 min(P(S <= s), P(S >= s)))
+    (scipy.stats.permutation_test's two-sided p, without its sampling). nan if a sample is empty."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) == 0 or len(y) == 0:
+        return float("nan")
+    if len(x) > len(y):
+        x, y = y, x  # the same relabellings counted from the smaller side: a smaller table, the same p
+    m = len(x)
+    pooled = np.concatenate([x, y])
+    doubled = np.rint(2 * sps.rankdata(pooled)).astype(int)  # midranks are halves: doubled they are whole
+    observed = int(doubled[:m].sum())
+    groups = np.unique(doubled, return_counts=True)
+    top = int(doubled.sum())
+    ways = np.zeros((m + 1, top + 1))  # ways[c, s]: relabellings of the groups so far with c values in x, sum s
+    ways[0, 0] = 1.0
+    for r, t in zip(*groups):
+        r, t = int(r), int(t)
+        if t == 1:  # in place: numpy reads an overlapping right-hand side before it writes
+            ways[1:, r:] += ways[:m, :top + 1 - r]
+            continue
+        new = ways.copy()
+        for j in range(1, min(t, m) + 1):
+            new[j:, j * r:] += math.comb(t, j) * ways[:m + 1 - j, :top + 1 - j * r]
+        ways = new
+    dist = ways[m] / ways[m].sum()
+    below, above = float(dist[:observed + 1].sum()), float(dist[observed:].sum())
+    return min(1.0, 2 * min(below, above))

@@ -8,10 +8,16 @@ seed's measurement, and the decision of every claim by the one rule of `tt_jax.s
   (independent samples): the two-sided rank test and the Hodges-Lehmann shift X - Y with a bootstrap interval,
   read against the row's registered band.
 Holm corrects within each of the plan's families; n_min follows from the family's registered size.
+
+A study may record deviations from its registered plan (`deviations.json` beside it, each one also written under
+"Deviations from the plan" in its preregistration.md): a change of the rule's fields, read over the registered
+rule after the plan's hash is checked. Every row is then decided under both rules; a deviation that
+`keeps_registered` lets a word stand only where the registered rule gives the same word, so it can only undecide.
 """
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -85,7 +91,44 @@ def load_plan(study: design.Study) -> dict:
     plan = with_design(study, plan)
     check(study, plan)
     plan["sha256"] = have
-    return plan
+    return with_deviations(study, plan)
+
+
+DEVIATIONS_FILE = "deviations.json"
+
+
+def with_deviations(study: design.Study, plan: dict) -> dict:
+    """`plan` with the deviations the study records (module docstring) applied: `rule` the rule decided by, and,
+    where any deviation changes it, `registered_rule` the registered one and `deviations` the records."""
+    where = study.folder / DEVIATIONS_FILE
+    if not where.is_file():
+        return plan
+    try:
+        records = json.loads(where.read_text())["deviations"]
+        if not isinstance(records, list) or not all(isinstance(d, dict) and isinstance(d.get("rule", {}), dict)
+                                                    for d in records):
+            raise TypeError("not a list of records")
+    except (ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f"{where}: not a deviations record ({err}); it is {{\"deviations\": [{{\"number\": 1, "
+                          f"\"date\": ..., \"text\": ..., \"rule\": {{...}}, \"keeps_registered\": true}}]}}: "
+                          f"restore it with git") from None
+    rule = plan["rule"]
+    for d in records:
+        rule = _merged(rule, d.get("rule", {}))
+    try:
+        decision.NoEffect.of(rule)
+    except ValueError as err:
+        raise ConfigError(f"{where}: {err}") from None
+    if rule == plan["rule"]:
+        return dict(plan, deviations=records)
+    return dict(plan, rule=rule, registered_rule=plan["rule"], deviations=records)
+
+
+def _merged(base: dict, change: dict) -> dict:
+    out = dict(base)
+    for key, value in change.items():
+        out[key] = _merged(base.get(key, {}), value) if isinstance(value, dict) else value
+    return out
 
 
 def with_design(study: design.Study, plan: dict) -> dict:
@@ -138,7 +181,7 @@ def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
     by_look = {}
 
     def decide_at(k: int, n: int) -> dict:
-        by_look[k] = look_rows(study, plan, views, n, seq["alphas"][k - 1])
+        by_look[k] = with_registered(study, plan, views, n, seq["alphas"][k - 1])
         return {r["name"]: r["verdict"] for r in by_look[k]}
 
     reached = sequential.walk(seq["looks"], available, decide_at)
@@ -150,11 +193,19 @@ def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
     complete = len(last["decided"]) == len(rows) or last["look"] == len(seq["looks"])
     status = ("decided" if complete else f"waiting for look {last['look'] + 1} "
               f"({seq['looks'][last['look']]} seeds an arm): undecided rows remain")
+    looks = [dict(look=x["look"], seeds=x["seeds"], alpha=seq["alphas"][x["look"] - 1], words=x["words"])
+             for x in reached]
+    deviated = {}
+    if "registered_rule" in plan:
+        no_effect = decision.NoEffect.of(plan["rule"])
+        for x in looks:
+            x.update(registered_words={r["name"]: r["registered_verdict"] for r in by_look[x["look"]]},
+                     interval_confidence=no_effect.confidence(x["alpha"]))
+        deviated = dict(deviations=plan["deviations"], rule_decided_by=plan["rule"])
     return dict(study=str(study.folder), plan_sha256=plan["sha256"],
                 arms={a.name: list(a.seeds[:last["seeds"]]) for a in study.arms},
-                looks=[dict(look=x["look"], seeds=x["seeds"], alpha=seq["alphas"][x["look"] - 1], words=x["words"])
-                       for x in reached], planned_looks=seq["looks"], spending=seq["spending"], status=status,
-                stop=complete, claims=rows)
+                looks=looks, planned_looks=seq["looks"], spending=seq["spending"], status=status,
+                stop=complete, claims=rows, **deviated)
 
 
 def _leading(seeds, measured) -> int:
@@ -167,9 +218,41 @@ def _leading(seeds, measured) -> int:
     return n
 
 
-def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float) -> list[dict]:
-    """Every row of the plan on the first n seeds of each arm, decided at `alpha`."""
-    rule = plan["rule"]
+def with_registered(study: design.Study, plan: dict, views: dict, n: int, alpha: float) -> list[dict]:
+    """`look_rows` under the rule decided by, and, where a deviation changed the rule, under the registered one
+    too: each row with `registered_verdict` and `registered_interval`, and, where a deviation keeps the registered
+    rule, a decided word that the registered rule does not give turned "inconclusive" (module docstring)."""
+    rows = look_rows(study, plan, views, n, alpha, plan["rule"])
+    if "registered_rule" not in plan:
+        return rows
+    keeps = any(d.get("keeps_registered") for d in plan["deviations"])
+    out = []
+    for r, g in zip(rows, look_rows(study, plan, views, n, alpha, plan["registered_rule"])):
+        r = dict(r, registered_verdict=g["verdict"], registered_interval=g["interval"],
+                 registered_interval_confidence=g.get("interval_confidence", decision.REGISTERED_CONFIDENCE),
+                 registered_interval_method=g.get("interval_method", "bootstrap"))
+        word = kept_word(r["verdict"], g["verdict"], keeps=keeps)
+        if word != r["verdict"]:
+            r.update(verdict=word, reason=f"the corrected rule says {r['verdict']}, the registered rule "
+                                          f"{g['verdict']}; the deviation keeps both")
+        out.append(r)
+    return out
+
+
+def kept_word(corrected: str, registered: str, *, keeps: bool) -> str:
+    """A row's word under a deviation: the corrected rule's, except that a deviation that keeps the registered
+    rule lets a decided word stand only where the registered rule gives it too (else "inconclusive")."""
+    if keeps and corrected in sequential.DECIDED and registered != corrected:
+        return "inconclusive"
+    return corrected
+
+
+def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float,
+              rule: dict | None = None) -> list[dict]:
+    """Every row of the plan on the first n seeds of each arm, decided at `alpha` by `rule` (the plan's)."""
+    rule = plan["rule"] if rule is None else rule
+    no_effect = decision.NoEffect.of(rule)
+    confidence = no_effect.confidence(alpha)
     catalog = paper_claims()
     rows = []
     for spec in plan["claims"]:
@@ -184,7 +267,8 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        measure_text=claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
                        measured=len(effects),
                        **decision.summarise(effects, registered["direction"], registered["null"], registered["kind"],
-                                            seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
+                                            seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
+                                            confidence=confidence))
         else:
             x, y = (study.arm(a) for a in spec["arms"])
             value = MEASURES[spec["measure"]][1]
@@ -194,10 +278,15 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
                        band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
                        **decision.summarise_shift(per_arm[x.name], per_arm[y.name], spec["direction"],
-                                                  seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
+                                                  seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
+                                                  interval_method=no_effect.interval_method, confidence=confidence))
         rows.append(row)
     undefined_word = decision.UNDEFINED in rule.get("words", {})
-    decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word)]
+    decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word,
+                                                                          edges=no_effect.edges_inside)]
+    if no_effect != decision.NoEffect(alpha=rule["alpha"]):  # the registered plans' rows keep their fields
+        decided = [dict(r, interval_confidence=confidence, interval_method=no_effect.interval_method
+                        if r["kind"] == "comparison" else "bootstrap") for r in decided]
     return [dict(r, reason=reason(r)) for r in decided]
 
 
@@ -244,16 +333,28 @@ def claim_text(name: str, plan: dict, registered: str) -> str:
 
 # --- the page -------------------------------------------------------------------------------------------------
 
+LEVEL_HEADER = "interval at the look's level"
+
+
 def markdown_table(result: dict) -> str:
     """One row a claim: what it says, the effect with its interval, the seeds (n and n_min), the corrected p, the
     look that decided it and the word, with the reason where it is inconclusive."""
     fmt = confirmatory.fmt
+    levels = any("interval_confidence" in r for r in result["claims"])
     lines = [
-        "| family | claim | what | effect [95 % interval] | seeds (n; n_min) | p (Holm, family) | look | verdict |",
+        f"| family | claim | what | effect [{LEVEL_HEADER if levels else '95 % interval'}] | seeds (n; n_min) | "
+        f"p (Holm, family) | look | verdict |",
         "|" + "---|" * 8,
     ]
     for r in result["claims"]:
         low, high = r["interval"]
+        level = (f" ({100 * r['interval_confidence']:.4g} %, {r['interval_method']})" if "interval_confidence" in r
+                 else "")
+        registered = ""
+        if "registered_verdict" in r:
+            g_low, g_high = r["registered_interval"]
+            registered = (f"; the registered rule: {r['registered_verdict']} ({r['registered_interval_method']} "
+                          f"[{fmt(g_low)}, {fmt(g_high)}] at {100 * r['registered_interval_confidence']:.4g} %)")
         if r["kind"] == "paper":
             what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']} ({r.get('measure_text', r['measure'])})"
             seeds = (f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined); n = "
@@ -268,9 +369,9 @@ def markdown_table(result: dict) -> str:
         look_text = (f"{look} ({r['look_seeds']} an arm)" if look else
                      f"not decided, final ({r['look_seeds']} an arm)" if result["stop"] else
                      f"none yet ({r['look_seeds']} an arm)")
-        verdict = f"**{r['verdict']}**" + (f": {r['reason']}" if r.get("reason") else "")
+        verdict = f"**{r['verdict']}**" + (f": {r['reason']}" if r.get("reason") else "") + registered
         lines.append(f"| {r['family']} | `{r['name']}` | {cell(what)} | {r['summary_of']} {fmt(r['summary'])} "
-                     f"[{fmt(low)}, {fmt(high)}] | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
+                     f"[{fmt(low)}, {fmt(high)}]{level} | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
                      f"{look_text} | {cell(verdict)} |")
     return "\n".join(lines)
 
@@ -305,6 +406,10 @@ def forest_rows(result: dict) -> list[dict]:
                       for a in (x, y)}
             label = f"{r['measure']}: {x} - {y}"
         unit = ("effect" if r["kind"] == "paper" else f"shift of {r['measure']}") + f" ({r['summary_of']})"
+        if "interval_confidence" in r:  # say which interval decided, where it is not the registered 95 % one
+            unit += f"; bar: its {100 * r['interval_confidence']:.4g} % {r['interval_method']} interval"
+        if r["kind"] == "comparison":
+            unit += f"\na dot: one seed's {r['measure']} minus the median of {r['arms'][1]}"
         n = (f"n = {r['defined']}, n_min {r['n_min']}" if r["kind"] == "paper" else
              f"n = {r['defined_x']} and {r['defined_y']}, n_min {r['n_min']}")
         empty = None

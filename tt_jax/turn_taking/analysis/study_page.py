@@ -64,6 +64,14 @@ def plan_words(study: design.Study, plan: dict, result: dict) -> str:
                  f"<b>{html.escape(result['status'])}</b>.</p>")
     else:
         looks = "<p>One look, at every seed.</p>"
+    if "deviations" in result:
+        each = "".join(f"<li>{html.escape(str(d.get('number', '')))}, {html.escape(str(d.get('date', '')))}: "
+                       f"{html.escape(str(d.get('what', d.get('text', ''))))}</li>" for d in result["deviations"])
+        words = "; ".join(f"look {x['look']}: " + ", ".join(f"{html.escape(w)} (registered rule: "
+                                                          f"{html.escape(x['registered_words'][n])})"
+                                                          for n, w in x["words"].items()) for x in result["looks"])
+        looks += (f"<p><b>Deviations from the plan</b> (deviations.json, preregistration.md):</p><ul>{each}</ul>"
+                  f"<p>The words by look, as decided and under the registered rule: {words}.</p>")
     rows = "".join(f"<li><code>{html.escape(r['name'])}</code> (family {html.escape(r['family'])}): "
                    + (html.escape(f"{r['measure']} of {r['arms'][0]} {'above' if r['direction'] > 0 else 'below'} "
                                   f"{r['arms'][1]}, band ±{r['band']:g}: {r['measure_text']}")
@@ -77,17 +85,25 @@ def plan_words(study: design.Study, plan: dict, result: dict) -> str:
 
 def table_html(result: dict) -> str:
     fmt = confirmatory.fmt
-    head = ("<tr><th>row</th><th>effect [95 % interval]</th><th>seeds</th><th>n_min</th><th>p (Holm)</th>"
-            "<th>decided at look</th><th>verdict</th></tr>")
+    levels = any("interval_confidence" in r for r in result["claims"])
+    head = (f"<tr><th>row</th><th>effect [{'interval at the look&#39;s level' if levels else '95 % interval'}]</th>"
+            "<th>seeds</th><th>n_min</th><th>p (Holm)</th><th>decided at look</th><th>verdict</th></tr>")
     body = []
     for r in result["claims"]:
         low, high = r["interval"]
+        level = (f" ({100 * r['interval_confidence']:.4g} %, {html.escape(r['interval_method'])})"
+                 if "interval_confidence" in r else "")
         seeds = (f"{r['defined_x']} and {r['defined_y']} defined" if r["kind"] == "comparison" else
                  f"{r['k']} of {r['n']} ({r['defined']} defined)")
         look = r.get("decided_at_look") or "none"
         word = html.escape(r["verdict"]) + (f"<br><small>{html.escape(r['reason'])}</small>" if r.get("reason") else "")
+        if "registered_verdict" in r:
+            g_low, g_high = r["registered_interval"]
+            word += (f"<br><small>the registered rule: {html.escape(r['registered_verdict'])} "
+                     f"({html.escape(r['registered_interval_method'])} [{fmt(g_low)}, {fmt(g_high)}] at "
+                     f"{100 * r['registered_interval_confidence']:.4g} %)</small>")
         body.append(f"<tr><td><code>{html.escape(r['name'])}</code></td><td>{html.escape(r['summary_of'])} "
-                    f"{fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]</td><td>{seeds}</td><td>{r['n_min']}</td>"
+                    f"{fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]{level}</td><td>{seeds}</td><td>{r['n_min']}</td>"
                     f"<td>{fmt(r['p_corrected'], 2)} (m = {r['m']})</td><td>{look}</td>"
                     f"<td class=word>{word}</td></tr>")
     return f"<table>{head}{''.join(body)}</table>"

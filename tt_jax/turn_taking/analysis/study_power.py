@@ -138,17 +138,25 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
         draw = power.from_pilot(rows, pilot, shrink)
     elif assume is not None:
         draw = power.from_assumption(rows, assumed(assume, rows))
-    found = plan_power = None
+    no_effect = decision.NoEffect.of(plan["rule"])
+    found = plan_power = at_zero = None
     if draw is not None:
-        found = power.seeds_for_power(rows, draw, alpha, sizes, studies=max(200, studies // 2))
-        plan_power = power.simulate(rows, draw, seq["looks"], seq["alphas"], sizes, studies)
+        found = power.seeds_for_power(rows, draw, alpha, sizes, studies=max(200, studies // 2), no_effect=no_effect)
+        plan_power = power.simulate(rows, draw, seq["looks"], seq["alphas"], sizes, studies, no_effect=no_effect)
+        if any(power.drawn(r, no_effect) for r in rows):  # how often the plan can say "no effect" where there is none
+            zero = (power.from_pilot(rows, pilot, 0.0) if pilot is not None else
+                    power.from_assumption(rows, {k: (0.0, sd) for k, (_, sd) in assumed(assume, rows).items()}))
+            at_zero = power.simulate(rows, zero, seq["looks"], seq["alphas"], sizes, studies, seed=1,
+                                     no_effect=no_effect)
     out_rows = []
     for spec, row in zip(plan["claims"], rows):
         m = sizes[row.family]
         out_rows.append(dict(name=row.name, m=m, n_min_first=row_n_min(row, m, seq["alphas"][0]),
-                             n_min_last=row_n_min(row, m, seq["alphas"][-1]), n_min_single=row_n_min(row, m, alpha),
+                             n_min_last=row_n_min(row, m, seq["alphas"][-1]), band=row.band,
+                             n_min_single=row_n_min(row, m, alpha),
                              seeds_for_80=None if found is None else found["seeds"][row.name],
                              power=None if plan_power is None else plan_power["reproduced"][row.name],
+                             no_effect_at_zero=None if at_zero is None else at_zero["no_effect"][row.name],
                              defined=defined_note(spec, plan, None if pilot is None else pilot[row.name])))
     seeds = sum(len(a.seeds) for a in study.arms)
     first = seq["looks"][0] * len(study.arms)
@@ -176,17 +184,21 @@ def text(t: dict, figure, machine: str) -> str:
              + (f", effects shrunk to {t['shrink']:g} of the pilot's" if t["source"] and t["shrink"] != 1 else "")
              + (f", {t['studies']} simulated studies" if t["source"] else ""),
              "| row | m | n_min (first look, last look) | seeds an arm for 80 % power (one look) | power of this plan "
-             "| defined |", "|---|---|---|---|---|---|"]
+             "| 'no effect' where the shift is 0 | defined |", "|---|---|---|---|---|---|---|"]
     for r in t["rows"]:
         n80 = "-" if t["source"] is None else (r["seeds_for_80"] if r["seeds_for_80"] is not None else "over 64")
         pw = "-" if r["power"] is None else f"{r['power']:.2f}"
-        lines.append(f"| {r['name']} | {r['m']} | {r['n_min_first']}, {r['n_min_last']} | {n80} | {pw} | "
+        zero = r.get("no_effect_at_zero")
+        none = ("-" if t["source"] is None else f"{zero:.2f}" if zero is not None else
+                "undefined (a bootstrap interval is not simulated)" if r.get("band") else "- (no band)")
+        lines.append(f"| {r['name']} | {r['m']} | {r['n_min_first']}, {r['n_min_last']} | {n80} | {pw} | {none} | "
                      f"{r['defined']} |")
     p = t["plan_power"]
     if p is not None:
         stops = ", ".join(f"look {k + 1}: {s:.2f}" for k, s in enumerate(p["stopped_at"]))
+        counted = any(r.get("no_effect_at_zero") is not None for r in t["rows"])
         lines.append(f"stops at (fraction of simulated studies) {stops}; expected seeds an arm "
-                     f"{p['expected_seeds']:.1f} (no early stop for 'no effect' counted)")
+                     f"{p['expected_seeds']:.1f}" + ("" if counted else " (no early stop for 'no effect' counted)"))
     tm = t["time"]
     f = figure
     if tm["seconds_per_seed"] is None:

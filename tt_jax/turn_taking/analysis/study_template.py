@@ -10,6 +10,8 @@ seconds. The plan holds no arms, seeds or generations: it takes them from study.
 from __future__ import annotations
 
 LONG = 1000  # generations from which a study is measured as the confirmatory study is
+# what new_study.py writes as a comparison's hypothesis, for its author to replace; register.py refuses it
+HYPOTHESIS_PLACEHOLDER = "(why X should lie on this side of Y: fill in)"
 
 
 def sampling(generations: int) -> dict:
@@ -54,15 +56,17 @@ def rule(generations: int) -> dict:
         "correction": "holm",
         "summary": ("median of the defined per-seed effects (for 'occurs' claims: the fraction of seeds where it "
                     "occurs)"),
-        "interval": "95 % percentile bootstrap over the defined seeds",
+        "interval": "percentile bootstrap over the defined seeds, at confidence 1 - 2 min(alpha_k, alpha / 2) at a "
+        "look of alpha_k (95 % at a single look)",
+        "no_effect_level": "look",
         "bootstrap_resamples": 10000 if generations >= LONG else 1000,
         "bootstrap_seed": 0,
         "min_pairs": 5 if generations >= LONG else 1,
         "words": {
             "reproduced": "Holm-corrected p < alpha and more seeds on the paper's side than on the other",
             "contradicted": "Holm-corrected p < alpha and more seeds on the other side",
-            "no effect": "not the above, at least n_min seeds defined, and the interval lies inside "
-            "[null - band, null + band]",
+            "no effect": "not the above, at least n_min seeds defined, and the interval lies strictly inside "
+            "(null - band, null + band): two one-sided tests at the look's level",
             "inconclusive (undefined)": "not the above and fewer than n_min seeds defined although at least n_min "
             "were measured: the measure is undefined on too many seeds, which more "
             "generations or another measure may mend and more seeds may not",
@@ -77,10 +81,13 @@ def rule(generations: int) -> dict:
             "test": "two-sided exact Mann-Whitney test (scipy.stats.mannwhitneyu, method='exact') of arm X's per-seed "
             "values against arm Y's",
             "ties": "where any two pooled values are equal, the exact permutation test of the midrank sum over every "
-            "relabelling of the pooled seeds (scipy.stats.permutation_test, two-sided) instead",
+            "relabelling of the pooled seeds (its exact distribution, tt_jax.study.stats.midrank_sum_p; two-sided: "
+            "twice the smaller tail) instead",
             "undefined": "a seed whose value is undefined is left out of its arm",
             "summary": "the Hodges-Lehmann shift X - Y (the median of all differences x_i - y_j)",
-            "interval": "95 % percentile bootstrap of the shift, seeds resampled within each arm",
+            "interval": "the exact Moses interval of the shift (the order statistics of the differences x_i - y_j "
+            "that the untied Mann-Whitney null distribution gives), at confidence 1 - 2 min(alpha_k, alpha / 2)",
+            "interval_method": "moses",
             "words": "as for a paper claim, with the registered direction's side for 'the paper's side', the null 0 "
             "and the row's band; seeds: the smaller arm's",
             "n_min": "the smallest g with 2 / C(2g, g) < alpha / m (two completely separated arms of g seeds reach "
