@@ -521,3 +521,23 @@ def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp
         tt_study.load_plan(design.load(folder))
     (folder / "deviations.json").unlink()
     assert "registered_rule" not in tt_study.load_plan(design.load(folder))
+
+
+def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_left_out(tmp_path, monkeypatch, capsys):
+    from tt_jax.cli.new_study import main as new_study
+
+    monkeypatch.chdir(tmp_path)
+    arms = ["--generations", "30", "--arm", "low", "0-1", '{"game": {"sensor_noise": 0.05}}', "--arm", "high", "2-3",
+            '{"game": {"sensor_noise": 0.2}}', "--compare", "final_best_fitness", "high", "above", "low", "0.05"]
+    assert new_study(["studies/given", *arms, "--hypothesis", "final_best_fitness_high_vs_low", "louder is fitter"]) == 0
+    plan = json.loads(Path("studies/given/plan.json").read_text())
+    assert plan["claims"][0]["hypothesis"] == "louder is fitter"
+    assert plan["rule"]["no_effect_level"] == "look" and plan["rule"]["comparison"]["interval_method"] == "moses"
+    assert "Why: louder is fitter" in Path("studies/given/preregistration.md").read_text()
+    assert new_study(["studies/wrong", *arms, "--hypothesis", "fitness", "why"]) == 2
+    assert "--hypothesis fitness: no comparison row of that name" in capsys.readouterr().err
+    assert new_study(["studies/left", *arms]) == 0
+    capsys.readouterr()
+    assert register(["studies/left", "--underpowered", "--assume", "final_best_fitness_high_vs_low=0.1/0.1"]) == 2
+    assert "still new_study.py's placeholder" in capsys.readouterr().err
+    assert not Path("studies/left/plan.sha256").exists()

@@ -40,6 +40,9 @@ def parser() -> Parser:
     p.add_argument("--compare", nargs=5, action="append", default=[], metavar=("MEASURE", "X", "SIDE", "Y", "BAND"),
                    help="a comparison row: MEASURE of arm X above|below arm Y, with its negligible band (> 0, in the "
                         "measure's units), e.g. regular_fraction noise_0.2 above noise_0.05 0.1")
+    p.add_argument("--hypothesis", nargs=2, action="append", default=[], metavar=("ROW", "WHY"),
+                   help="why a comparison row's X should lie on its side of Y (the row is MEASURE_X_vs_Y); a row "
+                        "left without one gets a placeholder to replace in plan.json, which register.py refuses")
     p.add_argument("--looks", default=None, metavar="N,N,...",
                    help="sequential looks, seeds an arm (e.g. 16,32,48; the last is every seed an arm lists)")
     p.add_argument("--spending", default="obrien-fleming", choices=sequential.SPENDING,
@@ -79,6 +82,13 @@ def command(args) -> int:
         rows.append(dict(name=f"{measure.replace('claim:', '')}_{x}_vs_{y}", kind="comparison",
                          family="comparisons", measure=measure, arms=[x, y], direction=SIDES[side], band=band,
                          hypothesis=study_template.HYPOTHESIS_PLACEHOLDER))
+    why = dict(args.hypothesis)
+    unknown = sorted(set(why) - {r["name"] for r in rows})
+    if unknown:
+        raise ConfigError(f"--hypothesis {unknown[0]}: no comparison row of that name; the rows are "
+                          f"{', '.join(r['name'] for r in rows) or 'none'} (MEASURE_X_vs_Y)")
+    for r in rows:
+        r["hypothesis"] = why.get(r["name"], r["hypothesis"])
     for claim, arm in args.paper:
         families["paper"] = "primary"
         rows.append(dict(name=f"{claim}_{arm}", kind="paper", family="paper", claim=claim, arm=arm))
@@ -136,12 +146,19 @@ def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs
     return "\n".join(lines) + "\n"
 
 
+def why(row: dict) -> str:
+    """A comparison's reason as the preregistration states it: its hypothesis, or where to write it."""
+    if row["hypothesis"] == study_template.HYPOTHESIS_PLACEHOLDER:
+        return "(fill in, here and in plan.json's 'hypothesis')"
+    return row["hypothesis"]
+
+
 def preregistration(study: design.Study, plan: dict) -> str:
     arms = "\n".join(f"- **{a.name}**: seeds {design.span(a.seeds)}, config "
                      f"{json.dumps(a.config) if a.config else 'the default'}" for a in study.arms)
     rows = "\n".join(f"- `{r['name']}`: " + (f"`{r['measure']}` of {r['arms'][0]} "
                                              f"{'above' if r['direction'] > 0 else 'below'} {r['arms'][1]}, band "
-                                             f"±{r['band']:g}. Why: (fill in)" if r["kind"] == "comparison" else
+                                             f"±{r['band']:g}. Why: {why(r)}" if r["kind"] == "comparison" else
                                              f"paper claim `{r['claim']}` on arm {r['arm']}")
                      for r in plan["claims"])
     looks = plan.get("sequential")
