@@ -7,6 +7,7 @@ study's `results` folder (study.yaml)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from tt_jax.cli import durations, register
@@ -15,7 +16,7 @@ from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
-from tt_jax.study import common, design, forest
+from tt_jax.study import common, design, forest, readings
 from tt_jax.study import progress as progress_of
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_page, study_power
@@ -25,8 +26,8 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 def parser() -> Parser:
     p = Parser(prog="study.py",
                writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
-                      "per_seed.md, forest.png and index.html; with --look K, RESULTS/looks/lookK.json (RESULTS: "
-                      "the study's results folder)",
+                      "per_seed.md, forest.png and index.html; with --look K, RESULTS/looks/lookK.json; with "
+                      "--readings, RESULTS/readings.json alone (RESULTS: the study's results folder)",
                takes=durations.takes("study", "a seed of 3,000 generations under the noise study's plan (the "
                                      "confirmatory measure without the addendum)") + "; seconds to decide",
                description="Measure a registered study's exports and decide every claim of its plan by the one "
@@ -40,6 +41,13 @@ def parser() -> Parser:
     p.add_argument("--status", action="store_true",
                    help="say where the study stands (per arm: runs started and their generations, exports, "
                         "measured seeds; the looks decided; the time left) and change nothing")
+    p.add_argument("--readings", action="store_true",
+                   help="read the decided results.json's comparison rows beyond their verdict (undefined seeds by "
+                        "arm, the difference of means, --above, --undefined-as; tt_jax.study.readings: exploratory, "
+                        "no alpha spent) into RESULTS/readings.json, and change nothing else")
+    p.add_argument("--above", type=float, default=None, help="with --readings: the seeds of each arm above this value")
+    p.add_argument("--undefined-as", type=float, default=None,
+                   help="with --readings: the shift with undefined seeds counted as this value (e.g. 0)")
     add_progress(p)
     return p
 
@@ -57,6 +65,10 @@ def command(args) -> int:
         print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
                                durations.figure))
         return 0
+    if args.readings:
+        return write_readings(study, args)
+    if args.above is not None or args.undefined_as is not None:
+        raise ConfigError("--above and --undefined-as go with --readings")
     seeds = args.seeds if args.seeds is not None else measurable(study, plan)
     unknown = sorted(set(seeds) - set(study.seeds))
     if unknown:
@@ -90,6 +102,27 @@ def command(args) -> int:
               f"p = {r['p_corrected']:.2g})")
     print(f"{result['status']}; results in {out / 'results.json'} and {out / 'index.html'} (plan "
           f"{plan['sha256'][:12]})")
+    return 0
+
+
+def write_readings(study: design.Study, args) -> int:
+    """RESULTS/readings.json from the decided RESULTS/results.json (`tt_jax.study.readings`)."""
+    decided = Path(study.results) / "results.json"
+    if not decided.is_file():
+        raise ConfigError(f"{decided} does not exist: decide the study first (study.py {study.folder})")
+    result = json.loads(decided.read_text())
+    numbers = dict(readings.study(result, above=args.above, undefined_as=args.undefined_as),
+                   command=f"study.py {study.folder} --readings" + (f" --above {args.above:g}" if args.above is not None
+                                                                    else "")
+                   + (f" --undefined-as {args.undefined_as:g}" if args.undefined_as is not None else ""))
+    common.write_results(Path(study.results), "readings", numbers)
+    for r in numbers["rows"]:
+        d = r["difference_of_means"]
+        p = "undefined" if r["undefined_p"] is None else f"{r['undefined_p']:.2g}"
+        print(f"{r['name']} ({r['verdict']}, {r['look_seeds']} seeds an arm): undefined {r['undefined']} "
+              f"(Fisher p {p})" + ("" if d is None else f"; difference of means {d['difference']:+.3f} "
+                                                       f"{[round(v, 3) for v in d['interval']]}"))
+    print(f"readings in {Path(study.results) / 'readings.json'} (exploratory: no verdict)")
     return 0
 
 
