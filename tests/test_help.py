@@ -31,3 +31,14 @@ def test_confirm_help_names_the_seeds_of_each_set_as_the_plan_does(capsys):
             f"{seeds['exploratory'][0]}-{seeds['exploratory'][-1]} (the plan's sets), each of "
             f"{seeds['generations']:,} generations")
     assert sets in text
+
+
+def test_tt_jax_help_says_every_command_in_one_line(capsys, monkeypatch):
+    monkeypatch.setattr("sys.argv", ["tt-jax", "--help"])
+    with pytest.raises(SystemExit) as exit:
+        cli.entry()
+    assert exit.value.code == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert set(cli.SUMMARY) == set(cli.COMMANDS)
+    for name in cli.COMMANDS:
+        assert any(line.split()[:1] == [name.replace("_", "-")] and cli.SUMMARY[name] in line for line in lines), name

@@ -8,17 +8,18 @@ the interval at the look's level, the words, the walk over the looks), both erro
   inside the band) exceeds it on tied values.
 The power and expected seeds under one alternative are reported."""
 
+import json
 import math
 
 import numpy as np
 import pytest
-from scipy import stats as sps
 
-from tt_jax.study import decision, power, sequential
+from conftest import ROOT
+from tt_jax.study import decision, error_rates, power, sequential
 
 LOOKS = [8, 16, 24]
 ROW = [power.Row("shift", "f", "comparison", ("x", "y"), 1, band=0.1)]
-AT_THE_LOOK = decision.NoEffect(level="look", interval_method="moses")  # what new plans register
+AT_THE_LOOK = error_rates.AT_THE_LOOK
 
 
 def test_spending_is_the_lan_demets_functions():
@@ -42,82 +43,60 @@ def test_the_walk_stops_at_the_first_look_where_every_row_is_decided_and_keeps_e
     assert [x["look"] for x in waiting] == [1]  # look 2's seeds are not all there: it waits
 
 
-def null_draw(rng, n):
-    return {"shift": (rng.normal(0, 1, n), rng.normal(0, 1, n))}
-
-
-def shifted_draw(rng, n):
-    return {"shift": (rng.normal(1.0, 1, n), rng.normal(0, 1, n))}
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("spending", ["obrien-fleming", "pocock"])
 def test_ten_thousand_null_studies_keep_the_type_one_error_within_alpha(spending):
-    alphas = sequential.look_alphas(LOOKS, 0.05, spending)
-    null = power.simulate(ROW, null_draw, LOOKS, alphas, {"f": 1}, 10_000, seed=1, no_effect=AT_THE_LOOK)
-    rate = null["reproduced"]["shift"] + null["contradicted"]["shift"]
-    upper = sps.binomtest(round(rate * 10_000), 10_000).proportion_ci(0.95).high
-    print(f"{spending}: type I error {rate:.4f} (95 % upper bound {upper:.4f}) over 10,000 null studies")
-    assert rate <= 0.05
-    alternative = power.simulate(ROW, shifted_draw, LOOKS, alphas, {"f": 1}, 2_000, seed=2, no_effect=AT_THE_LOOK)
-    print(f"{spending}: under a shift of 1 sd, power {alternative['reproduced']['shift']:.3f}, expected seeds an arm "
+    null = error_rates.false_rejection(spending)
+    print(f"{spending}: type I error {null['rate']:.4f} (95 % upper bound {null['upper_95']:.4f}) over 10,000 null "
+          f"studies")
+    assert null["studies"] == 10_000 and null["rate"] <= 0.05
+    alternative = error_rates.alternative(spending)
+    print(f"{spending}: under a shift of 1 sd, power {alternative['power']:.3f}, expected seeds an arm "
           f"{alternative['expected_seeds']:.1f} of {LOOKS[-1]}, stopped at looks {alternative['stopped_at']}")
-    assert alternative["reproduced"]["shift"] > 0.7 and alternative["expected_seeds"] < LOOKS[-1]
+    assert alternative["power"] > 0.7 and alternative["expected_seeds"] < LOOKS[-1]
 
 
 @pytest.mark.slow
 def test_every_look_at_the_whole_alpha_is_what_the_rule_prevents():
     """The same simulation can fail: three looks each at alpha 0.05 reject a true null more often than 0.05."""
-    naive = power.simulate(ROW, null_draw, LOOKS, [0.05] * 3, {"f": 1}, 10_000, seed=1)
-    assert naive["reproduced"]["shift"] + naive["contradicted"]["shift"] > 0.06
-
-
-def upper_limit(rate: float, studies: int) -> float:
-    return sps.binomtest(round(rate * studies), studies).proportion_ci(0.95).high
+    assert error_rates.every_look_at_alpha()["rate"] > 0.06
 
 
 @pytest.mark.slow
 def test_no_effect_where_the_shift_is_the_band_edge_stays_within_alpha_at_the_follow_ups_looks():
     """The noise follow-up's design: looks 16/32/48, O'Brien-Fleming, band 0.1; normal arms of sd 0.15 (about the
     spread of its seeds' regular fractions), X shifted by the band."""
-    looks = [16, 32, 48]
-    alphas = sequential.look_alphas(looks, 0.05, "obrien-fleming")
-    bound = math.fsum(min(a, 0.05 / 2) for a in alphas)
-
-    def at_the_edge(rng, n):
-        return {"shift": (rng.normal(0.1, 0.15, n), rng.normal(0.0, 0.15, n))}
-
-    studies = 10_000
-    result = power.simulate(ROW, at_the_edge, looks, alphas, {"f": 1}, studies, seed=3, no_effect=AT_THE_LOOK)
-    rate = result["no_effect"]["shift"]
-    print(f"false 'no effect' {rate:.4f} (95 % upper bound {upper_limit(rate, studies):.4f}; union bound {bound:.4f}) "
-          f"over {studies:,} studies at a true shift of the band's edge")
-    assert upper_limit(rate, studies) <= 0.05
-    assert result["reproduced"]["shift"] > 0.5  # the shift is there to be found: the rule is not merely silent
-
-
-def tied_at_the_edge(rng, n):
-    """Values on a 0.05 grid, a third of them 0 (clipped): X is Y moved down by exactly the band."""
-    def one(size):
-        return np.maximum(0.0, np.round(rng.normal(0.05, 0.08, size) / 0.05) * 0.05)
-    return {"shift": (one(n) - 0.1, one(n))}
+    r = error_rates.false_no_effect(error_rates.edge_normal, error_rates.FOLLOW_UP_LOOKS, studies=10_000, seed=3)
+    print(f"false 'no effect' {r['rate']:.4f} (95 % upper bound {r['upper_95']:.4f}; union bound "
+          f"{r['union_bound']:.4f}) over 10,000 studies at a true shift of the band's edge")
+    assert r["upper_95"] <= 0.05
+    assert r["reproduced"] > 0.5  # the shift is there to be found: the rule is not merely silent
 
 
 @pytest.mark.slow
 def test_no_effect_on_tied_values_at_the_band_edge_within_alpha_where_the_registered_rule_is_not():
-    alphas = sequential.look_alphas(LOOKS, 0.05, "obrien-fleming")
-    studies = 5_000
-    result = power.simulate(ROW, tied_at_the_edge, LOOKS, alphas, {"f": 1}, studies, seed=4, no_effect=AT_THE_LOOK)
-    rate = result["no_effect"]["shift"]
-    print(f"tied values: false 'no effect' {rate:.4f} (95 % upper bound {upper_limit(rate, studies):.4f})")
-    assert upper_limit(rate, studies) <= 0.05
+    r = error_rates.false_no_effect(error_rates.edge_tied, LOOKS, studies=5_000, seed=4)
+    print(f"tied values: false 'no effect' {r['rate']:.4f} (95 % upper bound {r['upper_95']:.4f})")
+    assert r["upper_95"] <= 0.05
     # the same draws read as the registered plans read them: the 95 % interval at every look, an interval that
     # ends on the band's edge counted inside. On a grid the interval's ends are differences of grid values, so
     # they fall on the edge, and the rule says "no effect" far more often than alpha allows.
-    registered = decision.NoEffect(level="fixed", interval_method="moses")
-    old = power.simulate(ROW, tied_at_the_edge, LOOKS, alphas, {"f": 1}, 2_000, seed=4, no_effect=registered)
-    print(f"tied values, the registered rule: false 'no effect' {old['no_effect']['shift']:.4f}")
-    assert old["no_effect"]["shift"] > 0.05
+    old = error_rates.false_no_effect(error_rates.edge_tied, LOOKS, rule=error_rates.REGISTERED, studies=2_000, seed=4)
+    print(f"tied values, the registered rule: false 'no effect' {old['rate']:.4f}")
+    assert old["rate"] > 0.05
+
+
+def test_the_committed_error_rates_are_the_ones_the_rule_is_held_to():
+    """docs quote docs/results/sequential_errors.json (python -m tt_jax.study.error_rates); the slow tests above
+    recompute every entry from the same functions, and one cheap reading is recomputed here."""
+    committed = json.loads((ROOT / "docs" / "results" / "sequential_errors.json").read_text())
+    for entry in committed["false_rejection"].values():
+        assert entry["upper_95"] <= 0.05 + 0.01 and entry["rate"] <= 0.05
+    new_rule = committed["false_no_effect"]
+    assert new_rule["normal_follow_up_looks"]["upper_95"] <= 0.05 and new_rule["tied"]["upper_95"] <= 0.05
+    assert new_rule["tied_registered_rule"]["rate"] > 0.05
+    small = error_rates.false_no_effect(error_rates.edge_tied, LOOKS, rule=error_rates.REGISTERED, studies=100, seed=4)
+    assert small["rate"] > 0.05
 
 
 def test_the_look_level_is_never_laxer_than_one_look_and_a_bootstrap_rule_is_not_simulated():
@@ -127,7 +106,7 @@ def test_the_look_level_is_never_laxer_than_one_look_and_a_bootstrap_rule_is_not
     assert AT_THE_LOOK.confidence(0.05) == pytest.approx(0.95)  # a single look: the registered 95 %
     assert decision.NoEffect().confidence(alphas[0]) == 0.95 and decision.NoEffect().edges_inside
     assert not AT_THE_LOOK.edges_inside
-    result = power.simulate(ROW, null_draw, [8], [0.05], {"f": 1}, 20, seed=1)
+    result = power.simulate(ROW, error_rates.null_normal, [8], [0.05], {"f": 1}, 20, seed=1)
     assert result["no_effect"] == {"shift": None}  # a bootstrap interval is not drawn: its rate is undefined
     with pytest.raises(ValueError, match="no_effect_level"):
         decision.NoEffect(level="each")

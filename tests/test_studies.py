@@ -529,7 +529,8 @@ def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_lef
     monkeypatch.chdir(tmp_path)
     arms = ["--generations", "30", "--arm", "low", "0-1", '{"game": {"sensor_noise": 0.05}}', "--arm", "high", "2-3",
             '{"game": {"sensor_noise": 0.2}}', "--compare", "final_best_fitness", "high", "above", "low", "0.05"]
-    assert new_study(["studies/given", *arms, "--hypothesis", "final_best_fitness_high_vs_low", "louder is fitter"]) == 0
+    why = ["--hypothesis", "final_best_fitness_high_vs_low", "louder is fitter"]
+    assert new_study(["studies/given", *arms, *why]) == 0
     plan = json.loads(Path("studies/given/plan.json").read_text())
     assert plan["claims"][0]["hypothesis"] == "louder is fitter"
     assert plan["rule"]["no_effect_level"] == "look" and plan["rule"]["comparison"]["interval_method"] == "moses"
@@ -541,3 +542,68 @@ def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_lef
     assert register(["studies/left", "--underpowered", "--assume", "final_best_fitness_high_vs_low=0.1/0.1"]) == 2
     assert "still new_study.py's placeholder" in capsys.readouterr().err
     assert not Path("studies/left/plan.sha256").exists()
+
+
+def written_study(name: str, seeds=("300-303", "304-307"), *extra) -> list[str]:
+    """A short two-arm study written by new_study.py in the working folder (its hypothesis given)."""
+    from tt_jax.cli.new_study import main as new_study
+
+    assert new_study([f"studies/{name}", "--generations", "30", "--arm", "low", seeds[0],
+                      '{"game": {"sensor_noise": 0.05}}', "--arm", "high", seeds[1], '{"game": {"sensor_noise": 0.2}}',
+                      "--compare", "final_best_fitness", "high", "above", "low", "0.05", "--hypothesis",
+                      "final_best_fitness_high_vs_low", "louder is fitter", *extra]) == 0
+    return [f"studies/{name}", "--studies", "50"]
+
+
+def test_registration_refuses_what_cannot_answer_each_with_its_flag(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    study = written_study("s")
+    big = "final_best_fitness_high_vs_low=1.0/0.1"  # a shift of 10 sd: power 1 at 4 seeds an arm
+    # no power source
+    assert register(study) == 2
+    assert "no power source" in capsys.readouterr().err
+    # power below 0.8: a shift of a tenth of a sd
+    assert register([*study, "--assume", "final_best_fitness_high_vs_low=0.01/0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "simulated power below 0.8" in err and "--underpowered" in err, err
+    assert register([*study, "--no-power", "a test of the machinery"]) == 0  # the flag registers, and is recorded
+    assert json.loads(Path("studies/s/plan.json").read_text())["no_power"] == "a test of the machinery"
+    # a look no row can decide: 1 seed an arm at the first look
+    looked = written_study("looks", ("310-313", "314-317"), "--looks", "1,4")
+    assert register([*looked, "--assume", big]) == 2
+    err = capsys.readouterr().err
+    assert "looks 1 (1 seeds an arm) can decide no row" in err and "--underpowered" in err, err
+    # seeds another study beside it already uses
+    again = written_study("again", ("300-303", "320-323"))
+    assert register([*again, "--assume", big]) == 2
+    err = capsys.readouterr().err
+    assert "seeds already used: 300-303 by studies/s" in err and "--reuse-seeds" in err, err
+    early = written_study("early", ("6-9", "330-333"))
+    assert register([*early, "--assume", big]) == 2
+    assert "6-7 by the exploratory study" in capsys.readouterr().err
+    assert not any(Path(f"studies/{n}/plan.sha256").exists() for n in ("looks", "again", "early"))
+    # each flag registers, and the plan records what it said
+    assert register([*again, "--assume", big, "--reuse-seeds"]) == 0
+    assert json.loads(Path("studies/again/plan.json").read_text())["reuses_seeds"] == ["300-303 by studies/s"]
+    assert register([*looked, "--assume", big, "--underpowered"]) == 0
+    assert json.loads(Path("studies/looks/plan.json").read_text())["undecidable_looks"] == [1]
+
+
+def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are_named(monkeypatch):
+    from dataclasses import replace
+
+    from tt_jax.turn_taking.analysis import study_power
+
+    monkeypatch.chdir(ROOT)  # the pilot is the committed noise study, named as the workflow names it
+    pilot = Path("studies/noise")
+    noise = design.load(pilot)
+    ours = replace(noise, folder=Path("studies/x"), name="x", generations=80,
+                   arms=tuple(design.Arm(n, a.config, a.seeds) for n, a in zip(("quiet", "loud"), noise.arms)))
+    mapped = study_power.pilot_arms(ours, pilot)
+    assert mapped == {"quiet": noise.arms[0].name, "loud": noise.arms[1].name}  # by config
+    assert study_power.pilot_arms(ours, pilot, "quiet=noise_0.2")["quiet"] == "noise_0.2"
+    with pytest.raises(ConfigError, match="'nope' is no arm of the pilot"):
+        study_power.pilot_arms(ours, pilot, "quiet=nope")
+    plan = study_power.load_plan_of(noise)
+    assert study_power.pilot_differences(ours, plan, pilot, mapped) == [
+        f"generations {noise.generations} in the pilot, 80 here"]

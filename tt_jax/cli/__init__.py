@@ -21,6 +21,34 @@ TABLE = {
     **{name: "tt_jax.cli.analysis:main" for name in ANALYSES},
 }
 COMMANDS = tuple(TABLE)
+# what each command does, in one line for `tt-jax --help` (each command's own --help says the rest)
+SUMMARY = {
+    "evolve": "co-evolve two populations for a seed (or several, or several processes); resume after a crash",
+    "calibrate": "a calibration sweep: configs of a sweep file evolved over seeds",
+    "export": "a run's compact export, small enough to commit, that every analysis reads",
+    "evidence": "the section-4 claims measured on every sampled generation's best pair of runs",
+    "confirm": "the confirmatory study: measure runs and decide the preregistered claims",
+    "register": "register a study's plan before any seed runs: can it decide, how long, its hash",
+    "new_study": "write a study folder (study.yaml, plan.json, preregistration.md) from one command",
+    "study": "measure a registered study's seeds and decide its claims, look by look",
+    "attractors": "the three-attractor figure of one pair",
+    "animate": "animate the best pair of one generation: both agents and their rear scopes",
+    "figures": "every analysis of a run with its default options, numbers and figures",
+    "diversity": "compare the behavioural diversity of runs (e.g. of population structures) on one scale",
+    "structures": "compare population structures with the run as the unit",
+    "targets": "measure the turn-taking targets of runs at one generation; export their best pairs",
+    "report": "a run's report: one HTML file that works offline",
+    "pce_replay": "replay the perceptual-crossing toolkit's published runs",
+    "pce_ghost": "the perceptual-crossing ghost study",
+    "sweep_windows": "every run of a calibration sweep scored by windows",
+    "trails": "the best pair's trails with and without sensor noise (paper 4.1)",
+    "noise": "turn performance against noise strength; noise-induced turn-taking (paper 4.1)",
+    "prediction": "prediction error around role switches (paper 4.2)",
+    "virtual": "live against recorded (virtual) partner under perturbation (paper 4.3)",
+    "coupling": "best agents coupled across generations (paper 4.4)",
+    "classify": "label archived generations regular / chaotic / no turn-taking (Lyapunov exponent)",
+    "evolution": "best fitness per generation and the best pair's trails in a grid (paper figures)",
+}
 
 
 def entry() -> None:
@@ -28,7 +56,9 @@ def entry() -> None:
     command scripts/COMMAND.py runs in a checkout, from any folder."""
     args = sys.argv[1:]
     if not args or args[0] in ("-h", "--help"):
-        print(f"usage: tt-jax COMMAND [ARGS ...] (tt-jax COMMAND --help for each)\ncommands: {', '.join(COMMANDS)}",
+        width = max(map(len, COMMANDS))
+        lines = "\n".join(f"  {name.replace('_', '-'):<{width}}  {SUMMARY[name]}" for name in COMMANDS)
+        print(f"usage: tt-jax COMMAND [ARGS ...] (tt-jax COMMAND --help for each)\ncommands:\n{lines}",
               file=sys.stdout if args else sys.stderr)
         sys.exit(0 if args else 2)
     name = args[0].replace("-", "_")

@@ -3,8 +3,10 @@
 Checks study.yaml and plan.json (the arms, their seeds and configs, the claims against the catalogs, the bands,
 the looks), prints whether the study can decide (n_min per row, the seeds an arm for 80 % power from a pilot or
 an assumed effect, the plan's own power) and how long it will take, refuses a comparison whose hypothesis is
-still new_study.py's placeholder, refuses a row below n_min unless --underpowered, refuses if a run or an export
-of any of the study's seeds exists, and writes plan.sha256 beside the plan. A plan already registered is checked
+still new_study.py's placeholder, refuses if a run or an export of any of the study's seeds exists, refuses what
+cannot answer (a row below n_min or below 0.8 power, or a look that decides no row, unless --underpowered; no
+power source, unless --no-power REASON; seeds another study used, unless --reuse-seeds; each flag recorded in the
+plan), and writes plan.sha256 beside the plan. A plan already registered is checked
 against its hash: the same plan is registered already (exit 0), a changed one is refused, unless --amend while
 none of its seeds has data."""
 
@@ -34,6 +36,9 @@ def parser() -> Parser:
     p.add_argument("study", type=Path, help="the study's folder (studies/NAME, holding study.yaml and plan.json)")
     p.add_argument("--pilot", type=Path, default=None,
                    help="a decided study whose per-seed values are resampled for the power (e.g. studies/noise)")
+    p.add_argument("--pilot-arms", default=None, metavar="OURS=PILOTS,...",
+                   help="which pilot arm each of our arms is (e.g. high=noise_0.2,low=noise_0.05); by default the "
+                        "pilot's arm of the same name, else the one with the same config")
     p.add_argument("--assume", default=None, metavar="ROW=EFFECT/SD,...",
                    help="an assumed effect and spread a row (a comparison's shift X - Y), instead of a pilot")
     p.add_argument("--shrink", type=float, default=1.0,
@@ -41,10 +46,17 @@ def parser() -> Parser:
     p.add_argument("--studies", type=positive_int, default=1000, help="simulated studies for the power (1000)")
     p.add_argument("--nodes", type=positive_int, default=16, help="cluster nodes for the predicted time (16)")
     p.add_argument("--underpowered", action="store_true",
-                   help="register rows whose arms have fewer seeds than n_min, and record that in the plan")
+                   help="register rows whose arms have fewer seeds than n_min or whose simulated power is below 0.8, "
+                        "and looks that can decide no row, and record them in the plan")
     p.add_argument("--amend", action="store_true",
                    help="re-register a changed plan while no run or export of its seeds exists; the old hash is "
                         "recorded in the plan's 'amends'")
+    p.add_argument("--no-power", default=None, metavar="REASON",
+                   help="register without a power source (no --pilot or --assume), saying why; recorded in the plan "
+                        "as 'no_power'")
+    p.add_argument("--reuse-seeds", action="store_true",
+                   help="register seeds another study under the same folder, or the confirmatory study, already "
+                        "used; recorded in the plan as 'reuses_seeds'")
     p.add_argument("--check-only", action="store_true", help="print the table; write nothing (but --power-json)")
     p.add_argument("--power-json", type=Path, default=None, metavar="FILE",
                    help="also write the table's numbers (n_min, power, seeds, time) to FILE")
@@ -81,23 +93,56 @@ def command(args) -> int:
         raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
                           (": after data a changed plan is a new study with fresh seeds" if want else
                            ": choose fresh seeds"))
+    if args.no_power is not None and not args.no_power.strip():
+        raise ConfigError("--no-power: give the reason there is no power source, e.g. --no-power 'a test of the "
+                          "machinery'")
+    if args.pilot_arms is not None and args.pilot is None:
+        raise ConfigError("--pilot-arms goes with --pilot")
     t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study), args.pilot,
-                          args.assume, args.studies, args.shrink, args.nodes)
+                          args.assume, args.studies, args.shrink, args.nodes, args.pilot_arms)
     print(study_power.text(t, durations.figure, durations.machine()))
     if args.power_json is not None:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
-    short = [r["name"] for r in t["rows"] if t["looks"]["looks"][-1] < r["n_min_last"]]
+    if want == have:  # a registered plan's table, printed again: nothing to refuse
+        return 0
+    looks = t["looks"]["looks"]
+    short = [r["name"] for r in t["rows"] if looks[-1] < r["n_min_last"]]
     if short and not args.underpowered and not set(short) <= set(plan.get("underpowered", [])):
-        raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({t['looks']['looks'][-1]}) than "
+        raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({looks[-1]}) than "
                           f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
                           f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
+    weak = [r["name"] for r in t["rows"] if r["power"] is not None and r["power"] < POWER and r["name"] not in short]
+    if weak and not args.underpowered and not set(weak) <= set(plan.get("underpowered", [])):
+        powers = ", ".join(f"{r['power']:.2f}" for r in t["rows"] if r["name"] in weak)
+        raise ConfigError(f"rows {', '.join(weak)} have a simulated power below {POWER:g} ({powers}): add seeds, or "
+                          f"register with --underpowered to say so")
+    idle = undecidable_looks(t)
+    if idle and not args.underpowered and not set(idle) <= set(plan.get("undecidable_looks", [])):
+        raise ConfigError(f"looks {', '.join(map(str, idle))} ({', '.join(str(looks[k - 1]) for k in idle)} seeds an "
+                          f"arm) can decide no row: every row's n_min at the look's alpha is more. Move the looks, or "
+                          f"register with --underpowered to say so")
+    if t["source"] is None and args.no_power is None and "no_power" not in plan:
+        raise ConfigError("no power source: give --pilot STUDY (a decided study) or --assume ROW=EFFECT/SD, or "
+                          "register with --no-power REASON to say why there is none")
+    reused = reused_seeds(study)
+    if reused and not args.reuse_seeds and "reuses_seeds" not in plan:
+        raise ConfigError(f"seeds already used: {'; '.join(reused)}; seeds of one study must be fresh (the same seed "
+                          f"starts from the same populations): choose others, or register with --reuse-seeds to say so")
     if args.check_only:
         return 0
-    if short:
-        plan["underpowered"] = short
+    before = dict(plan)
+    if short or weak:
+        named = set(short + weak) | set(plan.get("underpowered", []))
+        plan["underpowered"] = [r["name"] for r in t["rows"] if r["name"] in named]  # in the plan's order
+    if idle:
+        plan["undecidable_looks"] = idle
+    if t["source"] is None and "no_power" not in plan:
+        plan["no_power"] = args.no_power
+    if reused and "reuses_seeds" not in plan:
+        plan["reuses_seeds"] = reused
     if want is not None:  # --amend, before any data
         plan["amends"] = list(plan.get("amends", [])) + [want]
-    if short or want is not None:
+    if plan != before or want is not None:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
     have = registry.write_hash(study.plan)
     arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
@@ -105,6 +150,38 @@ def command(args) -> int:
           + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
           f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
     return 0
+
+
+POWER = 0.8  # the power below which a row is refused unless --underpowered (OSF and AsPredicted ask for 80 %)
+
+
+def undecidable_looks(t: dict) -> list[int]:
+    """The looks (1-based) at which no row has as many seeds an arm as its n_min at the look's alpha."""
+    looks = t["looks"]["looks"]
+    return [k for k, n in enumerate(looks, start=1) if all(n < r["n_min_looks"][k - 1] for r in t["rows"])]
+
+
+def reused_seeds(study: design.Study) -> list[str]:
+    """Where the study's seeds were used before, for the same model: by another study beside it (its folder's
+    siblings' study.yaml) or by the confirmatory study's seed sets (the registered catalog's plan)."""
+    from tt_jax.turn_taking.analysis import confirmatory
+
+    mine = set(study.seeds)
+    out = []
+    for other in sorted(Path(study.folder).parent.glob("*/" + design.STUDY_FILE)):
+        if other.parent.resolve() == Path(study.folder).resolve():
+            continue
+        try:
+            seeds = design.load(other.parent).seeds
+        except ConfigError:
+            continue  # a study that does not load is not one whose seeds ran under this code
+        shared = sorted(mine & set(seeds))
+        if shared:
+            out.append(f"{design.span(shared)} by {other.parent}")
+    for name, seeds in confirmatory.load_plan(tt_study.CATALOG)["seeds"].items():
+        if isinstance(seeds, list) and mine & set(seeds):
+            out.append(f"{design.span(sorted(mine & set(seeds)))} by the {name} study (docs/results.md)")
+    return out
 
 
 def existing_data(study: design.Study) -> str | None:

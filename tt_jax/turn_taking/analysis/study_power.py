@@ -58,28 +58,103 @@ def row_n_min(row: power.Row, m: int, alpha: float) -> int:
     return decision.two_group_n_min(m, alpha) if row.kind == "comparison" else decision.n_min(m, alpha)
 
 
-def pilot_values(plan: dict, pilot_folder: Path) -> dict:
-    """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
-    measures the same thing (a comparison: the same measure on arms of the same names; a paper claim: the same
-    claim on an arm of the same name)."""
+def pilot_result(pilot_folder: Path) -> dict:
+    """A decided study's results.json (in its results/ or the folder itself)."""
     path = Path(pilot_folder) / "results" / "results.json"
     if not path.is_file():
         path = Path(pilot_folder) / "results.json"
     if not path.is_file():
         raise ConfigError(f"--pilot {pilot_folder}: no results.json there or in its results/; the pilot is a "
                           f"decided study (scripts/study.py)")
-    decided = json.loads(path.read_text())["claims"]
+    return json.loads(path.read_text())
+
+
+def pilot_study(pilot_folder: Path) -> design.Study | None:
+    """The pilot's study.yaml, where it has one that loads (its arms' configs and generations); else None."""
+    try:
+        return design.load(Path(pilot_folder))
+    except ConfigError:
+        return None
+
+
+def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None) -> dict:
+    """{our arm: the pilot's arm} that --pilot-arms OURS=PILOTS,... gives, else the pilot's arm of the same name,
+    else the one pilot arm whose config is ours (the same overrides or file); an arm matched by none is left out."""
+    names = list(pilot_result(pilot_folder)["arms"])
+    out = {}
+    if given:
+        for part in given.split(","):
+            ours, _, theirs = (x.strip() for x in part.partition("="))
+            if ours not in [a.name for a in study.arms]:
+                raise ConfigError(f"--pilot-arms {part}: {ours!r} is no arm of {study.folder} "
+                                  f"({', '.join(a.name for a in study.arms)})")
+            if theirs not in names:
+                raise ConfigError(f"--pilot-arms {part}: {theirs!r} is no arm of the pilot {pilot_folder} "
+                                  f"({', '.join(names)})")
+            out[ours] = theirs
+    pilot = pilot_study(pilot_folder)
+    for arm in study.arms:
+        if arm.name in out:
+            continue
+        if arm.name in names:
+            out[arm.name] = arm.name
+        elif pilot is not None:
+            same = [a.name for a in pilot.arms if a.config == arm.config and a.name in names]
+            if len(same) == 1:
+                out[arm.name] = same[0]
+    return out
+
+
+def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms: dict) -> list[str]:
+    """How the pilot's seeds were made differently from the study's: generations, sampling, arms' configs."""
+    pilot = pilot_study(pilot_folder)
+    if pilot is None:
+        return [f"{pilot_folder} has no study.yaml that loads: its generations and configs cannot be compared"]
+    out = []
+    if pilot.generations != study.generations:
+        out.append(f"generations {pilot.generations} in the pilot, {study.generations} here")
+    try:
+        theirs = load_plan_of(pilot)
+    except ConfigError:
+        theirs = None
+    if theirs is not None and theirs.get("sampling") != plan.get("sampling"):
+        keys = sorted(k for k in set(theirs["sampling"]) | set(plan["sampling"])
+                      if theirs["sampling"].get(k) != plan["sampling"].get(k))
+        out.append("sampling " + ", ".join(f"{k} {theirs['sampling'].get(k)} in the pilot, {plan['sampling'].get(k)} "
+                                           f"here" for k in keys))
+    for ours, name in arms.items():
+        mine, pilots = study.arm(ours).config, pilot.arm(name).config
+        if mine != pilots:
+            out.append(f"arm {ours}'s config {json.dumps(mine)}, the pilot's {name} {json.dumps(pilots)}")
+    return out
+
+
+def load_plan_of(study: design.Study) -> dict:
+    from tt_jax.turn_taking.analysis import study as tt_study
+
+    return tt_study.load_plan(study)
+
+
+def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None) -> dict:
+    """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
+    measures the same thing (a comparison: the same measure on the pilot's arms that `arms` maps ours to, by
+    default those of the same names; a paper claim: the same claim on its arm's), keyed by our arms' names."""
+    decided = pilot_result(pilot_folder)["claims"]
     out = {}
     for spec in plan["claims"]:
+        ours = spec["arms"] if spec["kind"] == "comparison" else [spec["arm"]]
+        theirs = [(arms or {}).get(a, a) for a in ours]
         if spec["kind"] == "comparison":
-            match = [{a: {int(s): v for s, v in r["per_arm"][a].items()} for a in spec["arms"]} for r in decided
-                     if r["kind"] == "comparison" and r["measure"] == spec["measure"] and r["arms"] == spec["arms"]]
+            match = [{a: {int(s): v for s, v in r["per_arm"][t].items()} for a, t in zip(ours, theirs)}
+                     for r in decided if r["kind"] == "comparison" and r["measure"] == spec["measure"]
+                     and sorted(r["arms"]) == sorted(theirs)]
         else:
-            match = [{spec["arm"]: {int(s): v["effect"] for s, v in r["per_seed"].items()}} for r in decided
-                     if r["kind"] == "paper" and r["claim"] == spec["claim"] and r["arm"] == spec["arm"]]
+            match = [{ours[0]: {int(s): v["effect"] for s, v in r["per_seed"].items()}} for r in decided
+                     if r["kind"] == "paper" and r["claim"] == spec["claim"] and r["arm"] == theirs[0]]
         if not match:
             raise ConfigError(f"--pilot {pilot_folder}: no row measures what {spec['name']!r} does (the same measure "
-                              f"or claim on arms of the same names); plan it with --assume instead")
+                              f"or claim on the pilot's arms {', '.join(theirs)}); map our arms to the pilot's with "
+                              f"--pilot-arms OURS=PILOTS,..., or plan it with --assume instead")
         if spec.get("measure") == "established_generation":  # a run of G generations establishes before G or never
             match = [{a: {s: (v if v is not None and v < plan["generations"] else None) for s, v in seeds.items()}
                       for a, seeds in match[0].items()}]
@@ -124,7 +199,8 @@ def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
 
 
 def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_folder=None,
-          assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16) -> dict:
+          assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16,
+          pilot_arm_map: str | None = None) -> dict:
     """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
     the plan's own power; the predicted time from `per_seed` ({evolve, measure, total}: a seed's predicted
     seconds, None where not measured). Returns a dict (the text is `text(...)`)."""
@@ -133,8 +209,11 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     seq = design.looks(study, plan)
     alpha = plan["rule"]["alpha"]
     pilot = draw = None
+    mapped, differences = {}, []
     if pilot_folder is not None:
-        pilot = pilot_values(plan, pilot_folder)
+        mapped = pilot_arms(study, pilot_folder, pilot_arm_map)
+        pilot = pilot_values(plan, pilot_folder, mapped)
+        differences = pilot_differences(study, plan, pilot_folder, mapped)
         draw = power.from_pilot(rows, pilot, shrink)
     elif assume is not None:
         draw = power.from_assumption(rows, assumed(assume, rows))
@@ -153,6 +232,7 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
         m = sizes[row.family]
         out_rows.append(dict(name=row.name, m=m, n_min_first=row_n_min(row, m, seq["alphas"][0]),
                              n_min_last=row_n_min(row, m, seq["alphas"][-1]), band=row.band,
+                             n_min_looks=[row_n_min(row, m, a) for a in seq["alphas"]],
                              n_min_single=row_n_min(row, m, alpha),
                              seeds_for_80=None if found is None else found["seeds"][row.name],
                              power=None if plan_power is None else plan_power["reproduced"][row.name],
@@ -170,7 +250,8 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
                 cluster_max=None if unit is None else unit * sum(
                     math.ceil((n - before) * len(study.arms) / nodes)
                     for before, n in zip([0] + seq["looks"][:-1], seq["looks"])))
-    return dict(looks=seq, rows=out_rows, source=("pilot " + str(pilot_folder)) if pilot_folder is not None else
+    return dict(looks=seq, rows=out_rows, pilot_arms=mapped, pilot_differences=differences,
+                source=("pilot " + str(pilot_folder)) if pilot_folder is not None else
                 ("assumed " + assume) if assume else None, shrink=shrink, studies=studies,
                 plan_power=plan_power, time=time)
 
@@ -182,7 +263,10 @@ def text(t: dict, figure, machine: str) -> str:
     lines = [f"looks, seeds an arm: {looks}" + (f"; spending {seq['spending']}" if seq["spending"] else ""),
              f"power from: {t['source'] or 'nothing (give --pilot STUDY or --assume ROW=EFFECT/SD)'}"
              + (f", effects shrunk to {t['shrink']:g} of the pilot's" if t["source"] and t["shrink"] != 1 else "")
-             + (f", {t['studies']} simulated studies" if t["source"] else ""),
+             + (f", {t['studies']} simulated studies" if t["source"] else "")
+             + ("; arms " + ", ".join(f"{a} as the pilot's {p}" for a, p in t["pilot_arms"].items() if a != p)
+                if any(a != p for a, p in t.get("pilot_arms", {}).items()) else ""),
+             *(["the pilot differs: " + "; ".join(t["pilot_differences"])] if t.get("pilot_differences") else []),
              "| row | m | n_min (first look, last look) | seeds an arm for 80 % power (one look) | power of this plan "
              "| 'no effect' where the shift is 0 | defined |", "|---|---|---|---|---|---|---|"]
     for r in t["rows"]:
