@@ -309,7 +309,8 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(smoke_lo
     # two looks: the first (2 seeds an arm) left every row undecided, so the second look's seeds were evolved
     first, second = (json.loads((smoke / "results" / "looks" / f"look{k}.json").read_text()) for k in (1, 2))
     assert (first["stop"], first["seeds"], second["stop"], second["seeds"]) == (False, 2, True, 3)
-    assert [x["seeds"] for x in result["looks"]] == [2, 3] and result["status"] == "decided"
+    assert [x["seeds"] for x in result["looks"]] == [2, 3]
+    assert result["status"] == "final: the last look is reached, 3 of 3 rows undecided"
     assert sum(x["alpha"] for x in result["looks"]) == pytest.approx(0.05)
     assert (smoke / "results" / "forest.png").stat().st_size > 10_000
     assert (smoke / "results" / "table.md").read_text().count("\n") == 5
@@ -413,7 +414,7 @@ def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
     tab, errors = open_page(browser, root / "studies" / "smoke" / "results" / "index.html")
     try:
         text = tab.inner_text("body")
-        assert "Sequential: looks at 2, 3 seeds an arm" in text and "Status: decided" in text, text
+        assert "Sequential: looks at 2, 3 seeds an arm" in text and "Status: final: the last look is reached" in text, text
         assert min(shown_images(tab)) > 400 and errors == []
         assert tab.locator("a", has_text="export").count() == 6
     finally:

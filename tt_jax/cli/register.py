@@ -146,7 +146,8 @@ def command(args) -> int:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
     have = registry.write_hash(study.plan)
     arms = ", ".join(f"{a.name} ({design.span(a.seeds)})" for a in study.arms)
-    print(f"registered {study.plan}: SHA-256 {have}; {len(plan['claims'])} claims on arms {arms}"
+    claims = f"{len(plan['claims'])} claim" + ("s" if len(plan["claims"]) != 1 else "")
+    print(f"registered {study.plan}: SHA-256 {have}; {claims} on arms {arms}"
           + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
           f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
     return 0

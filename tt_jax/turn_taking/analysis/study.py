@@ -191,8 +191,11 @@ def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
         k = last["decided"].get(r["name"])
         rows.append(dict(by_look[k][i] if k else r, decided_at_look=k))
     complete = len(last["decided"]) == len(rows) or last["look"] == len(seq["looks"])
-    status = ("decided" if complete else f"waiting for look {last['look'] + 1} "
-              f"({seq['looks'][last['look']]} seeds an arm): undecided rows remain")
+    undecided = len(rows) - len(last["decided"])
+    status = ("decided" if not undecided else
+              f"final: the last look is reached, {undecided} of {len(rows)} rows undecided" if complete else
+              f"waiting for look {last['look'] + 1} ({seq['looks'][last['look']]} seeds an arm): undecided rows "
+              f"remain")
     looks = [dict(look=x["look"], seeds=x["seeds"], alpha=seq["alphas"][x["look"] - 1], words=x["words"])
              for x in reached]
     deviated = {}

@@ -7,6 +7,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import json
 import os
 from pathlib import Path
 
@@ -54,7 +55,8 @@ def curves(study: design.Study, arms: dict, histories: dict):
 
 def plan_words(study: design.Study, plan: dict, result: dict) -> str:
     arms = "".join(f"<li><b>{html.escape(a.name)}</b>: seeds {design.span(a.seeds)}, config "
-                   f"<code>{html.escape(str(a.config or 'the default'))}</code></li>" for a in study.arms)
+                   f"<code>{html.escape(json.dumps(a.config) if a.config else 'the default')}</code></li>"
+                   for a in study.arms)
     seq = result.get("planned_looks")
     if result.get("spending"):
         alphas = ", ".join(f"{x['seeds']} seeds an arm at alpha {x['alpha']:.3g}" for x in result["looks"])
