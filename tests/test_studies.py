@@ -608,3 +608,29 @@ def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are
     plan = study_power.load_plan_of(noise)
     assert study_power.pilot_differences(ours, plan, pilot, mapped) == [
         f"generations {noise.generations} in the pilot, 80 here"]
+
+
+def test_the_status_shows_a_seed_under_way_and_imports_no_jax(smoke, capsys):
+    assert register(["studies/smoke", "--underpowered"]) == 0
+    capsys.readouterr()
+    run = smoke / "runs" / "quiet" / "seed0"  # a run at generation 44 that has archived nothing yet
+    run.mkdir(parents=True)
+    (run / "metrics.jsonl").write_text("")
+    (run / "progress.json").write_text('{"generation": 44, "generations": 60}')
+    assert study_main(["studies/smoke", "--status"]) == 0
+    out = capsys.readouterr().out
+    assert "arm quiet: 1 of 3 seeds started (generations 0: 44)" in out, out
+    assert "under way: seed 0 at generation 44 (archived 0;" in out, out
+    # the status reads files alone: neither JAX nor scipy.stats is imported for it
+    probe = ("import sys; from tt_jax import cli; code = cli.main('study', ['studies/smoke', '--status']); "
+             "print('LOADED', sorted(m for m in ('jax', 'scipy.stats') if m in sys.modules)); sys.exit(code)")
+    done = subprocess.run([sys.executable, "-c", probe], cwd=smoke.parents[1], capture_output=True, text=True)
+    assert done.returncode == 0 and "LOADED []" in done.stdout, done.stdout + done.stderr
+
+
+def test_evolve_writes_where_the_run_stands_each_generation(tmp_path):
+    from conftest import tiny_config
+    from tt_jax.run.evolve import evolve
+
+    evolve(tmp_path / "run", config=tiny_config(generations=3), seed=0)
+    assert json.loads((tmp_path / "run" / "progress.json").read_text()) == {"generation": 3, "generations": 3}

@@ -80,10 +80,15 @@ def script(name: str) -> None:
 def main(name: str, argv: list[str] | None = None) -> int:
     """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments). JAX is
     set up first as every committed result was computed (`tt_jax.reproducible()`: a no-op after the first call)."""
+    argv = sys.argv[1:] if argv is None else argv
+    if name == "study":
+        from tt_jax.cli import study_status
+
+        if study_status.wanted(argv):  # read from files alone: no JAX to set up
+            return study_status.main(argv)
     import tt_jax
 
     tt_jax.reproducible()
-    argv = sys.argv[1:] if argv is None else argv
     if name not in TABLE:
         raise ValueError(f"no command {name!r}; known: {', '.join(COMMANDS)}")
     module, _, function = TABLE[name].partition(":")

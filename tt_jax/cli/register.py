@@ -22,7 +22,7 @@ from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design
 from tt_jax.study import plan as registry
 from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_power, study_template
+from tt_jax.turn_taking.analysis import study_power, study_template, study_time
 
 
 def parser() -> Parser:
@@ -196,15 +196,5 @@ def existing_data(study: design.Study) -> str | None:
 
 
 def per_seed(plan: dict, study: design.Study) -> dict:
-    """A seed's predicted seconds: evolving (the games of a generation of the study's group of seeds in one
-    program, as generation_<S>seeds.json timed them for the nearest group size S that was timed, and its first
-    call's compilation shared by the group) and measuring for what the plan's rows need (durations.json's study
-    items). The archive's share is left out: 23 minutes for 10,000 generations of 4 seeds (the noise study's
-    jobs) is the games' time alone, to a few per cent."""
-    timed = durations.timed_group(study.group_size)
-    games, first = (None, None) if timed is None else (durations.seed_generation(timed), durations.first_call(timed))
-    evolve = None if None in (games, first) else study.generations * games + first / timed
-    level = study_power.needs(plan)
-    measure = durations.seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
-    total = None if None in (evolve, measure) else evolve + measure
-    return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size, timed_as=timed)
+    """A seed's predicted seconds (`study_time.per_seed`)."""
+    return study_time.per_seed(plan, study)

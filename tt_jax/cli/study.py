@@ -10,14 +10,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tt_jax.cli import durations, register
+from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
 from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
 from tt_jax.study import common, design, forest, readings
-from tt_jax.study import progress as progress_of
 from tt_jax.turn_taking.analysis import study as tt_study
 from tt_jax.turn_taking.analysis import study_page, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
@@ -60,11 +59,10 @@ def main(argv=None) -> int:
 def command(args) -> int:
     study = design.load(args.study)
     plan = tt_study.load_plan(study)
-    if args.status:
-        unit = register.per_seed(plan, study)["total"]
-        print(progress_of.text(progress_of.status(study, design.looks(study, plan)["looks"], unit),
-                               durations.figure))
-        return 0
+    if args.status:  # tt_jax.cli.main answers --status before it gets here (tt_jax.cli.study_status)
+        from tt_jax.cli import study_status
+
+        return study_status.main([str(args.study), "--status"])
     if args.readings:
         return write_readings(study, args)
     if args.above is not None or args.undefined_as is not None:

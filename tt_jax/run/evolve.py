@@ -8,6 +8,7 @@ line passes a tqdm bar.
 
 from __future__ import annotations
 
+import json
 import signal
 import sys
 import threading
@@ -23,6 +24,7 @@ from tt_jax import ga, tasks
 from tt_jax.config import ConfigError, Sections
 from tt_jax.run import archive, distributed
 from tt_jax.run.archive import ArchiveError
+from tt_jax.run.files import PROGRESS, write_atomic
 from tt_jax.run.evaluator import Evaluator
 
 # Run control: may change when a run is resumed, since they do not change what a generation computes.
@@ -229,6 +231,8 @@ def _loop(writers: list[archive.Writer], outs: list[Path], config: Sections, see
                                   elites_b=record.elites_b[i], fitness_a=record.fitness_a[i],
                                   fitness_b=record.fitness_b[i], metrics=record.metrics[i]))
             g = state.generation
+            for writer in writers:  # where a run stands between saves, for a status read without JAX
+                write_atomic(writer.path / PROGRESS, json.dumps(dict(generation=int(g), generations=int(total))))
             stop.requested = distributed.stop_requested(stop.requested)
             if g % every == 0 or g == total or stop.requested:
                 save(g)

@@ -16,6 +16,9 @@ from tt_jax.config import ConfigError, Sections
 FORMAT = "tt-jax-run"
 VERSION = 1
 METRICS = "metrics.jsonl"
+# the generation a run has reached, archived or not: {"generation": g, "generations": G}, rewritten each generation
+# by the writing process (its mtime says when); `tt_jax.study.progress` reads it without JAX
+PROGRESS = "progress.json"
 
 
 class ArchiveError(Exception):

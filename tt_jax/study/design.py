@@ -135,8 +135,10 @@ def _read_yaml(path: Path) -> dict:
 
 
 
-def load(folder) -> Study:
-    """The study of `folder` (its study.yaml), checked field by field."""
+def load(folder, *, configs: bool = True) -> Study:
+    """The study of `folder` (its study.yaml), checked field by field; the arms' configs against the model's
+    config too, unless `configs` is False (a reader of the study's files alone, as its status, imports no
+    model)."""
     folder = Path(folder)
     path = folder / STUDY_FILE
     data = _read_yaml(path)
@@ -157,15 +159,14 @@ def load(folder) -> Study:
             owner[s] = name
         config = spec.get("config", "")
         config = {} if config is None or config == "" else config  # the default config: no overrides
-        check_config(config, where)
+        if configs:
+            check_config(config, where)
         arms.append(Arm(name, config, seeds))
     text = lambda key, default: _text(data, key, default, path)
     return Study(folder=folder, name=folder.name, generations=generations, group_size=group,
                  runs=text("runs", f"checkpoints/studies/{folder.name}"), exports=text("exports", f"{folder}/exports"),
                  results=text("results", f"{folder}/results"), export_options=text("export_options", ""),
                  arms=tuple(arms))
-
-
 
 
 def _text(data: dict, key: str, default: str, path: Path) -> str:

@@ -6,18 +6,32 @@ alone, so it can be asked at any time, from another terminal, while the workflow
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
+from tt_jax.run.files import METRICS, PROGRESS
 from tt_jax.study import design
 
 
 def generations_done(run: Path) -> int:
-    """Generations a run folder holds (its metrics.jsonl's lines; 0 where there is none yet)."""
-    metrics = run / "metrics.jsonl"
+    """Generations a run folder has archived (its metrics.jsonl's lines; 0 where there is none yet)."""
+    metrics = run / METRICS
     if not metrics.is_file():
         return 0
     with open(metrics, "rb") as f:
         return sum(1 for line in f if line.strip())
+
+
+def reached(run: Path) -> tuple[int, float | None]:
+    """(the generation a run has reached, archived or not: its progress.json, else what it archived; seconds
+    since progress.json was written, None without one)."""
+    archived = generations_done(run)
+    try:
+        path = run / PROGRESS
+        mark = json.loads(path.read_text())["generation"]
+        return max(int(mark), archived), max(0.0, time.time() - path.stat().st_mtime)
+    except (OSError, ValueError, KeyError, TypeError):
+        return archived, None
 
 
 def status(study: design.Study, looks: list[int], per_seed: float | None) -> dict:
@@ -29,9 +43,10 @@ def status(study: design.Study, looks: list[int], per_seed: float | None) -> dic
         rows = []
         for seed in arm.seeds:
             run, export = Path(study.run_dir(arm.name, seed)), Path(study.export_dir(arm.name, seed))
-            rows.append(dict(seed=seed, generations=generations_done(run) if run.is_dir() else
-                             (study.generations if (export / "export.json").is_file() else 0),
-                             exported=(export / "export.json").is_file(),
+            exported = (export / "export.json").is_file()
+            generation, since = reached(run) if run.is_dir() else (study.generations if exported else 0, None)
+            rows.append(dict(seed=seed, generations=generation, archived=generations_done(run) if run.is_dir()
+                             else generation, updated_s_ago=since, exported=exported,
                              measured=(results / f"seed{seed}.json").is_file()))
         arms[arm.name] = rows
     decided = []
@@ -57,6 +72,11 @@ def text(state: dict, figure) -> str:
         lines.append(f"arm {arm}: {len(started)} of {len(rows)} seeds started (generations "
                      + (", ".join(f"{r['seed']}: {r['generations']}" for r in started) or "none") + f"); "
                      f"{sum(r['exported'] for r in rows)} exported, {sum(r['measured'] for r in rows)} measured")
+        going = [r for r in started if not r["exported"] and r["updated_s_ago"] is not None]
+        if going:  # a seed under way: where it is, what is archived, and how fresh that news is
+            lines.append("  under way: " + ", ".join(
+                f"seed {r['seed']} at generation {r['generations']} (archived {r['archived']}; "
+                f"{figure(r['updated_s_ago'])} ago)" for r in going))
     for d in state["decided"]:
         words = ", ".join(f"{name}: {word}" for name, word in d["words"].items())
         lines.append(f"look {d['look']} ({d['seeds']} seeds an arm): {words}; "

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from scipy import stats as sps
+from scipy.special import ndtr, ndtri  # the normal cdf and its inverse (scipy.stats.norm's own)
 
 from tt_jax.config import ConfigError
 
@@ -41,7 +41,7 @@ def spent(t: float, alpha: float, spending: str) -> float:
     if t <= 0:
         return 0.0
     if spending == "obrien-fleming":
-        return float(2 - 2 * sps.norm.cdf(sps.norm.ppf(1 - alpha / 2) / math.sqrt(t)))
+        return float(2 - 2 * ndtr(ndtri(1 - alpha / 2) / math.sqrt(t)))
     if spending == "pocock":
         return float(alpha * math.log(1 + (math.e - 1) * t))
     if spending == "bonferroni":

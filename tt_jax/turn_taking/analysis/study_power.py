@@ -12,26 +12,7 @@ from pathlib import Path
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, power
 
-# measures read from metrics.jsonl alone: a seed measured for them replays no game
-HISTORY_MEASURES = ("established_generation", "turn_taking_fraction", "final_best_fitness")
-HISTORY_CLAIMS = ("turn_taking_evolves", "turn_taking_established_late")
-DENSE_MEASURES = ("regular_fraction",)
-DENSE_CLAIMS = ("regular_before_chaotic",)
-
-
-def needs(plan: dict) -> str:
-    """What a seed must be measured for, for the plan's rows: "history" (metrics.jsonl only), "dense" (and the
-    dense replays' labels) or "all" (the confirmatory measurement)."""
-    level = "history"
-    for r in plan["claims"]:
-        name = r.get("measure") if r["kind"] == "comparison" else r.get("claim")
-        if name in HISTORY_MEASURES or name in HISTORY_CLAIMS:
-            continue
-        if name in DENSE_MEASURES or name in DENSE_CLAIMS:
-            level = "dense"
-            continue
-        return "all"
-    return level
+from tt_jax.turn_taking.analysis.study_time import needs  # noqa: F401 (what callers read as study_power.needs)
 
 
 def rows_of(plan: dict, catalog: dict) -> list[power.Row]:

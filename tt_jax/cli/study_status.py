@@ -1,0 +1,37 @@
+"""`tt-jax study studies/NAME --status`: where a running study stands (`tt_jax.study.progress`), from its files
+alone. Kept apart from the rest of study.py so that it imports neither JAX nor scipy.stats and answers in about a
+second, from another terminal, while the workflow runs (docs/studies.md, "Where it stands")."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from tt_jax.cli import durations
+from tt_jax.config import ConfigError
+from tt_jax.study import design, progress
+from tt_jax.study import plan as registry
+from tt_jax.turn_taking.analysis import study_time
+
+
+def wanted(argv: list[str]) -> bool:
+    """Whether study.py's arguments ask for the status (then `main` answers them, not study.py)."""
+    return "--status" in argv and not {"-h", "--help"} & set(argv)
+
+
+def main(argv: list[str]) -> int:
+    folders = [a for a in argv if not a.startswith("-")]
+    others = sorted(a for a in argv if a.startswith("-") and a not in ("--status", "--no-progress"))
+    try:
+        if len(folders) != 1 or others:
+            raise ConfigError(f"--status takes the study's folder alone (study.py studies/NAME --status), got "
+                              f"{' '.join(argv)}")
+        study = design.load(Path(folders[0]), configs=False)
+        plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
+        plan = dict(plan, generations=study.generations)
+        unit = study_time.per_seed(plan, study)["total"]
+        print(progress.text(progress.status(study, design.looks(study, plan)["looks"], unit), durations.figure))
+    except ConfigError as err:
+        print(f"study.py: error: {err}", file=sys.stderr)
+        return 2
+    return 0
