@@ -12,6 +12,10 @@ group_size: 4
 # only for seeds whose export is missing. true: evolve (resuming a run folder that exists) and export again.
 rerun_evolution: false
 
+# false: a study (studies/NAME/study.yaml) runs only once its registration (plan.sha256) is in git history, so
+# that the hash was public before any data; true: run it uncommitted all the same (a test, a scratch study).
+run_uncommitted: false
+
 # which studies and analyses `snakemake` (the default target) makes
 targets:
   studies: [exploratory, confirmatory, one_population, same_genome, pce]

@@ -262,8 +262,11 @@ def test_an_export_without_the_registered_hash_is_refused(smoke, capsys):
                    "does not carry the registered plan's hash", capsys, smoke)
 
 
-def dry_run(folder: Path, *extra):
-    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "-n", *extra], cwd=folder,
+def dry_run(folder: Path, *extra, committed_only: bool = False):
+    """The workflow's dry run on the smoke study in `folder` (its study.yaml runs it uncommitted, unless
+    `committed_only` says otherwise on the command line)."""
+    said = ["--config", "run_uncommitted=false"] if committed_only else []
+    r = subprocess.run(SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "-n", *extra, *said], cwd=folder,
                        capture_output=True, text=True, timeout=300)
     errors = [line for line in (r.stdout + r.stderr).splitlines() if "error" in line.lower()]
     return r.returncode, errors, r.stdout + r.stderr
@@ -275,6 +278,13 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
     code, errors, out = dry_run(root)  # not registered yet
     assert code != 0 and errors == [errors[0]] and "no registered hash" in errors[0], out
     assert register(["studies/smoke", "--underpowered"]) == 0
+    code, errors, out = dry_run(root, committed_only=True)  # registered, but the registration is not committed
+    assert code != 0 and len(errors) == 1 and "is not in git history" in errors[0], out
+    for command in (["init", "-q"], ["add", "studies/smoke"],
+                    ["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "register studies/smoke"]):
+        subprocess.run(["git", *command], cwd=root, check=True, capture_output=True)
+    code, _, out = dry_run(root, committed_only=True)
+    assert code == 0 and "evolve_quiet_0" in out, out
     code, _, out = dry_run(root)
     assert code == 0 and "evolve_quiet_0" in out and "evolve_quiet_1" not in out, out  # group_size 3: one job an arm
     code, _, out = dry_run(root, "--profile", str(ROOT / "workflow" / "profiles" / "slurm"))

@@ -13,6 +13,7 @@ generations: 60
 group_size: 3
 export_options: "--best-every 5 --elites-every 10"   # keeps every generation the plan samples
 runs: studies/smoke/runs
+run_uncommitted: true   # its copies under test are no git repositories; a real study's registration is committed
 arms:
   quiet:
     config: {"game": {"sensor_noise": 0.05}, "ga": {"checkpoint_every": 10}}

@@ -86,13 +86,11 @@ def command(args) -> int:
             return 0
     data = None if want == have else existing_data(study)
     if want not in (None, have) and not args.amend:
-        raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; restore it with git" + (
-                              ", or register the new hypotheses as a new study with fresh seeds" if data else
-                              ", or, as none of its seeds has run yet, re-register it with --amend"))
+        raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; " + registry.AFTER_A_CHANGE + (
+                              " (its seeds have data)" if data else " (none of its seeds has run yet: --amend)"))
     if data:
         raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
-                          (": after data a changed plan is a new study with fresh seeds" if want else
-                           ": choose fresh seeds"))
+                          (f": {registry.AFTER_A_CHANGE}" if want else ": choose fresh seeds"))
     if args.no_power is not None and not args.no_power.strip():
         raise ConfigError("--no-power: give the reason there is no power source, e.g. --no-power 'a test of the "
                           "machinery'")

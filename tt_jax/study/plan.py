@@ -86,9 +86,15 @@ def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
         raise ConfigError(f"{path} has no registered hash beside it ({path.with_suffix('.sha256')}); {article} "
                           f"{what} is registered by committing its SHA-256 there before any result it decides")
     if want != have:
-        raise ConfigError(mismatch(path, what, have, want) + "; restore it with git, or record the change under "
-                          f"'Deviations from the plan' and register a new {what}")
+        raise ConfigError(mismatch(path, what, have, want) + f"; {AFTER_A_CHANGE}")
     return data, have
+
+
+# the one advice for a registered file that changed, wherever it is met (the workflow, study.py, register.py)
+AFTER_A_CHANGE = ("restore it with git: a registered plan is not edited. Before any of its seeds has run, "
+                  "register.py --amend registers the change; after, record it as a deviation (preregistration.md's "
+                  "'Deviations from the plan' and deviations.json, docs/studies.md) or register a new study with "
+                  "fresh seeds")
 
 
 def mismatch(path: Path, what: str, have: str, want: str) -> str:

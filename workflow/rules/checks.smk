@@ -27,6 +27,7 @@ except Exception:  # Snakemake's error holds the whole report; the one line name
     refuse(".".join(map(str, worst.absolute_path)) or "config", worst.message)
 # from the command line, "false" is a non-empty text, which Python reads as true
 config["rerun_evolution"] = str(config["rerun_evolution"]).lower() == "true"
+config["run_uncommitted"] = str(config.get("run_uncommitted", False)).lower() == "true"
 
 
 def checked_seeds(field, spec) -> list:

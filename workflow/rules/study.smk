@@ -5,6 +5,7 @@
 # seeds are not the study's stops the workflow in one line before anything runs.
 import json
 import re
+import subprocess
 import sys
 
 from tt_jax.config import ConfigError
@@ -16,6 +17,22 @@ try:
     STUDY_PLAN = tt_study.load_plan(STUDY)
 except ConfigError as err:
     sys.exit(f"workflow: error: {err}")
+
+
+def in_history(path) -> bool:
+    """Whether `path` is committed (git log knows a commit that touches it) in the repository around it."""
+    try:
+        done = subprocess.run(["git", "log", "-1", "--format=%H", "--", Path(path).name], capture_output=True,
+                              text=True, cwd=Path(path).parent, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return done.returncode == 0 and bool(done.stdout.strip())
+
+
+if not config["run_uncommitted"] and not in_history(STUDY.plan.with_suffix(".sha256")):
+    sys.exit(f"workflow: error: {STUDY.plan.with_suffix('.sha256')} is not in git history: commit the registration "
+             f"before the first run (git add {STUDY.folder} && git commit -m 'register {STUDY.folder}'), or run "
+             f"with --config run_uncommitted=true to say it is not a registered study")
 
 PLAN_FILE = str(STUDY.plan)
 MARKS = f"{STUDY.runs}/.workflow"

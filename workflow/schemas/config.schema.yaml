@@ -14,6 +14,11 @@ properties:
     oneOf:
       - {type: boolean}
       - {enum: ["true", "false", "True", "False"]}
+  run_uncommitted:
+    # as rerun_evolution: true or false, or that text from the command line
+    oneOf:
+      - {type: boolean}
+      - {enum: ["true", "false", "True", "False"]}
   targets:
     type: object
     properties:
