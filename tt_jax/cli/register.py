@@ -87,7 +87,7 @@ def command(args) -> int:
     data = None if want == have else existing_data(study)
     if want not in (None, have) and not args.amend:
         raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; " + registry.AFTER_A_CHANGE + (
-                              " (its seeds have data)" if data else " (none of its seeds has run yet: --amend)"))
+                              " (its seeds have data)" if data else " (none of its seeds has run yet: re-register it with --amend)"))
     if data:
         raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
                           (f": {registry.AFTER_A_CHANGE}" if want else ": choose fresh seeds"))
