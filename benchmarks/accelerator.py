@@ -15,7 +15,7 @@ fresh process on the GPU and again on the machine's own CPU cores (JAX_PLATFORMS
   (docs/results/confirmatory/seed8.json) and against this machine's CPU: the dense best pairs' switch counts and
   turn-taking flags, the labels, the base pairs' switches, and the whole file.
 
-Writes benchmarks/results/accelerator_<device>.json naming the device (--out another path; --quick writes to a
+Writes tt_jax/data/benchmarks/accelerator_<device>.json naming the device (--out another path; --quick writes to a
 temporary folder unless --out is given).
 """
 
@@ -133,7 +133,7 @@ def main() -> int:
         "--out",
         type=Path,
         default=None,
-        help="the JSON (default benchmarks/results/accelerator_<device>.json; with --quick a temporary file)",
+        help="the JSON (default tt_jax/data/benchmarks/accelerator_<device>.json; with --quick a temporary file)",
     )
     p.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -154,7 +154,7 @@ def main() -> int:
     platforms = (["gpu"] if device else []) + ["cpu"]
     s = dict(PAPER, population=15) if not args.quick else QUICK
     work = Path(tempfile.mkdtemp())
-    export, plan, committed = EXPORT, ROOT / "docs" / "results" / "confirmatory" / "plan.json", COMMITTED
+    export, plan, committed = EXPORT, ROOT / "tt_jax" / "data" / "confirmatory_plan.json", COMMITTED
     if args.quick:  # a 60-generation run of the default config, measured under the smoke plan
         export, plan, committed = work / "run", ROOT / "config" / "smoke" / "plan.json", None
         subprocess.run([sys.executable, str(ROOT / "scripts" / "evolve.py"), "--seed", "0", "--generations", "60",
@@ -202,13 +202,13 @@ def main() -> int:
             f"{'equal' if a['whole_file_equal'] else 'differs'}"
         )
     sys.path.insert(0, str(HERE))
-    from common import machine
+    from common import RESULTS, machine
 
     result["machine"] = machine()
     out = args.out or (
         work / "accelerator_quick.json"
         if args.quick
-        else HERE / "results" / f"accelerator_{re.sub(r'[^0-9A-Za-z]+', '_', device).strip('_').lower()}.json"
+        else RESULTS / f"accelerator_{re.sub(r'[^0-9A-Za-z]+', '_', device).strip('_').lower()}.json"
     )
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"written to {out}")

@@ -3,7 +3,7 @@
 # the list). On a machine that can reach pip and has an NVIDIA driver, it installs JAX's CUDA wheels for the
 # driver (the cuda12 or cuda13 extra) unless JAX sees a GPU already; a lent device machine, which has JAX with
 # CUDA installed and cannot reach pip, skips the install:
-#     bash benchmarks/accelerator.sh            # writes benchmarks/results/accelerator_<device>.json
+#     bash benchmarks/accelerator.sh            # writes tt_jax/data/benchmarks/accelerator_<device>.json
 # Without a GPU it says so in one line and measures nothing. Where $OUT is set (a lent device, whose files come
 # back only from $OUT), the JSON is copied there.
 set -euo pipefail
@@ -22,4 +22,4 @@ if ! sees_gpu; then
 fi
 python -c "import jax; print('devices:', jax.devices())"
 python benchmarks/accelerator.py "$@"
-if [ -n "${OUT:-}" ]; then cp benchmarks/results/accelerator_*.json "$OUT"/ 2> /dev/null || true; fi
+if [ -n "${OUT:-}" ]; then cp tt_jax/data/benchmarks/accelerator_*.json "$OUT"/ 2> /dev/null || true; fi

@@ -9,7 +9,8 @@ import statistics
 import time
 from pathlib import Path
 
-RESULTS = Path(__file__).parent / "results"
+# in the package, the one copy of each figure: the commands' --help quote them from any install (tt_jax/data)
+RESULTS = Path(__file__).resolve().parents[1] / "tt_jax" / "data" / "benchmarks"
 
 
 def machine() -> dict:
@@ -78,7 +79,8 @@ def time_generations(config, seeds: int, repeats: int) -> dict:
 
 
 def result_path(name: str, suffix: str) -> Path:
-    """results/NAME.SUFFIX, or NAME_<platform>.SUFFIX off the CPU (a GPU's figures never replace the CPU's)."""
+    """tt_jax/data/benchmarks/NAME.SUFFIX, or NAME_<platform>.SUFFIX off the CPU (a GPU's figures never replace
+    the CPU's)."""
     import jax
 
     backend = jax.default_backend()

@@ -6,11 +6,11 @@
 
 Runs each item's command as a fresh subprocess (bash, from the repository root or, for the items that need a
 folder of their own, from the temporary one), start-up and compilation included, on committed inputs
-(docs/runs/...), writing into a temporary folder, never into docs/. Writes benchmarks/results/durations.json: the
+(docs/runs/...), writing into a temporary folder, never into docs/. Writes tt_jax/data/benchmarks/durations.json: the
 machine, and per item the command as a user types it (OUT: the temporary folder), its wall time in seconds, the
 load average before it (what else was running: the machine's speed follows it) and any figures its output
 gives (verify: each seed's time under the plan and under the addendum); the machine is the last call's, so time
-every item on one machine. The evolve figures are not timed here: they come from benchmarks/results/
+every item on one machine. The evolve figures are not timed here: they come from tt_jax/data/benchmarks/
 memory_exact.json and generation_*seeds.json (tt_jax/cli/durations.py).
 """
 
@@ -145,7 +145,7 @@ def reused(output: str) -> dict:
 # the exports of the structures analysis's studies (config/config.yaml: exploratory, one_population, same_genome)
 RUNS_24 = " ".join(f"docs/runs/{study}seed{{0..7}}"
                    for study in ("", "structures/one_population/", "structures/same_genome/"))
-PLAN = "--plan docs/results/confirmatory/plan.json --addendum docs/results/confirmatory/addendum.json"
+PLAN = "--plan tt_jax/data/confirmatory_plan.json --addendum docs/results/confirmatory/addendum.json"
 
 ITEMS = {
     **{name: Item(f"python scripts/{name}.py docs/runs/seed0 --out OUT", f"the {name} analysis at its defaults")

@@ -4,7 +4,7 @@
 
 Both play the same P^2 pairings at T = 500, 1000 and 1500 with sensor noise (RK4, the paper's settings). The
 engine's figure is the median of `repeats` generations after compilation; the NumPy reference, being slow, is
-timed on one generation. Writes benchmarks/results/engine_vs_numpy.json.
+timed on one generation. Writes tt_jax/data/benchmarks/engine_vs_numpy.json.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ temporary git worktree, alternating with this tree's, `rounds` times each: the s
 2x from hour to hour, so only figures from one run compare. Throughput is in agent-RK4-steps/s: the work the
 paper defines (S x P^2 pairings x sum(T) neural steps x substeps x 2 agents) over the median time; for the exact
 integrator it is the RK4-equivalent rate (the same simulated time, far fewer operations).
-Writes benchmarks/results/generation_<S>seeds.json (`_<platform>` added off the CPU).
+Writes tt_jax/data/benchmarks/generation_<S>seeds.json (`_<platform>` added off the CPU).
 """
 
 from __future__ import annotations

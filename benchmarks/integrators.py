@@ -7,7 +7,7 @@
    (Games are chaotic, so a last-bit difference can change a long game; the statistics are what must agree.)
 2. Given two folders of runs (e.g. from `evolve.py --seeds 0-3 --out RUNS` with each integrator), the mean and
    spread over seeds of the best fitness and turn performance at the end of the runs.
-Writes benchmarks/results/integrators.json.
+Writes tt_jax/data/benchmarks/integrators.json.
 """
 
 from __future__ import annotations

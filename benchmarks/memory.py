@@ -3,8 +3,8 @@
     python benchmarks/memory.py [--generations 5] [--integrator exact|rk4]
 
 Runs scripts/evolve.py in a child process into a temporary folder and reads the child's peak resident set
-size from the operating system (getrusage of the children). Writes benchmarks/results/memory_<integrator>.json, with the
-machine and its load average before the run.
+size from the operating system (getrusage of the children). Writes tt_jax/data/benchmarks/memory_<integrator>.json,
+with the machine and its load average before the run.
 """
 
 from __future__ import annotations

@@ -7,9 +7,9 @@ Generation 0 includes compiling; the figure is the median of the later generatio
 run loop's `on_generation` calls (evaluation, `ga.tell`, archiving every `checkpoint_every` = 10 generations,
 in a temporary folder), and the projection to the published runs' 2,000 generations. Beside it, the toolkit's
 whole loop per generation (pyevolver's `Evolution.run`, evaluation and GA), measured on this machine by
-benchmarks/pce_vs_toolkit.py (benchmarks/results/pce_vs_toolkit.json), where that file has it: the two were
+benchmarks/pce_vs_toolkit.py (tt_jax/data/benchmarks/pce_vs_toolkit.json), where that file has it: the two were
 timed at different hours and the box's speed varies, so the ratio is indicative (the load averages are in
-both files). Writes benchmarks/results/pce_evolution.json.
+both files). Writes tt_jax/data/benchmarks/pce_evolution.json.
 """
 
 from __future__ import annotations
@@ -60,10 +60,10 @@ def main() -> None:
         first_generation_s=stamps[0] - start, median_s_per_generation=median,
         min_s_per_generation=min(per_generation), max_s_per_generation=max(per_generation),
         projected_2000_generations_h=median * 2000 / 3600 / args.seeds)
-    toolkit = ROOT / "benchmarks" / "results" / "pce_vs_toolkit.json"
+    toolkit = ROOT / "tt_jax" / "data" / "benchmarks" / "pce_vs_toolkit.json"
     if toolkit.exists():
         t = json.loads(toolkit.read_text())["toolkit"]["evolution"]["seconds_per_generation"]
-        result.update(toolkit_s_per_generation=t, toolkit_source="benchmarks/results/pce_vs_toolkit.json",
+        result.update(toolkit_s_per_generation=t, toolkit_source="tt_jax/data/benchmarks/pce_vs_toolkit.json",
                       toolkit_settings="the published CS1 run (3 neurons, 48 self-paired pairs x 30 trials x 2,000 "
                                        "steps): the same number of pair-trial-steps as CS2, with 3 neurons for 1",
                       ratio_toolkit_over_engine=t / (median / args.seeds))

@@ -4,7 +4,7 @@
         [--toolkit-python /tmp/pce_venv/bin/python --toolkit-src /tmp/pce_bench/toolkit]
         [--toolkit-repeats 1] [--toolkit-generations 2]
 
-The settings are those of the published run in tests/fixtures/pce_pub_data/RUN.json (CS1_3n_seed_024: one
+The settings are those of the published run in tt_jax/data/pce_pub_data/RUN.json (CS1_3n_seed_024: one
 self-paired population of 48, so 48 pairs, each playing 30 trials of 2,000 steps, DISTANCE performance, MIN
 over trials), and the population is that run's last one (generation 2000).
 
@@ -35,7 +35,7 @@ What was changed to run the toolkit (also written to the JSON as `toolkit_change
   setup.py) is put on the child's PYTHONPATH from `--toolkit-src`.
 
 The machine is shared with long background jobs: the load average is recorded before and after each side,
-and figures from different runs of this script do not compare. Writes benchmarks/results/pce_vs_toolkit.json.
+and figures from different runs of this script do not compare. Writes tt_jax/data/benchmarks/pce_vs_toolkit.json.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-FIXTURES = ROOT / "tests" / "fixtures" / "pce_pub_data"
+FIXTURES = ROOT / "tt_jax" / "data" / "pce_pub_data"
 GENERATIONS = 2000  # the published run's last generation: it evaluated generations 0..2000
 
 TOOLKIT_CHANGES = [
@@ -263,7 +263,7 @@ def run_tt_jax(fixture: Path, repeats: int) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--run", default="CS1_3n_seed_024", help="a published run of tests/fixtures/pce_pub_data")
+    p.add_argument("--run", default="CS1_3n_seed_024", help="a published run of tt_jax/data/pce_pub_data")
     p.add_argument("--repeats", type=int, default=5, help="tt-jax calls timed after the first (default 5)")
     p.add_argument("--cores", type=int, default=2, help="the toolkit's num_cores (joblib workers; default 2)")
     p.add_argument("--toolkit-python", help="python of the scratch virtualenv that runs the toolkit")

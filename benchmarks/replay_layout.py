@@ -5,7 +5,7 @@
 Cross-generation couplings of an export's best pairs (the games the coupling matrices and the confirmatory
 measurement play), noise-free and with the evolution's noise: replay.statistics (batch on the trailing axis,
 noise drawn step by step) against replay.play_pairs + pair_statistics (a vmap over games). Reports whether every
-statistic is equal game for game, and the median time of each. Writes benchmarks/results/replay_layout.json.
+statistic is equal game for game, and the median time of each. Writes tt_jax/data/benchmarks/replay_layout.json.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@
 Each run's report is built by scripts/report.py in a child process (so the time is what a user waits: start-up,
 JAX's compilation, the replays and the page), into a temporary file; headless Chromium (playwright, Debian's
 /usr/bin/chromium) then opens it from disk and the time until the page says it is drawn is taken. Writes
-benchmarks/results/report.json; --screenshot saves a picture of the first run's report mid-game.
+tt_jax/data/benchmarks/report.json; --screenshot saves a picture of the first run's report mid-game.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ the exact integrator).
     python benchmarks/scaling.py [--repeats 3]
 
 The cost should grow with P^2 and with sum(T); where it does not, fixed overheads dominate. Writes
-benchmarks/results/scaling.json and scaling.png.
+tt_jax/data/benchmarks/scaling.json and scaling.png.
 """
 
 from __future__ import annotations

@@ -4,8 +4,8 @@
 # Paths of outputs are relative to the folder snakemake runs in (the repository's root, by default).
 
 # Seeds evolved in one program, one job: several seeds cost less each here (the games: 0.034 s against 0.044 s
-# per seed-generation, benchmarks/results/generation_4seeds.json and generation_1seeds.json); on a cluster, 1 gives
-# a job a seed.
+# per seed-generation, tt_jax/data/benchmarks/generation_4seeds.json and generation_1seeds.json); on a cluster, 1
+# gives a job a seed.
 group_size: 4
 
 # false: where a study's export exists (the committed docs/runs/...), start from it; evolve and export run
@@ -27,7 +27,7 @@ studies:
     export_options: ""         # scripts/export.py's defaults: best pair of every 10th generation, elites of every 100th
     plan:
       set: exploratory
-      file: docs/results/confirmatory/plan.json
+      file: tt_jax/data/confirmatory_plan.json
       addendum: docs/results/confirmatory/addendum.json
       results: docs/results/confirmatory/exploratory
   confirmatory:
@@ -38,7 +38,7 @@ studies:
     exports: docs/runs
     plan:
       set: confirmatory
-      file: docs/results/confirmatory/plan.json
+      file: tt_jax/data/confirmatory_plan.json
       addendum: docs/results/confirmatory/addendum.json
       results: docs/results/confirmatory
       compare: docs/results/evidence/earlier_rule.json
@@ -80,7 +80,7 @@ analyses:
     out: docs/results/seed5
 
 # cluster resources per rule (minutes, MB): the SLURM profile reads them; the times measured on the 2-core machine
-# (benchmarks/results/: generation_4seeds.json, durations.json)
+# (tt_jax/data/benchmarks/: generation_4seeds.json, durations.json)
 resources:
   # 4 seeds x 10,000 generations: about 23 minutes here (the games alone)
   evolve: {runtime: 120, mem_mb: 4000, cpus_per_task: 2}

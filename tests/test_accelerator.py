@@ -26,12 +26,12 @@ def run(*argv, timeout=600):
 @no_gpu
 @pytest.mark.slow
 def test_without_a_gpu_each_says_so_in_one_line():
-    before = sorted((ROOT / "benchmarks" / "results").iterdir())
+    before = sorted((ROOT / "tt_jax" / "data" / "benchmarks").iterdir())
     for argv in (["bash", "benchmarks/accelerator.sh"], [sys.executable, "benchmarks/accelerator.py"]):
         code, out, err = run(*argv)
         assert code == 0 and err == "" and len(out.strip().splitlines()) == 1, (argv, out, err)
         assert "no GPU found" in out and "nothing measured" in out
-    assert sorted((ROOT / "benchmarks" / "results").iterdir()) == before
+    assert sorted((ROOT / "tt_jax" / "data" / "benchmarks").iterdir()) == before
 
 
 @pytest.mark.slow

@@ -1,5 +1,5 @@
 """Every duration that README.md, docs/workflow.md, config/config.yaml and each command's --help quote is rendered
-from its measurement (benchmarks/results/durations.json, written by benchmarks/durations.py, and the evolve
+from its measurement (tt_jax/data/benchmarks/durations.json, written by benchmarks/durations.py, and the evolve
 benchmarks), by the one renderer `tt_jax.cli.durations.figure`: each page's figures are computed here from their
 sources and must appear as written, and any other duration on a page fails with the page and its text, so that
 two pages cannot quote two times for one command. A figure whose source is not measured yet (the verify command,
@@ -103,7 +103,7 @@ def config_figures() -> list[str]:
     return [
         f"(the games: {durations.figure(durations.seed_generation(size))} against "
         f"{durations.figure(durations.seed_generation(1))} per seed-generation, "
-        f"benchmarks/results/generation_{size}seeds.json and generation_1seeds.json)",
+        f"tt_jax/data/benchmarks/generation_{size}seeds.json and generation_1seeds.json)",
         f"{size} seeds x {cfg['studies']['exploratory']['generations']:,} generations: "
         f"{durations.about(group_seconds(cfg))} here (the games alone)",
         f"a seed: {durations.measure_text() or 'MEASURE_SEED'}",
@@ -152,7 +152,7 @@ def test_a_placeholder_stays_only_until_its_source_is_measured():
     for page in PAGES:
         text = (ROOT / page).read_text()
         left = [name for name, item in PLACEHOLDERS.items() if name in text and durations.entry(item) is not None]
-        assert not left, f"{page}: {left} are measured now (benchmarks/results/durations.json): write the figures"
+        assert not left, f"{page}: {left} are measured now (tt_jax/data/benchmarks/durations.json): write the figures"
 
 
 @pytest.mark.parametrize("name", cli.COMMANDS)

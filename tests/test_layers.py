@@ -22,7 +22,7 @@ ROLES = {  # the parts of a model's folder, the same for every model
 }
 SHARED = {  # the longest matching prefix decides
     "tt_jax": "base",  # the package root: reproducible(), the instruction set and the CPU devices
-    "tt_jax.data": "base",  # the files the package reads at run time (links to the committed ones)
+    "tt_jax.data": "base",  # the files the package reads at run time, the one copy of each
     "tt_jax.config": "base",  # what every task's config shares
     "tt_jax.protocol": "base",  # the Task protocol and the Evaluation record
     "tt_jax.placement": "base",  # arrays over devices and processes

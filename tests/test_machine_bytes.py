@@ -242,7 +242,7 @@ def test_the_tables_from_reordered_per_seed_files_and_runs_listed_in_reverse_are
                 "--out",
                 str(out),
                 "--plan",
-                "docs/results/confirmatory/plan.json",
+                "tt_jax/data/confirmatory_plan.json",
                 "--addendum",
                 "docs/results/confirmatory/addendum.json",
                 "--no-progress",

@@ -20,13 +20,13 @@ from tt_jax.turn_taking.model import network
 
 from conftest import assert_refused
 
-RUNS = sorted(pubdata.FIXTURE_DIR.glob("*.json"))
+RUNS = sorted((f for f in pubdata.FIXTURE_DIR.iterdir() if f.name.endswith(".json")), key=lambda f: f.name)
 
 
 # --- the cross-implementation check -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("path", RUNS, ids=[p.stem for p in RUNS])
+@pytest.mark.parametrize("path", RUNS, ids=[p.name.removesuffix(".json") for p in RUNS])
 def test_published_runs_replay_to_the_recorded_performance(path):
     """Every pair of every published run (48 pairs x 30 trials x 2000 steps): |ours - recorded| <= 1e-12."""
     run = pubdata.load_run(path)

@@ -36,12 +36,12 @@ def prose(text: str) -> str:
 def figures() -> list[str]:
     """Every figure of the page, as the page writes it, from its source."""
     results = load("docs/results/confirmatory/results.json")
-    plan = load("docs/results/confirmatory/plan.json")
+    plan = load("tt_jax/data/confirmatory_plan.json")
     row = {c["name"]: c for c in results["claims"]}
     words = Counter(c["verdict"] for c in results["claims"])
     of = lambda name: f"{row[name]['k']} of {row[name]['n']}"
     existence = row["three_attractors"]["existence"]
-    memory = load("benchmarks/results/memory_exact.json")
+    memory = load("tt_jax/data/benchmarks/memory_exact.json")
     c, seeds = Config(), plan["seeds"]
     return [
         # the model, from its config
@@ -58,7 +58,7 @@ def figures() -> list[str]:
         f"{memory['machine']['load_average_1min']:.1f} before it) {memory['generations']} generations of the main "
         f"job took {memory['wall_s']:.1f} s end to end", f"peak memory of {memory['peak_rss_mb']:.0f} MB",
         f"the {c.ga.generations:,} generations take {durations.about(durations.evolve_run(c.ga.generations))}",
-        # the verify command and the suite, from benchmarks/results/durations.json once timed (until then the page
+        # the verify command and the suite, from tt_jax/data/benchmarks/durations.json once timed (until then the page
         # holds the placeholder: python benchmarks/durations.py --only verify,suite)
         f"the verify command, every seed measured from nothing, takes {long_command('verify', 'VERIFY_MINUTES')}, "
         f"and the whole test suite {long_command('suite', 'SUITE_MINUTES')}",

@@ -13,7 +13,7 @@ import pytest
 from scipy import stats as sps
 
 FOLDER = Path("docs/results/confirmatory")
-PLAN = json.loads((FOLDER / "plan.json").read_text())
+PLAN = json.loads(Path("tt_jax/data/confirmatory_plan.json").read_text())
 ADDENDUM = json.loads((FOLDER / "addendum.json").read_text())
 SIZES = {}
 for c in PLAN["claims"] + [ADDENDUM["claim"]]:

@@ -344,7 +344,7 @@ def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_tab
     from tt_jax.turn_taking.analysis import confirmatory, study as tt_study
 
     results = ROOT / "docs" / "results" / "confirmatory"
-    plan = confirmatory.load_plan(results / "plan.json")
+    plan = confirmatory.load_plan(ROOT / confirmatory.PLAN)
     committed = json.loads((results / "results.json").read_text())
     seeds = plan["seeds"]["confirmatory"]
     study = design.Study(folder=Path("studies/confirmatory"), name="confirmatory", generations=10000, group_size=4,

@@ -101,8 +101,10 @@ def test_a_forced_decide_rewrites_the_committed_results_byte_for_byte(tmp_path):
     for seed in range(8):
         shutil.copytree(ROOT / "docs" / "runs" / f"seed{seed}", tmp_path / "docs" / "runs" / f"seed{seed}")
     shutil.copytree(ROOT / results, tmp_path / results)
-    for name in ("plan.json", "plan.sha256", "addendum.json", "addendum.sha256"):
-        shutil.copy(ROOT / "docs/results/confirmatory" / name, tmp_path / "docs/results/confirmatory" / name)
+    for name in ("docs/results/confirmatory/addendum.json", "docs/results/confirmatory/addendum.sha256",
+                 "tt_jax/data/confirmatory_plan.json", "tt_jax/data/confirmatory_plan.sha256"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / name, tmp_path / name)
     # the target first: --forcerun takes every value after it
     code, out = snakemake(str(results / "results.json"), "--directory", str(tmp_path), "-c", "2", "--forcerun",
                           "decide_exploratory", cwd=tmp_path)

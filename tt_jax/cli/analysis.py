@@ -233,7 +233,7 @@ def _add_noise_options(p):
 
 # measured with each analysis's defaults on a committed export (docs/runs/seed0), on the project's 2-core machine;
 # most of a short call is start-up and compiling
-# what each analysis's measured time (benchmarks/results/durations.json, on docs/runs/seed0) is the time of
+# what each analysis's measured time (tt_jax/data/benchmarks/durations.json, on docs/runs/seed0) is the time of
 TAKES = {
     "trails": "for the default one generation",
     "noise": "for the default one generation (16 levels x 16 repeats)",

@@ -47,7 +47,7 @@ def parser() -> Parser:
         "--plan",
         type=Path,
         default=confirmatory.PLAN,
-        help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match plan.sha256 beside it)",
+        help=f"the registered plan (default {confirmatory.PLAN}; its SHA-256 must match the .sha256 beside it)",
     )
     p.add_argument("--addendum", type=Path, default=confirmatory.ADDENDUM,
                    help=f"the registered addendum to the plan (default {confirmatory.ADDENDUM}, docs/preregistration-"

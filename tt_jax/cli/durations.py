@@ -1,5 +1,5 @@
 """How long the commands take, read at run time from the measurements committed beside the code, so that the
-`takes:` line of a command's --help cannot drift from its source: benchmarks/results/durations.json (each
+`takes:` line of a command's --help cannot drift from its source: tt_jax/data/benchmarks/durations.json (each
 command timed as a user runs it: `python benchmarks/durations.py`) and, for evolution, the evolve benchmarks
 (memory_exact.json: 500 generations of one seed end to end; generation_<S>seeds.json: the games of a generation
 of S seeds in one program). Where a file or an entry is missing (an installed package without the checkout, an
@@ -8,21 +8,22 @@ rely on (tests/test_durations.py)."""
 
 from __future__ import annotations
 
-import json
+import re
 from functools import cache
+
 from tt_jax import data
 
-# the committed measurements, shipped in the package (tt_jax/data/benchmarks: benchmarks/results), so that a
-# command run from anywhere, or from a wheel, reads them
-RESULTS = data.path("benchmarks")
+# the committed measurements, shipped in the package (tt_jax/data/benchmarks, where benchmarks/*.py write them),
+# so that a command run from anywhere, or from a wheel, reads them
+RESULTS = "benchmarks"
 NOT_MEASURED = "not measured"
 
 
 @cache
 def load(name: str) -> dict | None:
-    """benchmarks/results/NAME.json, or None where it is missing or unreadable."""
+    """tt_jax/data/benchmarks/NAME.json, or None where it is missing or unreadable."""
     try:
-        return json.loads((RESULTS / f"{name}.json").read_text())
+        return data.read_json(f"{RESULTS}/{name}.json")
     except (OSError, ValueError):
         return None
 
@@ -105,9 +106,9 @@ def seed_generation(seeds: int) -> float | None:
 
 def timed_group(seeds: int) -> int | None:
     """The number of seeds in one program nearest to `seeds` whose generation was timed
-    (benchmarks/results/generation_<S>seeds.json; the smaller on a tie), or None where none was."""
-    sizes = [int(f.name.removeprefix("generation_").removesuffix("seeds.json"))
-             for f in RESULTS.glob("generation_*seeds.json")]
+    (tt_jax/data/benchmarks/generation_<S>seeds.json; the smaller on a tie), or None where none was."""
+    named = (re.fullmatch(r"generation_(\d+)seeds\.json", f.name) for f in data.files(RESULTS).iterdir())
+    sizes = [int(m[1]) for m in named if m]
     return min(sizes, key=lambda s: (abs(s - seeds), s)) if sizes else None
 
 

@@ -67,7 +67,8 @@ def parser() -> Parser:
                "pair's live agent started SHIFT units further on, against the live partner and against the "
                "partner's recorded trail (the toolkit's ghost), in float64.")
     p.add_argument("fixtures", type=Path, nargs="?", default=None,
-                   help="folder of the published runs' JSON files (default: tests/fixtures/pce_pub_data)")
+                   help="folder of the published runs' JSON files (default: the three shipped in the package, "
+                   "tt_jax/data/pce_pub_data)")
     p.add_argument("--shifts", type=shift_list, default=[0.0, 5.0, 20.0, 75.0],
                    help="displacements of the live agent's start, ring units (default 0,5,20,75; 0 checks that "
                         "an unchanged ghost game is the live game)")
@@ -108,7 +109,7 @@ def command(args) -> int:
         return 0
     if args.runs is not None and args.fixtures is not None:
         raise ConfigError("give either a fixture folder or --runs, not both")
-    named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as given
+    named = args.fixtures if args.fixtures is not None else Path("tt_jax/data/pce_pub_data")  # as given
     runs = (engine_runs(args.runs) if args.runs is not None else
             pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR))
     if not args.out.parent.is_dir():

@@ -20,7 +20,8 @@ def parser() -> Parser:
                "populations, every pair, every trial) in tt-jax in float64 and compare with the performances the "
                "toolkit recorded.")
     p.add_argument("fixtures", type=Path, nargs="?", default=None,
-                   help="folder of the published runs' JSON files (default: tests/fixtures/pce_pub_data)")
+                   help="folder of the published runs' JSON files (default: the three shipped in the package, "
+                   "tt_jax/data/pce_pub_data)")
     p.add_argument("--out", type=Path, default=Path("pce_replay.json"),
                    help="JSON file of the results (default: pce_replay.json)")
     p.add_argument("--tolerance", type=non_negative_float, default=1e-12,
@@ -36,7 +37,7 @@ def main(argv=None) -> int:
 def command(args) -> int:
     from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
 
-    named = args.fixtures if args.fixtures is not None else Path("tests/fixtures/pce_pub_data")  # as recorded
+    named = args.fixtures if args.fixtures is not None else Path("tt_jax/data/pce_pub_data")  # as recorded
     runs = pubdata.load_runs(args.fixtures if args.fixtures is not None else pubdata.FIXTURE_DIR)
     if not args.out.parent.is_dir():
         raise ConfigError(f"no folder {args.out.parent} for --out")

@@ -21,7 +21,7 @@ from tt_jax.turn_taking.model import fitness
 
 # Fixed-point scales of what the page stores: positions to 0.1 distance units, headings to 1 mrad, prediction
 # errors (0 to 3: three inputs in [0, 1]) to 0.001. Whole numbers, delta-coded where they change slowly,
-# compress far better than floats (sizes: benchmarks/results/report.json).
+# compress far better than floats (sizes: tt_jax/data/benchmarks/report.json).
 POSITION_SCALE, HEADING_SCALE, ERROR_SCALE = 10, 1000, 1000
 
 # The history's columns, grouped into the overview's plots; any other numeric column gets a plot of its own.

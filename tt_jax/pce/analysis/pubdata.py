@@ -1,5 +1,5 @@
 """The toolkit's published runs (pub_data/CS1, pub_data/CS2 at 6840b13), as committed in
-tests/fixtures/pce_pub_data/, and their replay in tt-jax.
+tt_jax/data/pce_pub_data/ (shipped in the package), and their replay in tt-jax.
 
 Follows pyevolver 0.7.0 pyevolver/evolution.py (`Evolution.run`, `sort_population_on_performance`,
 `save_to_file`: an evo_NNNN.json holds the populations as evaluated, `population_unsorted`, their performances
@@ -13,6 +13,7 @@ population 0's entries say everything).
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import NamedTuple
 
@@ -24,7 +25,8 @@ from tt_jax.pce.batch.evaluate import evaluate_pairs
 from tt_jax.pce.config import PCEParams
 from tt_jax.pce.model.dynamics import genotype_size
 
-FIXTURE_DIR = data.path("pce_pub_data")  # shipped in the package: a link to tests/fixtures/pce_pub_data
+# shipped in the package (a Traversable: read, never opened as a path, so that any install serves it)
+FIXTURE_DIR = data.files("pce_pub_data")
 TOOLKIT = "https://github.com/oist/ecsu-cnru-pce-simulation"
 TOOLKIT_COMMIT = "6840b13e682d07d9e3bf9f293b11d6e9a0848482"  # tag 1.0.0
 
@@ -44,9 +46,15 @@ class Replay(NamedTuple):
     max_abs_diff: float
 
 
+def _readable(where):
+    """A path given as text or a path, as a Path; a packaged resource (a Traversable) as it is."""
+    return Path(where) if isinstance(where, (str, os.PathLike)) else where
+
+
 def load_run(path) -> PublishedRun:
-    """One fixture file (see the folder's README.md); anything malformed is a one-line ConfigError."""
-    path = Path(path)
+    """One fixture file (see the folder's README.md), a path or a packaged resource; anything malformed is a
+    one-line ConfigError."""
+    path = _readable(path)
     try:
         data = json.loads(path.read_text())
     except OSError as err:
@@ -60,11 +68,11 @@ def load_run(path) -> PublishedRun:
 
 
 def load_runs(folder=FIXTURE_DIR) -> list[PublishedRun]:
-    """Every run of a fixture folder: its *.json files, by name."""
-    folder = Path(folder)
+    """Every run of a fixture folder (a path or a packaged resource): its *.json files, by name."""
+    folder = _readable(folder)
     if not folder.is_dir():
         raise ConfigError(f"no fixture folder {folder}; pass the folder holding the published runs' JSON files")
-    files = sorted(folder.glob("*.json"))
+    files = sorted((f for f in folder.iterdir() if f.name.endswith(".json")), key=lambda f: f.name)
     if not files:
         raise ConfigError(f"no published runs (*.json) in {folder}")
     return [load_run(f) for f in files]

@@ -1,9 +1,9 @@
 """The confirmatory study's analysis (docs/preregistration.md): the registered plan, one small function per claim
 (its per-seed effect and the pairs it rests on), and the decision rule (`tt_jax.study.decision`) over seeds.
 
-The plan (`docs/results/confirmatory/plan.json`) and `CLAIMS` name the same claims; `load_plan` refuses a plan
-whose SHA-256 differs from the one registered beside it (`plan.sha256`), a plan naming a claim this module does
-not measure (or the converse), and label constants that differ from the code's.
+The plan (`tt_jax/data/confirmatory_plan.json`, shipped in the package) and `CLAIMS` name the same claims;
+`load_plan` refuses a plan whose SHA-256 differs from the one registered beside it (`.sha256`), a plan naming a
+claim this module does not measure (or the converse), and label constants that differ from the code's.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
 from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
 
-PLAN = Path("docs/results/confirmatory/plan.json")
+PLAN = Path("tt_jax/data/confirmatory_plan.json")  # the checkout's copy, as the commands' defaults name it
 ADDENDUM = Path("docs/results/confirmatory/addendum.json")
 TT = ("regular", "chaotic")
 

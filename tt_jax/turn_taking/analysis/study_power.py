@@ -190,7 +190,7 @@ def text(t: dict, figure, machine: str) -> str:
     tm = t["time"]
     f = figure
     if tm["seconds_per_seed"] is None:
-        lines.append("time: not measured (benchmarks/results/ lacks the evolve or measure figures)")
+        lines.append("time: not measured (tt_jax/data/benchmarks/ lacks the evolve or measure figures)")
     else:
         ps = tm["per_seed"]
         timed = "" if ps["timed_as"] in (None, ps["group"]) else f", timed as groups of {ps['timed_as']}"
