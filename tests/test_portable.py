@@ -1,10 +1,12 @@
 """The same bytes on every checkout: tt_jax/data holds real files (no links, which Git for Windows checks out as
-their text) read as resources, from plain files or from a zip; every committed hash matches its file."""
+their text) read as resources, from plain files or from a zip; every committed hash matches its file; and a
+checkout that writes CRLF line ends still holds the registered plans (tt_jax.study.plan hashes LF text)."""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -13,7 +15,9 @@ from pathlib import Path
 import pytest
 
 from tt_jax import data
+from tt_jax.config import ConfigError
 from tt_jax.study import plan as registry
+from tt_jax.turn_taking.analysis import confirmatory
 
 from conftest import ROOT
 
@@ -73,3 +77,41 @@ def committed_hashes() -> list[Path]:
 def test_every_committed_hash_matches_its_file(hash_file):
     want, have = registry.registration(hash_file.with_suffix(".json"))
     assert want is not None and want == have, hash_file
+
+
+def crlf_copy(files: list[Path], folder: Path) -> Path:
+    """`files` copied into `folder` with CRLF line ends (a .sha256 as it is: it is read as words); the first."""
+    folder.mkdir()
+    for f in files:
+        text = f.read_bytes()
+        (folder / f.name).write_bytes(text if f.suffix == ".sha256" else text.replace(b"\n", b"\r\n"))
+        assert f.suffix == ".sha256" or (folder / f.name).read_bytes() != text, f
+    return folder / files[0].name
+
+
+@pytest.mark.parametrize("files", [
+    ["studies/noise_followup/plan.json", "studies/noise_followup/study.yaml", "studies/noise_followup/plan.sha256"],
+    ["tt_jax/data/confirmatory_plan.json", "tt_jax/data/confirmatory_plan.sha256"],
+], ids=["study", "catalog"])
+def test_a_crlf_copy_of_a_registered_plan_is_still_the_registered_plan(tmp_path, files):
+    """A study's plan with its study.yaml (hashed together) and a self-contained plan, as a CRLF checkout
+    writes them: the check the commands run accepts them, under the committed hash."""
+    copy = crlf_copy([ROOT / f for f in files], tmp_path / "plan")
+    plan, have = registry.registered(copy, "plan", copy)
+    assert have == (ROOT / files[-1]).read_text().split()[0] and plan["claims"]
+    if copy.name == "confirmatory_plan.json":  # the catalog's own reader, its claims checked against the code
+        assert confirmatory.load_plan(copy)["sha256"] == have
+    changed = copy.read_bytes().replace(b"\r\n", b" \r\n", 1)  # a real change still counts
+    copy.write_bytes(changed)
+    with pytest.raises(ConfigError, match="is not the registered plan"):
+        registry.registered(copy, "plan", copy)
+
+
+def test_a_crlf_plan_hashes_as_its_lf_twin(tmp_path):
+    (tmp_path / "lf").mkdir()
+    lf = tmp_path / "lf" / "plan.json"
+    lf.write_bytes(b'{"arms": {}, "x": "a\\r\\nb"}\n')  # an escaped \r\n inside a string is text, kept
+    crlf = crlf_copy([lf], tmp_path / "crlf")
+    assert registry.digest(crlf) == registry.digest(lf)
+    shutil.copy(lf, tmp_path / "lf" / "other.json")
+    assert registry.sha256(crlf) == registry.sha256(tmp_path / "lf" / "other.json")

@@ -16,8 +16,14 @@ from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 
 
+def text_bytes(path: Path) -> bytes:
+    """A file's bytes with CRLF line ends read as LF: what every hash is of, so that a checkout that writes CRLF
+    (Git for Windows with core.autocrlf) holds the same registered plan as the committed LF file."""
+    return Path(path).read_bytes().replace(b"\r\n", b"\n")
+
+
 def sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return hashlib.sha256(text_bytes(path)).hexdigest()
 
 
 STUDY_FILE = "study.yaml"
@@ -27,9 +33,10 @@ def digest(path: Path) -> str:
     """The SHA-256 a plan is registered by. A self-contained plan (one that lists its own `arms`, as the
     confirmatory plan and the noise study's do) is hashed alone. A study's plan that takes its arms, seeds and
     generations from the study.yaml beside it is hashed together with that file (the bytes of both, each after
-    its name), so that the design is written once and still registered whole."""
+    its name), so that the design is written once and still registered whole. Each file's text is hashed with LF
+    line ends (`text_bytes`)."""
     path = Path(path)
-    data = path.read_bytes()
+    data = text_bytes(path)
     design = path.parent / STUDY_FILE
     try:
         own_arms = "arms" in json.loads(data.decode("utf-8"))
@@ -37,7 +44,7 @@ def digest(path: Path) -> str:
         own_arms = True  # not JSON: the reader says so; the hash is the file's
     if own_arms or not design.is_file():
         return hashlib.sha256(data).hexdigest()
-    return hashlib.sha256(b"plan.json\0" + data + b"\0study.yaml\0" + design.read_bytes()).hexdigest()
+    return hashlib.sha256(b"plan.json\0" + data + b"\0study.yaml\0" + text_bytes(design)).hexdigest()
 
 
 def registered_hash(hash_file: Path) -> str | None:
