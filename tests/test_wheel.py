@@ -1,15 +1,20 @@
-"""The package as a stranger installs it: a wheel built from this checkout, installed (not editable) into a fresh
-virtual environment, used from a folder outside the checkout through the `tt-jax` console script. It evolves,
-writes, registers, evolves, exports and decides a tiny study, and its --help quotes measured durations: nothing
-the package reads at run time lies outside it (tt_jax/data)."""
+"""The package as a stranger installs it: an sdist built from this checkout, a wheel built from that sdist (as
+pip builds one from an index), installed (not editable) into a fresh virtual environment, used from a folder
+outside the checkout through the `tt-jax` console script. It evolves, writes, registers, evolves, exports and
+decides a tiny study, and its --help quotes measured durations: nothing the package reads at run time lies
+outside it (tt_jax/data), and the sdist and the wheel hold those files' real bytes."""
 
 from __future__ import annotations
 
 import json
 import os
 import shutil
+import site
 import subprocess
 import sys
+import sysconfig
+import tarfile
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -17,33 +22,91 @@ import pytest
 from conftest import ROOT
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    """(the venv's tt-jax, an environment for it): the wheel installed without its dependencies into a venv that
-    sees this interpreter's (so no download), checked to import from the venv, not from the checkout."""
-    folder = tmp_path_factory.mktemp("wheel")
-    source = folder / "source"  # a copy of the checkout's files: building writes build/ where it builds
-    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                           capture_output=True, text=True, check=True).stdout.splitlines()
+def run(*argv, **options) -> subprocess.CompletedProcess:
+    """A command that must succeed: on failure, the assertion shows what it printed."""
+    done = subprocess.run([str(a) for a in argv], capture_output=True, text=True, timeout=600, **options)
+    assert done.returncode == 0, (argv, done.stdout + done.stderr)
+    return done
+
+
+def checkout_copy(folder: Path) -> Path:
+    """A copy of the checkout's files (tracked and not ignored): building writes build/ where it builds."""
+    files = run("git", "ls-files", "--cached", "--others", "--exclude-standard", cwd=ROOT).stdout.splitlines()
     for name in files:
         if (ROOT / name).exists() or (ROOT / name).is_symlink():
-            (source / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, source / name, follow_symlinks=False)  # tt_jax/data's links stay links
-    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", str(source), "-w",
-                            str(folder / "dist"), "-q"], capture_output=True, text=True, timeout=600)
-    assert built.returncode == 0, built.stdout + built.stderr
-    wheel = next((folder / "dist").glob("tt_jax-*.whl"))
+            (folder / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, folder / name, follow_symlinks=False)  # a link stays a link, to be caught
+    return folder
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> tuple[Path, Path]:
+    """(the sdist, the wheel built from it): the sdist by the project's own build backend (setuptools, called
+    as pip calls it: no download), the wheel by pip from the unpacked sdist."""
+    folder = tmp_path_factory.mktemp("build")
+    source = checkout_copy(folder / "source")
+    name = run(sys.executable, "-c", "import sys; from setuptools import build_meta; "
+               "print(build_meta.build_sdist(sys.argv[1]))", folder / "sdist", cwd=source).stdout.split()[-1]
+    sdist = folder / "sdist" / name
+    with tarfile.open(sdist) as archive:
+        safe = {"filter": "data"} if hasattr(tarfile, "data_filter") else {}  # where this Python has it
+        archive.extractall(folder / "unpacked", **safe)
+    unpacked = next((folder / "unpacked").iterdir())
+    run(sys.executable, "-m", "pip", "wheel", "--no-deps", unpacked, "-w", folder / "dist", "-q")
+    return sdist, next((folder / "dist").glob("tt_jax-*.whl"))
+
+
+def site_folders() -> list[str]:
+    """Where the running environment's packages are: its site-packages (a venv's own, where pytest runs in one)."""
+    paths = sysconfig.get_paths()
+    return list(dict.fromkeys([*site.getsitepackages(), paths["purelib"], paths["platlib"]]))
+
+
+@pytest.fixture(scope="module")
+def installed(built, tmp_path_factory):
+    """(the venv's tt-jax, an environment for it, a folder): the wheel installed without its dependencies into
+    a venv that sees the running environment's packages (so no download), checked to import from the venv, not
+    from the checkout. A venv made with --system-site-packages sees its base interpreter's packages only, not
+    those of a venv pytest runs in; so it is made from that base, and a .pth adds the running environment's
+    site-packages after the venv's own, where the wheel's tt_jax is found first. A .pth's plain lines add the
+    folders without running the .pth files in them, so an editable install of the checkout there stays out."""
+    folder = tmp_path_factory.mktemp("wheel")
     venv = folder / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=300)
+    run(getattr(sys, "_base_executable", None) or sys.executable, "-m", "venv", "--system-site-packages", venv)
     python = venv / "bin" / "python"
-    done = subprocess.run([str(python), "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)],
-                          capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stdout + done.stderr
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
-    where = subprocess.run([str(python), "-c", "import tt_jax; print(tt_jax.__file__)"], capture_output=True,
-                           text=True, env=env, cwd=folder, timeout=120).stdout.strip()
+    own = run(python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])").stdout.strip()
+    (Path(own) / "tt_jax_test_running_env.pth").write_text("".join(f"{p}\n" for p in site_folders()))
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}  # the checkout is on no path
+    run(python, "-m", "pip", "install", "--no-deps", "--no-index", "-q", built[1], env=env)
+    where, jax = run(python, "-c", "import jax, tt_jax; print(tt_jax.__file__); print(jax.__file__)", env=env,
+                     cwd=folder).stdout.split()
     assert where.startswith(str(venv)), f"tt_jax imported from {where}, not the installed wheel"
+    assert jax.startswith(tuple(site_folders())), f"jax imported from {jax}, not from {site_folders()}"
     return venv / "bin" / "tt-jax", env, folder
+
+
+def shipped() -> dict[str, bytes]:
+    """What tt_jax/data ships (pyproject's package-data: the JSON files and the catalog's hash), by path in the
+    package, with the checkout's bytes."""
+    names = run("git", "ls-files", "tt_jax/data", cwd=ROOT).stdout.splitlines()
+    return {n: (ROOT / n).read_bytes() for n in names if n.endswith((".json", ".sha256"))}
+
+
+@pytest.mark.slow
+def test_the_sdist_and_the_wheel_built_from_it_hold_the_data_as_real_files(built):
+    sdist, wheel = built
+    want = shipped()
+    assert "tt_jax/data/confirmatory_plan.sha256" in want and len(want) > 10, sorted(want)
+    with tarfile.open(sdist) as archive:
+        members = {m.name.split("/", 1)[1]: m for m in archive.getmembers() if "/tt_jax/data/" in m.name}
+        assert not [n for n, m in members.items() if not (m.isfile() or m.isdir())], "links in the sdist"
+        assert {n: archive.extractfile(members[n]).read() for n in want if n in members} == want
+    with zipfile.ZipFile(wheel) as archive:
+        data = [i for i in archive.infolist() if i.filename.startswith("tt_jax/data/")]
+        links = [i.filename for i in data if (i.external_attr >> 16) & 0o170000 == 0o120000]
+        assert not links, f"links in the wheel: {links}"
+        held = {i.filename: archive.read(i) for i in data if not i.filename.endswith(".py")}
+    assert held == want, sorted(set(held) ^ set(want))
 
 
 def tt(installed, *args, cwd: Path, timeout: int = 600) -> str:
