@@ -48,10 +48,15 @@ def constraints() -> dict[str, str]:
     return pins
 
 
+# a fresh virtual environment in the clone, made and activated as a user does: a venv's suite must pass too
+VENV = "python3 -m venv .venv && . .venv/bin/activate && "
+
+
 def test_the_install_commands_use_the_constraints_and_the_installed_packages_are_them():
     readme = (ROOT / "README.md").read_text()
-    commands = re.findall(r"^pip install .*$", readme, flags=re.M)[:2]
+    commands = re.findall(r"^.*\bpip install .*$", readme, flags=re.M)[:2]
     assert len(commands) == 2 and all("-c constraints.txt" in c for c in commands), commands
+    assert all(c.startswith(VENV) for c in commands), f"each install command starts with {VENV!r}: {commands}"
     ci = (ROOT / ".ci" / "run").read_text().strip().splitlines()[-1]
     assert ci == commands[1], ".ci/run must run exactly the README's test command"
     wrong = {name: (version, metadata.version(name)) for name, version in constraints().items()
