@@ -424,7 +424,8 @@ def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
     tab, errors = open_page(browser, root / "studies" / "smoke" / "results" / "index.html")
     try:
         text = tab.inner_text("body")
-        assert "Sequential: looks at 2, 3 seeds an arm" in text and "Status: final: the last look is reached" in text, text
+        assert "Sequential: looks at 2, 3 seeds an arm" in text, text
+        assert "Status: final: the last look is reached" in text, text
         assert min(shown_images(tab)) > 400 and errors == []
         assert tab.locator("a", has_text="export").count() == 6
     finally:
@@ -615,7 +616,7 @@ def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are
     assert study_power.pilot_arms(ours, pilot, "quiet=noise_0.2")["quiet"] == "noise_0.2"
     with pytest.raises(ConfigError, match="'nope' is no arm of the pilot"):
         study_power.pilot_arms(ours, pilot, "quiet=nope")
-    plan = study_power.load_plan_of(noise)
+    plan = json.loads((pilot / "plan.json").read_text())
     assert study_power.pilot_differences(ours, plan, pilot, mapped) == [
         f"generations {noise.generations} in the pilot, 80 here"]
 

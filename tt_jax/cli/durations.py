@@ -139,3 +139,20 @@ def measure_text(seed: int = 9) -> str | None:
     one = f"; seed {seed}: {figure(times[seed][0], unit)} and {figure(times[seed][1], unit)}" if seed in times else ""
     return (f"{span(plan, unit)} under the plan and {span(addendum, unit)} under the addendum "
             f"(the {len(times)} seeds of the verify command{one})")
+
+
+def study_seed(plan: dict, study) -> dict:
+    """A study's seed's predicted seconds: evolving (the games of a generation of the study's group of seeds in
+    one program, as generation_<S>seeds.json timed them for the nearest group size S that was timed, and its
+    first call's compilation shared by the group) and measuring for what the plan's rows need (the study items,
+    by `study_time.needs`). The archive's share is left out: 23 minutes for 10,000 generations of 4 seeds (the
+    noise study's jobs) is the games' time alone, to a few per cent."""
+    from tt_jax.turn_taking.analysis.study_time import needs
+
+    timed = timed_group(study.group_size)
+    games, first = (None, None) if timed is None else (seed_generation(timed), first_call(timed))
+    evolve = None if None in (games, first) else study.generations * games + first / timed
+    level = needs(plan)
+    measure = seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
+    total = None if None in (evolve, measure) else evolve + measure
+    return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size, timed_as=timed)

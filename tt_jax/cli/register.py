@@ -22,7 +22,7 @@ from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design
 from tt_jax.study import plan as registry
 from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_power, study_template, study_time
+from tt_jax.turn_taking.analysis import study_power, study_template
 
 
 def parser() -> Parser:
@@ -86,8 +86,8 @@ def command(args) -> int:
             return 0
     data = None if want == have else existing_data(study)
     if want not in (None, have) and not args.amend:
-        raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; " + registry.AFTER_A_CHANGE + (
-                              " (its seeds have data)" if data else " (none of its seeds has run yet: re-register it with --amend)"))
+        when = " (its seeds have data)" if data else " (none of its seeds has run yet: re-register it with --amend)"
+        raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; " + registry.AFTER_A_CHANGE + when)
     if data:
         raise ConfigError(f"{data}; a plan is registered before any of its seeds runs" +
                           (f": {registry.AFTER_A_CHANGE}" if want else ": choose fresh seeds"))
@@ -194,5 +194,5 @@ def existing_data(study: design.Study) -> str | None:
 
 
 def per_seed(plan: dict, study: design.Study) -> dict:
-    """A seed's predicted seconds (`study_time.per_seed`)."""
-    return study_time.per_seed(plan, study)
+    """A seed's predicted seconds (`durations.study_seed`)."""
+    return durations.study_seed(plan, study)

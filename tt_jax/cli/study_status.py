@@ -11,7 +11,6 @@ from tt_jax.cli import durations
 from tt_jax.config import ConfigError
 from tt_jax.study import design, progress
 from tt_jax.study import plan as registry
-from tt_jax.turn_taking.analysis import study_time
 
 
 def wanted(argv: list[str]) -> bool:
@@ -29,7 +28,7 @@ def main(argv: list[str]) -> int:
         study = design.load(Path(folders[0]), configs=False)
         plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
         plan = dict(plan, generations=study.generations)
-        unit = study_time.per_seed(plan, study)["total"]
+        unit = durations.study_seed(plan, study)["total"]
         print(progress.text(progress.status(study, design.looks(study, plan)["looks"], unit), durations.figure))
     except ConfigError as err:
         print(f"study.py: error: {err}", file=sys.stderr)

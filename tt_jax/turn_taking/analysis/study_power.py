@@ -11,6 +11,7 @@ from pathlib import Path
 
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, power
+from tt_jax.study import plan as registry
 
 from tt_jax.turn_taking.analysis.study_time import needs  # noqa: F401 (what callers read as study_power.needs)
 
@@ -95,10 +96,10 @@ def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms:
     if pilot.generations != study.generations:
         out.append(f"generations {pilot.generations} in the pilot, {study.generations} here")
     try:
-        theirs = load_plan_of(pilot)
+        theirs = registry.read(pilot.plan)  # its sampling, as written (a changed pilot plan is the pilot's to say)
     except ConfigError:
         theirs = None
-    if theirs is not None and theirs.get("sampling") != plan.get("sampling"):
+    if theirs is not None and "sampling" in theirs and theirs["sampling"] != plan.get("sampling"):
         keys = sorted(k for k in set(theirs["sampling"]) | set(plan["sampling"])
                       if theirs["sampling"].get(k) != plan["sampling"].get(k))
         out.append("sampling " + ", ".join(f"{k} {theirs['sampling'].get(k)} in the pilot, {plan['sampling'].get(k)} "
@@ -108,12 +109,6 @@ def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms:
         if mine != pilots:
             out.append(f"arm {ours}'s config {json.dumps(mine)}, the pilot's {name} {json.dumps(pilots)}")
     return out
-
-
-def load_plan_of(study: design.Study) -> dict:
-    from tt_jax.turn_taking.analysis import study as tt_study
-
-    return tt_study.load_plan(study)
 
 
 def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None) -> dict:
