@@ -127,13 +127,16 @@ def test_the_wheel_evolves_and_its_help_quotes_measured_durations(installed, tmp
 
 @pytest.mark.slow
 def test_the_wheel_writes_registers_and_decides_a_tiny_study(installed, tmp_path):
-    tt(installed, "new_study", "studies/tiny", "--generations", "3", "--arm", "low", "0-1",
-       '{"game": {"sensor_noise": 0.05}}', "--arm", "high", "2-3", '{"game": {"sensor_noise": 0.2}}',
+    # fresh seeds (the package's catalog knows the confirmatory study's 0-31), a hypothesis, and no power source
+    # for 2 seeds an arm, said so
+    tt(installed, "new_study", "studies/tiny", "--generations", "3", "--arm", "low", "900-901",
+       '{"game": {"sensor_noise": 0.05}}', "--arm", "high", "902-903", '{"game": {"sensor_noise": 0.2}}',
        "--compare", "final_best_fitness", "high", "above", "low", "0.05", "--paper", "turn_taking_evolves", "low",
-       cwd=tmp_path)
-    out = tt(installed, "register", "studies/tiny", "--underpowered", cwd=tmp_path)
+       "--hypothesis", "final_best_fitness_high_vs_low", "louder noise selects fitter pairs", cwd=tmp_path)
+    out = tt(installed, "register", "studies/tiny", "--underpowered", "--no-power", "a test of the wheel",
+             cwd=tmp_path)
     assert "| final_best_fitness_high_vs_low |" in out and "registered studies/tiny/plan.json" in out, out
-    for arm, seeds, noise in (("low", "0,1", 0.05), ("high", "2,3", 0.2)):
+    for arm, seeds, noise in (("low", "900,901", 0.05), ("high", "902,903", 0.2)):
         (tmp_path / f"{arm}.json").write_text(json.dumps({"game": {"sensor_noise": noise}}))
         tt(installed, "evolve", "--seeds", seeds, "--generations", "3", "--config", f"{arm}.json", "--out",
            f"checkpoints/studies/tiny/{arm}", "--plan", "studies/tiny/plan.json", "--no-progress", cwd=tmp_path)
