@@ -120,3 +120,30 @@ def test_a_pilot_draw_keeps_undefined_seeds_and_shrinks_the_shift():
     half_x, _ = power.from_pilot(ROW, pilot, shrink=0.5)(np.random.default_rng(0), 4000)["shift"]
     shift = np.nanmedian(x) - np.median(y)
     assert np.nanmedian(half_x) - np.median(y) == pytest.approx(shift / 2, abs=0.05)
+
+
+def test_the_power_table_decides_a_look_as_the_study_decides_it():
+    """The same per-seed values, decided by the simulation's look (power.decide_look) and by the decision a study's
+    rows go through (decision.summarise_shift / summarise, then decide): the same words, over draws that give
+    every word."""
+    rows = [power.Row("shift", "f", "comparison", ("x", "y"), 1, band=0.5),
+            power.Row("other", "f", "comparison", ("x", "y"), -1, band=0.2),
+            power.Row("claim", "g", "paper", ("x",), 1, null=0.0, band=0.1)]
+    rng = np.random.default_rng(5)
+    seen = set()
+    for shift, sd in ((0.0, 0.1), (2.0, 1.0), (-2.0, 1.0), (0.3, 1.0), (0.0, 0.01)):
+        values = {"shift": (rng.normal(shift, sd, 12), rng.normal(0, sd, 12)),
+                  "other": (rng.normal(-shift, sd, 12), rng.normal(0, sd, 12)),
+                  "claim": rng.normal(shift, sd, 12)}
+        words = power.decide_look(rows, values, 12, 0.05, {"f": 2, "g": 1}, AT_THE_LOOK)
+        study_rows = [dict(name=r.name, family=r.family, null=0.0, band=r.band,
+                           **decision.summarise_shift(dict(enumerate(values[r.name][0])),
+                                                      dict(enumerate(values[r.name][1])), r.direction, resamples=0,
+                                                      interval_method="moses", confidence=0.95))
+                      for r in rows[:2]]
+        study_rows.append(dict(name="claim", family="g", null=0.0, band=0.1,
+                               **decision.summarise(dict(enumerate(values["claim"])), 1, 0.0, resamples=0)))
+        decided = {r["name"]: r["verdict"] for r in decision.decide(study_rows, 0.05, edges=False)}
+        assert words == decided
+        seen |= set(words.values())
+    assert {"reproduced", "contradicted", "no effect"} <= seen, seen
