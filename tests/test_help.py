@@ -42,3 +42,12 @@ def test_tt_jax_help_says_every_command_in_one_line(capsys, monkeypatch):
     assert set(cli.SUMMARY) == set(cli.COMMANDS)
     for name in cli.COMMANDS:
         assert any(line.split()[:1] == [name.replace("_", "-")] and cli.SUMMARY[name] in line for line in lines), name
+
+
+def test_usage_names_the_command_as_it_was_started(tmp_path):
+    import subprocess
+    import sys
+
+    started = subprocess.run([sys.executable, "-m", "tt_jax", "new-study", "--help"], capture_output=True, text=True,
+                             cwd=tmp_path, timeout=300)
+    assert started.returncode == 0 and started.stdout.startswith("usage: tt-jax new-study "), started.stdout[:200]

@@ -32,6 +32,8 @@ class Parser(argparse.ArgumentParser):
     measured on the project's 2-core CPU machine) end its --help, so that a user knows both before starting."""
 
     def __init__(self, *args, writes: str, takes: str, out_is_file: bool = False, **kwargs):
+        if sys.argv and sys.argv[0].startswith("tt-jax "):  # started as `tt-jax COMMAND` (cli.entry): say so
+            kwargs["prog"] = sys.argv[0]
         super().__init__(*args, epilog=f"writes: {writes}\ntakes: {takes}", formatter_class=_Lines, **kwargs)
         self.out_is_file = out_is_file
 
