@@ -432,6 +432,7 @@ def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
         tab.close()
 
 
+@pytest.mark.slow  # its simulated power tables take over 5 s on the 2-core machine
 def test_registration_prints_the_power_of_an_assumed_effect_and_writes_nothing_with_check_only(smoke, capsys):
     assert register(["studies/smoke", "--check-only", "--underpowered", "--studies", "200", "--assume",
                      "regular_fraction_loud_vs_quiet=2/1,turn_taking_fraction_loud_vs_quiet=0/1,"
@@ -567,6 +568,7 @@ def written_study(name: str, seeds=("300-303", "304-307"), *extra) -> list[str]:
     return [f"studies/{name}", "--studies", "50"]
 
 
+@pytest.mark.slow  # its simulated power tables take over 5 s on the 2-core machine
 def test_registration_refuses_what_cannot_answer_each_with_its_flag(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     study = written_study("s")
