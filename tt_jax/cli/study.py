@@ -8,6 +8,7 @@ study's `results` folder (study.yaml)."""
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from tt_jax.cli import durations
@@ -52,6 +53,11 @@ def parser() -> Parser:
 
 
 def main(argv=None) -> int:
+    from tt_jax.cli import study_status
+
+    argv = sys.argv[1:] if argv is None else argv
+    if study_status.wanted(argv):  # read from files alone (tt_jax.cli.main gets here without setting up JAX)
+        return study_status.main(argv)
     return command(parser().parse_args(argv))
 
 
@@ -59,10 +65,6 @@ def main(argv=None) -> int:
 def command(args) -> int:
     study = design.load(args.study)
     plan = tt_study.load_plan(study)
-    if args.status:  # tt_jax.cli.main answers --status before it gets here (tt_jax.cli.study_status)
-        from tt_jax.cli import study_status
-
-        return study_status.main([str(args.study), "--status"])
     if args.readings:
         return write_readings(study, args)
     if args.above is not None or args.undefined_as is not None:

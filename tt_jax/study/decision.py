@@ -27,7 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats as sps
 
-from tt_jax.study.stats import bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval
+from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval,
+                                two_sample_bootstrap)
 
 ALPHA = 0.05
 RESAMPLES = 10_000
@@ -233,13 +234,10 @@ def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int
                     summary_of="difference of medians", interval=[float("nan"), float("nan")], test="two groups",
                     method=None)
     difference = float(np.median(g) - np.median(r))
-    rng = np.random.default_rng(seed)
-    draws = (np.median(g[rng.integers(0, len(g), (resamples, len(g)))], axis=1)
-             - np.median(r[rng.integers(0, len(r), (resamples, len(r)))], axis=1))
     return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1,
                 defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r),
-                summary=difference, summary_of="difference of medians", interval=percentile_interval(draws),
-                test="two groups")
+                summary=difference, summary_of="difference of medians",
+                interval=two_sample_bootstrap(g, r, np.median, resamples=resamples, seed=seed), test="two groups")
 
 
 # --- two arms of a study: a per-seed measure compared between independent seed sets -------------------------

@@ -55,10 +55,9 @@ def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_size
     for r in rows:
         if r.kind == "comparison":
             x, y = (dict(enumerate(v[:n].tolist())) for v in values[r.name])
-            moses = no_effect.interval_method == "moses"
             numbers.append(dict(name=r.name, family=r.family, null=0.0, band=r.band,
                                 **decision.summarise_shift(x, y, r.direction, resamples=0,
-                                                           interval_method="moses" if moses else "bootstrap",
+                                                           interval_method=no_effect.interval_method,
                                                            confidence=confidence)))
         else:
             effects = dict(enumerate(values[r.name][:n].tolist()))

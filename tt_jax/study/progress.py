@@ -22,16 +22,16 @@ def generations_done(run: Path) -> int:
         return sum(1 for line in f if line.strip())
 
 
-def reached(run: Path) -> tuple[int, float | None]:
-    """(the generation a run has reached, archived or not: its progress.json, else what it archived; seconds
-    since progress.json was written, None without one)."""
+def reached(run: Path) -> tuple[int, int, float | None]:
+    """(the generation a run has reached, archived or not: its progress.json, else what it archived; the
+    generations it archived; seconds since progress.json was written, None without one)."""
     archived = generations_done(run)
     try:
         path = run / PROGRESS
         mark = json.loads(path.read_text())["generation"]
-        return max(int(mark), archived), max(0.0, time.time() - path.stat().st_mtime)
+        return max(int(mark), archived), archived, max(0.0, time.time() - path.stat().st_mtime)
     except (OSError, ValueError, KeyError, TypeError):
-        return archived, None
+        return archived, archived, None
 
 
 def status(study: design.Study, looks: list[int], per_seed: float | None) -> dict:
@@ -44,9 +44,10 @@ def status(study: design.Study, looks: list[int], per_seed: float | None) -> dic
         for seed in arm.seeds:
             run, export = Path(study.run_dir(arm.name, seed)), Path(study.export_dir(arm.name, seed))
             exported = (export / "export.json").is_file()
-            generation, since = reached(run) if run.is_dir() else (study.generations if exported else 0, None)
-            rows.append(dict(seed=seed, generations=generation, archived=generations_done(run) if run.is_dir()
-                             else generation, updated_s_ago=since, exported=exported,
+            done = study.generations if exported else 0  # a run folder elsewhere: its export says it is complete
+            generation, archived, since = reached(run) if run.is_dir() else (done, done, None)
+            rows.append(dict(seed=seed, generations=generation, archived=archived, updated_s_ago=since,
+                             exported=exported,
                              measured=(results / f"seed{seed}.json").is_file()))
         arms[arm.name] = rows
     decided = []

@@ -16,10 +16,9 @@ For a comparison of arm X against arm Y, on the seeds the decision reached:
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats as sps
 
 from tt_jax.study import decision
-from tt_jax.study.stats import moses_interval, percentile_interval
+from tt_jax.study.stats import fisher_exact, moses_interval, two_sample_bootstrap
 
 
 def comparison(per_arm: dict, arms: list[str], *, above: float | None = None, undefined_as: float | None = None,
@@ -35,12 +34,11 @@ def comparison(per_arm: dict, arms: list[str], *, above: float | None = None, un
     x, y = (np.asarray(values[a], float) for a in arms)
     out["difference_of_means"] = None
     if len(x) and len(y):
-        rng = np.random.default_rng(seed)
-        draws = (x[rng.integers(0, len(x), (resamples, len(x)))].mean(axis=1)
-                 - y[rng.integers(0, len(y), (resamples, len(y)))].mean(axis=1))
         out["difference_of_means"] = dict(mean_x=float(x.mean()), mean_y=float(y.mean()),
                                           difference=float(x.mean() - y.mean()),
-                                          interval=percentile_interval(draws, confidence), resamples=resamples)
+                                          interval=two_sample_bootstrap(x, y, np.mean, resamples=resamples,
+                                                                        seed=seed, confidence=confidence),
+                                          resamples=resamples)
     if above is not None:
         k = {a: int(np.sum(np.asarray(values[a], float) > above)) for a in arms}
         out["above"] = dict(threshold=above, seeds=k, defined={a: len(values[a]) for a in arms},
@@ -55,10 +53,11 @@ def comparison(per_arm: dict, arms: list[str], *, above: float | None = None, un
 
 
 def fisher_p(k1: int, n1: int, k0: int, n0: int) -> float | None:
-    """The two-sided Fisher exact p of k1 of n1 against k0 of n0; None for an empty group."""
+    """The two-sided Fisher exact p of k1 of n1 against k0 of n0 (`stats.fisher_exact`); None for an empty
+    group."""
     if n1 == 0 or n0 == 0:
         return None
-    return float(sps.fisher_exact([[k1, n1 - k1], [k0, n0 - k0]], alternative="two-sided").pvalue)
+    return fisher_exact(k1, n1, k0, n0, alternative="two-sided")["p"]
 
 
 def study(result: dict, *, above: float | None = None, undefined_as: float | None = None, **options) -> dict:

@@ -181,12 +181,24 @@ def median_or_nan(values) -> float:
     return float(np.median(v)) if len(v) else float("nan")
 
 
-def fisher_exact(k1: int, n1: int, k0: int, n0: int) -> dict:
-    """One-sided Fisher exact test that group 1's proportion k1/n1 exceeds group 0's k0/n0 (scipy)."""
+def fisher_exact(k1: int, n1: int, k0: int, n0: int, *, alternative: str = "greater") -> dict:
+    """Fisher's exact test of group 1's proportion k1/n1 against group 0's k0/n0 (scipy): by default one-sided,
+    that group 1's exceeds group 0's; `alternative` "two-sided" for a difference either way."""
     if n1 == 0 or n0 == 0:
         return dict(odds_ratio=float("nan"), p=float("nan"))
-    result = sps.fisher_exact([[k1, n1 - k1], [k0, n0 - k0]], alternative="greater")
+    result = sps.fisher_exact([[k1, n1 - k1], [k0, n0 - k0]], alternative=alternative)
     return dict(odds_ratio=float(result.statistic), p=float(result.pvalue))
+
+
+def two_sample_bootstrap(x, y, statistic=np.median, *, resamples: int = 10_000, seed: int = 0,
+                         confidence: float = 0.95) -> list[float]:
+    """Percentile interval of statistic(x) - statistic(y) over resamples of each sample within itself, with
+    replacement (x's resamples drawn first, then y's, from one generator): two independent groups' difference."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    rng = np.random.default_rng(seed)
+    draws = (statistic(x[rng.integers(0, len(x), (resamples, len(x)))], axis=1)
+             - statistic(y[rng.integers(0, len(y), (resamples, len(y)))], axis=1))
+    return percentile_interval(draws, confidence)
 
 
 # --- exact null distributions of two-sample rank statistics ----------------------------------------------------

@@ -339,6 +339,21 @@ def claim_text(name: str, plan: dict, registered: str) -> str:
 LEVEL_HEADER = "interval at the look's level"
 
 
+def interval_words(row: dict) -> tuple[str, str]:
+    """What the tables say of a row's intervals beyond the registered plans' 95 % one: the level and method of
+    the interval it was decided by ("96.86 %, moses"), and under a deviation the registered rule's word with its
+    own interval; each "" where the row has none."""
+    fmt = confirmatory.fmt
+    level = (f"{100 * row['interval_confidence']:.4g} %, {row['interval_method']}" if "interval_confidence" in row
+             else "")
+    registered = ""
+    if "registered_verdict" in row:
+        low, high = row["registered_interval"]
+        registered = (f"the registered rule: {row['registered_verdict']} ({row['registered_interval_method']} "
+                      f"[{fmt(low)}, {fmt(high)}] at {100 * row['registered_interval_confidence']:.4g} %)")
+    return level, registered
+
+
 def markdown_table(result: dict) -> str:
     """One row a claim: what it says, the effect with its interval, the seeds (n and n_min), the corrected p, the
     look that decided it and the word, with the reason where it is inconclusive."""
@@ -351,13 +366,9 @@ def markdown_table(result: dict) -> str:
     ]
     for r in result["claims"]:
         low, high = r["interval"]
-        level = (f" ({100 * r['interval_confidence']:.4g} %, {r['interval_method']})" if "interval_confidence" in r
-                 else "")
-        registered = ""
-        if "registered_verdict" in r:
-            g_low, g_high = r["registered_interval"]
-            registered = (f"; the registered rule: {r['registered_verdict']} ({r['registered_interval_method']} "
-                          f"[{fmt(g_low)}, {fmt(g_high)}] at {100 * r['registered_interval_confidence']:.4g} %)")
+        level, registered = interval_words(r)
+        level = f" ({level})" if level else ""
+        registered = f"; {registered}" if registered else ""
         if r["kind"] == "paper":
             what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']} ({r.get('measure_text', r['measure'])})"
             seeds = (f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined); n = "

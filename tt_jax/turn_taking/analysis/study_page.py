@@ -16,6 +16,7 @@ import numpy as np
 from tt_jax.study import design
 from tt_jax.study.common import figure
 from tt_jax.turn_taking.analysis import confirmatory
+from tt_jax.turn_taking.analysis import study as tt_study
 
 STYLE = """body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:12.5px}td,th{border:1px solid #ccc;padding:3px 6px;
@@ -93,17 +94,14 @@ def table_html(result: dict) -> str:
     body = []
     for r in result["claims"]:
         low, high = r["interval"]
-        level = (f" ({100 * r['interval_confidence']:.4g} %, {html.escape(r['interval_method'])})"
-                 if "interval_confidence" in r else "")
+        level, registered = tt_study.interval_words(r)
+        level = f" ({html.escape(level)})" if level else ""
         seeds = (f"{r['defined_x']} and {r['defined_y']} defined" if r["kind"] == "comparison" else
                  f"{r['k']} of {r['n']} ({r['defined']} defined)")
         look = r.get("decided_at_look") or "none"
         word = html.escape(r["verdict"]) + (f"<br><small>{html.escape(r['reason'])}</small>" if r.get("reason") else "")
-        if "registered_verdict" in r:
-            g_low, g_high = r["registered_interval"]
-            word += (f"<br><small>the registered rule: {html.escape(r['registered_verdict'])} "
-                     f"({html.escape(r['registered_interval_method'])} [{fmt(g_low)}, {fmt(g_high)}] at "
-                     f"{100 * r['registered_interval_confidence']:.4g} %)</small>")
+        if registered:
+            word += f"<br><small>{html.escape(registered)}</small>"
         body.append(f"<tr><td><code>{html.escape(r['name'])}</code></td><td>{html.escape(r['summary_of'])} "
                     f"{fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]{level}</td><td>{seeds}</td><td>{r['n_min']}</td>"
                     f"<td>{fmt(r['p_corrected'], 2)} (m = {r['m']})</td><td>{look}</td>"

@@ -59,10 +59,12 @@ def pilot_study(pilot_folder: Path) -> design.Study | None:
         return None
 
 
-def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None) -> dict:
+def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None, *, result: dict | None = None,
+               pilot: design.Study | None = None) -> dict:
     """{our arm: the pilot's arm} that --pilot-arms OURS=PILOTS,... gives, else the pilot's arm of the same name,
-    else the one pilot arm whose config is ours (the same overrides or file); an arm matched by none is left out."""
-    names = list(pilot_result(pilot_folder)["arms"])
+    else the one pilot arm whose config is ours (the same overrides or file); an arm matched by none is left out.
+    `result` and `pilot`: the pilot's results.json and study, where the caller has read them already."""
+    names = list((result or pilot_result(pilot_folder))["arms"])
     out = {}
     if given:
         for part in given.split(","):
@@ -74,7 +76,7 @@ def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None
                 raise ConfigError(f"--pilot-arms {part}: {theirs!r} is no arm of the pilot {pilot_folder} "
                                   f"({', '.join(names)})")
             out[ours] = theirs
-    pilot = pilot_study(pilot_folder)
+    pilot = pilot_study(pilot_folder) if pilot is None else pilot
     for arm in study.arms:
         if arm.name in out:
             continue
@@ -87,9 +89,11 @@ def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None
     return out
 
 
-def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms: dict) -> list[str]:
-    """How the pilot's seeds were made differently from the study's: generations, sampling, arms' configs."""
-    pilot = pilot_study(pilot_folder)
+def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms: dict, *,
+                      pilot: design.Study | None = None) -> list[str]:
+    """How the pilot's seeds were made differently from the study's: generations, sampling, arms' configs
+    (`pilot`: the pilot's study, where the caller has read it already)."""
+    pilot = pilot_study(pilot_folder) if pilot is None else pilot
     if pilot is None:
         return [f"{pilot_folder} has no study.yaml that loads: its generations and configs cannot be compared"]
     out = []
@@ -111,11 +115,12 @@ def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms:
     return out
 
 
-def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None) -> dict:
+def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None, *, result: dict | None = None) -> dict:
     """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
     measures the same thing (a comparison: the same measure on the pilot's arms that `arms` maps ours to, by
-    default those of the same names; a paper claim: the same claim on its arm's), keyed by our arms' names."""
-    decided = pilot_result(pilot_folder)["claims"]
+    default those of the same names; a paper claim: the same claim on its arm's), keyed by our arms' names.
+    `result`: the pilot's results.json, where the caller has read it already."""
+    decided = (result or pilot_result(pilot_folder))["claims"]
     out = {}
     for spec in plan["claims"]:
         ours = spec["arms"] if spec["kind"] == "comparison" else [spec["arm"]]
@@ -187,9 +192,10 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     pilot = draw = None
     mapped, differences = {}, []
     if pilot_folder is not None:
-        mapped = pilot_arms(study, pilot_folder, pilot_arm_map)
-        pilot = pilot_values(plan, pilot_folder, mapped)
-        differences = pilot_differences(study, plan, pilot_folder, mapped)
+        result, made = pilot_result(pilot_folder), pilot_study(pilot_folder)  # read once, for the three below
+        mapped = pilot_arms(study, pilot_folder, pilot_arm_map, result=result, pilot=made)
+        pilot = pilot_values(plan, pilot_folder, mapped, result=result)
+        differences = pilot_differences(study, plan, pilot_folder, mapped, pilot=made)
         draw = power.from_pilot(rows, pilot, shrink)
     elif assume is not None:
         draw = power.from_assumption(rows, assumed(assume, rows))
