@@ -85,6 +85,16 @@ def noise_study(out: Path) -> None:
     (study / "exports").symlink_to(ROOT / "studies" / "noise" / "exports")
 
 
+def noise_measured(out: Path) -> None:
+    """The noise study in OUT/studies/noise with its exports and its measured seeds (results/seed<N>.json), so that
+    a look or the decision reads them and measures nothing."""
+    noise_study(out)
+    results = out / "studies" / "noise" / "results"
+    results.mkdir()
+    for file in sorted((ROOT / "studies" / "noise" / "results").glob("seed*.json")):
+        shutil.copy(file, results / file.name)
+
+
 def noise_rows(keep: tuple[str, ...]):
     """prepare: the noise study in OUT/studies/noise with only the rows `keep` in its plan (registered there) and
     seed 32's export carrying that plan's hash, so that study.py measures the seed for what those rows need."""
@@ -193,6 +203,15 @@ ITEMS = {
     "study_history": Item("python scripts/study.py studies/noise --seeds 32 --measure-only",
                           "one seed of the noise study measured for an established_generation row alone (no replay)",
                           prepare=noise_rows(("established_0.2_vs_0.05",)), in_out=True),
+    # the start-up of a study's workflow jobs (tt_jax.study.schedule): a process that imports, compiles and writes
+    "job_evolve": Item("tt-jax evolve --seed 0 --generations 1 --out OUT/run --no-progress",
+                       "an evolve job's start-up: a one-generation run (imports, compilation, the archive)"),
+    "job_look": Item("tt-jax study studies/noise --look 1 --no-progress",
+                     "a look's decision: the noise study's 16 measured seeds read, decided and written",
+                     prepare=noise_measured, in_out=True),
+    "job_decide": Item("tt-jax study studies/noise --no-progress",
+                       "a study's decision: the noise study's 16 measured seeds decided, tables, forest plot and page",
+                       prepare=noise_measured, in_out=True),
     # the README's verify command, every seed measured from nothing: about an hour
     "verify": Item("python scripts/confirm.py docs/runs/seed{8..31} --set confirmatory --out OUT",
                    "the 24 confirmatory seeds measured and decided", parse=per_seed, default=False),

@@ -1,6 +1,6 @@
 # The studies of docs/results.md, as data: the workflow (workflow/Snakefile) reads only this file.
 # A study is the runs of one config over some seeds: each seed is evolved (runs/), exported (exports/, committed),
-# and, where the study has a plan, measured and decided by scripts/confirm.py.
+# and, where the study has a plan, measured and decided by tt-jax confirm.
 # Paths of outputs are relative to the folder snakemake runs in (the repository's root, by default).
 
 # Seeds evolved in one program, one job: several seeds cost less each here (the games: 0.034 s against 0.044 s
@@ -28,7 +28,7 @@ studies:
     generations: 10000
     runs: checkpoints/exploratory
     exports: docs/runs
-    export_options: ""         # scripts/export.py's defaults: best pair of every 10th generation, elites of every 100th
+    export_options: ""         # tt-jax export's defaults: best pair of every 10th generation, elites of every 100th
     plan:
       set: exploratory
       file: tt_jax/data/confirmatory_plan.json
@@ -67,18 +67,18 @@ studies:
     exports: docs/runs/pce
 
 analyses:
-  evidence:          # the exploratory page's measurements (scripts/evidence.py)
+  evidence:          # the exploratory page's measurements (tt-jax evidence)
     studies: [exploratory]
     out: docs/results/evidence
-  structures:        # population structures, the run as the unit (scripts/structures.py)
+  structures:        # population structures, the run as the unit (tt-jax structures)
     studies: [exploratory, one_population, same_genome]
     out: docs/results/structures
-  ghost:             # perceptual crossing: live partner against its recorded ghost (scripts/pce_ghost.py)
+  ghost:             # perceptual crossing: live partner against its recorded ghost (tt-jax pce-ghost)
     studies: [pce]
     shifts: "0,5,20,75"
     ghost: 1
     out: docs/results/pce/ghost_seeds.json
-  reference_figures: # the paper's fitness figure on the reference seed (scripts/figures.py --only evolution)
+  reference_figures: # the paper's fitness figure on the reference seed (tt-jax figures --only evolution)
     study: exploratory
     seed: 5
     out: docs/results/seed5

@@ -131,8 +131,9 @@ def smoke_study(root: Path) -> Path:
 
 
 def run_smoke(root: Path, *extra, env: dict | None = None, timeout: int = 1800, popen: bool = False):
-    """The workflow on ROOT/studies/smoke: (exit code, output), or the process with `popen`."""
-    command = SNAKEMAKE + ["--configfile", "studies/smoke/study.yaml", "--directory", str(root), *extra]
+    """The study's workflow on ROOT/studies/smoke, as a user runs it (`tt-jax study run`, Snakemake's options
+    `extra` after --): (exit code, output), or the process with `popen`."""
+    command = [sys.executable, "-m", "tt_jax", "study", "run", "studies/smoke", "--", "--directory", str(root), *extra]
     kwargs = dict(cwd=root, text=True, env={**os.environ, **(env or {})})
     if popen:
         return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **kwargs)

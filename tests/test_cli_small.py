@@ -37,8 +37,8 @@ def test_the_end_of_a_run_prints_the_next_steps_with_the_folder_as_given(tmp_pat
     assert evolve_main(["--config", "tiny.json", "--out", run, "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert f"results in {run}" in out
-    assert f"python scripts/report.py {shlex.quote(run)}\n" in out
-    assert f"python scripts/figures.py {shlex.quote(run)} --out {shlex.quote(run + '/analysis')}" in out
+    assert f"tt-jax report {shlex.quote(run)}\n" in out
+    assert f"tt-jax figures {shlex.quote(run)} --out {shlex.quote(run + '/analysis')}" in out
     assert f"open_run({json.dumps(run)})" in out
     assert str(tmp_path) not in out  # the folder as the user gave it, not resolved
 

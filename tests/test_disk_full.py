@@ -44,13 +44,13 @@ def test_a_full_disk_is_one_line_and_the_resume_gives_the_uninterrupted_archive(
         assert main("evolve", args + ["--out", str(run)]) == DISK_FULL
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert err.startswith(f"evolve.py: no space left on device writing {run}/steps/8; the archive is intact ({run} "
-                          "up to generation 3); free space and resume with: python scripts/evolve.py --resume ")
+    assert err.startswith(f"tt-jax evolve: no space left on device writing {run}/steps/8; the archive is intact ({run} "
+                          "up to generation 3); free space and resume with: tt-jax evolve --resume ")
     before = contents(run)
     assert before["generations"] == [0, 1, 2, 3]  # step 4 kept, nothing lost
     # the printed command, as printed, resumes the run
     command = shlex.split(err.split("resume with: ", 1)[1])
-    assert command[:3] == ["python", "scripts/evolve.py", "--resume"]
+    assert command[:3] == ["tt-jax", "evolve", "--resume"]
     assert main("evolve", command[2:]) == 0
     assert contents(run) == contents(tmp_path / "whole")
 
@@ -60,23 +60,23 @@ def test_a_full_disk_while_writing_a_result_is_one_line(tmp_path, monkeypatch, c
     into one line and FILE_ERROR (5); one that names no file is a fault of ours and passes through."""
     from tt_jax.cli.args import FILE_ERROR, guarded
 
-    @guarded("confirm.py")
+    @guarded("tt-jax confirm")
     def full(args):
         raise OSError(errno.ENOSPC, "No space left on device", "out/results.json")
 
     assert full(None) == DISK_FULL
     err = capsys.readouterr().err
-    assert err.startswith("confirm.py: no space left on device writing out/results.json; ") and err.count("\n") == 1
+    assert err.startswith("tt-jax confirm: no space left on device writing out/results.json; ") and err.count("\n") == 1
 
-    @guarded("confirm.py")
+    @guarded("tt-jax confirm")
     def other(args):
         raise OSError(errno.EACCES, "Permission denied", "out")
 
     assert other(None) == FILE_ERROR
     err = capsys.readouterr().err
-    assert err.startswith("confirm.py: error: Permission denied (out)") and err.count("\n") == 1
+    assert err.startswith("tt-jax confirm: error: Permission denied (out)") and err.count("\n") == 1
 
-    @guarded("confirm.py")
+    @guarded("tt-jax confirm")
     def unnamed(args):
         raise OSError(errno.EACCES, "Permission denied")
 

@@ -86,7 +86,7 @@ def damage(export: Path, how) -> None:
 
 def fix_hint(message: str) -> list[str]:
     """The command the message says writes the export again, as argv of scripts/export.py."""
-    return message.split("scripts/export.py ", 1)[1].split()
+    return message.split("tt-jax export ", 1)[1].split()
 
 
 @pytest.mark.parametrize("how, words", DAMAGE, ids=["-".join(h) for h, _ in DAMAGE])
@@ -133,7 +133,7 @@ def test_the_script_exits_2_with_one_line_for_a_missing_key(exported, tmp_path):
     assert done.returncode == 2, done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
-    assert lines[0].startswith("trails.py: error: ") and "best_pairs.npz has no 'genomes_a'" in lines[0]
+    assert lines[0].startswith("tt-jax trails: error: ") and "best_pairs.npz has no 'genomes_a'" in lines[0]
     assert not (tmp_path / "t").exists()
 
 

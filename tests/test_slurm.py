@@ -1,5 +1,5 @@
 """The workflow on a real SLURM cluster: a single node started here (munge, slurmctld and slurmd, with a
-slurm.conf of the test's own and no accounting database), the smoke study run through workflow/profiles/slurm,
+slurm.conf of the test's own and no accounting database), the smoke study run through tt_jax/workflow/profiles/slurm,
 one evolve job cancelled with scancel while it runs. The workflow resubmits it, the run resumes, and every file
 the study writes is the local run's, byte for byte.
 
@@ -23,7 +23,7 @@ import pytest
 
 from conftest import ROOT, run_smoke, smoke_files, smoke_study, SYSTEM_TESTS, system_tests
 
-PROFILE = ROOT / "workflow" / "profiles" / "slurm"
+PROFILE = ROOT / "tt_jax" / "workflow" / "profiles" / "slurm"
 GENERATIONS = 60  # config/smoke_study/study.yaml
 SYSTEM_CONF = Path("/etc/slurm/slurm.conf")
 MARKER = "# written by tt-jax's tests/test_slurm.py; removed when the test ends"

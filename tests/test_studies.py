@@ -287,7 +287,7 @@ def test_the_workflow_refuses_a_bad_study_when_it_builds_its_jobs(smoke, capsys)
     assert code == 0 and "evolve_quiet_0" in out, out
     code, _, out = dry_run(root)
     assert code == 0 and "evolve_quiet_0" in out and "evolve_quiet_1" not in out, out  # group_size 3: one job an arm
-    code, _, out = dry_run(root, "--profile", str(ROOT / "workflow" / "profiles" / "slurm"))
+    code, _, out = dry_run(root, "--profile", str(ROOT / "tt_jax" / "workflow" / "profiles" / "slurm"))
     assert code == 0 and "evolve_quiet_1" in out and "evolve_loud_1" in out, out  # the profile: one seed a job
     # the study's seeds changed after registration: the hash covers study.yaml too
     edit_yaml(smoke, lambda d: d["arms"]["loud"].update(seeds="3,4,9"))
@@ -411,7 +411,7 @@ def test_the_noise_studys_page_shows_its_plan_table_plot_curves_and_seeds(browse
         assert len(widths) == 2 and min(widths) > 400, widths  # the forest plot and the arms' curves, decoded
         assert tab.locator("h2", has_text="The seeds").count() == 1
         assert tab.locator("a", has_text="export").count() == 24  # every seed of the three arms
-        assert "scripts/report.py studies/noise/exports/noise_0.05/seed32" in tab.inner_text("body")
+        assert "tt-jax report studies/noise/exports/noise_0.05/seed32" in tab.inner_text("body")
         assert errors == []
     finally:
         tab.close()

@@ -120,7 +120,7 @@ def test_the_command_line_evolves_a_pce_config_and_refuses_vehicle_options(tmp_p
     assert evolve_main(["--config", str(path), "--out", str(tmp_path / "run"), "--generations", "2",
                         "--no-progress"]) == 0
     out = capsys.readouterr().out
-    assert "2 generations" in out and "scripts/export.py" in out and "scripts/report.py" in out
+    assert "2 generations" in out and "tt-jax export" in out and "tt-jax report" in out
     assert "figures.py" not in out  # the turn-taking figures are not this task's
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"task": "perceptual_crossing", "pce": {"agent": {"step_size": 0}}}))

@@ -1,7 +1,8 @@
 """The package as a stranger installs it: an sdist built from this checkout, a wheel built from that sdist (as
 pip builds one from an index), installed (not editable) into a fresh virtual environment, used from a folder
-outside the checkout through the `tt-jax` console script. It evolves, writes, registers, evolves, exports and
-decides a tiny study, and its --help quotes measured durations: nothing the package reads at run time lies
+outside the checkout through the `tt-jax` console script. It evolves; it writes, registers and runs a tiny study
+to its decision (`tt-jax study run`, the workflow shipped in the package), naming no file of the checkout; and its
+--help quotes measured durations: nothing the package reads at run time lies
 outside it (tt_jax/data), and the sdist and the wheel hold those files' real bytes."""
 
 from __future__ import annotations
@@ -129,21 +130,23 @@ def test_the_wheel_evolves_and_its_help_quotes_measured_durations(installed, tmp
 def test_the_wheel_writes_registers_and_decides_a_tiny_study(installed, tmp_path):
     # fresh seeds (the package's catalog knows the confirmatory study's 0-31), a hypothesis, and no power source
     # for 2 seeds an arm, said so
-    tt(installed, "new_study", "studies/tiny", "--generations", "3", "--arm", "low", "900-901",
+    tt(installed, "new-study", "studies/tiny", "--generations", "3", "--arm", "low", "900-901",
        '{"game": {"sensor_noise": 0.05}}', "--arm", "high", "902-903", '{"game": {"sensor_noise": 0.2}}',
        "--compare", "final_best_fitness", "high", "above", "low", "0.05", "--paper", "turn_taking_evolves", "low",
        "--hypothesis", "final_best_fitness_high_vs_low", "louder noise selects fitter pairs", cwd=tmp_path)
     out = tt(installed, "register", "studies/tiny", "--underpowered", "--no-power", "a test of the wheel",
              cwd=tmp_path)
     assert "| final_best_fitness_high_vs_low |" in out and "registered studies/tiny/plan.json" in out, out
-    for arm, seeds, noise in (("low", "900,901", 0.05), ("high", "902,903", 0.2)):
-        (tmp_path / f"{arm}.json").write_text(json.dumps({"game": {"sensor_noise": noise}}))
-        tt(installed, "evolve", "--seeds", seeds, "--generations", "3", "--config", f"{arm}.json", "--out",
-           f"checkpoints/studies/tiny/{arm}", "--plan", "studies/tiny/plan.json", "--no-progress", cwd=tmp_path)
-        for seed in seeds.split(","):
-            tt(installed, "export", f"checkpoints/studies/tiny/{arm}/seed{seed}", "--out",
-               f"studies/tiny/exports/{arm}/seed{seed}", "--best-every", "1", "--elites-every", "2", cwd=tmp_path)
-    tt(installed, "study", "studies/tiny", "--no-progress", cwd=tmp_path)
+    # the whole study by the workflow shipped in the package; uncommitted (this folder is no git repository)
+    ran = tt(installed, "study", "run", "studies/tiny", "-c", "2", "--", "--config", "run_uncommitted=true",
+             cwd=tmp_path, timeout=900)
+    said = [out, ran, *(f.read_text() for f in sorted((tmp_path / "logs").rglob("*.log")))]
+    status = tt(installed, "study", "status", "studies/tiny", cwd=tmp_path)
+    assert "decided: nothing left to run" in status, status
+    said.append(status)
+    for command in ("new-study", "register", "study", "evolve", "export"):
+        said.append(tt(installed, command, "--help", cwd=tmp_path))
+    assert not [t for t in said if "scripts/" in t or ".py " in t], "a message names a file of the checkout"
     result = json.loads((tmp_path / "studies" / "tiny" / "results" / "results.json").read_text())
     assert [r["verdict"] for r in result["claims"]] == ["inconclusive (too few seeds)"] * 2
     assert (tmp_path / "studies" / "tiny" / "results" / "index.html").is_file()

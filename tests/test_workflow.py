@@ -43,8 +43,8 @@ def test_the_dry_run_lists_the_whole_study():
     for rule in ("export_one_population", "export_same_genome", "export_pce"):
         assert jobs[rule] == 8
     assert jobs["structures"] == jobs["ghost"] == jobs["evidence"] == jobs["reference_figures"] == 1
-    assert "python scripts/evolve.py --seeds 8,9,10,11 --out checkpoints/confirmatory --generations 10000" in out
-    assert "python scripts/confirm.py docs/runs/seed8 --set confirmatory --out docs/results/confirmatory" in out
+    assert "-m tt_jax evolve --seeds 8,9,10,11 --out checkpoints/confirmatory --generations 10000" in out
+    assert "-m tt_jax confirm docs/runs/seed8 --set confirmatory --out docs/results/confirmatory" in out
 
 
 def test_the_committed_exports_are_where_the_study_starts():
@@ -55,7 +55,7 @@ def test_the_committed_exports_are_where_the_study_starts():
 
 
 def test_the_slurm_profiles_dry_run_lists_the_jobs_and_their_resources():
-    code, out = snakemake("-n", "--forceall", "--profile", str(ROOT / "workflow" / "profiles" / "slurm"),
+    code, out = snakemake("-n", "--forceall", "--profile", str(ROOT / "tt_jax" / "workflow" / "profiles" / "slurm"),
                           "--config", "group_size=1", "rerun_evolution=true")
     assert code == 0, out
     jobs = job_counts(out)

@@ -1,7 +1,7 @@
 # The smoke study: a study folder's whole path (write, register, evolve, export, measure, decide at two looks,
 # forest plot, page) in minutes, on 2 arms x 3 seeds x 60 generations, saved every 10 so that a job stopped
 # midway resumes (the SLURM test cancels one). A test of the machinery, not a result. Written by
-#   python scripts/new_study.py studies/smoke --generations 60 --group-size 3 --runs studies/smoke/runs \
+#   tt-jax new-study studies/smoke --generations 60 --group-size 3 --runs studies/smoke/runs \
 #     --arm quiet 0-2 '{"game": {"sensor_noise": 0.05}, "ga": {"checkpoint_every": 10}}' \
 #     --arm loud 3-5 '{"game": {"sensor_noise": 0.2}, "ga": {"checkpoint_every": 10}}' \
 #     --compare regular_fraction loud above quiet 0.1 --compare turn_taking_fraction loud above quiet 0.1 \

@@ -30,7 +30,8 @@ SUMMARY = {
     "confirm": "the confirmatory study: measure runs and decide the preregistered claims",
     "register": "register a study's plan before any seed runs: can it decide, how long, its hash",
     "new_study": "write a study folder (study.yaml, plan.json, preregistration.md) from one command",
-    "study": "measure a registered study's seeds and decide its claims, look by look",
+    "study": "a registered study: `study run` runs it to its end, `study status` says where it stands, `study` "
+             "alone measures and decides",
     "attractors": "the three-attractor figure of one pair",
     "animate": "animate the best pair of one generation: both agents and their rear scopes",
     "figures": "every analysis of a run with its default options, numbers and figures",
@@ -81,9 +82,15 @@ def main(name: str, argv: list[str] | None = None) -> int:
     """Run command `name` (a script's name without .py) on `argv` (default: the process's arguments). JAX is
     set up first as every committed result was computed (`tt_jax.reproducible()`: a no-op after the first call)."""
     argv = sys.argv[1:] if argv is None else argv
+    if name == "study" and argv[:1] == ["run"]:  # the workflow, in processes of its own: nothing to set up here
+        from tt_jax.cli import study_run
+
+        return study_run.main(argv[1:])
     if name == "study":
         from tt_jax.cli import study_status
 
+        if argv[:1] == ["status"]:
+            return study_status.main([*argv[1:], "--status"])
         if study_status.wanted(argv):  # read from files alone: no JAX to set up
             return study_status.main(argv)
     import tt_jax

@@ -1,4 +1,4 @@
-"""The command lines of the analyses (`scripts/<name>.py RUN ...`). Each writes NAME.json (its numbers and the
+"""The command lines of the analyses (`tt-jax <name> RUN ...`). Each writes NAME.json (its numbers and the
 options that produced them) and NAME.png to --out (default RUN/analysis) and prints one summary line; bad input
 gets one line and exit code 2, as everywhere in tt-jax. Analysis options are command-line values, saved in the
 JSON beside the numbers; the model's own numbers always come from the run's config.json."""
@@ -20,9 +20,9 @@ from tt_jax.turn_taking.analysis import targets as targets_
 
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
-    p = Parser(prog=f"{name}.py", description=description, writes=f"OUT/{name}.json (its numbers and options) and "
+    p = Parser(prog=f"tt-jax {name}", description=description, writes=f"OUT/{name}.json (its numbers and options) and "
                f"OUT/{name}.png (OUT: RUN/analysis unless --out)", takes=durations.takes(name, TAKES[name]))
-    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("run", type=Path, help="run folder written by tt-jax evolve")
     p.add_argument("--out", type=Path, default=None, help="folder for the results (default RUN/analysis)")
     p.add_argument("--generations", default=generations_default,
                    help=f"archived generations: last, all, step:S (the multiples of S), spread:K (K evenly spaced), "
@@ -241,7 +241,7 @@ TAKES = {
     "virtual": "for the default one generation, one target, 3 strengths x 16 repeats",
     "coupling": "for the default spread:50 x spread:50 matrix of 2,500 games",
     "classify": "for the default 50 generations",
-    "evolution": "(it reads metrics.jsonl and plays no game; timed as figures.py --only evolution)",
+    "evolution": "(it reads metrics.jsonl and plays no game; timed as tt-jax figures --only evolution)",
 }
 
 
@@ -410,7 +410,7 @@ def run_analysis(name: str, run, args, out: Path) -> tuple[list[Path], str]:
 
 def main(name: str, argv=None) -> int:
     args = parser(name).parse_args(argv)
-    return guarded(f"{name}.py")(analysis_command)(name, args)  # one function for every analysis: prog by its name
+    return guarded(f"tt-jax {name}")(analysis_command)(name, args)  # one function for every analysis: prog by its name
 
 
 def analysis_command(name: str, args) -> int:
@@ -423,12 +423,12 @@ def analysis_command(name: str, args) -> int:
 
 
 def animate_parser() -> Parser:
-    p = Parser(prog="animate.py", out_is_file=True,
+    p = Parser(prog="tt-jax animate", out_is_file=True,
                writes='--out: the animation (.gif, or .mp4 with ffmpeg)',
                takes=durations.takes("animate", "for the last generation's default game"),
                description="Animate the best pair of one generation: both agents, their rear "
                "scopes and trails (GIF with Pillow; MP4 needs ffmpeg).")
-    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("run", type=Path, help="run folder written by tt-jax evolve")
     p.add_argument("--generation", default="last", help="archived generation (default last)")
     p.add_argument("--steps", type=positive_int, default=500, help="steps of the game (default 500)")
     p.add_argument("--every", type=positive_int, default=5, help="steps per frame (default 5)")
@@ -441,7 +441,7 @@ def animate_main(argv=None) -> int:
     return animate_command(animate_parser().parse_args(argv))
 
 
-@guarded("animate.py")
+@guarded("tt-jax animate")
 def animate_command(args) -> int:
     from tt_jax.turn_taking.analysis import animate, trails
 
@@ -466,12 +466,12 @@ FIGURES = ("evolution", "trails", "noise", "prediction", "virtual", "coupling", 
 
 
 def figures_parser() -> Parser:
-    p = Parser(prog="figures.py",
+    p = Parser(prog="tt-jax figures",
                writes='OUT/NAME.json and OUT/NAME.png of every analysis listed above, and the fitness figure',
                takes=durations.takes("figures", "for a 10,000-generation export at every analysis's defaults"),
                description="Every analysis of a run with its default options, numbers and "
                "figures into one folder (" + ", ".join(FIGURES) + ").")
-    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("run", type=Path, help="run folder written by tt-jax evolve")
     p.add_argument("--out", type=Path, required=True, help="folder for every NAME.json and NAME.png")
     p.add_argument("--only", default=None, help="comma-separated subset of: " + ", ".join(FIGURES))
     return p
@@ -481,7 +481,7 @@ def figures_main(argv=None) -> int:
     return figures_command(figures_parser().parse_args(argv))
 
 
-@guarded("figures.py")
+@guarded("tt-jax figures")
 def figures_command(args) -> int:
     names = args.only.split(",") if args.only else list(FIGURES)
     unknown = [n for n in names if n not in FIGURES]
@@ -499,13 +499,13 @@ def figures_command(args) -> int:
 def _runs_parser(prog: str, description: str, writes: str, takes: str) -> Parser:
     """The parser of a command over several runs: run folders, and the --out folder it writes `writes` to."""
     p = Parser(prog=prog, description=description, writes=f"OUT/: {writes}", takes=takes)
-    p.add_argument("runs", type=Path, nargs="+", help="run folders written by scripts/evolve.py")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders written by tt-jax evolve")
     p.add_argument("--out", type=Path, required=True, help=f"folder for {writes}")
     return p
 
 
 def diversity_parser() -> Parser:
-    p = _runs_parser("diversity.py", "Compare the behavioural diversity of runs, e.g. of the three population "
+    p = _runs_parser("tt-jax diversity", "Compare the behavioural diversity of runs, e.g. of the three population "
                      "structures (ga.structure), on one common scale.", "diversity.json and diversity.png",
                      durations.takes("diversity", "for two runs at the default --generations spread:20"))
     p.add_argument("--generations", default="spread:20",
@@ -519,7 +519,7 @@ def diversity_main(argv=None) -> int:
     return diversity_command(diversity_parser().parse_args(argv))
 
 
-@guarded("diversity.py")
+@guarded("tt-jax diversity")
 def diversity_command(args) -> int:
     from tt_jax.turn_taking.analysis import diversity
 
@@ -533,7 +533,7 @@ def diversity_command(args) -> int:
 
 
 def structures_parser() -> Parser:
-    p = _runs_parser("structures.py", "Compare population structures (ga.structure) with the run as the unit: "
+    p = _runs_parser("tt-jax structures", "Compare population structures (ga.structure) with the run as the unit: "
                      "genotypic diversity within and between populations, behavioural diversity and switch rates, "
                      "and turn-taking with the own lineage's relatives against other lineages.",
                      "structures.json, structures.png and structures.md",
@@ -557,7 +557,7 @@ def structures_main(argv=None) -> int:
     return structures_command(structures_parser().parse_args(argv))
 
 
-@guarded("structures.py")
+@guarded("tt-jax structures")
 def structures_command(args) -> int:
     import json
 
@@ -593,7 +593,7 @@ def structures_command(args) -> int:
 
 
 def targets_parser() -> Parser:
-    p = _runs_parser("targets.py", "Measure the turn-taking targets of runs at one generation and export the best "
+    p = _runs_parser("tt-jax targets", "Measure the turn-taking targets of runs at one generation and export the best "
                      "pairs of chosen generations (a small .npz per run).", "targets.json and best_pairs_seed<N>.npz",
                      durations.takes("targets", "for two runs"))
     p.add_argument("--generation", type=non_negative_int, default=None,
@@ -607,7 +607,7 @@ def targets_main(argv=None) -> int:
     return targets_command(targets_parser().parse_args(argv))
 
 
-@guarded("targets.py")
+@guarded("tt-jax targets")
 def targets_command(args) -> int:
     rows = []
     for path in args.runs:

@@ -32,8 +32,6 @@ class Parser(argparse.ArgumentParser):
     measured on the project's 2-core CPU machine) end its --help, so that a user knows both before starting."""
 
     def __init__(self, *args, writes: str, takes: str, out_is_file: bool = False, **kwargs):
-        if sys.argv and sys.argv[0].startswith("tt-jax "):  # started as `tt-jax COMMAND` (cli.entry): say so
-            kwargs["prog"] = sys.argv[0]
         super().__init__(*args, epilog=f"writes: {writes}\ntakes: {takes}", formatter_class=_Lines, **kwargs)
         self.out_is_file = out_is_file
 
@@ -100,7 +98,7 @@ def disk_full(err: BaseException) -> OSError | None:
 
 def guarded(prog: str, interrupted: str | Callable[..., str] | None = None,
             full: str | Callable[..., str] | None = None):
-    """A command's function under tt-jax's contract, as a decorator: `@guarded("export.py")` over `def
+    """A command's function under tt-jax's contract, as a decorator: `@guarded("tt-jax export")` over `def
     command(args) -> int`. A ConfigError or ArchiveError (bad input) is one line on stderr and exit code 2, an
     EvolutionError (the run cannot go on) one line and 1, a full disk one line and DISK_FULL (4), its advice
     `full` where the command says what to do (else: run the command again), any other OSError on a named file

@@ -1,4 +1,4 @@
-"""`scripts/attractors.py RUN --generation G --out DIR`: the three-attractor figure of one pair (the addendum's
+"""`tt-jax attractors RUN --generation G --out DIR`: the three-attractor figure of one pair (the addendum's
 measure, docs/preregistration-addendum.md): its noise-free trails on each chase class and a noisy game's classes.
 
 Writes DIR/attractors_seed<N>_g<G>.png and .json (what the panels show). One pair: about 10 s here."""
@@ -15,7 +15,7 @@ from tt_jax.turn_taking.analysis import attractors, confirmatory
 
 
 def parser() -> Parser:
-    p = Parser(prog="attractors.py",
+    p = Parser(prog="tt-jax attractors",
                writes='OUT/attractors_seed<N>_g<G>.png and OUT/attractors_seed<N>_g<G>.json',
                takes=durations.takes("attractors", "for one pair"),
                description="One pair's attractors (the addendum's measure): a figure of its "
@@ -33,7 +33,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("attractors.py")
+@guarded("tt-jax attractors")
 def command(args) -> int:
     addendum = confirmatory.load_addendum(args.addendum, confirmatory.load_plan(args.plan))
     run = open_run(args.run)

@@ -1,4 +1,4 @@
-"""`scripts/calibrate.py SWEEP.json --seeds 0-3 --generations 300 --out DIR`: a calibration sweep."""
+"""`tt-jax calibrate SWEEP.json --seeds 0-3 --generations 300 --out DIR`: a calibration sweep."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from tt_jax.turn_taking.analysis.calibration import load_sweep, markdown_table, 
 
 
 def parser() -> Parser:
-    p = Parser(prog="calibrate.py",
+    p = Parser(prog="tt-jax calibrate",
                writes=("OUT/VARIANT/seed<N>/ (a run folder per variant and seed) and OUT/calibration.json (each "
                        "variant's scores; kept and added to by later calls)"),
                takes=(f"the variants' evolutions: {durations.about(durations.evolve_generation())} a "
@@ -36,8 +36,9 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("calibrate.py", interrupted=lambda args: f"calibrate.py: interrupted; run the same command again to resume "
-                                                  f"(results so far in {args.out / 'calibration.json'})")
+@guarded("tt-jax calibrate",
+         interrupted=lambda args: f"tt-jax calibrate: interrupted; run the same command again to resume "
+                                  f"(results so far in {args.out / 'calibration.json'})")
 def command(args) -> int:
     table = args.out / "calibration.json"
     _, variants = load_sweep(args.sweep)
@@ -66,7 +67,7 @@ def command(args) -> int:
 
 
 def windows_parser() -> Parser:
-    p = Parser(prog="sweep_windows.py",
+    p = Parser(prog="tt-jax sweep-windows",
                writes="OUT/sweep_windows.json (every run's windows and each variant's summary) and OUT/front.png",
                takes=durations.takes("sweep_windows", "for a sweep of one run of 10,000 generations (it replays "
                                      "the best pair of every --every-th generation, 1,000 games of 1,000 steps)")
@@ -89,11 +90,11 @@ def windows_parser() -> Parser:
 
 
 def windows_main(argv=None) -> int:
-    """`scripts/sweep_windows.py SWEEP_OUT --out DIR`: every run of a sweep scored by windows (docs/calibration.md)."""
+    """`tt-jax sweep-windows SWEEP_OUT --out DIR`: every run of a sweep scored by windows (docs/calibration.md)."""
     return windows_command(windows_parser().parse_args(argv))
 
 
-@guarded("sweep_windows.py")
+@guarded("tt-jax sweep-windows")
 def windows_command(args) -> int:
     from tt_jax.run import archive
     from tt_jax.study import common
@@ -110,7 +111,7 @@ def windows_command(args) -> int:
         common.write_results(args.out, "sweep_windows", result)
         return 0
     if not args.sweep_out.is_dir():
-        raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of scripts/calibrate.py")
+        raise ConfigError(f"no sweep folder {args.sweep_out}; give the --out folder of tt-jax calibrate")
     runs = sorted(d for d in args.sweep_out.glob("*/seed*") if archive.is_run(d))
     if not runs:
         raise ConfigError(f"{args.sweep_out} holds no run folders VARIANT/seed<N>")
@@ -122,7 +123,7 @@ def windows_command(args) -> int:
         have = int(run.generations[-1]) + 1
         if args.generations is not None and have < args.generations:
             raise ConfigError(f"{path} has {have} of the {args.generations} generations asked; finish it with "
-                              f"scripts/calibrate.py, or leave it out of {args.sweep_out}")
+                              f"tt-jax calibrate, or leave it out of {args.sweep_out}")
         samples = calibration.sample_best_pairs(run, args.every, args.steps, generations=args.generations)
         rows = calibration.score_windows(run, args.window, samples=samples)
         scored = args.generations or have

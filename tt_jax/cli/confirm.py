@@ -1,4 +1,4 @@
-"""`scripts/confirm.py RUN... --set confirmatory --out DIR`: the confirmatory study of docs/preregistration.md
+"""`tt-jax confirm RUN... --set confirmatory --out DIR`: the confirmatory study of docs/preregistration.md
 on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking.analysis.confirmatory`).
 
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
@@ -24,7 +24,7 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGE
 
 def parser() -> Parser:
     p = Parser(
-        prog="confirm.py",
+        prog="tt-jax confirm",
         writes=(
             "OUT/seed<N>.json and OUT/attractors/seed<N>.json per seed (reused by a later call under the "
             "same plan), OUT/results.json, OUT/table.md, OUT/per_seed.md and OUT/forest.png (and OUT/comparison.md "
@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("confirm.py")
+@guarded("tt-jax confirm")
 def command(args) -> int:
     plan = confirmatory.load_plan(args.plan)
     addendum = confirmatory.load_addendum(args.addendum, plan)
@@ -100,7 +100,7 @@ def checked_runs(args, plan: dict) -> list[tuple]:
     for path, run in listed:
         if int(run.generations[-1]) != last:
             raise ArchiveError(f"{path} ends at generation {int(run.generations[-1])}; the plan reads runs of "
-                               f"{last + 1} generations (resume it with scripts/evolve.py --resume)")
+                               f"{last + 1} generations (resume it with tt-jax evolve --resume)")
     return listed
 
 
@@ -121,7 +121,7 @@ def compared_results(args) -> list[dict]:
             raise ArchiveError(f"{option} {file}: not a readable results JSON ({err})") from None
         if not isinstance(compared[-1], dict) or not isinstance(compared[-1].get("claims"), list):
             raise ArchiveError(f"{option} {file}: no 'claims' list (pass "
-                               "docs/results/evidence/earlier_rule.json or results.json of scripts/confirm.py)")
+                               "docs/results/evidence/earlier_rule.json or results.json of tt-jax confirm)")
     return compared
 
 

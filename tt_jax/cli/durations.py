@@ -156,3 +156,21 @@ def study_seed(plan: dict, study) -> dict:
     measure = seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
     total = None if None in (evolve, measure) else evolve + measure
     return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size, timed_as=timed)
+
+
+def study_jobs(plan: dict, study):
+    """Each job of a study's workflow, predicted (`tt_jax.study.schedule.Times`): an evolve job's start-up (a
+    one-generation run, `job_evolve`) and the games of its seeds (as `study_seed`), a seed's export (`export`)
+    and measure (for what the rows need), a look's decision (`job_look`) and the study's (`job_decide`); None
+    where one of them is not measured."""
+    import tt_jax.workflow
+    from tt_jax.study.schedule import Times
+    from tt_jax.turn_taking.analysis.study_time import needs
+
+    timed = timed_group(study.group_size)
+    measure = seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[needs(plan)])
+    found = dict(evolve_start=seconds("job_evolve"), seed_generation=None if timed is None else seed_generation(timed),
+                 export=seconds("export"), measure=measure, look=seconds("job_look"), decide=seconds("job_decide"))
+    if None in found.values():
+        return None
+    return Times(**found, threads=tt_jax.workflow.threads(study.folder))

@@ -1,4 +1,4 @@
-"""`scripts/evidence.py RUN... --out DIR`: the section-4 claims measured on every sampled generation's best pair of
+"""`tt-jax evidence RUN... --out DIR`: the section-4 claims measured on every sampled generation's best pair of
 each run (or export) and pooled over the runs with statistics (`tt_jax.turn_taking.analysis.evidence`).
 
 Writes DIR/seed<N>.json (one row of numbers per pair; kept and reused by a later call with the same options,
@@ -40,7 +40,7 @@ def default_generations(run) -> str:
 
 
 def parser() -> Parser:
-    p = Parser(prog="evidence.py",
+    p = Parser(prog="tt-jax evidence",
                writes=("OUT/seed<N>.json per run (its sampled pairs' numbers; reused by a later call with the same "
                        "options), OUT/evidence.json (the claims: each seed's effect and the sign test), OUT/claims.md,"
                        " OUT/labels.png, OUT/prediction.png, OUT/virtual_regular.png and OUT/virtual_chaotic.png"),
@@ -49,7 +49,7 @@ def parser() -> Parser:
                       f"file is reused; start-up included, on {durations.machine()}"),
                description="Measure the paper's section-4 claims on the best pair of every "
                "sampled generation of each run and pool them over the runs with statistics.")
-    p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (scripts/export.py), one per seed")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders or exports (tt-jax export), one per seed")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
     add_progress(p)
     p.add_argument("--generations", default=None,
@@ -72,7 +72,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("evidence.py")
+@guarded("tt-jax evidence")
 def command(args) -> int:
     window = finite_time_window(args)
     listed = by_seed(args.runs, [open_run(r) for r in args.runs])

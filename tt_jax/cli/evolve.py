@@ -1,4 +1,4 @@
-"""`scripts/evolve.py`: co-evolve, resume, several seeds or several processes (see --help)."""
+"""`tt-jax evolve`: co-evolve, resume, several seeds or several processes (see --help)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from tt_jax.turn_taking.config import Config
 
 def parser() -> Parser:
     defaults = Config().ga
-    p = Parser(prog="evolve.py",
+    p = Parser(prog="tt-jax evolve",
                writes=("OUT/ (default checkpoints/seed<N>; with --seeds one folder each): run.json, config.json, "
                        "metrics.jsonl (one line a generation) and steps/ (orbax: every generation's elites and "
                        "fitness, the resume state every --checkpoint-every generations)"),
@@ -31,8 +31,8 @@ def parser() -> Parser:
                       f"(--seeds) cost less per seed (the games: {durations.figure(durations.seed_generation(4))} "
                       f"per seed-generation for 4 seeds, {durations.figure(durations.seed_generation(1))} for one)"),
                description="Co-evolve two populations of turn-taking agents "
-               "(Iizuka & Ikegami 2004), or of another task named by --config (e.g. config/models/pce_cs2.json, "
-               "perceptual crossing), and archive every generation's elites.")
+               "(Iizuka & Ikegami 2004), or of another task named by --config (a JSON file such as "
+               "{\"task\": \"perceptual_crossing\"}: perceptual crossing), and archive every generation's elites.")
     seed = p.add_mutually_exclusive_group()
     seed.add_argument("--seed", type=non_negative_int, default=None, help="run seed (default 0)")
     seed.add_argument("--seeds", type=seed_list, default=None,
@@ -54,7 +54,7 @@ def parser() -> Parser:
                    help="a study's registered plan (studies/NAME/plan.json, with plan.sha256 beside it): each new run "
                         "records its SHA-256 in run.json, each resumed run must carry it (docs/studies.md)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    multi = p.add_argument_group("several processes, one run (jax.distributed; see README)")
+    multi = p.add_argument_group("several processes, one run (jax.distributed; docs/distributed.md)")
     multi.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                        help="address of process 0's coordinator, e.g. 127.0.0.1:12355")
     multi.add_argument("--num-processes", type=positive_int, default=None, help="how many processes share the run")
@@ -121,15 +121,15 @@ def next_steps(run: Path, runs: int = 1) -> str:
         return "\n".join(
             [
                 "next steps:",
-                f"  python scripts/report.py {folder}   # the ring player",
-                f"  python scripts/export.py {folder} --out EXPORT",
+                f"  tt-jax report {folder}   # the ring player",
+                f"  tt-jax export {folder} --out EXPORT",
                 f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})",
             ]
         )
     return "\n".join([
         "next steps" + (f" (for each of the {runs} runs; the first shown):" if runs > 1 else ":"),
-        f"  python scripts/figures.py {folder} --out {shlex.quote(str(run / 'analysis'))}   # the report shows them",
-        f"  python scripts/report.py {folder}",
+        f"  tt-jax figures {folder} --out {shlex.quote(str(run / 'analysis'))}   # the report shows them",
+        f"  tt-jax report {folder}",
         f"  in Python: from tt_jax.run.archive import open_run; run = open_run({json.dumps(str(run))})",
     ])
 
@@ -153,11 +153,11 @@ def disk_full_advice(args, argv: list[str]) -> str:
         steps = [int(p.name) for p in (Path(out) / "steps").glob("*") if p.is_dir() and p.name.isdigit()]
         held.append(f"{out} up to generation {max(steps) - 1}" if steps else f"{out} holds no generation yet")
     again = " ".join(shlex.quote(a) for a in argv if a != "--resume")
-    return (f"the archive is intact ({'; '.join(held)}); free space and resume with: python scripts/evolve.py "
+    return (f"the archive is intact ({'; '.join(held)}); free space and resume with: tt-jax evolve "
             f"--resume {again}").rstrip()
 
 
-@guarded("evolve.py", interrupted="\nevolve.py: stopped at once; resume with --resume (work since the last step is "
+@guarded("tt-jax evolve", interrupted="\nevolve.py: stopped at once; resume with --resume (work since the last step is "
                                    "recomputed)", full=disk_full_advice)
 def command(args, argv: list[str]) -> int:
     """The runs the options name, evolved in this process (one of several with --coordinator, under
@@ -185,19 +185,19 @@ def command(args, argv: list[str]) -> int:
         if args.seeds is not None else f"--out {results[0].path}"
     if results[0].interrupted:
         print(f"interrupted after {results[0].generations} generations; results in {where} "
-              f"(continue with: python scripts/evolve.py --resume {again})")
+              f"(continue with: tt-jax evolve --resume {again})")
         return INTERRUPTED
     print(f"{results[0].generations} generations; results in {where}")
     print(next_steps(results[0].path, len(results)))
     return 0
 
 
-@guarded("evolve.py")
+@guarded("tt-jax evolve")
 def supervised(args, argv: list[str]) -> int:
     """One process of a distributed run, as a child watched by this process (see `tt_jax.cli.supervise`)."""
     check_distributed(args)  # bad options: one line here, no child started
     _, outs = run_folders(args)
     again = " ".join(shlex.quote(a) for a in argv) + ("" if "--resume" in argv else " --resume")
-    resume = (f"python scripts/evolve.py {again} on every process again (any number of them), or without "
+    resume = (f"tt-jax evolve {again} on every process again (any number of them), or without "
               "--coordinator, --num-processes and --process-id on one")
     return supervise.supervise(argv, outs, args.process_id, args.num_processes, resume)

@@ -1,11 +1,11 @@
-"""`scripts/new_study.py studies/NAME ...`: write a complete, valid study folder from one command (docs/studies.md).
+"""`tt-jax new-study studies/NAME ...`: write a complete, valid study folder from one command (docs/studies.md).
 
 The design is given once, here: the arms (a name, seeds, and overrides or a config file), the generations, the
 rows (paper claims on an arm, comparisons of a measure between two arms) and, optionally, sequential looks.
 Writes study.yaml (the arms, seeds, generations), plan.json (the rows and every other field at its documented
 default for that many generations; no arms, seeds or generations: the plan takes them from study.yaml and its
 hash covers both) and a preregistration.md skeleton to fill in. Nothing is registered: read the files, fill in
-the preregistration, then run scripts/register.py."""
+the preregistration, then run tt-jax register."""
 
 from __future__ import annotations
 
@@ -24,11 +24,11 @@ SIDES = {"above": 1, "below": -1}
 
 
 def parser() -> Parser:
-    p = Parser(prog="new_study.py", writes="STUDY/study.yaml, STUDY/plan.json, STUDY/preregistration.md (a new "
+    p = Parser(prog="tt-jax new-study", writes="STUDY/study.yaml, STUDY/plan.json, STUDY/preregistration.md (a new "
                                           "folder; nothing already there is overwritten)",
-               takes=durations.takes("register", "(it validates the study as register.py does)"),
+               takes=durations.takes("register", "(it validates the study as tt-jax register does)"),
                description="Write a new study folder from its design: arms, generations, rows, looks "
-                           "(docs/studies.md). Then fill in preregistration.md and run scripts/register.py.")
+                           "(docs/studies.md). Then fill in preregistration.md and run tt-jax register.")
     p.add_argument("study", type=Path, help="the new study's folder, as the workflow will see it (studies/NAME)")
     p.add_argument("--generations", type=positive_int, required=True, help="generations each seed is evolved")
     p.add_argument("--arm", nargs="+", action="append", required=True, metavar="NAME SEEDS [CONFIG]",
@@ -42,7 +42,7 @@ def parser() -> Parser:
                         "measure's units), e.g. regular_fraction noise_0.2 above noise_0.05 0.1")
     p.add_argument("--hypothesis", nargs=2, action="append", default=[], metavar=("ROW", "WHY"),
                    help="why a comparison row's X should lie on its side of Y (the row is MEASURE_X_vs_Y); a row "
-                        "left without one gets a placeholder to replace in plan.json, which register.py refuses")
+                        "left without one gets a placeholder to replace in plan.json, which tt-jax register refuses")
     p.add_argument("--looks", default=None, metavar="N,N,...",
                    help="sequential looks, seeds an arm (e.g. 16,32,48; the last is every seed an arm lists)")
     p.add_argument("--spending", default="obrien-fleming", choices=sequential.SPENDING,
@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("new_study.py")
+@guarded("tt-jax new-study")
 def command(args) -> int:
     folder = args.study
     written = [folder / design.STUDY_FILE, folder / design.PLAN_FILE, folder / "preregistration.md"]
@@ -117,7 +117,7 @@ def command(args) -> int:
         raise
     write_atomic(folder / "preregistration.md", preregistration(study, plan))
     print(f"wrote {', '.join(str(f) for f in written)}. Fill in preregistration.md, then: "
-          f"python scripts/register.py {folder} --pilot PILOT (or --assume ...)")
+          f"tt-jax register {folder} --pilot PILOT (or --assume ...)")
     return 0
 
 
@@ -133,7 +133,7 @@ def config_of(text: str, arm: str):
 
 
 def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs: str | None = None) -> str:
-    lines = ["# written by scripts/new_study.py; the plan (plan.json) takes the arms, seeds and generations from "
+    lines = ["# written by tt-jax new-study; the plan (plan.json) takes the arms, seeds and generations from "
              "here,", "# and its registered hash covers both files (docs/studies.md)",
              f"study: {folder}", f"generations: {generations}", f"group_size: {group_size}",
              f"export_options: \"{study_template.export_options(generations)}\"   # keeps every generation the "
@@ -185,7 +185,7 @@ Written and committed, with `plan.sha256`, before the first run of any of its se
 
 ## Sample size
 
-(paste the table `python scripts/register.py {study.folder} --pilot PILOT` or `--assume ...` prints: n_min, the
+(paste the table `tt-jax register {study.folder} --pilot PILOT` or `--assume ...` prints: n_min, the
 seeds an arm for 80 % power, the predicted time; say where the pilot's effect came from and what margin you took)
 
 ## Deviations from the plan

@@ -1,4 +1,4 @@
-"""`scripts/pce_ghost.py [FIXTURE_DIR]` or `scripts/pce_ghost.py --runs RUN...`: the ghost study
+"""`tt-jax pce-ghost [FIXTURE_DIR]` or `tt-jax pce-ghost --runs RUN...`: the ghost study
 (`tt_jax.pce.analysis.ghost`) on every pair of the PCE toolkit's published runs, or on the elite pairs of tt-jax PCE
 runs (one per seed) at their last generation: the live agent's start displaced by each --shifts, against its live
 partner and against the partner's ghost (its recorded trail). With several runs, the seeds are the unit: k of
@@ -58,7 +58,7 @@ def summarize(study, name: str, recorded) -> dict:
 
 
 def parser() -> Parser:
-    p = Parser(prog="pce_ghost.py", out_is_file=True,
+    p = Parser(prog="tt-jax pce-ghost", out_is_file=True,
                writes="--out: one JSON of every shift's overlaps and the decision rule's reading",
                takes=(f"{durations.of('pce_ghost')} for the published runs, {durations.of('ghost')} for the 8 "
                       f"exports of docs/runs/pce at the workflow's shifts; start-up included, on "
@@ -79,8 +79,8 @@ def parser() -> Parser:
         nargs="+",
         default=None,
         metavar="RUN",
-        help="tt-jax PCE run folders or exports (scripts/evolve.py --config config/models/pce_cs2.json) instead "
-        "of the published runs: each run's elite pairs at its last generation",
+        help="tt-jax PCE run folders or exports (tt-jax evolve --config PCE.json, a config whose task is "
+        "perceptual_crossing) instead of the published runs: each run's elite pairs at its last generation",
     )
     p.add_argument("--out", type=Path, default=Path("pce_ghost.json"), help="JSON file (default pce_ghost.json)")
     add_progress(p)
@@ -93,13 +93,13 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("pce_ghost.py")
+@guarded("tt-jax pce-ghost")
 def command(args) -> int:
     from tt_jax.pce.analysis import ghost, pubdata  # jax only once the arguments are good
 
     if args.rescore is not None:
         rescored = dict(rescore(args.rescore),
-                        seed_level_command=f"python scripts/pce_ghost.py --rescore {args.rescore} --out {args.out}")
+                        seed_level_command=f"tt-jax pce-ghost --rescore {args.rescore} --out {args.out}")
         args.out.write_text(json.dumps(rescored, indent=1) + "\n")
         for shift, row in rescored["seed_level"].items():
             print(
@@ -130,7 +130,7 @@ def command(args) -> int:
     args.out.write_text(
         json.dumps(
             {
-                "command": "python scripts/pce_ghost.py "
+                "command": "tt-jax pce-ghost "
                 + (f"--runs {' '.join(map(str, args.runs))} " if args.runs else "")
                 + f"--shifts {','.join(f'{s:g}' for s in args.shifts)} "
                 f"--ghost {args.ghost} --out {args.out}",

@@ -1,4 +1,4 @@
-"""`scripts/pce_replay.py [FIXTURE_DIR]`: replay every pair of the PCE toolkit's published runs in tt-jax
+"""`tt-jax pce-replay [FIXTURE_DIR]`: replay every pair of the PCE toolkit's published runs in tt-jax
 (`tt_jax.pce.analysis.pubdata`) and compare with the performance the toolkit recorded for each."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from tt_jax.config import ConfigError
 
 
 def parser() -> Parser:
-    p = Parser(prog="pce_replay.py", out_is_file=True,
+    p = Parser(prog="tt-jax pce-replay", out_is_file=True,
                writes=("--out: one JSON of each published run's recorded and replayed performances and their largest "
                        "difference"),
                takes=durations.takes("pce_replay", "for the three published runs"),
@@ -33,7 +33,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("pce_replay.py")
+@guarded("tt-jax pce-replay")
 def command(args) -> int:
     from tt_jax.pce.analysis import pubdata  # jax only once the arguments are good
 

@@ -1,4 +1,4 @@
-"""`scripts/register.py studies/NAME`: register a study's plan before any of its seeds runs (docs/studies.md).
+"""`tt-jax register studies/NAME`: register a study's plan before any of its seeds runs (docs/studies.md).
 
 Checks study.yaml and plan.json (the arms, their seeds and configs, the claims against the catalogs, the bands,
 the looks), prints whether the study can decide (n_min per row, the seeds an arm for 80 % power from a pilot or
@@ -13,6 +13,7 @@ none of its seeds has data."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from tt_jax.cli import durations
@@ -26,7 +27,7 @@ from tt_jax.turn_taking.analysis import study_power, study_template
 
 
 def parser() -> Parser:
-    p = Parser(prog="register.py", writes="STUDY/plan.sha256 (the plan's SHA-256); with --underpowered or --amend "
+    p = Parser(prog="tt-jax register", writes="STUDY/plan.sha256 (the plan's SHA-256); with --underpowered or --amend "
                                           "also the field they record in STUDY/plan.json",
                takes=durations.takes("register", "for the smoke study (it validates it and loads the claim catalog)")
                + "; with --pilot, seconds more to simulate",
@@ -45,6 +46,9 @@ def parser() -> Parser:
                    help="plan for this fraction of the pilot's effect (a pilot's effect is optimistic; e.g. 0.75)")
     p.add_argument("--studies", type=positive_int, default=1000, help="simulated studies for the power (1000)")
     p.add_argument("--nodes", type=positive_int, default=16, help="cluster nodes for the predicted time (16)")
+    p.add_argument("--cores", type=positive_int, default=os.cpu_count() or 1,
+                   help="cores of the machine the study will run on (`tt-jax study run -c N`), for the predicted "
+                        "time (default: this machine's)")
     p.add_argument("--underpowered", action="store_true",
                    help="register rows whose arms have fewer seeds than n_min or whose simulated power is below 0.8, "
                         "and looks that can decide no row, and record them in the plan")
@@ -67,11 +71,11 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("register.py")
+@guarded("tt-jax register")
 def command(args) -> int:
     study = design.load(args.study)
     plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
-                                             "scripts/new_study.py writes one)")
+                                             "tt-jax new-study writes one)")
     full = tt_study.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
     tt_study.check(study, full)
     want, have = registry.registration(study.plan)
@@ -97,7 +101,8 @@ def command(args) -> int:
     if args.pilot_arms is not None and args.pilot is None:
         raise ConfigError("--pilot-arms goes with --pilot")
     t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study), args.pilot,
-                          args.assume, args.studies, args.shrink, args.nodes, args.pilot_arms)
+                          args.assume, args.studies, args.shrink, args.nodes, args.pilot_arms,
+                          job_times=durations.study_jobs(full, study), cores=args.cores)
     print(study_power.text(t, durations.figure, durations.machine()))
     if args.power_json is not None:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
@@ -147,7 +152,7 @@ def command(args) -> int:
     claims = f"{len(plan['claims'])} claim" + ("s" if len(plan["claims"]) != 1 else "")
     print(f"registered {study.plan}: SHA-256 {have}; {claims} on arms {arms}"
           + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
-          f"snakemake --configfile {study.folder / design.STUDY_FILE} -c 2")
+          f"tt-jax study run {study.folder} -c 2")
     return 0
 
 

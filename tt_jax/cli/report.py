@@ -1,4 +1,4 @@
-"""scripts/report.py RUN: the run's report, one HTML file that works offline (tt_jax/report): the overview's
+"""tt-jax report RUN: the run's report, one HTML file that works offline (tt_jax/report): the overview's
 curves and analyses, and a player of the best pairs' games (of a perceptual crossing run: its trials on the
 ring)."""
 
@@ -20,7 +20,7 @@ STEPS, NOISE_SEED = 1000, 0  # a turn-taking run's defaults; a perceptual crossi
 
 
 def parser() -> Parser:
-    p = Parser(prog="report.py", out_is_file=True,
+    p = Parser(prog="tt-jax report", out_is_file=True,
                writes='RUN/report.html (or --out): one self-contained HTML file',
                takes=durations.takes("report", "for a 10,000-generation export with the default --generations "
                                      "spread:100"),
@@ -28,7 +28,7 @@ def parser() -> Parser:
                "nothing fetched) with the fitness and (turn) performance curves, every analysis in RUN/analysis, "
                "and a player of the best pair's game of each chosen generation (of a perceptual crossing run: "
                "some of its trials, on the ring).")
-    p.add_argument("run", type=Path, help="run folder written by scripts/evolve.py")
+    p.add_argument("run", type=Path, help="run folder written by tt-jax evolve")
     p.add_argument("--out", type=Path, default=None, help="the HTML file (default RUN/report.html)")
     p.add_argument("--generations", default=GENERATIONS,
                    help=f"generations in the player: last, all, step:S (the multiples of S), spread:K (K evenly "
@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("report.py")
+@guarded("tt-jax report")
 def command(args) -> int:
     from tt_jax.report import page
 
@@ -94,7 +94,7 @@ def command(args) -> int:
                             f"tt-jax run report: {args.run}", options["trials"])
     write(out, text)
     for note in info["notes"]:
-        print(f"report.py: {note}")
+        print(f"tt-jax report: {note}")
     games = (f"games of {info['steps']} steps" if info["trials"] is None else
              f"best pairs, {len(info['trials'])} trials of {info['steps']} steps each")
     print(f"wrote {out}: {out.stat().st_size / 1e6:.2f} MB, {len(gens)} generations' {games} "

@@ -1,4 +1,4 @@
-"""`scripts/study.py studies/NAME`: measure a registered study's seeds and decide its claims (docs/studies.md).
+"""`tt-jax study studies/NAME`: measure a registered study's seeds and decide its claims (docs/studies.md).
 
 Writes RESULTS/seed<N>.json per seed (kept and reused under the same plan, so a long measurement resumes seed by
 seed), and, unless --measure-only, RESULTS/results.json (every claim: per-seed values, the decision rule's numbers,
@@ -24,7 +24,7 @@ from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 
 
 def parser() -> Parser:
-    p = Parser(prog="study.py",
+    p = Parser(prog="tt-jax study",
                writes="RESULTS/seed<N>.json per seed (reused under the same plan); RESULTS/results.json, table.md, "
                       "per_seed.md, forest.png and index.html; with --look K, RESULTS/looks/lookK.json; with "
                       "--readings, RESULTS/readings.json alone (RESULTS: the study's results folder)",
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
     return command(parser().parse_args(argv))
 
 
-@guarded("study.py")
+@guarded("tt-jax study")
 def command(args) -> int:
     study = design.load(args.study)
     plan = tt_study.load_plan(study)
@@ -109,11 +109,11 @@ def write_readings(study: design.Study, args) -> int:
     """RESULTS/readings.json from the decided RESULTS/results.json (`tt_jax.study.readings`)."""
     decided = Path(study.results) / "results.json"
     if not decided.is_file():
-        raise ConfigError(f"{decided} does not exist: decide the study first (study.py {study.folder})")
+        raise ConfigError(f"{decided} does not exist: decide the study first (tt-jax study {study.folder})")
     result = json.loads(decided.read_text())
     numbers = dict(readings.study(result, above=args.above, undefined_as=args.undefined_as),
-                   command=f"study.py {study.folder} --readings" + (f" --above {args.above:g}" if args.above is not None
-                                                                    else "")
+                   command=f"tt-jax study {study.folder} --readings"
+                   + (f" --above {args.above:g}" if args.above is not None else "")
                    + (f" --undefined-as {args.undefined_as:g}" if args.undefined_as is not None else ""))
     common.write_results(Path(study.results), "readings", numbers)
     for r in numbers["rows"]:
@@ -185,7 +185,7 @@ def checked_run(study: design.Study, plan: dict, seed: int):
     path = Path(study.export_dir(arm.name, seed))
     if not path.exists():
         raise ArchiveError(f"seed {seed} of arm {arm.name!r} has no export at {path}; evolve and export it first "
-                           f"(snakemake --configfile {study.folder / design.STUDY_FILE} -c 2)")
+                           f"(tt-jax study run {study.folder})")
     run = open_run(path)
     manifest = read_manifest(path)
     if manifest.get("plan_sha256") != plan["sha256"]:

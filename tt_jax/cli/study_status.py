@@ -23,7 +23,7 @@ def main(argv: list[str]) -> int:
     others = sorted(a for a in argv if a.startswith("-") and a not in ("--status", "--no-progress"))
     try:
         if len(folders) != 1 or others:
-            raise ConfigError(f"--status takes the study's folder alone (study.py studies/NAME --status), got "
+            raise ConfigError(f"--status takes the study's folder alone (tt-jax study studies/NAME --status), got "
                               f"{' '.join(argv)}")
         study = design.load(Path(folders[0]), configs=False)
         plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
@@ -31,6 +31,6 @@ def main(argv: list[str]) -> int:
         unit = durations.study_seed(plan, study)["total"]
         print(progress.text(progress.status(study, design.looks(study, plan)["looks"], unit), durations.figure))
     except ConfigError as err:
-        print(f"study.py: error: {err}", file=sys.stderr)
+        print(f"tt-jax study: error: {err}", file=sys.stderr)
         return 2
     return 0

@@ -138,5 +138,5 @@ def supervise(argv: list[str], outs: list[Path], process_id: int, num_processes:
         what = f"this process ({process_id} of {num_processes}) was killed ({signal.Signals(-returncode).name})"
     else:
         what = f"{lost_peer(report, process_id, num_processes)} stopped responding"
-    print(f"evolve.py: {what}; {intact}; resume with: {resume_command} ({where})", file=sys.stderr)
+    print(f"tt-jax evolve: {what}; {intact}; resume with: {resume_command} ({where})", file=sys.stderr)
     return LOST_PROCESS

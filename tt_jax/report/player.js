@@ -479,5 +479,5 @@ startReport(
     return `seed ${run.seed} · ${run.generations} generations archived · rear scope r ${fmt(g.rear_scope_r)}, ` +
       `half-angle ${fmt(g.rear_scope_phi)} rad · sensor noise ±${fmt(g.sensor_noise)} in evolution · ` + constant +
       `player: ${data.games.generations.length} generations' best pairs, ${data.games.steps} steps each`; },
-  data => `No analysis in ${data.run.analysis} yet (scripts/classify.py, noise.py, coupling.py ... write their JSON there).`,
+  data => `No analysis in ${data.run.analysis} yet (tt-jax classify, noise, coupling ... write their JSON there).`,
   (data, onGeneration) => new Player(data, onGeneration));

@@ -383,10 +383,10 @@ class Run:
     def __init__(self, path: Path):
         self.path = Path(path)
         if not self.path.is_dir():
-            raise ArchiveError(f"run folder {self.path} does not exist; pass the --out folder of scripts/evolve.py")
+            raise ArchiveError(f"run folder {self.path} does not exist; pass the --out folder of tt-jax evolve")
         if not is_run(self.path):
             raise ArchiveError(
-                f"{self.path} holds no tt-jax run (no run.json); pass the --out folder of scripts/evolve.py"
+                f"{self.path} holds no tt-jax run (no run.json); pass the --out folder of tt-jax evolve"
             )
         manifest = read_manifest(self.path)
         self.seed = int(manifest["seed"])
@@ -458,7 +458,7 @@ class Run:
         if len(history["generation"]) != len(self.generations):
             raise ArchiveError(f"{self.path}/{METRICS} holds {len(history['generation'])} generations' lines for the "
                                f"{len(self.generations)} archived generations; if it is being written, open it again "
-                               f"in a moment, else python scripts/evolve.py --resume --out {self.path} rebuilds it")
+                               f"in a moment, else tt-jax evolve --resume --out {self.path} rebuilds it")
         return history
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
@@ -470,6 +470,6 @@ class Run:
 
 
 def open_run(path):
-    """Open a run folder written by scripts/evolve.py (see `Run`), or its export written by scripts/export.py
+    """Open a run folder written by tt-jax evolve (see `Run`), or its export written by tt-jax export
     (see `tt_jax.run.export.Export`, which answers the same questions for the generations it keeps)."""
     return export.Export(Path(path)) if export.is_export(path) else Run(Path(path))

@@ -177,7 +177,7 @@ def evolve_many(outs, *, config: Sections | None = None, seeds=None, resume: boo
 def _start(writers: list[archive.Writer], config: Sections, seeds: list[int], task) -> ga.GAState:
     """The GA state to go on from: the writer's newest intact step (sent to every process), or generation 0."""
     def warn(line):
-        print(f"evolve.py: {line}", file=sys.stderr)
+        print(f"tt-jax evolve: {line}", file=sys.stderr)
 
     for writer in writers:
         writer.drop_unreadable_steps(warn)

@@ -56,7 +56,7 @@ def write_export(run, out: Path, best_every: int = 10, elites_every: int = 100, 
     if best_every < 1 or elites_every < 1:
         raise ArchiveError("--best-every and --elites-every must be at least 1")
     if not len(run.generations):
-        raise ArchiveError(f"{run.path} has no archived generation yet; let scripts/evolve.py run longer")
+        raise ArchiveError(f"{run.path} has no archived generation yet; let tt-jax evolve run longer")
     if out.exists() and any(out.iterdir()):
         if not is_export(out):
             raise ArchiveError(f"{out} exists and is not an export; choose an empty or new --out folder")
@@ -138,7 +138,7 @@ class Export:
         run = source if isinstance(source, str) else "RUN"
         what = " ".join(str(what).split())  # one line, whatever the underlying error printed
         raise ArchiveError(f"{self.path} is not a readable tt-jax export: {what}; write it again from its run "
-                           f"folder with scripts/export.py {run} --out {self.path} --overwrite") from None
+                           f"folder with tt-jax export {run} --out {self.path} --overwrite") from None
 
     def _json(self, name: str) -> dict:
         try:

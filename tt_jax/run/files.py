@@ -45,7 +45,7 @@ def read_manifest(path: Path) -> dict:
     try:
         manifest = json.loads((path / "run.json").read_text())
     except (OSError, json.JSONDecodeError) as err:
-        raise ArchiveError(f"{path} is not a readable tt-jax run ({err}); pass a folder made by scripts/evolve.py")
+        raise ArchiveError(f"{path} is not a readable tt-jax run ({err}); pass a folder made by tt-jax evolve")
     if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
         raise ArchiveError(
             f"{path} holds a run of format {manifest.get('format')!r} version {manifest.get('version')!r}; "

@@ -19,7 +19,7 @@ def parse_generations(text: str, run: Run) -> list[int]:
     archived = np.asarray(run.generations)
     n = len(archived)
     if n == 0:
-        raise ArchiveError(f"{run.path} has no archived generation yet; let scripts/evolve.py run longer")
+        raise ArchiveError(f"{run.path} has no archived generation yet; let tt-jax evolve run longer")
     text = text.strip()
     if text.startswith("every:"):
         raise ArchiveError(f"--generations {text}: 'every:K' is no longer accepted (it meant K evenly spaced, not "

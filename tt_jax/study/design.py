@@ -1,6 +1,6 @@
 """A study as data (docs/studies.md): a folder `studies/NAME/` holding `study.yaml` (the arms and the rest of the
 design) and `plan.json` (the hypotheses), registered by `plan.sha256` beside the plan before any of its seeds is
-run (`scripts/register.py`).
+run (`tt-jax register`).
 
 `load` reads and checks `study.yaml`; `check_plan` checks a plan against the study (the same arms with the same
 seeds and configs, the generations, families, bands) and against the catalogs of the study's model, which the
@@ -244,7 +244,7 @@ def looks(study: Study, plan: dict) -> dict:
 
 def check_repeated_design(study: Study, plan: dict) -> None:
     """A self-contained plan (the noise study's) repeats the study's arms, seeds, configs and generations: they
-    must be the study's. A plan written by scripts/new_study.py repeats nothing: it takes them from study.yaml,
+    must be the study's. A plan written by tt-jax new-study repeats nothing: it takes them from study.yaml,
     and its hash covers both files."""
     where = study.plan
     for key in ("arms", "generations"):

@@ -99,7 +99,7 @@ def registered(path: Path, what: str, default: Path) -> tuple[dict, str]:
 
 # the one advice for a registered file that changed, wherever it is met (the workflow, study.py, register.py)
 AFTER_A_CHANGE = ("restore it with git: a registered plan is not edited. Before any of its seeds has run, "
-                  "register.py --amend registers the change; after, record it as a deviation (preregistration.md's "
+                  "tt-jax register --amend registers the change; after, record it as a deviation (preregistration.md's "
                   "'Deviations from the plan' and deviations.json, docs/studies.md) or register a new study with "
                   "fresh seeds")
 

@@ -1,4 +1,4 @@
-"""Where a running study stands (`scripts/study.py studies/NAME --status`): per arm, the seeds whose runs exist
+"""Where a running study stands (`tt-jax study studies/NAME --status`): per arm, the seeds whose runs exist
 and the generations they have reached, the seeds exported and measured; the looks decided and what they said;
 and the time left at the measured per-seed rates, for the looks the rule may still need. Read from the files
 alone, so it can be asked at any time, from another terminal, while the workflow runs."""

@@ -21,7 +21,7 @@ rule evidence:
     output:
         ANALYSIS_OUTPUTS["evidence"](),
     params:
-        script=SCRIPTS / "evidence.py",
+        command=f"{TT_JAX} evidence",
         runs=" ".join(_exports(ANALYSES["evidence"]["studies"])),
         out=ANALYSES["evidence"]["out"],
     log:
@@ -30,7 +30,7 @@ rule evidence:
     resources:
         **resources_of("analysis"),
     shell:
-        "python {params.script} {params.runs} --out {params.out} > {log} 2>&1"
+        "{params.command} {params.runs} --out {params.out} > {log} 2>&1"
 
 
 rule structures:
@@ -39,7 +39,7 @@ rule structures:
     output:
         ANALYSIS_OUTPUTS["structures"](),
     params:
-        script=SCRIPTS / "structures.py",
+        command=f"{TT_JAX} structures",
         runs=" ".join(_exports(ANALYSES["structures"]["studies"])),
         out=ANALYSES["structures"]["out"],
     log:
@@ -48,7 +48,7 @@ rule structures:
     resources:
         **resources_of("analysis"),
     shell:
-        "python {params.script} {params.runs} --out {params.out} > {log} 2>&1"
+        "{params.command} {params.runs} --out {params.out} > {log} 2>&1"
 
 
 rule ghost:
@@ -57,7 +57,7 @@ rule ghost:
     output:
         ANALYSIS_OUTPUTS["ghost"](),
     params:
-        script=SCRIPTS / "pce_ghost.py",
+        command=f"{TT_JAX} pce-ghost",
         runs=" ".join(_exports(ANALYSES["ghost"]["studies"])),
         shifts=ANALYSES["ghost"]["shifts"],
         ghost=ANALYSES["ghost"]["ghost"],
@@ -67,7 +67,7 @@ rule ghost:
     resources:
         **resources_of("analysis"),
     shell:
-        "python {params.script} --runs {params.runs} --shifts {params.shifts} --ghost {params.ghost} "
+        "{params.command} --runs {params.runs} --shifts {params.shifts} --ghost {params.ghost} "
         "--out {output} > {log} 2>&1"
 
 
@@ -77,7 +77,7 @@ rule reference_figures:
     output:
         ANALYSIS_OUTPUTS["reference_figures"](),
     params:
-        script=SCRIPTS / "figures.py",
+        command=f"{TT_JAX} figures",
         run=export_dir(ANALYSES["reference_figures"]["study"], ANALYSES["reference_figures"]["seed"]),
         out=ANALYSES["reference_figures"]["out"],
     log:
@@ -85,4 +85,4 @@ rule reference_figures:
     resources:
         **resources_of("analysis"),
     shell:
-        "python {params.script} {params.run} --out {params.out} --only evolution > {log} 2>&1"
+        "{params.command} {params.run} --out {params.out} --only evolution > {log} 2>&1"

@@ -12,7 +12,7 @@ from snakemake.utils import validate
 from tt_jax.config import ConfigError
 from tt_jax.study import design
 
-SCHEMA = Path(workflow.basedir) / "schemas" / "config.schema.yaml"
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
 
 
 def refuse(field, message):
@@ -25,9 +25,6 @@ except Exception:  # Snakemake's error holds the whole report; the one line name
     worst = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(yaml.safe_load(SCHEMA.read_text())).iter_errors(config))
     refuse(".".join(map(str, worst.absolute_path)) or "config", worst.message)
-# from the command line, "false" is a non-empty text, which Python reads as true
-config["rerun_evolution"] = str(config["rerun_evolution"]).lower() == "true"
-config["run_uncommitted"] = str(config.get("run_uncommitted", False)).lower() == "true"
 
 
 def checked_seeds(field, spec) -> list:

@@ -1,4 +1,5 @@
-# Names of the files each stage makes, from the studies of the config; nothing here runs anything.
+# Names of the files each stage makes, from the studies of config/config.yaml; nothing here runs anything (the
+# jobs' shells and helpers are the package's, tt_jax/workflow/jobs.smk).
 import os
 
 STUDIES = config["studies"]
@@ -24,9 +25,6 @@ def repo_file(path: str) -> str:
     return path if os.path.exists(path) else str(REPO / path)
 
 
-SCRIPTS = Path(repo_file("scripts"))  # as given from the repository root, else absolute
-
-
 def run_dir(name, seed) -> str:
     return f"{STUDIES[name]['runs']}/seed{seed}"
 
@@ -45,27 +43,8 @@ def exported(name, seed) -> str:
     return f"{export_dir(name, seed)}/export.json"
 
 
-def starts_from_export(export_json, mark) -> list:
-    """What an export is made from: its seed's evolve mark, unless the export exists, no evolve job of this
-    workflow made it (no mark) and rerun_evolution is false: then nothing, and the export is where the study starts
-    (a committed one). Stable from one call to the next, so that a finished export is not made again."""
-    if os.path.exists(export_json) and not os.path.exists(mark) and not config["rerun_evolution"]:
-        return []
-    return [mark]
-
-
 def export_input(name, seed) -> list:
     return starts_from_export(exported(name, seed), evolved(name, seed))
-
-
-# an evolve job: a run folder that exists is resumed, so a failed or killed job goes on where its archive stopped
-EVOLVE_SHELL = ("resume=''; if [ -e {params.first}/run.json ]; then resume=--resume; fi; "
-                "python {params.script} --seeds {params.seeds} --out {params.out} --generations {params.generations} ")
-# an export job: into a new folder, then swapped in, so that a failed export leaves the earlier one's files in place
-# (Snakemake removes a job's declared output, export.json, before it runs; the next run exports again)
-EXPORT_SHELL = ("rm -rf {params.out}.new && python {params.script} {params.run} --out {params.out}.new {params.options} "
-                "> {log} 2>&1 && rm -rf {params.out}.old && (if [ -d {params.out} ]; then mv {params.out} {params.out}.old; "
-                "fi) && mv {params.out}.new {params.out} && rm -rf {params.out}.old")
 
 
 def plan_of(name) -> dict:
@@ -81,15 +60,6 @@ def decided(name) -> list:
     out = plan_of(name)["results"]
     files = [f"{out}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png")]
     return files + ([f"{out}/comparison.md"] if plan_of(name).get("compare") else [])
-
-
-def resources_of(stage) -> dict:
-    return dict(config["resources"][stage])
-
-
-def one_of(values) -> str:
-    """A wildcard constraint: exactly these values."""
-    return "|".join(str(v) for v in values)
 
 
 def targets() -> list:

@@ -1,4 +1,4 @@
-# measure: one job per seed of a study with a plan (scripts/confirm.py --measure-only: the plan's seed<N>.json
+# measure: one job per seed of a study with a plan (tt-jax confirm --measure-only: the plan's seed<N>.json
 # and the addendum's attractors/seed<N>.json); decide: one job per study (results.json and its tables).
 # Inputs are `ancient`: a fresh clone's file times say nothing about which file was made from which.
 
@@ -18,7 +18,7 @@ for _name, _study in STUDIES.items():
             f"{_plan['results']}/seed{{seed,{one_of(seed_list(_study['seeds']))}}}.json",
             f"{_plan['results']}/attractors/seed{{seed}}.json",
         params:
-            script=SCRIPTS / "confirm.py",
+            command=f"{TT_JAX} confirm",
             run=lambda w, name=_name: export_dir(name, w.seed),
             set=_plan["set"],
             out=_plan["results"],
@@ -28,7 +28,7 @@ for _name, _study in STUDIES.items():
         resources:
             **resources_of("measure"),
         shell:
-            "python {params.script} {params.run} --set {params.set} --out {params.out} --plan {input.plan} "
+            "{params.command} {params.run} --set {params.set} --out {params.out} --plan {input.plan} "
             "--addendum {input.addendum} --measure-only > {log} 2>&1"
 
     _compare = ""
@@ -55,7 +55,7 @@ for _name, _study in STUDIES.items():
         output:
             decided(_name),
         params:
-            script=SCRIPTS / "confirm.py",
+            command=f"{TT_JAX} confirm",
             runs=" ".join(export_dir(_name, s) for s in seed_list(_study["seeds"])),
             set=_plan["set"],
             out=_plan["results"],
@@ -65,5 +65,5 @@ for _name, _study in STUDIES.items():
         resources:
             **resources_of("decide"),
         shell:
-            "python {params.script} {params.runs} --set {params.set} --out {params.out} --plan {input.plan} "
+            "{params.command} {params.runs} --set {params.set} --out {params.out} --plan {input.plan} "
             "--addendum {input.addendum} {params.compare} > {log} 2>&1"

@@ -1,5 +1,5 @@
-# evolve: one job per group of seeds (scripts/evolve.py --seeds), resuming the run folders where they exist;
-# export: one job per seed (scripts/export.py). Where a study's export exists and rerun_evolution is false, the
+# evolve: one job per group of seeds (tt-jax evolve --seeds), resuming the run folders where they exist;
+# export: one job per seed (tt-jax export). Where a study's export exists and rerun_evolution is false, the
 # export has no input, so neither rule runs for that seed.
 
 for _name, _study in STUDIES.items():
@@ -11,7 +11,6 @@ for _name, _study in STUDIES.items():
             output:
                 [evolved(_name, s) for s in _seeds],
             params:
-                script=SCRIPTS / "evolve.py",
                 seeds=",".join(map(str, _seeds)),
                 out=_study["runs"],
                 first=run_dir(_name, _seeds[0]),
@@ -33,7 +32,6 @@ for _name, _study in STUDIES.items():
         output:
             f"{_study['exports']}/seed{{seed,{one_of(seed_list(_study['seeds']))}}}/export.json",
         params:
-            script=SCRIPTS / "export.py",
             run=lambda w, name=_name: run_dir(name, w.seed),
             out=lambda w, name=_name: export_dir(name, w.seed),
             options=_study.get("export_options", ""),

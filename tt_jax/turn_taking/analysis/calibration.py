@@ -1,6 +1,6 @@
 """Calibration sweeps: short evolutions of config variants over a few seeds, each scored by the targets of
 the turn-taking issue (turn performance, role switches, turn share), so that open parameters are chosen by
-experiment. `scripts/calibrate.py` is its command line; `docs/calibration.md` reports the sweeps.
+experiment. `tt-jax calibrate` is its command line; `docs/calibration.md` reports the sweeps.
 
 A sweep file is JSON: {"base": {section: {field: value}}, "variants": {name: {section: {field: value}}}}.
 Every variant is the default config, then `base`, then its own changes. Runs go to OUT/<variant>/seed<N> and

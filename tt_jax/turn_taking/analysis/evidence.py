@@ -320,7 +320,7 @@ def pool(seeds: dict[int, list[dict]], lambda_threshold: float = 0.01,
          thresholds=(0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)) -> dict:
     """Every claim's numbers per seed and pooled, with n, intervals and tests (see the module docstring). `seeds`
     in canonical order (tt_jax.study.common.canonical: seeds increasing, rows by generation), as
-    scripts/evidence.py reads and measures them."""
+    tt-jax evidence reads and measures them."""
     every = [r for rows in seeds.values() for r in rows]
     turn_taking = _turn_taking(every)
     return dict(

@@ -132,7 +132,7 @@ def links(study: design.Study, result: dict, out: Path) -> str:
             items.append(f"<li>seed {s} ({html.escape(arm)}): <a href='{html.escape(rel)}/'>export</a>"
                          + (f", <a href='{html.escape(os.path.relpath(report, out))}'>run report</a>"
                             if report.is_file() else
-                            f", run report: <code>python scripts/report.py {html.escape(str(export))} --out "
+                            f", run report: <code>tt-jax report {html.escape(str(export))} --out "
                             f"{html.escape(str(report))}</code>") + "</li>")
     return f"<h2>The seeds</h2><ul>{''.join(items)}</ul>"
 

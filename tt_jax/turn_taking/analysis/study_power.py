@@ -5,12 +5,12 @@ expected seeds of the plan's own looks; and the predicted wall time, from the me
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import math
 from pathlib import Path
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, design, power
+from tt_jax.study import decision, design, power, schedule
 from tt_jax.study import plan as registry
 
 from tt_jax.turn_taking.analysis.study_time import needs  # noqa: F401 (what callers read as study_power.needs)
@@ -47,7 +47,7 @@ def pilot_result(pilot_folder: Path) -> dict:
         path = Path(pilot_folder) / "results.json"
     if not path.is_file():
         raise ConfigError(f"--pilot {pilot_folder}: no results.json there or in its results/; the pilot is a "
-                          f"decided study (scripts/study.py)")
+                          f"decided study (tt-jax study)")
     return json.loads(path.read_text())
 
 
@@ -181,10 +181,12 @@ def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
 
 def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_folder=None,
           assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16,
-          pilot_arm_map: str | None = None) -> dict:
+          pilot_arm_map: str | None = None, job_times=None, cores: int = 2) -> dict:
     """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
     the plan's own power; the predicted time from `per_seed` ({evolve, measure, total}: a seed's predicted
-    seconds, None where not measured). Returns a dict (the text is `text(...)`)."""
+    seconds, None where not measured) and `job_times` (`tt_jax.study.schedule.Times`, or None where not
+    measured: the workflow's jobs on `cores` cores here, and on `nodes` cluster nodes one seed a job). Returns
+    a dict (the text is `text(...)`)."""
     rows = rows_of(plan, catalog)
     sizes = family_sizes(plan)
     seq = design.looks(study, plan)
@@ -225,17 +227,28 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     expected = None if plan_power is None else plan_power["expected_seeds"] * len(study.arms)
     unit = per_seed["total"]
     time = dict(per_seed=per_seed, seconds_per_seed=unit, seeds_max=seeds, seeds_first_look=first,
-                seeds_expected=expected, nodes=nodes,
-                here_max=None if unit is None else unit * seeds, here_first_look=None if unit is None else unit * first,
-                here_expected=None if unit is None or expected is None else unit * expected,
-                # each look's new seeds run side by side, one a node, before that look is decided
-                cluster_max=None if unit is None else unit * sum(
-                    math.ceil((n - before) * len(study.arms) / nodes)
-                    for before, n in zip([0] + seq["looks"][:-1], seq["looks"])))
+                seeds_expected=expected, nodes=nodes, cores=cores, jobs=None if job_times is None else vars(job_times),
+                **wall_times(study, seq["looks"], job_times, cores=cores, nodes=nodes,
+                             stopped_at=None if plan_power is None else plan_power["stopped_at"]))
     return dict(looks=seq, rows=out_rows, pilot_arms=mapped, pilot_differences=differences,
                 source=("pilot " + str(pilot_folder)) if pilot_folder is not None else
                 ("assumed " + assume) if assume else None, shrink=shrink, studies=studies,
                 plan_power=plan_power, time=time)
+
+
+def wall_times(study: design.Study, looks: list[int], times, *, cores: int, nodes: int,
+               stopped_at: list[float] | None) -> dict:
+    """The study's predicted wall time (`tt_jax.study.schedule`): stopping at the first look, at the last, as
+    expected from the simulated stops, and on `nodes` cluster nodes (a job a seed, each on a node of its own)."""
+    if times is None:
+        return dict(here_first_look=None, here_max=None, here_expected=None, cluster_max=None)
+    arms = [list(a.seeds) for a in study.arms]
+    at = lambda k, *, size=study.group_size, on=cores, t=times: schedule.wall(
+        schedule.jobs(arms, looks, upto=k, generations=study.generations, group_size=size, times=t), on)
+    alone = dataclasses.replace(times, threads={stage: 1 for stage in times.threads})  # a node a job
+    return dict(here_first_look=at(1), here_max=at(len(looks)),
+                here_expected=None if stopped_at is None else sum(p * at(k) for k, p in enumerate(stopped_at, 1)),
+                cluster_max=at(len(looks), size=1, on=nodes, t=alone))
 
 
 def text(t: dict, figure, machine: str) -> str:
@@ -267,16 +280,16 @@ def text(t: dict, figure, machine: str) -> str:
                      f"{p['expected_seeds']:.1f}" + ("" if counted else " (no early stop for 'no effect' counted)"))
     tm = t["time"]
     f = figure
-    if tm["seconds_per_seed"] is None:
-        lines.append("time: not measured (tt_jax/data/benchmarks/ lacks the evolve or measure figures)")
+    if tm["seconds_per_seed"] is None or tm["jobs"] is None:
+        lines.append("time: not measured (tt_jax/data/benchmarks/ lacks the evolve, measure or job figures)")
     else:
-        ps = tm["per_seed"]
+        ps, jobs = tm["per_seed"], tm["jobs"]
         timed = "" if ps["timed_as"] in (None, ps["group"]) else f", timed as groups of {ps['timed_as']}"
-        lines.append(f"time, on {machine}: a seed {f(tm['seconds_per_seed'])} (evolving "
-                     f"{f(ps['evolve'])} in groups of {ps['group']} seeds{timed}, measuring {f(ps['measure'])} "
-                     f"for {ps['needs']}); the first look "
-                     f"({tm['seeds_first_look']} seeds) {f(tm['here_first_look'])}, every look "
-                     f"({tm['seeds_max']} seeds) {f(tm['here_max'])}"
+        lines.append(f"time, on {machine}, with {tm['cores']} cores: the first look ({tm['seeds_first_look']} "
+                     f"seeds) {f(tm['here_first_look'])}, every look ({tm['seeds_max']} seeds) {f(tm['here_max'])}"
                      + ("" if tm["here_expected"] is None else f", expected {f(tm['here_expected'])}")
-                     + f"; on {tm['nodes']} cluster nodes, one seed a job, at most {f(tm['cluster_max'])}")
+                     + f"; on {tm['nodes']} cluster nodes, one seed a job, at most {f(tm['cluster_max'])}. Each seed "
+                     f"evolves {f(ps['evolve'])} in groups of {ps['group']}{timed} and is measured for {ps['needs']} "
+                     f"in {f(jobs['measure'])}; an evolve job starts in {f(jobs['evolve_start'])}, an export takes "
+                     f"{f(jobs['export'])}, a look {f(jobs['look'])}, the decision {f(jobs['decide'])}")
     return "\n".join(lines)

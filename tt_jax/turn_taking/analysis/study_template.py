@@ -1,5 +1,5 @@
 """A new study's plan at its documented defaults (docs/studies.md, "plan.json, field by field"), for a given number
-of generations: what `scripts/new_study.py` writes beside the study.yaml it writes.
+of generations: what `tt-jax new-study` writes beside the study.yaml it writes.
 
 Two regimes. From 1,000 generations on, the confirmatory plan's own values (the noise study's at 3,000): a dense
 sample every 10th generation, a base sample every 100th, replays of 1,000 steps. Below that (a short study, a test
@@ -111,6 +111,6 @@ def plan(title: str, generations: int, families: dict, claims: list[dict], seque
 
 
 def export_options(generations: int) -> str:
-    """scripts/export.py's options that keep every generation the plan samples."""
+    """tt-jax export's options that keep every generation the plan samples."""
     s = sampling(generations)
     return f"--best-every {s['dense_step']} --elites-every {s['base_step']}"

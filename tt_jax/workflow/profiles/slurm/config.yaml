@@ -1,6 +1,8 @@
-# A SLURM cluster: `snakemake --profile workflow/profiles/slurm` (pip install -e '.[workflow]' installs the
+# A SLURM cluster: `tt-jax study run studies/NAME --profile slurm` for a study, `snakemake --profile
+# tt_jax/workflow/profiles/slurm` for the repository's workflow (pip install '.[workflow]' installs the
 # executor plugin, snakemake-executor-plugin-slurm). One job per rule instance, submitted with sbatch; each
-# rule's runtime (minutes), mem_mb and cpus_per_task come from config/config.yaml's `resources`.
+# rule's runtime (minutes), mem_mb and cpus_per_task come from the config's `resources` (a study's: tt_jax/workflow/
+# defaults.yaml under its study.yaml; the repository's: config/config.yaml).
 # Set your account and partition here or on the command line (--default-resources slurm_account=...).
 # A cluster without accounting (sacct answers "Slurm accounting storage is disabled") needs
 #   --slurm-status-command squeue

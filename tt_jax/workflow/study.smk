@@ -1,4 +1,4 @@
-# A study folder (docs/studies.md): `snakemake --configfile studies/NAME/study.yaml -c 2` evolves its arms (one
+# A study folder (docs/studies.md): `tt-jax study run studies/NAME -c 2` evolves its arms (one
 # job per group of seeds of an arm, resuming run folders), exports each seed, measures each seed under the
 # study's registered plan and decides every claim (results.json, tables, forest.png). The study and its plan are
 # checked here, when the jobs are built: a bad study, an unregistered or changed plan, or a plan whose arms or
@@ -31,8 +31,8 @@ def in_history(path) -> bool:
 
 if not config["run_uncommitted"] and not in_history(STUDY.plan.with_suffix(".sha256")):
     sys.exit(f"workflow: error: {STUDY.plan.with_suffix('.sha256')} is not in git history: commit the registration "
-             f"before the first run (git add {STUDY.folder} && git commit -m 'register {STUDY.folder}'), or run "
-             f"with --config run_uncommitted=true to say it is not a registered study")
+             f"before the first run (git add {STUDY.folder} && git commit -m 'register {STUDY.folder}'), or set "
+             f"run_uncommitted: true in its study.yaml to say it is not a registered study")
 
 PLAN_FILE = str(STUDY.plan)
 MARKS = f"{STUDY.runs}/.workflow"
@@ -105,10 +105,11 @@ for _arm in STUDY.arms:
             output:
                 f"{STUDY.runs}/{_arm.name}.config.json",
             params:
-                overrides=_arm.config,
+                overrides=json.dumps(_arm.config, indent=1, sort_keys=True),
             localrule: True
-            run:
-                Path(output[0]).write_text(json.dumps(params.overrides, indent=1, sort_keys=True) + "\n")
+            # a shell, not a `run:` block, which Snakemake runs by parsing the whole workflow again (10 s)
+            shell:
+                "printf '%s\\n' {params.overrides:q} > {output}"
 
     _size = int(config["group_size"])  # study.yaml's, unless the command line (the SLURM profile: 1) sets it
     _groups = []  # groups of at most _size seeds, none across a look's boundary (a look evolves its own seeds)
@@ -125,7 +126,6 @@ for _arm in STUDY.arms:
             output:
                 [f"{MARKS}/seed{s}.evolved" for s in _seeds],
             params:
-                script=SCRIPTS / "evolve.py",
                 seeds=",".join(map(str, _seeds)),
                 out=f"{STUDY.runs}/{_arm.name}",
                 first=STUDY.run_dir(_arm.name, _seeds[0]),
@@ -147,7 +147,6 @@ for _arm in STUDY.arms:
         output:
             f"{STUDY.exports}/{_arm.name}/seed{{seed,{one_of(_arm.seeds)}}}/export.json",
         params:
-            script=SCRIPTS / "export.py",
             run=lambda w, arm=_arm.name: STUDY.run_dir(arm, w.seed),
             out=lambda w, arm=_arm.name: STUDY.export_dir(arm, w.seed),
             options=STUDY.export_options,
@@ -166,7 +165,6 @@ rule study_measure:
     output:
         f"{STUDY.results}/seed{{seed,{one_of(STUDY.seeds)}}}.json",
     params:
-        script=SCRIPTS / "study.py",
         study=str(STUDY.folder),
     log:
         f"logs/{STUDY.name}/measure_seed{{seed}}.log",
@@ -174,7 +172,7 @@ rule study_measure:
     resources:
         **resources_of("measure"),
     shell:
-        "python {params.script} {params.study} --seeds {wildcards.seed} --measure-only > {log} 2>&1"
+        f"{TT_JAX} study {{params.study}} --seeds {{wildcards.seed}} --measure-only > {{log}} 2>&1"
 
 
 checkpoint study_look:
@@ -184,14 +182,13 @@ checkpoint study_look:
     output:
         f"{STUDY.results}/looks/look{{k,[0-9]+}}.json",
     params:
-        script=SCRIPTS / "study.py",
         study=str(STUDY.folder),
     log:
         f"logs/{STUDY.name}/look{{k}}.log",
     resources:
         **resources_of("decide"),
     shell:
-        "python {params.script} {params.study} --look {wildcards.k} --no-progress > {log} 2>&1"
+        f"{TT_JAX} study {{params.study}} --look {{wildcards.k}} --no-progress > {{log}} 2>&1"
 
 
 rule study_decide:
@@ -201,11 +198,10 @@ rule study_decide:
     output:
         DECIDED,
     params:
-        script=SCRIPTS / "study.py",
         study=str(STUDY.folder),
     log:
         f"logs/{STUDY.name}/decide.log",
     resources:
         **resources_of("decide"),
     shell:
-        "python {params.script} {params.study} --no-progress > {log} 2>&1"
+        f"{TT_JAX} study {{params.study}} --no-progress > {{log}} 2>&1"

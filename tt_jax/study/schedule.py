@@ -1,0 +1,80 @@
+"""A study's wall time as its workflow spends it: the jobs `tt-jax study run` builds for each look (an evolve job
+per group of an arm's seeds, then an export and a measure per seed, then the look's decision; the study's
+decision at the end), each with its predicted seconds (start-up included: a job is a process that imports,
+compiles and writes) and the cores it takes, run as Snakemake runs them on `cores` cores: a job starts once
+those it needs are done and its cores are free. Model-free and light (no JAX): registration and the status
+both read it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Job:
+    name: str
+    seconds: float
+    threads: int
+    after: tuple[int, ...] = ()  # the indices (in the job list) of the jobs it needs
+
+
+@dataclass(frozen=True)
+class Times:
+    """Predicted seconds of each job of a study (`tt_jax.cli.durations.study_jobs`), and the threads each takes
+    (the workflow's resources: cpus_per_task)."""
+    evolve_start: float  # an evolve job's start-up: the process, its imports, the first call's compilation
+    seed_generation: float  # a seed-generation of the games, in a program of the study's group of seeds
+    export: float
+    measure: float
+    look: float
+    decide: float
+    threads: dict  # {"evolve": 2, "export": 1, "measure": 2, "decide": 1}
+
+
+def groups(seeds: list[int], looks: list[int], size: int) -> list[list[int]]:
+    """An arm's seeds in evolve jobs: groups of at most `size`, none across a look's boundary (as the workflow)."""
+    out = []
+    for start, end in zip([0, *looks[:-1]], looks):
+        out += [seeds[i:min(i + size, end)] for i in range(start, end, size)]
+    return out
+
+
+def jobs(arms: list[list[int]], looks: list[int], *, upto: int, generations: int, group_size: int,
+         times: Times) -> list[Job]:
+    """The jobs of looks 1..`upto` and the study's decision: `arms` are each arm's seeds in their order."""
+    out: list[Job] = []
+    decided = None  # the previous look's decision: the next look's jobs are built once it is known
+    for k in range(upto):
+        start, end = ([0, *looks][k], looks[k])
+        measured = []
+        for seeds in arms:
+            for group in groups(seeds[start:end], [end - start], group_size):
+                evolve = len(out)
+                out.append(Job("evolve", times.evolve_start + generations * len(group) * times.seed_generation,
+                               times.threads["evolve"], () if decided is None else (decided,)))
+                for _ in group:
+                    out.append(Job("export", times.export, times.threads["export"], (evolve,)))
+                    out.append(Job("measure", times.measure, times.threads["measure"], (len(out) - 1,)))
+                    measured.append(len(out) - 1)
+        out.append(Job("look", times.look, times.threads["decide"], tuple(measured)))
+        decided = len(out) - 1
+    out.append(Job("decide", times.decide, times.threads["decide"], (decided,)))
+    return out
+
+
+def wall(jobs: list[Job], cores: int) -> float:
+    """Seconds until the last job ends: each job, in list order, starts at the first moment its needs are done
+    and min(threads, cores) cores stay free for its whole length (Snakemake's local scheduler, in the order it
+    builds the jobs)."""
+    done: dict[int, float] = {}
+    placed: list[tuple[float, float, int]] = []  # (start, end, cores)
+    used = lambda at: sum(c for s, e, c in placed if s <= at < e)
+    for i, job in enumerate(jobs):
+        need, ready = min(job.threads, cores), max((done[j] for j in job.after), default=0.0)
+        for t in sorted({ready, *(e for _, e, _ in placed if e > ready)}):
+            inside = [t, *(s for s, _, _ in placed if t < s < t + job.seconds)]
+            if all(used(at) + need <= cores for at in inside):
+                break
+        placed.append((t, t + job.seconds, need))
+        done[i] = t + job.seconds
+    return max(done.values(), default=0.0)
