@@ -216,6 +216,11 @@ ITEMS = {
     "verify": Item("python scripts/confirm.py docs/runs/seed{8..31} --set confirmatory --out OUT",
                    "the 24 confirmatory seeds measured and decided", parse=per_seed, default=False),
     "suite": Item("pytest", "the whole test suite", parse=summary, default=False, must_pass=False),
+    # the README's test command as a new user runs it: a fresh clone of HEAD, its own venv, the install, pytest
+    "suite_venv": Item("git clone -q ROOT OUT/clone && cd OUT/clone && python3 -m venv .venv && . .venv/bin/activate "
+                       "&& pip install -q -e '.[test]' -c constraints.txt && pytest",
+                       "the README's test command in a fresh clone and venv, the install included", parse=summary,
+                       default=False, must_pass=False),
 }
 
 
@@ -225,7 +230,7 @@ def time_item(name: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         item.prepare(out)
-        command = re.sub(r"\bOUT\b", tmp, item.command)
+        command = re.sub(r"\bOUT\b", tmp, item.command).replace("ROOT", str(ROOT))
         # bash, as a user's shell: the braces expand; `python` and `pytest` are this interpreter's; no compilation
         # cache, which a fresh machine does not have
         env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")

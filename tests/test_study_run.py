@@ -108,3 +108,17 @@ def test_the_smoke_studys_jobs_are_the_workflows():
     # a look's seeds are evolved only after the look before it is decided
     look = next(i for i, j in enumerate(every) if j.name == "look")
     assert all(look in j.after for j in every[look + 1:] if j.name == "evolve")
+
+
+def test_the_time_left_counts_what_each_seed_still_needs():
+    row = lambda seed, generations, exported=False, measured=False: dict(seed=seed, generations=generations,
+                                                                        exported=exported, measured=measured)
+    left = lambda arms, last=False: schedule.left(arms, generations=60, group_size=3, times=TIMES, cores=2, last=last)
+    # nothing run: one evolve job an arm (start-up and every generation), then exports, measures, the look
+    fresh = [[row(0, 0), row(1, 0)], [row(3, 0), row(4, 0)]]
+    assert left(fresh) == 2 * (10.0 + 120 * 0.5) + 2 * 3.0 + 4 * 6.0 + 4.0
+    assert left(fresh, last=True) == left(fresh) + 8.0
+    # half-way: the remaining generations only; evolved to the end: no evolve job; measured: the look alone
+    assert left([[row(0, 30), row(1, 30)]]) == 10.0 + 60 * 0.5 + 3.0 + 2 * 6.0 + 4.0
+    assert left([[row(0, 60), row(1, 60)]]) == 3.0 + 2 * 6.0 + 4.0
+    assert left([[row(0, 60, True, True), row(1, 60, True, True)]]) == 4.0

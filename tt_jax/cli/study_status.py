@@ -4,6 +4,7 @@ second, from another terminal, while the workflow runs (docs/studies.md, "Where 
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -28,8 +29,9 @@ def main(argv: list[str]) -> int:
         study = design.load(Path(folders[0]), configs=False)
         plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
         plan = dict(plan, generations=study.generations)
-        unit = durations.study_seed(plan, study)["total"]
-        print(progress.text(progress.status(study, design.looks(study, plan)["looks"], unit), durations.figure))
+        times = durations.study_jobs(plan, study)
+        state = progress.status(study, design.looks(study, plan)["looks"], times, cores=os.cpu_count() or 1)
+        print(progress.text(state, durations.figure))
     except ConfigError as err:
         print(f"tt-jax study: error: {err}", file=sys.stderr)
         return 2

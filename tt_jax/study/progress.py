@@ -1,6 +1,7 @@
 """Where a running study stands (`tt-jax study studies/NAME --status`): per arm, the seeds whose runs exist
 and the generations they have reached, the seeds exported and measured; the looks decided and what they said;
-and the time left at the measured per-seed rates, for the looks the rule may still need. Read from the files
+and the time left until the next look is decided, job by job at the measured rates and start-ups
+(`tt_jax.study.schedule.left`). Read from the files
 alone, so it can be asked at any time, from another terminal, while the workflow runs."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import time
 from pathlib import Path
 
 from tt_jax.run.files import METRICS, PROGRESS
-from tt_jax.study import design
+from tt_jax.study import design, schedule
 
 
 def generations_done(run: Path) -> int:
@@ -34,9 +35,9 @@ def reached(run: Path) -> tuple[int, int, float | None]:
         return archived, archived, None
 
 
-def status(study: design.Study, looks: list[int], per_seed: float | None) -> dict:
-    """The study's state (module docstring). `looks`: seeds an arm at each look; `per_seed`: the predicted
-    seconds to evolve and measure one seed (None where not measured)."""
+def status(study: design.Study, looks: list[int], times, *, cores: int) -> dict:
+    """The study's state (module docstring). `looks`: seeds an arm at each look; `times`: each job's predicted
+    seconds (`tt_jax.study.schedule.Times`, None where not measured), run on `cores` cores."""
     results = Path(study.results)
     arms = {}
     for arm in study.arms:
@@ -59,8 +60,10 @@ def status(study: design.Study, looks: list[int], per_seed: float | None) -> dic
     stopped = bool(decided) and decided[-1]["stop"]
     # the seeds the rule may still need: up to the next look not yet decided, or every look if none stopped it
     upto = len(decided) if stopped else min(len(decided) + 1, len(looks))
-    needed = [r for rows in arms.values() for r in rows[:looks[upto - 1]] if not r["measured"]]
-    left = None if per_seed is None else sum(per_seed * (1 - r["generations"] / study.generations) for r in needed)
+    look = [rows[:looks[upto - 1]] for rows in arms.values()]
+    left = None if times is None or stopped else schedule.left(look, generations=study.generations,
+                                                               group_size=study.group_size, times=times,
+                                                               cores=cores, last=upto == len(looks))
     return dict(arms=arms, looks=looks, decided=[dict(look=d["look"], seeds=d["seeds"], stop=d["stop"],
                                                       words=d["looks"][-1]["words"]) for d in decided],
                 stopped=stopped, next_look=None if stopped else upto, seconds_left=left)

@@ -78,3 +78,37 @@ def wall(jobs: list[Job], cores: int) -> float:
         placed.append((t, t + job.seconds, need))
         done[i] = t + job.seconds
     return max(done.values(), default=0.0)
+
+
+def left(arms: list[list[dict]], *, generations: int, group_size: int, times: Times, cores: int, last: bool) -> float:
+    """Seconds left until a look is decided, from where its seeds stand: `arms` are each arm's rows of that
+    look's seeds (seed, generations reached, exported, measured, as `tt_jax.study.progress` reads them). A seed
+    not exported is still to evolve its remaining generations, if any (in groups of `group_size`, each group's job
+    with its start-up), then to export; a seed not measured to measure; then the look's decision, and the
+    study's where the look is the `last`."""
+    out: list[Job] = []
+    measured = []
+    for rows in arms:
+        exported = {}  # seed: the index of its export job
+        evolving = [r for r in rows if not r["exported"] and r["generations"] < generations]
+        for r in rows:  # evolved to the end, not yet exported
+            if not r["exported"] and r["generations"] >= generations:
+                out.append(Job("export", times.export, times.threads["export"]))
+                exported[r["seed"]] = len(out) - 1
+        for i in range(0, len(evolving), group_size):
+            group = evolving[i:i + group_size]
+            remaining = sum(max(0, generations - r["generations"]) for r in group)
+            out.append(Job("evolve", times.evolve_start + times.seed_generation * remaining, times.threads["evolve"]))
+            evolve = len(out) - 1
+            for r in group:
+                out.append(Job("export", times.export, times.threads["export"], (evolve,)))
+                exported[r["seed"]] = len(out) - 1
+        for r in rows:
+            if not r["measured"]:
+                after = (exported[r["seed"]],) if r["seed"] in exported else ()
+                out.append(Job("measure", times.measure, times.threads["measure"], after))
+                measured.append(len(out) - 1)
+    out.append(Job("look", times.look, times.threads["decide"], tuple(measured)))
+    if last:
+        out.append(Job("decide", times.decide, times.threads["decide"], (len(out) - 1,)))
+    return wall(out, cores)
