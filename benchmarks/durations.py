@@ -132,7 +132,7 @@ def sweep(out: Path) -> None:
 
 def per_seed(output: str) -> dict:
     """verify: each seed's time under the plan and under the addendum, as scripts/confirm.py prints them
-    (tt_jax.cli.confirm.measured_file: `seed N: measured ... under the plan in X s`)."""
+    (tt_jax.study.common.measured_file: `seed N: measured ... under the plan in X s`)."""
     seeds: dict = {}
     for seed, under, seconds in re.findall(r"^seed (\d+): measured .* under the (plan|addendum) in (\d+) s$", output,
                                            re.MULTILINE):

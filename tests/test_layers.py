@@ -30,6 +30,7 @@ SHARED = {  # the longest matching prefix decides
     "tt_jax.ga": "GA",
     "tt_jax.run": "run",  # the run loop, the evaluator, the archive, export
     "tt_jax.study": "study",  # the plan, the decision rule, windows, statistics, what analyses write
+    "tt_jax.workflow": "study",  # a study's workflow files, shipped with the package (tt-jax study run)
     "tt_jax.report": "front",
     "tt_jax.cli": "front",
     "tt_jax.__main__": "front",  # python -m tt_jax COMMAND: the console script
@@ -192,3 +193,14 @@ def test_public_names_stay_where_they_were():
                  "read_metrics"):
         assert getattr(archive, name) is getattr(files, name)
     assert export.ArchiveError is archive.ArchiveError and callable(archive.open_run)
+
+
+def test_no_command_imports_another_commands_module():
+    """A command line parses, calls and prints: what two commands share lives in the argument layer (args), the
+    durations or below, never in another command's module (tt_jax.cli.TABLE names each command's)."""
+    from tt_jax.cli import TABLE
+
+    commands = {target.partition(":")[0] for target in TABLE.values()}
+    found = sorted(f"{module} imports {target}" for module in commands for target in GRAPH[module]
+                   if target in commands)
+    assert not found, "commands importing another command:\n" + "\n".join(found)

@@ -162,6 +162,33 @@ def progress(iterable, total: int, desc: str, enabled: bool = True, unit: str = 
                 dynamic_ncols=True)
 
 
+class ProgressBar:
+    """The `on_generation` callback of evolve and calibrate: a tqdm bar with the generation and each population's
+    best fitness (means over the runs of one call), and its turn performance where the model reports one
+    (turn-taking; another model's metrics hold its own names), created at the first report."""
+
+    def __init__(self, enabled: bool):
+        self.enabled, self.bar = enabled, None
+
+    def __call__(self, done: int, total: int, metrics: list[dict]) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=done - 1, unit="gen", file=sys.stderr, dynamic_ncols=True,
+                            desc="evolve")
+        mean = lambda name: sum(m[name] for m in metrics) / len(metrics)
+        self.bar.update(1)
+        shown = dict(fA="best_fitness_a", fB="best_fitness_b", tpA="turn_performance_a", tpB="turn_performance_b")
+        self.bar.set_postfix({k: f"{mean(name):.3f}" for k, name in shown.items() if name in metrics[0]},
+                             refresh=False)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _whole_number(text: str, least: int) -> int:
     """`text` as a whole number >= least; the message names the bound the argument checks, whatever the value."""
     try:

@@ -10,7 +10,6 @@ plot)."""
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 from tt_jax.cli import durations
@@ -132,14 +131,15 @@ def measure_seeds(args, listed: list[tuple], plan: dict, addendum: dict) -> tupl
     shown = not args.no_progress
     for path, run in progress(listed, len(listed), "seeds", shown, "seed"):
         stages = lambda: progress(None, len(STAGES), f"seed {run.seed}", shown, "stage")
-        measured[run.seed] = measured_file(args.out / f"seed{run.seed}.json", plan["sha256"], "plan_sha256", path,
-                                           lambda: measure_seed(run, plan, stages()), run.seed, "the plan",
-                                           lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and "
-                                                     f"{len(n['matched']['pairs'])} matched pairs")
-        added[run.seed] = measured_file(args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"],
-                                        "addendum_sha256", path,
-                                        lambda: attractors.measure_seed(run, plan, addendum["measure"]), run.seed,
-                                        "the addendum", lambda n: f"{len(n['pairs'])} base pairs' attractors")
+        measured[run.seed] = common.measured_file(
+            args.out / f"seed{run.seed}.json", plan["sha256"], key="plan_sha256", path=path,
+            measure=lambda: measure_seed(run, plan, stages()), seed=run.seed, under="the plan",
+            what=lambda n: f"{len(n['dense'])} dense, {len(n['base'])} base and {len(n['matched']['pairs'])} matched "
+                           f"pairs")
+        added[run.seed] = common.measured_file(
+            args.out / "attractors" / f"seed{run.seed}.json", addendum["sha256"], key="addendum_sha256", path=path,
+            measure=lambda: attractors.measure_seed(run, plan, addendum["measure"]), seed=run.seed,
+            under="the addendum", what=lambda n: f"{len(n['pairs'])} base pairs' attractors")
     return measured, added
 
 
@@ -167,17 +167,3 @@ def print_summary(args, result: dict, plan: dict) -> None:
         print(f"{r['section']} {r['name']}: {r['verdict']}{tested}")
     print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")
 
-
-def measured_file(file: Path, sha: str, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
-    """A seed's numbers: reused from `file` when it was measured under the same plan (or addendum, `sha` under
-    `key`) from the same run path, else measured and written atomically."""
-    kept = common.read_numbers(file)
-    if kept.get(key) == sha and kept.get("run") == str(path):
-        print(f"seed {seed}: reused {file}", flush=True)
-        return kept["numbers"]
-    start = time.perf_counter()
-    numbers = common.canonical(common.to_jsonable(measure()))
-    file.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
-    print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)
-    return numbers

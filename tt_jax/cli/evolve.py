@@ -9,7 +9,7 @@ from pathlib import Path
 
 from tt_jax import tasks
 from tt_jax.cli import durations, supervise
-from tt_jax.cli.args import guarded, INTERRUPTED, non_negative_int, Parser, positive_int, seed_list
+from tt_jax.cli.args import guarded, INTERRUPTED, non_negative_int, Parser, positive_int, ProgressBar, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.run import distributed
 from tt_jax.run.evolve import evolve_many
@@ -85,32 +85,6 @@ def run_folders(args) -> tuple[list[int | None], list[Path]]:
     if args.seeds is not None:
         return args.seeds, [(args.out or Path("checkpoints")) / f"seed{s}" for s in args.seeds]
     return [args.seed], [args.out if args.out is not None else Path("checkpoints") / f"seed{args.seed or 0}"]
-
-
-class ProgressBar:
-    """The `on_generation` callback of the command line: a tqdm bar with the generation, the best fitness and
-    turn performance of each population (means over the runs of one call), created at the first report."""
-
-    def __init__(self, enabled: bool):
-        self.enabled, self.bar = enabled, None
-
-    def __call__(self, done: int, total: int, metrics: list[dict]) -> None:
-        if not self.enabled:
-            return
-        if self.bar is None:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, initial=done - 1, unit="gen", file=sys.stderr, dynamic_ncols=True,
-                            desc="evolve")
-        mean = lambda name: sum(m[name] for m in metrics) / len(metrics)
-        self.bar.update(1)
-        self.bar.set_postfix(fA=f"{mean('best_fitness_a'):.3f}", fB=f"{mean('best_fitness_b'):.3f}",
-                             tpA=f"{mean('turn_performance_a'):.3f}", tpB=f"{mean('turn_performance_b'):.3f}",
-                             refresh=False)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 def next_steps(run: Path, runs: int = 1) -> str:

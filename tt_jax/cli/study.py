@@ -13,7 +13,6 @@ from pathlib import Path
 
 from tt_jax.cli import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
-from tt_jax.cli.confirm import measured_file
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
@@ -82,9 +81,10 @@ def command(args) -> int:
     measured = {}
     for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
         stages = lambda: progress(None, len(LEVELS[level]), f"seed {seed}", shown, "stage")
-        measured[seed] = measured_file(out / f"seed{seed}.json", plan["sha256"], "plan_sha256", path,
-                                       lambda: tt_study.measure(run, plan, stages()), seed, "the plan",
-                                       lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
+        measured[seed] = common.measured_file(
+            out / f"seed{seed}.json", plan["sha256"], key="plan_sha256", path=path,
+            measure=lambda: tt_study.measure(run, plan, stages()), seed=seed, under="the plan",
+            what=lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
     if args.measure_only:
         return 0
     if args.look is not None:

@@ -4,6 +4,7 @@ canonical order) and figures."""
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -141,3 +142,18 @@ def read_numbers(file: Path) -> dict:
     file = Path(file)
     return canonical(json.loads(file.read_text())) if file.exists() else {}
 
+
+def measured_file(file: Path, sha: str, *, key: str, path: Path, measure, seed: int, under: str, what) -> dict:
+    """A seed's numbers: reused from `file` when it was measured under the same plan (or addendum, `sha` under
+    `key`) from the same run path, else measured (`measure()`) and written atomically; each said in one line
+    (`what` of the numbers), which the durations benchmark reads."""
+    kept = read_numbers(file)
+    if kept.get(key) == sha and kept.get("run") == str(path):
+        print(f"seed {seed}: reused {file}", flush=True)
+        return kept["numbers"]
+    start = time.perf_counter()
+    numbers = canonical(to_jsonable(measure()))
+    file.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(file, json.dumps({key: sha, "run": str(path), "numbers": numbers}))
+    print(f"seed {seed}: measured {what(numbers)} under {under} in {time.perf_counter() - start:.0f} s", flush=True)
+    return numbers

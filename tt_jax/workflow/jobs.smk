@@ -6,8 +6,10 @@ import shlex
 import sys
 
 # every job calls the command lines through the interpreter that runs the workflow: the same environment as
-# `tt-jax study run`, from a checkout or from the wheel alone (no scripts/ needed)
-TT_JAX = f"{shlex.quote(sys.executable)} -m tt_jax"
+# `tt-jax study run`, from a checkout or from the wheel alone (no scripts/ needed). -P (Python 3.11 on) keeps the
+# folder the job runs in off sys.path, so that a folder there named tt_jax (a copy of tt_jax/data, say) cannot
+# stand in for the package
+TT_JAX = f"{shlex.quote(sys.executable)}{' -P' if sys.version_info >= (3, 11) else ''} -m tt_jax"
 
 # from the command line, "false" is a non-empty text, which Python reads as true
 config["rerun_evolution"] = str(config.get("rerun_evolution", False)).lower() == "true"
