@@ -327,3 +327,10 @@ def test_the_midrank_sum_p_is_the_enumerated_permutation_p_with_ties():
         assert stats.midrank_sum_p(x, y) == pytest.approx(min(1.0, full.pvalue), abs=1e-12)
         assert stats.midrank_sum_p(y, x) == pytest.approx(stats.midrank_sum_p(x, y), abs=1e-12)
     assert np.isnan(stats.midrank_sum_p([], [1.0]))
+
+
+def test_the_sign_test_and_the_error_rates_bound_are_scipys():
+    sign_p, proportion_upper = stats.sign_p, stats.proportion_upper
+    assert sign_p(9, 10) == pytest.approx(sps.binomtest(9, 10, 0.5).pvalue, abs=0) and math.isnan(sign_p(0, 0))
+    assert sign_p(0, 6) == sign_p(6, 6) == pytest.approx(2 / 64)
+    assert proportion_upper(0, 100) == pytest.approx(1 - 0.025 ** (1 / 100))  # Clopper-Pearson at 0 of n

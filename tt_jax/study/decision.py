@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats as sps
 
-from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval,
+from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval, sign_p,
                                 two_sample_bootstrap)
 
 ALPHA = 0.05
@@ -98,7 +98,7 @@ def sign_test(effects: dict, direction: int = 1, null: float = 0.0) -> dict:
     side = [np.sign((e - null) * direction) for e in values.values()]
     k, against = int(sum(x > 0 for x in side)), int(sum(x < 0 for x in side))
     n = k + against
-    p = float(sps.binomtest(k, n, 0.5, alternative="two-sided").pvalue) if n else float("nan")
+    p = sign_p(k, n)
     return dict(k=k, against=against, ties=len(side) - n, n=n, defined=len(values),
                 undefined=sorted(s for s in effects if s not in values), p=p)
 

@@ -22,9 +22,8 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as sps
 
-from tt_jax.study import decision, power, sequential
+from tt_jax.study import decision, power, sequential, stats
 
 ALPHA = 0.05
 BAND = 0.1
@@ -56,7 +55,7 @@ def edge_tied(rng, n):
 
 
 def upper_limit(count: int, studies: int) -> float:
-    return float(sps.binomtest(count, studies).proportion_ci(0.95).high)
+    return stats.proportion_upper(count, studies)
 
 
 def rate(result: dict, word: str) -> dict:

@@ -18,6 +18,18 @@ import numpy as np
 from scipy import stats as sps
 
 
+def sign_p(k: int, n: int) -> float:
+    """The sign test's p: two-sided exact binomial of k successes in n at 1/2 (scipy's binomtest); nan for n = 0.
+    The one binomial test of the package: the decision's sign test and the evidence pipeline both call it."""
+    return float(sps.binomtest(int(k), int(n), 0.5, alternative="two-sided").pvalue) if n else float("nan")
+
+
+def proportion_upper(count: int, n: int, confidence: float = 0.95) -> float:
+    """The exact (Clopper-Pearson) upper limit of a proportion count / n at `confidence`, two-sided: the bound the
+    simulated error rates quote."""
+    return float(sps.binomtest(int(count), int(n)).proportion_ci(confidence).high)
+
+
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """The Wilson score interval of a proportion successes / n (scipy's binomtest(...).proportion_ci):
         (p + z^2 / 2n -+ z sqrt(p (1 - p) / n + z^2 / 4n^2)) / (1 + z^2 / n),   z = Phi^-1(1 - (1 - confidence) / 2).

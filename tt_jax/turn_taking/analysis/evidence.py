@@ -519,7 +519,7 @@ def _pool_adaptability(seeds, every) -> dict:
         regular=_summary([adapt(r) for r in _with_label(every, "regular")]),
         chaotic=_summary([adapt(r) for r in _with_label(every, "chaotic")]),
         seeds_rising=dict(positive=sum(r > 0 for r in rhos), seeds=len(rhos), sign_test_p=(
-            float(sps.binomtest(sum(r > 0 for r in rhos), len(rhos)).pvalue) if rhos else float("nan"))),
+            stats.sign_p(sum(r > 0 for r in rhos), len(rhos)))),
     )
 
 
