@@ -246,3 +246,16 @@ def test_a_measure_undefined_on_too_many_seeds_is_its_own_word_where_the_plan_re
     assert decision.decide([dict(row)], undefined_word=True)[0]["verdict"] == decision.UNDEFINED
     few = dict(row, measured=3)  # 3 seeds measured: too few seeds, whatever is defined
     assert decision.decide([few], undefined_word=True)[0]["verdict"] == "inconclusive (too few seeds)"
+
+
+def test_the_words_are_one_enum_whose_members_are_their_text():
+    import json
+
+    from tt_jax.study import forest, sequential
+    from tt_jax.study.words import Word
+
+    assert decision.WORDS == tuple(Word) and set(sequential.DECIDED) <= set(Word)
+    read_back = json.loads(json.dumps([Word.NO_EFFECT]))[0]  # a plain str, as results.json gives it
+    assert read_back == Word.NO_EFFECT and forest.WORD_COLOURS[read_back] == forest.WORD_COLOURS[Word.NO_EFFECT]
+    assert f"{Word.TOO_FEW}" == str(Word.TOO_FEW) == "inconclusive (too few seeds)"
+    assert decision.word(0.001, 9, 1, 10, [0.1, 0.3], 0.0, 0.05, 1) is Word.REPRODUCED

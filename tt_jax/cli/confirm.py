@@ -17,6 +17,7 @@ from tt_jax.cli.args import add_progress, by_seed, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common, forest
+from tt_jax.study.words import Word
 from tt_jax.turn_taking.analysis import attractors, confirmatory
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
 
@@ -162,7 +163,7 @@ def decide_and_write(args, paths: list, plan: dict, addendum: dict, measured: di
 def print_summary(args, result: dict, plan: dict) -> None:
     """Each claim's verdict (with its count and corrected p where it was tested), then where the results are."""
     for r in result["claims"]:
-        tested = ("" if r["verdict"] == "not tested" else
+        tested = ("" if r["verdict"] == Word.NOT_TESTED else
                   f" ({r['k']} of {r['n']}, p = {confirmatory.fmt(r['p_corrected'])})")
         print(f"{r['section']} {r['name']}: {r['verdict']}{tested}")
     print(f"results in {args.out / 'results.json'} (plan {plan['sha256'][:12]})")

@@ -29,15 +29,15 @@ from scipy import stats as sps
 
 from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval, sign_p,
                                 two_sample_bootstrap)
+from tt_jax.study.words import Word
 
 ALPHA = 0.05
 RESAMPLES = 10_000
-UNDEFINED = "inconclusive (undefined)"
+UNDEFINED = Word.UNDEFINED  # kept by name: plans register it as a rule word
 REGISTERED_CONFIDENCE = 0.95  # the registered plans' interval: "95 % percentile bootstrap", at every look
 LEVELS = ("fixed", "look")
 INTERVAL_METHODS = ("bootstrap", "moses")
-WORDS = ("reproduced", "contradicted", "no effect", "inconclusive (too few seeds)", UNDEFINED, "inconclusive",
-         "not tested")
+WORDS = tuple(Word)
 
 
 def defined(effects: dict) -> dict:
@@ -139,13 +139,13 @@ def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval,
     measure, not the number of seeds, is what failed. `edges`: whether an interval ending on the band's edge is
     inside it (`NoEffect.edges_inside`)."""
     if not math.isnan(p_corrected) and p_corrected < alpha and k != against:
-        return "reproduced" if k > against else "contradicted"
+        return Word.REPRODUCED if k > against else Word.CONTRADICTED
     least = n_min(m, alpha) if least is None else least
     if seeds_defined < least:
-        return UNDEFINED if measured is not None and measured >= least else "inconclusive (too few seeds)"
+        return Word.UNDEFINED if measured is not None and measured >= least else Word.TOO_FEW
     if inside_band(interval, null, band, edges=edges):
-        return "no effect"
-    return "inconclusive"
+        return Word.NO_EFFECT
+    return Word.INCONCLUSIVE
 
 
 def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", *, seed: int = 0,
@@ -176,7 +176,7 @@ def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False,
         r = dict(r)
         family = families.get(r.get("family"))
         if family is None:
-            out.append({**r, "m": 0, "n_min": None, "p_corrected": float("nan"), "verdict": "not tested"})
+            out.append({**r, "m": 0, "n_min": None, "p_corrected": float("nan"), "verdict": Word.NOT_TESTED})
             continue
         m = len(family)
         adjusted = holm({x["name"]: x["p"] for x in family}, m)

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import math
 
+from tt_jax.study.words import Word
+
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd")
-WORD_COLOURS = {"reproduced": "#1a7f37", "contradicted": "#b42318", "no effect": "#555555"}
+WORD_COLOURS = {Word.REPRODUCED: "#1a7f37", Word.CONTRADICTED: "#b42318", Word.NO_EFFECT: "#555555"}
 
 
 def _finite(values) -> list[float]:

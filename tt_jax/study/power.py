@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tt_jax.study import decision, sequential
+from tt_jax.study.words import Word
 
 
 @dataclass(frozen=True)
@@ -93,10 +94,10 @@ def simulate(rows: list[Row], draw, looks: list[int], alphas: list[float], famil
         final = {name: reached[last["decided"][name] - 1]["words"][name] if name in last["decided"] else w
                  for name, w in last["words"].items()}
         for name, w in final.items():
-            reproduced[name] += w == "reproduced"
-            contradicted[name] += w == "contradicted"
-            none[name] += w == "no effect"
-        every += all(w == "reproduced" for w in final.values())
+            reproduced[name] += w == Word.REPRODUCED
+            contradicted[name] += w == Word.CONTRADICTED
+            none[name] += w == Word.NO_EFFECT
+        every += all(w == Word.REPRODUCED for w in final.values())
         stopped[last["look"] - 1] += 1
         seeds += last["seeds"]
     return dict(studies=studies, reproduced={k: v / studies for k, v in reproduced.items()},

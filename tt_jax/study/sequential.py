@@ -31,9 +31,9 @@ import math
 from scipy.special import ndtr, ndtri  # the normal cdf and its inverse (scipy.stats.norm's own)
 
 from tt_jax.config import ConfigError
+from tt_jax.study.words import DECIDED  # noqa: F401 (sequential.DECIDED, as callers read it)
 
 SPENDING = ("obrien-fleming", "pocock", "bonferroni")
-DECIDED = ("reproduced", "contradicted", "no effect")
 
 
 def spent(t: float, alpha: float, spending: str) -> float:

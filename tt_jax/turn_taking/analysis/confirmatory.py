@@ -17,6 +17,7 @@ from scipy import stats as sps
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, windows
 from tt_jax.study.common import cell
+from tt_jax.study.words import Word
 from tt_jax.study import plan as registry
 from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
@@ -345,7 +346,7 @@ def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict |
             rows.append(_added_row(addendum, added, set(seeds), rule))
             continue
         rows.append(dict(name=c["name"], section=c["section"], family=None, kind=c["kind"], paper=c["paper"],
-                         measure=c["measure"], per_seed={}, verdict="not tested"))
+                         measure=c["measure"], per_seed={}, verdict=Word.NOT_TESTED))
     by_family: dict = {}
     for r in rows:
         by_family.setdefault(r["family"], []).append(r)
@@ -421,7 +422,7 @@ def markdown_table(result: dict) -> str:
     )
     lines = [head, "|" + "---|" * 8]
     for r in result["claims"]:
-        if r["verdict"] == "not tested":
+        if r["verdict"] == Word.NOT_TESTED:
             lines.append(
                 f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |"
             )
@@ -456,7 +457,7 @@ def forest_rows(result: dict) -> list[dict]:
                     n=f"n = {len(defined)} of {len(effects)} seeds, n_min {r['n_min']}",
                     empty=None if defined else f"undefined on {len(effects)} of {len(effects)} seeds")
 
-    return [row(r) for r in result["claims"] if r["verdict"] != "not tested"]
+    return [row(r) for r in result["claims"] if r["verdict"] != Word.NOT_TESTED]
 
 
 def per_seed_table(result: dict) -> str:
@@ -480,7 +481,7 @@ def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None
         r = next((r for r in result["claims"] if r["name"] == name), None) if result else None
         if r is None:
             return "—"
-        counted = "" if r["verdict"] == "not tested" else f" ({r['k']} of {r['n']})"
+        counted = "" if r["verdict"] == Word.NOT_TESTED else f" ({r['k']} of {r['n']})"
         return f"{r['verdict']}{counted}"
 
     lines = ["| § | claim | exploratory, earlier rule | exploratory, plan's rule | confirmatory | same word |",

@@ -27,6 +27,7 @@ from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, sequential
 from tt_jax.study import plan as registry
 from tt_jax.study.common import cell
+from tt_jax.study.words import Word
 from tt_jax.turn_taking.analysis import confirmatory, study_power
 from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
 
@@ -246,7 +247,7 @@ def kept_word(corrected: str, registered: str, *, keeps: bool) -> str:
     """A row's word under a deviation: the corrected rule's, except that a deviation that keeps the registered
     rule lets a decided word stand only where the registered rule gives it too (else "inconclusive")."""
     if keeps and corrected in sequential.DECIDED and registered != corrected:
-        return "inconclusive"
+        return Word.INCONCLUSIVE
     return corrected
 
 
@@ -284,7 +285,7 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                                                   seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
                                                   interval_method=no_effect.interval_method, confidence=confidence))
         rows.append(row)
-    undefined_word = decision.UNDEFINED in rule.get("words", {})
+    undefined_word = Word.UNDEFINED in rule.get("words", {})
     decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word,
                                                                           edges=no_effect.edges_inside)]
     if no_effect != decision.NoEffect(alpha=rule["alpha"]):  # the registered plans' rows keep their fields
@@ -296,7 +297,7 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
 def reason(row: dict) -> str:
     """Why an inconclusive row is so, in words with its numbers ("undefined on 4 of 8 seeds of noise_0.05"); ""
     for a decided row."""
-    if row["verdict"] not in ("inconclusive", "inconclusive (too few seeds)", decision.UNDEFINED):
+    if row["verdict"] not in (Word.INCONCLUSIVE, Word.TOO_FEW, Word.UNDEFINED):
         return ""
     if row["kind"] == "comparison":
         counts = [(arm, sum(v is None for v in values.values()), len(values)) for arm, values in row["per_arm"].items()]
@@ -304,7 +305,7 @@ def reason(row: dict) -> str:
         counts = [(row["arm"], row["measured"] - row["defined"], row["measured"])]
     parts = [f"undefined on {k} of {n} seeds of {arm}" if k else f"defined on all {n} seeds of {arm}"
              for arm, k, n in counts]
-    if row["verdict"] == "inconclusive":
+    if row["verdict"] == Word.INCONCLUSIVE:
         return f"the seeds point both ways, or the interval is wider than the band ({'; '.join(parts)})"
     return f"n_min {row['n_min']} at alpha {row['alpha']:.3g}; " + "; ".join(parts)
 

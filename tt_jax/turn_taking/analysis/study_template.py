@@ -9,6 +9,8 @@ seconds. The plan holds no arms, seeds or generations: it takes them from study.
 
 from __future__ import annotations
 
+from tt_jax.study.words import Word
+
 LONG = 1000  # generations from which a study is measured as the confirmatory study is
 # what new_study.py writes as a comparison's hypothesis, for its author to replace; register.py refuses it
 HYPOTHESIS_PLACEHOLDER = "(why X should lie on this side of Y: fill in)"
@@ -63,16 +65,16 @@ def rule(generations: int) -> dict:
         "bootstrap_seed": 0,
         "min_pairs": 5 if generations >= LONG else 1,
         "words": {
-            "reproduced": "Holm-corrected p < alpha and more seeds on the paper's side than on the other",
-            "contradicted": "Holm-corrected p < alpha and more seeds on the other side",
-            "no effect": "not the above, at least n_min seeds defined, and the interval lies strictly inside "
+            Word.REPRODUCED: "Holm-corrected p < alpha and more seeds on the paper's side than on the other",
+            Word.CONTRADICTED: "Holm-corrected p < alpha and more seeds on the other side",
+            Word.NO_EFFECT: "not the above, at least n_min seeds defined, and the interval lies strictly inside "
             "(null - band, null + band): two one-sided tests at the look's level",
             "inconclusive (undefined)": "not the above and fewer than n_min seeds defined although at least n_min "
             "were measured: the measure is undefined on too many seeds, which more "
             "generations or another measure may mend and more seeds may not",
-            "inconclusive (too few seeds)": "not the above and fewer than n_min seeds measured: even every seed on "
+            Word.TOO_FEW: "not the above and fewer than n_min seeds measured: even every seed on "
             "one side could not reach corrected significance",
-            "inconclusive": "anything else: the seeds point both ways and the interval is wider than the band",
+            Word.INCONCLUSIVE: "anything else: the seeds point both ways and the interval is wider than the band",
         },
         "n_min": "the smallest n with 2 * 0.5**n < alpha / m, m the number of claims in the family (at a look, "
         "alpha is the look's)",
