@@ -21,7 +21,7 @@ import numpy as np
 
 from common import machine, timed, write
 from tt_jax.run.archive import open_run
-from tt_jax.study.common import best_pairs
+from tt_jax.run.select import best_pairs
 from tt_jax.turn_taking.batch import replay
 
 

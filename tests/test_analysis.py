@@ -13,7 +13,7 @@ from tt_jax.cli import analysis as cli
 from tt_jax.run import archive
 from tt_jax.run.archive import open_run
 from tt_jax.run.evolve import evolve
-from tt_jax.study import common
+from tt_jax.run import select
 from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, trails, virtual
 from tt_jax.turn_taking.batch import replay
 from tt_jax.turn_taking.model import game, network, vehicle
@@ -355,7 +355,7 @@ def test_the_switch_steps_of_trails_are_each_games_turn_holder(run_folder):
     from tt_jax.turn_taking.model import fitness
 
     run = open_run(run_folder)
-    a, b = common.best_pairs(run, [3, 5, 7])
+    a, b = select.best_pairs(run, [3, 5, 7])
     t = trails.trails(a, b, run.config, 120, 0.2)
     for name in ("noise_free", "noisy"):
         for i in range(3):
@@ -368,7 +368,7 @@ def test_the_switch_steps_of_trails_are_each_games_turn_holder(run_folder):
 
 def test_prediction_analysis_reports_skill_and_the_baselines_ratio(run_folder):
     run = open_run(run_folder)
-    a, b = common.best_pairs(run, [5])
+    a, b = select.best_pairs(run, [5])
     result = prediction.prediction_at_switches(a, b, run.config, 80, 5, 20)
     row = result["per_pair"][0]
     assert set(row["skill_a"]) == set(prediction.BASELINES) and len(row["skill_b"]["linear"]["per_neuron"]) == 3

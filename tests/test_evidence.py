@@ -127,7 +127,7 @@ def test_without_generations_the_command_takes_what_a_short_run_has():
     """Every 100th generation from 0 to the run's last: a 6-generation run gives [0], and the spec parses."""
     from tt_jax.cli.evidence import default_generations
     from tt_jax.run.archive import open_run
-    from tt_jax.study import common
+    from tt_jax.run import select
 
     run = open_run(FIXTURE)
-    assert default_generations(run) == "0-5:100" and common.parse_generations(default_generations(run), run) == [0]
+    assert default_generations(run) == "0-5:100" and select.parse_generations(default_generations(run), run) == [0]

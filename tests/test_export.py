@@ -11,7 +11,7 @@ from conftest import assert_refused
 from tt_jax.cli import main
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import Export, write_export
-from tt_jax.study import common
+from tt_jax.run import select
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"  # 6 generations, 2 elites
 
@@ -44,21 +44,21 @@ def test_the_export_answers_as_the_run_does_for_the_generations_it_keeps(exporte
 
 def test_generations_are_chosen_among_those_kept_and_others_refused_in_one_line(exported):
     export = open_run(exported)
-    assert common.parse_generations("all", export) == [0, 2, 4, 5]
-    assert common.parse_generations("last", export) == [5]
-    assert common.parse_generations("spread:2", export) == [0, 5]  # 2 evenly spaced, first and last included
-    assert common.parse_generations("spread:9", export) == [0, 2, 4, 5]
-    assert common.parse_generations("step:4", export) == [0, 4]  # every 4th: the kept multiples of 4
-    assert common.parse_generations("step:2", export) == [0, 2, 4]
-    assert common.parse_generations("0-4:2", export) == [0, 2, 4]
+    assert select.parse_generations("all", export) == [0, 2, 4, 5]
+    assert select.parse_generations("last", export) == [5]
+    assert select.parse_generations("spread:2", export) == [0, 5]  # 2 evenly spaced, first and last included
+    assert select.parse_generations("spread:9", export) == [0, 2, 4, 5]
+    assert select.parse_generations("step:4", export) == [0, 4]  # every 4th: the kept multiples of 4
+    assert select.parse_generations("step:2", export) == [0, 2, 4]
+    assert select.parse_generations("0-4:2", export) == [0, 2, 4]
     for old in ("every:2", "every:100"):  # it read as step:K but meant spread:K: refused, naming both
         with pytest.raises(ArchiveError, match="no longer accepted.*step:S.*spread:K"):
-            common.parse_generations(old, export)
+            select.parse_generations(old, export)
     for bad in ("step:0", "spread:0", "step:x"):
         with pytest.raises(ArchiveError, match="expected 'last', 'all', 'step:S', 'spread:K'"):
-            common.parse_generations(bad, export)
+            select.parse_generations(bad, export)
     with pytest.raises(ArchiveError, match="generation 3 is not in the export .* every 2 generations"):
-        common.parse_generations("3", export)
+        select.parse_generations("3", export)
     with pytest.raises(ArchiveError, match="resume the run folder runs/fixture"):
         export.population()
 
@@ -109,10 +109,10 @@ def test_the_export_refuses_the_elites_and_fitness_it_does_not_keep(exported):
             read(2)
     with pytest.raises(ArchiveError, match="generation 3 is not in the export"):
         export.best_pair(3)
-    assert common.elite_generations([0, 4, 5], export) == [0, 4, 5]
+    assert select.elite_generations([0, 4, 5], export) == [0, 4, 5]
     with pytest.raises(ArchiveError, match="generation 2 .* keeps only the best pair"):
-        common.elite_generations([0, 2], export)
-    assert common.elite_generations([1, 2, 3], run) == [1, 2, 3]  # a run folder keeps every generation's
+        select.elite_generations([0, 2], export)
+    assert select.elite_generations([1, 2, 3], run) == [1, 2, 3]  # a run folder keeps every generation's
 
 
 def test_the_best_pair_of_an_elite_generation_the_best_pairs_skip(tmp_path):
@@ -125,7 +125,7 @@ def test_the_best_pair_of_an_elite_generation_the_best_pairs_skip(tmp_path):
         for got, want in zip(export.best_pair(g), run.best_pair(g)):
             np.testing.assert_array_equal(got, want)
         assert export.best_fitness(g) == run.best_fitness(g)
-    np.testing.assert_array_equal(common.best_pairs(export, [3, 4])[1], common.best_pairs(run, [3, 4])[1])
+    np.testing.assert_array_equal(select.best_pairs(export, [3, 4])[1], select.best_pairs(run, [3, 4])[1])
 
 
 def test_a_metrics_file_cut_short_is_refused_not_read_as_a_shorter_run(exported, tmp_path):
@@ -148,7 +148,7 @@ def test_a_measure_of_the_elites_reads_the_elites_asked_for(exported, capsys):
     from tt_jax.turn_taking.analysis import structures
 
     export = open_run(exported)
-    gens = common.parse_generations("step:4", export)
+    gens = select.parse_generations("step:4", export)
     result = structures.genotypic(export, gens)
     assert [r["generation"] for r in result["per_generation"]] == [4]  # generation 0 is reported apart
     a, b = export.elites(4)
@@ -162,7 +162,7 @@ def test_a_measure_of_the_elites_reads_the_elites_asked_for(exported, capsys):
     assert result["within"] == pytest.approx((pairwise(a) + pairwise(b)) / 2) and result["within"] > 0
     assert result["generation_0"]["within_a"] == pytest.approx(pairwise(export.elites(0)[0]))
     with pytest.raises(ArchiveError, match="keeps only the best pair"):
-        structures.genotypic(export, common.parse_generations("all", export))
+        structures.genotypic(export, select.parse_generations("all", export))
     assert_refused(lambda argv: main("structures", argv), [str(exported), "--out", str(exported / "st"),
                                                            "--generations", "spread:4"],
                    "generation 2 of the export", capsys, exported)

@@ -100,7 +100,7 @@ env, stderr, devices = dict(os.environ), sys.stderr, jax.config.jax_num_cpu_devi
 import tt_jax
 from tt_jax.run.archive import open_run
 from tt_jax.turn_taking.analysis import trails
-from tt_jax.study.common import best_pairs
+from tt_jax.run.select import best_pairs
 run = open_run("docs/runs/seed0")
 a, b = best_pairs(run, [9990])
 trails.trails(a, b, run.config, 50, 0.0, 0)

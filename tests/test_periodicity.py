@@ -160,7 +160,7 @@ def test_on_model_output():
     110.27, 7.9 units without the phase slack); the others return nowhere near the tolerance. The table is
     printed for a reader (pytest -s), and kept by pytest otherwise."""
     from tt_jax.run.archive import open_run
-    from tt_jax.study.common import best_pairs
+    from tt_jax.run.select import best_pairs
     from tt_jax.turn_taking.analysis import trails
 
     run = open_run("docs/runs/seed0")

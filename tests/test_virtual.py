@@ -247,11 +247,11 @@ def test_the_one_pair_study_and_the_command_are_the_batch_of_that_pair(tmp_path,
     recovered / broken cases of perturbation_batch on the same pair; generation 3000 of the committed seed-0
     export turn-takes, and at these strengths some cases break (live and virtual differ)."""
     from tt_jax.run.archive import open_run
-    from tt_jax.study import common
+    from tt_jax.run import select
 
     run_dir = Path(__file__).parents[1] / "docs/runs/seed0"
     run = open_run(run_dir)
-    a, b = common.best_pairs(run, [3000])
+    a, b = select.best_pairs(run, [3000])
     steps, times, repeats = 200, [30], 3
     code = cli.main("virtual", [str(run_dir), "--out", str(tmp_path), "--generations", "3000", "--steps", str(steps),
                                 "--times", "30", "--repeats", str(repeats), "--strengths", "10,100", "--settle", "10"])

@@ -15,6 +15,7 @@ from tt_jax.cli.args import (add_progress, floats, guarded, ints, non_negative_f
                              Parser, positive_int, progress)
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
+from tt_jax.run import select
 from tt_jax.study import common
 from tt_jax.turn_taking.analysis import targets as targets_
 
@@ -38,9 +39,9 @@ def _parser(name: str, description: str, generations_default: str) -> argparse.A
 def trails(run, args):
     from tt_jax.turn_taking.analysis import trails as t
 
-    gens = common.parse_generations(args.generations, run)
+    gens = select.parse_generations(args.generations, run)
     noise = run.config.game.sensor_noise if args.noise is None else args.noise
-    a, b = common.best_pairs(run, gens)
+    a, b = select.best_pairs(run, gens)
     result = t.trails(a, b, run.config, args.steps, noise, args.seed)
     numbers = dict(
         generations=gens,
@@ -62,9 +63,9 @@ def trails(run, args):
 def noise(run, args):
     from tt_jax.turn_taking.analysis import noise as n
 
-    gens = common.parse_generations(args.generations, run)
+    gens = select.parse_generations(args.generations, run)
     levels = sorted(set([0.0] + list(args.levels)))
-    a, b = common.best_pairs(run, gens)
+    a, b = select.best_pairs(run, gens)
     sweep = n.noise_sweep(a, b, run.config, levels, args.repeats, args.steps, args.seed)
     verdicts = n.noise_induced(sweep, levels, args.tp_threshold, args.min_switches)
     numbers = dict(generations=gens, levels=levels, repeats=args.repeats, tp_threshold=args.tp_threshold,
@@ -81,8 +82,8 @@ def noise(run, args):
 def prediction(run, args):
     from tt_jax.turn_taking.analysis import prediction as p
 
-    gens = common.parse_generations(args.generations, run)
-    a, b = common.best_pairs(run, gens)
+    gens = select.parse_generations(args.generations, run)
+    a, b = select.best_pairs(run, gens)
     result = p.prediction_at_switches(a, b, run.config, args.steps, args.window, args.permutations, args.seed)
     numbers = dict(generations=gens, window=args.window, permutations=args.permutations, per_pair=result["per_pair"],
                    switch_steps=[s.tolist() for s in result["switch_steps"]])
@@ -118,13 +119,13 @@ def virtual(run, args):
     inputs with --target senses alone."""
     from tt_jax.turn_taking.analysis import virtual as v
 
-    gens = common.parse_generations(args.generations, run)
+    gens = select.parse_generations(args.generations, run)
     if len(gens) != 1:
         raise ArchiveError("--generations: the live/virtual study takes one generation")
     bad = [t for t in args.times if t >= args.steps]
     if bad:
         raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
-    a, b = common.best_pairs(run, gens)
+    a, b = select.best_pairs(run, gens)
     targets = list(v.TARGETS) if args.target == "all" else args.target.split(",")
     if args.strengths is None:  # per lone target, as the command always read them; distances of 0.1 to 10 for several
         args.strengths = {"trail": [0.1, 1.0, 5.0], "senses": [0.01, 0.03, 0.1]}.get(args.target, [0.1, 1.0, 10.0])
@@ -156,15 +157,15 @@ def virtual(run, args):
 def coupling(run, args):
     from tt_jax.turn_taking.analysis import coupling as c
 
-    ga = common.parse_generations(args.generations, run)
-    gb = common.parse_generations(args.generations_b or args.generations, run)
+    ga = select.parse_generations(args.generations, run)
+    gb = select.parse_generations(args.generations_b or args.generations, run)
     focus_a = ga[-1] if args.focus_a is None else args.focus_a
     focus_b = gb[-1] if args.focus_b is None else args.focus_b
     if focus_a not in ga or focus_b not in gb:
         raise ArchiveError(f"--focus-a/--focus-b must be among the chosen generations (A: {ga[0]}..{ga[-1]}, "
                            f"B: {gb[0]}..{gb[-1]})")
-    best_a, _ = common.best_pairs(run, ga)
-    _, best_b = common.best_pairs(run, gb)
+    best_a, _ = select.best_pairs(run, ga)
+    _, best_b = select.best_pairs(run, gb)
     result = c.coupling_matrix(best_a, best_b, run.config, args.steps, args.noise, args.repeats, args.seed,
                                progress=lambda it, total, desc: progress(it, total, desc, not args.no_progress))
     numbers = dict(generations_a=ga, generations_b=gb, noise=args.noise, repeats=args.repeats, **result)
@@ -189,8 +190,8 @@ def classify(run, args):
         if args.finite_time is not None:
             raise ConfigError(f"--finite-time: the window {text} does not fit inside the game (--steps {args.steps})")
         window = None
-    gens = common.parse_generations(args.generations, run)
-    a, b = common.best_pairs(run, gens)
+    gens = select.parse_generations(args.generations, run)
+    a, b = select.best_pairs(run, gens)
     rows = ly.classify_pairs(a, b, run.config, args.steps, args.transient, args.min_switches, args.lambda_threshold,
                              args.seed, window)
     for g, r in zip(gens, rows):
@@ -211,8 +212,8 @@ def evolution(run, args):
     from tt_jax.turn_taking.analysis import evolution as e
     from tt_jax.turn_taking.analysis import trails as t
 
-    gens = common.parse_generations(args.generations, run)
-    a, b = common.best_pairs(run, gens)
+    gens = select.parse_generations(args.generations, run)
+    a, b = select.best_pairs(run, gens)
     result = t.trails(a, b, run.config, args.steps, 0.0)
     numbers = dict(generations=gens, turn_performance=result["noise_free"]["turn_performance"],
                    switches=result["noise_free"]["switches"])
@@ -448,11 +449,11 @@ def animate_command(args) -> int:
     if args.out is not None and args.out.suffix not in (".gif", ".mp4"):
         raise ConfigError(f"--out {args.out}: the animation must be a .gif or .mp4 file")
     run = open_run(args.run)
-    gens = common.parse_generations(args.generation, run)
+    gens = select.parse_generations(args.generation, run)
     if len(gens) != 1:
         raise ArchiveError("--generation: give one generation")
     g = gens[0]
-    a, b = common.best_pairs(run, [g])
+    a, b = select.best_pairs(run, [g])
     result = trails.trails(a, b, run.config, args.steps, args.noise)["noisy" if args.noise else "noise_free"]
     one = {k: v[0] for k, v in result.items()}
     out = args.out if args.out is not None else run.path / "analysis" / f"animation_{g}.gif"
@@ -613,10 +614,10 @@ def targets_command(args) -> int:
     for path in args.runs:
         run = open_run(path)
         g = int(run.generations[-1]) if args.generation is None else args.generation
-        common.parse_generations(str(g), run)  # refuses an unarchived generation
+        select.parse_generations(str(g), run)  # refuses an unarchived generation
         rows.append(dict(run=str(path), **targets_.measure(run, g)))
         args.out.mkdir(parents=True, exist_ok=True)
-        targets_.export_pairs(run, common.parse_generations(args.export, run),
+        targets_.export_pairs(run, select.parse_generations(args.export, run),
                               args.out / f"best_pairs_seed{run.seed}.npz")
     targets_.write_summary(rows, args.out / "targets.json")
     for r in rows:

@@ -25,6 +25,7 @@ from tt_jax.cli.args import (
 )
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import open_run, write_atomic
+from tt_jax.run import select
 from tt_jax.study import common
 from tt_jax.turn_taking.analysis import claims, evidence
 
@@ -105,7 +106,7 @@ def seed_numbers(args, path: Path, run, window: tuple[int, int], options: dict) 
     the file is written again (atomically) when any of them was measured. Each is in canonical order
     (common.canonical), as read or as measured, so a later call reads what this one pooled."""
     spec = args.generations or default_generations(run)
-    gens = common.parse_generations(spec, run)
+    gens = select.parse_generations(spec, run)
     file = args.out / f"seed{run.seed}.json"
     kept = common.read_numbers(file)
     seed_options = dict(options, generations=spec)  # as resolved for this run

@@ -12,7 +12,7 @@ from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.pce.batch import trace
 from tt_jax.run.archive import open_run
-from tt_jax.study import common
+from tt_jax.run import select
 
 # At most 100 generations' games (spread:K gives K evenly spaced ones): about 2.5 MB whatever the run's length.
 GENERATIONS = "spread:100"
@@ -85,7 +85,7 @@ def command(args) -> int:
     from tt_jax.report import page
 
     run = open_run(args.run)
-    gens = common.parse_generations(args.generations, run)
+    gens = select.parse_generations(args.generations, run)
     options = task_options(args, run)
     out = args.out if args.out is not None else run.path / "report.html"
     refuse_a_folder(out)

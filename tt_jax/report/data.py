@@ -15,7 +15,7 @@ import numpy as np
 from tt_jax import tasks
 from tt_jax.pce.batch import trace
 from tt_jax.report import ring
-from tt_jax.study import common
+from tt_jax.run import select
 from tt_jax.turn_taking.batch import replay
 from tt_jax.turn_taking.model import fitness
 
@@ -153,7 +153,7 @@ def play(run, generations, steps: int, noise_seed: int):
     """The best pair of each generation, noise-free (first G games) and with the run's sensor noise (last G),
     in one vmapped call: (trace, holder, switched), fields [2G, steps]."""
     config = run.config
-    a, b = common.best_pairs(run, generations)
+    a, b = select.best_pairs(run, generations)
     G = len(generations)
     keys = noise_keys(generations, noise_seed)
     amps = jnp.concatenate([jnp.zeros(G), jnp.full(G, config.game.sensor_noise)]).astype(jnp.float32)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from tt_jax.pce.batch import evaluate, trace
-from tt_jax.study import common
+from tt_jax.run import select
 
 # Positions to 0.01 of a unit (the ring is 300 long, bodies touch within 4): a step's move (a difference of two
 # motor outputs, at most 9 with the default gains) stays readable, and whole numbers compress well.
@@ -59,7 +59,7 @@ def games(run, generations, chosen) -> dict:
     """The best pair of each generation: its performance over every trial (evaluate_pairs: what the evolution
     scored) and the `chosen` trials (trace.trial_indices) step by step."""
     params = run.config.pce
-    a, b = common.best_pairs(run, generations)
+    a, b = select.best_pairs(run, generations)
     scored = evaluate.evaluate_pairs(params, a, b)
     recorded = trace.record(a, b, params, chosen)
     pairs = [dict(performance=float(scored.performance[i]), trial_performance=scored.trials[i].tolist(),

@@ -42,7 +42,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from tt_jax.study.common import best_pairs
+from tt_jax.run.select import best_pairs
 from tt_jax.turn_taking.analysis import periodicity
 from tt_jax.turn_taking.config import Config
 from tt_jax.turn_taking.model import fitness, game, network, noise, sensors, vehicle

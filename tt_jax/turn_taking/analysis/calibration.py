@@ -18,7 +18,8 @@ import numpy as np
 from tt_jax.config import ConfigError
 from tt_jax.run import archive
 from tt_jax.run.evolve import evolve_many
-from tt_jax.study import common, decision
+from tt_jax.run import select
+from tt_jax.study import decision
 from tt_jax.turn_taking.analysis import prediction, targets
 from tt_jax.turn_taking.batch import replay
 from tt_jax.turn_taking.config import Config
@@ -126,7 +127,7 @@ def sample_best_pairs(run, every: int = 10, steps: int = 1000, batch: int = 250,
             raise ValueError(f"the run has {last} generations, fewer than the {generations} asked")
         last = generations
     gens = np.arange(0, last, every)
-    a, b = common.best_pairs(run, gens.tolist())
+    a, b = select.best_pairs(run, gens.tolist())
     n = len(gens)
     out = dict(generation=gens, switches=np.empty(n), share=np.empty(n))
     for who in ("a", "b"):

@@ -18,6 +18,7 @@ import warnings
 import numpy as np
 
 from tt_jax.config import ConfigError
+from tt_jax.run import select
 from tt_jax.study import common
 from tt_jax.turn_taking.analysis import lyapunov, trails
 
@@ -26,7 +27,7 @@ FEATURES = ("switch_rate", "mean_hold", "interval_cv", "log_area", "turn_share_a
 
 def descriptors(run, generations, steps: int) -> np.ndarray:
     """[G, features] for the best pairs of the run at `generations`."""
-    a, b = common.best_pairs(run, generations)
+    a, b = select.best_pairs(run, generations)
     t = trails.trails(a, b, run.config, steps, 0.0)["noise_free"]
     rows = []
     for i in range(len(generations)):
@@ -82,12 +83,12 @@ def undefined_cv(d: np.ndarray) -> int:
 
 def compare(runs, generations: str, steps: int) -> dict:
     """Per run: structure, behavioural and genotypic diversity; and per structure their means."""
-    chosen = [common.parse_generations(generations, run) for run in runs]
+    chosen = [select.parse_generations(generations, run) for run in runs]
     for run, gens in zip(runs, chosen):
         if len(gens) < 2:
             raise ConfigError(f"--generations {generations}: {run.path} gives {len(gens)} generation; behavioural "
                               f"diversity over generations needs at least 2")
-        common.elite_generations(gens[-1:], run)  # the genotypic diversity is of the last one's elites
+        select.elite_generations(gens[-1:], run)  # the genotypic diversity is of the last one's elites
     described = [(run, descriptors(run, gens, steps)) for run, gens in zip(runs, chosen)]
     scale = common_scale(d for _, d in described)
     per_run = []

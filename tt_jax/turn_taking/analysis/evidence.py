@@ -25,7 +25,8 @@ import numpy as np
 from scipy import stats as sps
 
 from tt_jax.study import stats
-from tt_jax.study.common import best_pairs, figure
+from tt_jax.run.select import best_pairs
+from tt_jax.study.common import figure
 from tt_jax.turn_taking.analysis import coupling, lyapunov, noise, prediction, targets, trails
 
 REGULAR_CV = 0.25  # switch intervals with a CV below this are "periodic" (the regularity the trails show)

@@ -25,6 +25,7 @@ import numpy as np
 
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError
+from tt_jax.run import select
 from tt_jax.study import common, decision
 from tt_jax.turn_taking.analysis import diversity, targets
 from tt_jax.turn_taking.batch import replay
@@ -63,7 +64,7 @@ def genotypic(run, generations) -> dict:
     (each must hold the elites), their means, the median of `within` over the rows >= LATE (None where there is
     none, `late_generations` saying so), and generation 0 apart (None where it is not sampled)."""
     one = run.config.ga.structure == "one_population"
-    rows = [genotypic_row(run, g, one) for g in common.elite_generations(generations, run)]
+    rows = [genotypic_row(run, g, one) for g in select.elite_generations(generations, run)]
     start = next((r for r in rows if r["generation"] == RANDOM_START), None)
     rows = [r for r in rows if r["generation"] != RANDOM_START]
     if not rows:
@@ -82,7 +83,7 @@ def self_turn_taking(runs, generations, steps: int) -> dict:
     docstring): every elite of A of run r at generation g against every elite of B of every run at g."""
     config = runs[0].config
     for run in runs:
-        common.elite_generations(generations, run)
+        select.elite_generations(generations, run)
     elites = {g: [run.elites(g) for run in runs] for g in generations}
     ga, gb, own = [], [], []
     for g in generations:
@@ -130,7 +131,7 @@ def compare(runs, generations: str, self_generations: str, steps: int, progress=
     by_structure: dict[str, list] = {}
     for run in runs:
         by_structure.setdefault(run.config.ga.structure, []).append(run)
-    chosen = {id(run): common.elite_generations(common.parse_generations(generations, run), run) for run in runs}
+    chosen = {id(run): select.elite_generations(select.parse_generations(generations, run), run) for run in runs}
     for run in runs:  # refused before any game is played
         if len(chosen[id(run)]) < 2:
             raise ConfigError(f"--generations {generations}: {run.path} gives {len(chosen[id(run)])} generation; "
@@ -141,7 +142,7 @@ def compare(runs, generations: str, self_generations: str, steps: int, progress=
     result = dict(features=list(diversity.FEATURES), scale=dict(zip(diversity.FEATURES, scale.tolist())),
                   structures={})
     for structure, group in progress(list(by_structure.items()), len(by_structure), "structures' relatives"):
-        self_gens = common.parse_generations(self_generations, group[0])
+        self_gens = select.parse_generations(self_generations, group[0])
         selfplay = self_turn_taking(group, self_gens, steps)
         rows = []
         for run in group:
