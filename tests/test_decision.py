@@ -1,12 +1,13 @@
 """The confirmatory decision rule (tt_jax.study.decision) and the matched-window comparison
-(tt_jax.study.windows) on constructed per-seed effects."""
+(tt_jax.turn_taking.analysis.windows) on constructed per-seed effects."""
 
 import math
 
 import numpy as np
 import pytest
 
-from tt_jax.study import decision, windows
+from tt_jax.study import decision
+from tt_jax.turn_taking.analysis import windows
 
 
 def row(name, effects, family="f", direction=1, null=0.0, band=0.05, kind="effect"):

@@ -15,7 +15,8 @@ import numpy as np
 from scipy import stats as sps
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, windows
+from tt_jax.study import decision
+from tt_jax.turn_taking.analysis import windows
 from tt_jax.study.common import cell
 from tt_jax.study.words import Word
 from tt_jax.study import plan as registry

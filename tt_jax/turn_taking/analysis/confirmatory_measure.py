@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from tt_jax.study import windows
+from tt_jax.turn_taking.analysis import windows
 from tt_jax.run.select import best_pairs
 from tt_jax.turn_taking.analysis import claims, evidence, lyapunov, targets, trails
 from tt_jax.turn_taking.batch import replay
