@@ -12,7 +12,7 @@ from tt_jax.turn_taking.analysis import windows
 
 def row(name, effects, family="f", direction=1, null=0.0, band=0.05, kind="effect"):
     return dict(name=name, family=family, null=null, band=band,
-                **decision.summarise(effects, direction, null, kind, resamples=2000))
+                **decision.summarise(effects, direction, null=null, kind=kind, resamples=2000))
 
 
 def test_ties_and_undefined_are_dropped_from_n():
@@ -170,7 +170,7 @@ def test_two_groups_of_runs_decide_by_the_same_words():
     # 8 runs each, completely separated: exact two-sided p = 2 / C(16, 8); in a family of 6 still significant
     low, high = [1.0 + 0.01 * i for i in range(8)], [2.0 + 0.01 * i for i in range(8)]
     row = lambda name, g, r, band=0.1: dict(name=name, family="s", null=0.0, band=band,
-                                            **decision.summarise_two_groups(g, r, 1, resamples=500))
+                                            **decision.summarise_two_groups(g, r, direction=1, resamples=500))
     rows = decision.decide([row("below", low, high), row("same", high, high), row("few", low[:3], high[:3])]
                            + [row(f"x{i}", high, high) for i in range(3)])
     words = {r["name"]: r["verdict"] for r in rows}
@@ -178,7 +178,7 @@ def test_two_groups_of_runs_decide_by_the_same_words():
     assert rows[0]["summary"] == pytest.approx(-1.0) and words["below"] == "contradicted"  # below the null of 0
     assert words["same"] == "no effect" and words["few"] == "inconclusive (too few seeds)"
     lower = decision.decide([dict(name="l", family="t", null=0.0, band=0.1,
-                                  **decision.summarise_two_groups(low, high, -1, resamples=500))])[0]
+                                  **decision.summarise_two_groups(low, high, direction=-1, resamples=500))])[0]
     assert lower["verdict"] == "reproduced"  # the paper's direction is "lower"
     assert decision.two_group_n_min(6) == 5 and 2 / math.comb(10, 5) < 0.05 / 6 <= 2 / math.comb(8, 4)
 
@@ -217,7 +217,7 @@ def test_the_rank_test_is_the_enumerated_exact_p_with_and_without_ties():
 
 def test_two_groups_with_ties_take_the_permutation_p_and_count_their_undefined_runs():
     group, reference = [1.0, 1.0, 2.0, 3.0, float("nan")], [1.0, 4.0, 5.0, 6.0]
-    r = decision.summarise_two_groups(group, reference, -1, resamples=200)
+    r = decision.summarise_two_groups(group, reference, direction=-1, resamples=200)
     assert r["p"] == pytest.approx(enumerated_p(group[:4], reference))  # not the untied exact p of scipy's default
     assert r["undefined"] == dict(group=1, reference=0) and r["defined"] == 4
     assert r["summary"] == pytest.approx(1.5 - 4.5)
@@ -259,4 +259,5 @@ def test_the_words_are_one_enum_whose_members_are_their_text():
     read_back = json.loads(json.dumps([Word.NO_EFFECT]))[0]  # a plain str, as results.json gives it
     assert read_back == Word.NO_EFFECT and forest.WORD_COLOURS[read_back] == forest.WORD_COLOURS[Word.NO_EFFECT]
     assert f"{Word.TOO_FEW}" == str(Word.TOO_FEW) == "inconclusive (too few seeds)"
-    assert decision.word(0.001, 9, 1, 10, [0.1, 0.3], 0.0, 0.05, 1) is Word.REPRODUCED
+    said = decision.word(0.001, 9, against=1, seeds_defined=10, interval=[0.1, 0.3], null=0.0, band=0.05, m=1)
+    assert said is Word.REPRODUCED

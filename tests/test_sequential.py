@@ -106,7 +106,8 @@ def test_the_look_level_is_never_laxer_than_one_look_and_a_bootstrap_rule_is_not
     assert AT_THE_LOOK.confidence(0.05) == pytest.approx(0.95)  # a single look: the registered 95 %
     assert decision.NoEffect().confidence(alphas[0]) == 0.95 and decision.NoEffect().edges_inside
     assert not AT_THE_LOOK.edges_inside
-    result = power.simulate(ROW, error_rates.null_normal, [8], [0.05], {"f": 1}, 20, seed=1)
+    result = power.simulate(ROW, error_rates.null_normal, looks=[8], alphas=[0.05], family_sizes={"f": 1}, studies=20,
+                            seed=1)
     assert result["no_effect"] == {"shift": None}  # a bootstrap interval is not drawn: its rate is undefined
     with pytest.raises(ValueError, match="no_effect_level"):
         decision.NoEffect(level="each")
@@ -135,14 +136,14 @@ def test_the_power_table_decides_a_look_as_the_study_decides_it():
         values = {"shift": (rng.normal(shift, sd, 12), rng.normal(0, sd, 12)),
                   "other": (rng.normal(-shift, sd, 12), rng.normal(0, sd, 12)),
                   "claim": rng.normal(shift, sd, 12)}
-        words = power.decide_look(rows, values, 12, 0.05, {"f": 2, "g": 1}, AT_THE_LOOK)
+        words = power.decide_look(rows, values, n=12, alpha=0.05, family_sizes={"f": 2, "g": 1}, no_effect=AT_THE_LOOK)
         study_rows = [dict(name=r.name, family=r.family, null=0.0, band=r.band,
                            **decision.summarise_shift(dict(enumerate(values[r.name][0])),
-                                                      dict(enumerate(values[r.name][1])), r.direction, resamples=0,
-                                                      interval_method="moses", confidence=0.95))
+                                                      dict(enumerate(values[r.name][1])), direction=r.direction,
+                                                      resamples=0, interval_method="moses", confidence=0.95))
                       for r in rows[:2]]
         study_rows.append(dict(name="claim", family="g", null=0.0, band=0.1,
-                               **decision.summarise(dict(enumerate(values["claim"])), 1, 0.0, resamples=0)))
+                               **decision.summarise(dict(enumerate(values["claim"])), 1, null=0.0, resamples=0)))
         decided = {r["name"]: r["verdict"] for r in decision.decide(study_rows, 0.05, edges=False)}
         assert words == decided
         seen |= set(words.values())

@@ -47,7 +47,7 @@ def test_order_auc_and_the_block_bootstrap():
 
 
 def test_fisher_is_scipys():
-    out = stats.fisher_exact(30, 100, 2, 30)
+    out = stats.fisher_exact(30, 100, k0=2, n0=30)
     ref = sps.fisher_exact([[30, 70], [2, 28]], alternative="greater")
     assert out["p"] == pytest.approx(ref.pvalue) and out["odds_ratio"] == pytest.approx(ref.statistic)
 

@@ -36,7 +36,7 @@ def compare(x, y, direction=1, band=0.1, family_size=1, resamples=2000):
             family="f",
             null=0.0,
             band=band,
-            **decision.summarise_shift(xs, ys, direction, resamples=resamples, seed=0),
+            **decision.summarise_shift(xs, ys, direction=direction, resamples=resamples, seed=0),
         )
         for i in range(family_size)
     ]

@@ -200,7 +200,7 @@ def seed_level(results, shifts, floors) -> dict:
                    for r, row, floor in zip(results, [r["shifts"][k] for r in results], floors)}
         rows.append(dict(name=f"{shift:g}", family="ghost shifts", null=0.0, band=BAND, effects=effects,
                          runs_without_crossing=[name for name, e in effects.items() if e is None],
-                         **decision.summarise(effects, 1, 0.0)))
+                         **decision.summarise(effects, 1, null=0.0)))
     return {r["name"]: r for r in decision.decide(rows)}
 
 

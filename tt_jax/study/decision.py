@@ -130,8 +130,8 @@ def n_min(m: int, alpha: float = ALPHA) -> int:
     return n
 
 
-def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval, null: float, band, m: int,
-         alpha: float = ALPHA, least: int | None = None, measured: int | None = None, *, edges: bool = True) -> str:
+def word(p_corrected: float, k: int, *, against: int, seeds_defined: int, interval, null: float, band, m: int,
+         alpha: float = ALPHA, least: int | None = None, measured: int | None = None, edges: bool = True) -> str:
     """The verdict word of one row (module docstring); `band` None for claims with no negligible band. "Too few
     seeds" counts the seeds with a defined effect, ties included: many seeds exactly at the null are evidence of
     no effect, not a lack of seeds. Given `measured` (the seeds measured, defined or not; the plans that register
@@ -148,7 +148,7 @@ def word(p_corrected: float, k: int, against: int, seeds_defined: int, interval,
     return Word.INCONCLUSIVE
 
 
-def summarise(effects: dict, direction: int = 1, null: float = 0.0, kind: str = "effect", *, seed: int = 0,
+def summarise(effects: dict, direction: int = 1, *, null: float = 0.0, kind: str = "effect", seed: int = 0,
               resamples: int = RESAMPLES, confidence: float = REGISTERED_CONFIDENCE) -> dict:
     """One row's across-seed numbers before correction: the sign test and the summary with its interval at
     `confidence` (resamples 0: no interval, [nan, nan], as a simulation of the tests alone needs). For kind
@@ -182,20 +182,9 @@ def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False,
         adjusted = holm({x["name"]: x["p"] for x in family}, m)
         least = two_group_n_min(m, alpha) if r.get("test") == "two groups" else n_min(m, alpha)
         r.update(m=m, n_min=least, p_corrected=adjusted[r["name"]])
-        r["verdict"] = word(
-            r["p_corrected"],
-            r["k"],
-            r["against"],
-            r["defined"],
-            r["interval"],
-            r["null"],
-            r.get("band"),
-            m,
-            alpha,
-            least,
-            r.get("measured") if undefined_word else None,
-            edges=edges,
-        )
+        r["verdict"] = word(r["p_corrected"], r["k"], against=r["against"], seeds_defined=r["defined"],
+                            interval=r["interval"], null=r["null"], band=r.get("band"), m=m, alpha=alpha, least=least,
+                            measured=r.get("measured") if undefined_word else None, edges=edges)
         out.append(r)
     return out
 
@@ -219,7 +208,7 @@ def two_group_n_min(m: int, alpha: float = ALPHA) -> int:
     return g
 
 
-def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int = RESAMPLES, seed: int = 0) -> dict:
+def summarise_two_groups(group, reference, *, direction: int = 1, resamples: int = RESAMPLES, seed: int = 0) -> dict:
     """A row's numbers for `group` against `reference` (runs as the unit, unpaired): the difference of their
     medians with a percentile bootstrap interval (runs resampled within each group), the two-sided rank test of
     the two groups (`rank_test`: exact Mann-Whitney, or the exact permutation test of midranks with ties), and,
@@ -237,7 +226,8 @@ def summarise_two_groups(group, reference, direction: int = 1, *, resamples: int
     return dict(k=int(difference * direction > 0), against=int(difference * direction < 0), ties=0, n=1,
                 defined=int(min(len(g), len(r))), undefined=dropped, **rank_test(g, r),
                 summary=difference, summary_of="difference of medians",
-                interval=two_sample_bootstrap(g, r, np.median, resamples=resamples, seed=seed), test="two groups")
+                interval=two_sample_bootstrap(g, r, statistic=np.median, resamples=resamples, seed=seed),
+                test="two groups")
 
 
 # --- two arms of a study: a per-seed measure compared between independent seed sets -------------------------
@@ -259,7 +249,7 @@ def rank_test(x, y) -> dict:
     return dict(p=midrank_sum_p(x, y), method="exact permutation of midranks (ties)")
 
 
-def summarise_shift(x: dict, y: dict, direction: int = 1, *, seed: int = 0, resamples: int = RESAMPLES,
+def summarise_shift(x: dict, y: dict, *, direction: int = 1, seed: int = 0, resamples: int = RESAMPLES,
                     interval_method: str = "bootstrap", confidence: float = REGISTERED_CONFIDENCE) -> dict:
     """A comparison row's numbers before correction, for the per-seed values `x` of arm X and `y` of arm Y
     ({seed: value}; None or nan undefined, left out): the Hodges-Lehmann shift X - Y with its interval at

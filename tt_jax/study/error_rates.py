@@ -69,18 +69,21 @@ def rate(result: dict, word: str) -> dict:
 
 def false_rejection(spending: str, *, studies: int = 10_000, seed: int = 1) -> dict:
     alphas = sequential.look_alphas(SMALL_LOOKS, ALPHA, spending)
-    result = power.simulate(ROW, null_normal, SMALL_LOOKS, alphas, {"f": 1}, studies, seed=seed, no_effect=AT_THE_LOOK)
+    result = power.simulate(ROW, null_normal, looks=SMALL_LOOKS, alphas=alphas, family_sizes={"f": 1}, studies=studies,
+                            seed=seed, no_effect=AT_THE_LOOK)
     return dict(rate(result, "rejected"), looks=SMALL_LOOKS, spending=spending, shift=0.0, sd=1.0)
 
 
 def every_look_at_alpha(*, studies: int = 10_000, seed: int = 1) -> dict:
-    result = power.simulate(ROW, null_normal, SMALL_LOOKS, [ALPHA] * 3, {"f": 1}, studies, seed=seed)
+    result = power.simulate(ROW, null_normal, looks=SMALL_LOOKS, alphas=[ALPHA] * 3, family_sizes={"f": 1},
+                            studies=studies, seed=seed)
     return dict(rate(result, "rejected"), looks=SMALL_LOOKS, spending="none: alpha at every look", shift=0.0, sd=1.0)
 
 
 def alternative(spending: str, *, studies: int = 2_000, seed: int = 2) -> dict:
     alphas = sequential.look_alphas(SMALL_LOOKS, ALPHA, spending)
-    result = power.simulate(ROW, shifted_normal, SMALL_LOOKS, alphas, {"f": 1}, studies, seed=seed,
+    result = power.simulate(ROW, shifted_normal, looks=SMALL_LOOKS, alphas=alphas, family_sizes={"f": 1},
+                            studies=studies, seed=seed,
                             no_effect=AT_THE_LOOK)
     return dict(looks=SMALL_LOOKS, spending=spending, shift=1.0, sd=1.0, studies=studies,
                 power=result["reproduced"]["shift"], expected_seeds=result["expected_seeds"],
@@ -90,7 +93,8 @@ def alternative(spending: str, *, studies: int = 2_000, seed: int = 2) -> dict:
 def false_no_effect(draw, looks: list[int], *, rule: decision.NoEffect = AT_THE_LOOK, studies: int,
                     seed: int) -> dict:
     alphas = sequential.look_alphas(looks, ALPHA, "obrien-fleming")
-    result = power.simulate(ROW, draw, looks, alphas, {"f": 1}, studies, seed=seed, no_effect=rule)
+    result = power.simulate(ROW, draw, looks=looks, alphas=alphas, family_sizes={"f": 1}, studies=studies, seed=seed,
+                            no_effect=rule)
     return dict(rate(result, "no effect"), looks=looks, spending="obrien-fleming", band=BAND,
                 level=rule.level, interval_method=rule.interval_method,
                 union_bound=math.fsum(min(a, ALPHA / 2) for a in alphas) if rule.level == "look" else None,

@@ -46,7 +46,7 @@ class Row:
     claim_kind: str = "effect"  # a paper claim's kind: "occurs" effects are 0 or 1
 
 
-def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_sizes: dict,
+def decide_look(rows: list[Row], values: dict, *, n: int, alpha: float, family_sizes: dict,
                 no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
     """{row name: word} of one look on the first n seeds an arm of `values` ({row name: (x, y)} for a
     comparison, {row name: effects} for a paper claim; nan undefined), decided as the real study decides it under
@@ -57,13 +57,14 @@ def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_size
         if r.kind == "comparison":
             x, y = (dict(enumerate(v[:n].tolist())) for v in values[r.name])
             numbers.append(dict(name=r.name, family=r.family, null=0.0, band=r.band,
-                                **decision.summarise_shift(x, y, r.direction, resamples=0,
+                                **decision.summarise_shift(x, y, direction=r.direction, resamples=0,
                                                            interval_method=no_effect.interval_method,
                                                            confidence=confidence)))
         else:
             effects = dict(enumerate(values[r.name][:n].tolist()))
             numbers.append(dict(name=r.name, family=r.family, null=r.null, band=r.band,
-                                **decision.summarise(effects, r.direction, r.null, r.claim_kind, resamples=0)))
+                                **decision.summarise(effects, r.direction, null=r.null, kind=r.claim_kind,
+                                                     resamples=0)))
     for family in dict.fromkeys(r.family for r in rows):
         given = sum(r.family == family for r in rows)
         if family_sizes[family] != given:
@@ -71,8 +72,8 @@ def decide_look(rows: list[Row], values: dict, n: int, alpha: float, family_size
     return {r["name"]: r["verdict"] for r in decision.decide(numbers, alpha, edges=no_effect.edges_inside)}
 
 
-def simulate(rows: list[Row], draw, looks: list[int], alphas: list[float], family_sizes: dict,
-             studies: int, *, seed: int = 0, no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
+def simulate(rows: list[Row], draw, *, looks: list[int], alphas: list[float], family_sizes: dict,
+             studies: int, seed: int = 0, no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
     """Power and seeds of `studies` simulated studies under the rule `no_effect`. `draw(rng, n)` gives one
     study's values at n seeds an arm (as decide_look reads them). Returns, per row, the fraction reproduced,
     contradicted and no effect (None for a row whose interval is not drawn: a bootstrap, or a paper claim); the
@@ -88,8 +89,8 @@ def simulate(rows: list[Row], draw, looks: list[int], alphas: list[float], famil
     for _ in range(studies):
         values = draw(rng, looks[-1])
         reached = sequential.walk(looks, looks[-1],
-                                  lambda k, n: decide_look(rows, values, n, alphas[k - 1], family_sizes,
-                                                           no_effect))
+                                  lambda k, n: decide_look(rows, values, n=n, alpha=alphas[k - 1],
+                                                           family_sizes=family_sizes, no_effect=no_effect))
         last = reached[-1]
         final = {name: reached[last["decided"][name] - 1]["words"][name] if name in last["decided"] else w
                  for name, w in last["words"].items()}
@@ -176,8 +177,8 @@ def from_assumption(rows: list[Row], effects: dict):
     return draw
 
 
-def seeds_for_power(rows: list[Row], draw, alpha: float, family_sizes: dict, target: float = 0.8,
-                    studies: int = 1000, most: int = 64, *, seed: int = 0,
+def seeds_for_power(rows: list[Row], draw, *, alpha: float, family_sizes: dict, target: float = 0.8,
+                    studies: int = 1000, most: int = 64, seed: int = 0,
                     no_effect: decision.NoEffect = decision.NoEffect()) -> dict:
     """Per row, the fewest seeds an arm at which a single look at the whole alpha reproduces it in at least
     `target` of the simulated studies (searched over 4, 6, ..., most), or None where `most` is not enough; and
@@ -186,7 +187,8 @@ def seeds_for_power(rows: list[Row], draw, alpha: float, family_sizes: dict, tar
     found: dict = {r.name: None for r in rows}
     curve: dict = {r.name: {} for r in rows}
     for n in sizes:
-        result = simulate(rows, draw, [n], [alpha], family_sizes, studies, seed=seed, no_effect=no_effect)
+        result = simulate(rows, draw, looks=[n], alphas=[alpha], family_sizes=family_sizes, studies=studies, seed=seed,
+                          no_effect=no_effect)
         for r in rows:
             curve[r.name][n] = result["reproduced"][r.name]
             if found[r.name] is None and result["reproduced"][r.name] >= target:

@@ -36,7 +36,7 @@ def comparison(per_arm: dict, arms: list[str], *, above: float | None = None, un
     if len(x) and len(y):
         out["difference_of_means"] = dict(mean_x=float(x.mean()), mean_y=float(y.mean()),
                                           difference=float(x.mean() - y.mean()),
-                                          interval=two_sample_bootstrap(x, y, np.mean, resamples=resamples,
+                                          interval=two_sample_bootstrap(x, y, statistic=np.mean, resamples=resamples,
                                                                         seed=seed, confidence=confidence),
                                           resamples=resamples)
     if above is not None:
@@ -57,7 +57,7 @@ def fisher_p(k1: int, n1: int, k0: int, n0: int) -> float | None:
     group."""
     if n1 == 0 or n0 == 0:
         return None
-    return fisher_exact(k1, n1, k0, n0, alternative="two-sided")["p"]
+    return fisher_exact(k1, n1, k0=k0, n0=n0, alternative="two-sided")["p"]
 
 
 def study(result: dict, *, above: float | None = None, undefined_as: float | None = None, **options) -> dict:

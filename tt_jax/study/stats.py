@@ -133,7 +133,7 @@ def bootstrap_median(values, confidence: float = 0.95, *, resamples: int = 2000,
     return float(np.median(v)), low, high
 
 
-def block_bootstrap(rows, statistic, block: int = 10, resamples: int = 1000, seed: int = 0,
+def block_bootstrap(rows, statistic, *, block: int = 10, resamples: int = 1000, seed: int = 0,
                     confidence: float = 0.95) -> list[float]:
     """Percentile interval of statistic(rows) over resamples of whole blocks of `block` consecutive sampled
     generations (rows sorted by generation; blocks drawn with replacement, as many as the seed has). Keeps the
@@ -193,7 +193,7 @@ def median_or_nan(values) -> float:
     return float(np.median(v)) if len(v) else float("nan")
 
 
-def fisher_exact(k1: int, n1: int, k0: int, n0: int, *, alternative: str = "greater") -> dict:
+def fisher_exact(k1: int, n1: int, *, k0: int, n0: int, alternative: str = "greater") -> dict:
     """Fisher's exact test of group 1's proportion k1/n1 against group 0's k0/n0 (scipy): by default one-sided,
     that group 1's exceeds group 0's; `alternative` "two-sided" for a difference either way."""
     if n1 == 0 or n0 == 0:
@@ -202,7 +202,7 @@ def fisher_exact(k1: int, n1: int, k0: int, n0: int, *, alternative: str = "grea
     return dict(odds_ratio=float(result.statistic), p=float(result.pvalue))
 
 
-def two_sample_bootstrap(x, y, statistic=np.median, *, resamples: int = 10_000, seed: int = 0,
+def two_sample_bootstrap(x, y, *, statistic=np.median, resamples: int = 10_000, seed: int = 0,
                          confidence: float = 0.95) -> list[float]:
     """Percentile interval of statistic(x) - statistic(y) over resamples of each sample within itself, with
     replacement (x's resamples drawn first, then y's, from one generator): two independent groups' difference."""

@@ -222,7 +222,7 @@ def by_variant(runs: list[dict]) -> dict:
         # rule of docs/preregistration.md (each variant a family of one): with 4 seeds always "too few seeds"
         occurs = {r["seed"]: float(r["meets_target"]) for r in mine}
         row["verdict"] = decision.decide([dict(name=name, family=name, null=0.5, band=None,
-                                               **decision.summarise(occurs, 1, 0.5, "occurs"))])[0]["verdict"]
+                                               **decision.summarise(occurs, 1, null=0.5, kind="occurs"))])[0]["verdict"]
         for key in ("turn_taking", "both_predict", "both"):
             row[f"last_2000_{key}"] = [float(np.mean([w[key] for w in r["windows"][-4:]])) for r in mine]
         for group in ("turn_taking", "not_turn_taking"):

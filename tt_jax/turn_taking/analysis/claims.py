@@ -394,7 +394,7 @@ def perturbation_secondary(pooled_rows, curves: dict, perturbations: dict) -> di
         if row["time"] != "all":
             continue
         reg, cha = row["regular"], row["chaotic"]
-        test = fisher_exact(cha["broken"], cha["pairs"], reg["broken"], reg["pairs"])
+        test = fisher_exact(cha["broken"], cha["pairs"], k0=reg["broken"], n0=reg["pairs"])
         auc = row["auc"]["auc"]
         fisher.append(dict(partner=row["partner"], target=row["target"], strength=row["strength"],
                            chaotic=f"{cha['broken']}/{cha['pairs']}", regular=f"{reg['broken']}/{reg['pairs']}",

@@ -334,7 +334,7 @@ def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict |
                     band=spec["band"], threshold=threshold if spec.get("labels") else None, per_seed=per_seed)
         if spec["family"] is None:
             return base
-        return {**base, **decision.summarise(effects, spec["direction"], spec["null"], spec["kind"],
+        return {**base, **decision.summarise(effects, spec["direction"], null=spec["null"], kind=spec["kind"],
                                              seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"])}
 
     primary = lab["primary_threshold"]
@@ -381,7 +381,7 @@ def _added_row(addendum: dict, added: dict, seeds: set, rule: dict) -> dict:
     row = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
                paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
                band=spec["band"], threshold=None, per_seed=per_seed, registered="addendum",
-               **decision.summarise(effects, spec["direction"], spec["null"], spec["kind"],
+               **decision.summarise(effects, spec["direction"], null=spec["null"], kind=spec["kind"],
                                     seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
     totals = {k: sum(v["pairs"][k] for v in per_seed.values()) for k in next(iter(per_seed.values()))["pairs"]}
     row["existence"] = dict(pairs=totals, seeds={k: sum(v["pairs"][k] > 0 for v in per_seed.values())

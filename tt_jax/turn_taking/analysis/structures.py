@@ -193,7 +193,7 @@ def tests(structures: dict) -> dict:
             rows.append(dict(name=key, family="diversity, robustness" if robustness else "diversity", null=0.0,
                              band=BAND * float(np.median(reference)), robustness=robustness,
                              runs=len(values), reference_runs=len(reference),
-                             **decision.summarise_two_groups(values, reference, -1)))
+                             **decision.summarise_two_groups(values, reference, direction=-1)))
     for structure, group in structures.items():
         # a run with no other lineage (nan, None once read back from the JSON) has no effect: undefined
         pair = lambda st: (st["relatives"], st["others"])
@@ -206,7 +206,7 @@ def tests(structures: dict) -> dict:
             for r in group["runs"]
         }
         rows.append(dict(name=f"{structure}_relatives_better", family="relatives", null=0.0, band=BAND,
-                         effects=effects, **decision.summarise(effects, 1, 0.0)))
+                         effects=effects, **decision.summarise(effects, 1, null=0.0)))
     return {r["name"]: r for r in decision.decide(rows)}
 
 

@@ -270,7 +270,8 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        direction=registered["direction"], null=registered["null"], band=registered["band"],
                        measure_text=claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
                        measured=len(effects),
-                       **decision.summarise(effects, registered["direction"], registered["null"], registered["kind"],
+                       **decision.summarise(effects, registered["direction"], null=registered["null"],
+                                            kind=registered["kind"],
                                             seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
                                             confidence=confidence))
         else:
@@ -281,7 +282,7 @@ def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float
                        measure_text=measure_text(spec["measure"], plan), arms=[x.name, y.name], family=spec["family"],
                        hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
                        band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
-                       **decision.summarise_shift(per_arm[x.name], per_arm[y.name], spec["direction"],
+                       **decision.summarise_shift(per_arm[x.name], per_arm[y.name], direction=spec["direction"],
                                                   seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
                                                   interval_method=no_effect.interval_method, confidence=confidence))
         rows.append(row)

@@ -204,12 +204,15 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     no_effect = decision.NoEffect.of(plan["rule"])
     found = plan_power = at_zero = None
     if draw is not None:
-        found = power.seeds_for_power(rows, draw, alpha, sizes, studies=max(200, studies // 2), no_effect=no_effect)
-        plan_power = power.simulate(rows, draw, seq["looks"], seq["alphas"], sizes, studies, no_effect=no_effect)
+        found = power.seeds_for_power(rows, draw, alpha=alpha, family_sizes=sizes, studies=max(200, studies // 2),
+                                      no_effect=no_effect)
+        plan_power = power.simulate(rows, draw, looks=seq["looks"], alphas=seq["alphas"], family_sizes=sizes,
+                                    studies=studies, no_effect=no_effect)
         if any(power.drawn(r, no_effect) for r in rows):  # how often the plan can say "no effect" where there is none
             zero = (power.from_pilot(rows, pilot, 0.0) if pilot is not None else
                     power.from_assumption(rows, {k: (0.0, sd) for k, (_, sd) in assumed(assume, rows).items()}))
-            at_zero = power.simulate(rows, zero, seq["looks"], seq["alphas"], sizes, studies, seed=1,
+            at_zero = power.simulate(rows, zero, looks=seq["looks"], alphas=seq["alphas"], family_sizes=sizes,
+                                     studies=studies, seed=1,
                                      no_effect=no_effect)
     out_rows = []
     for spec, row in zip(plan["claims"], rows):
