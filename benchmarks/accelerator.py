@@ -82,8 +82,8 @@ class StageTimes:
 def measurement(export: str, plan: str, out: str) -> dict:
     from tt_jax.run.archive import open_run
     from tt_jax.study.common import to_jsonable
-    from tt_jax.turn_taking.analysis import confirmatory
-    from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
+    from tt_jax.turn_taking.study import confirmatory
+    from tt_jax.turn_taking.study.confirmatory_measure import measure_seed
 
     start = time.perf_counter()
     run = open_run(export)
@@ -100,7 +100,7 @@ def agreement(mine: dict, theirs: dict, plan: dict) -> dict:
     """What of two measurements of one seed is equal: per dense pair the original replay's switch count and
     turn-taking flag, the label at the primary threshold, per base pair its switches; and the whole file."""
     from tt_jax.turn_taking.analysis import targets
-    from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
+    from tt_jax.turn_taking.study.confirmatory_measure import labels_at
 
     gens = sorted(set(mine["dense"]) & set(theirs["dense"]), key=int)
     takes = lambda d, g: bool(targets.takes_turns(d["dense"][g]["switches"][0], d["dense"][g]["share"][0]))
@@ -181,7 +181,7 @@ def main() -> int:
               + ", ".join(f"{k} {v:.1f} s" for k, v in f["measure_seed"]["stages"].items()))
 
     sys.path.insert(0, str(ROOT))
-    from tt_jax.turn_taking.analysis import confirmatory
+    from tt_jax.turn_taking.study import confirmatory
 
     registered = confirmatory.load_plan(plan)
     measured = {x: json.loads((work / f"{x}.json").read_text()) for x in platforms}

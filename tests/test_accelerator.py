@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from tt_jax.turn_taking.analysis.confirmatory_measure import STAGES
+from tt_jax.turn_taking.study.confirmatory_measure import STAGES
 
 ROOT = Path(__file__).resolve().parents[1]
 no_gpu = pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="a GPU machine: the script measures it")

@@ -1,4 +1,4 @@
-"""The confirmatory study's plan and claims (tt_jax.turn_taking.analysis.confirmatory): the registered plan's hash
+"""The confirmatory study's plan and claims (tt_jax.turn_taking.study.confirmatory): the registered plan's hash
 check, the
 claims on constructed seeds (labels at every threshold, matched windows, ties), and the command on a tiny
 archive under a small registered plan."""
@@ -12,7 +12,7 @@ import pytest
 
 from tt_jax.config import ConfigError
 from tt_jax.study.plan import sha256
-from tt_jax.turn_taking.analysis import confirmatory
+from tt_jax.turn_taking.study import confirmatory
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
 
@@ -212,7 +212,7 @@ def test_takes_turns_in_plays_the_games_replay_plays():
     shares exactly, noise-free and with each repeat's noise."""
     import jax
     from tt_jax.turn_taking.analysis import targets
-    from tt_jax.turn_taking.analysis.confirmatory_measure import takes_turns_in
+    from tt_jax.turn_taking.study.confirmatory_measure import takes_turns_in
     from tt_jax.turn_taking.batch import replay
     from tt_jax.turn_taking.model import network
     from conftest import tiny_config
@@ -288,7 +288,7 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
                    "not a readable results JSON", capsys, out)
     # the matched pairs' outcomes (no pair of a random 6-generation run takes turns, so measured directly)
     from tt_jax.run.archive import open_run
-    from tt_jax.turn_taking.analysis import confirmatory_measure
+    from tt_jax.turn_taking.study import confirmatory_measure
 
     outcomes = confirmatory_measure.matched_outcomes(open_run(FIXTURE), [0, 1, 2, 3], [0, 2, 4],
                                                      confirmatory.load_plan(plan))

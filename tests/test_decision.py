@@ -1,5 +1,5 @@
 """The confirmatory decision rule (tt_jax.study.decision) and the matched-window comparison
-(tt_jax.turn_taking.analysis.windows) on constructed per-seed effects."""
+(tt_jax.turn_taking.study.windows) on constructed per-seed effects."""
 
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tt_jax.study import decision
-from tt_jax.turn_taking.analysis import windows
+from tt_jax.turn_taking.study import windows
 
 
 def row(name, effects, family="f", direction=1, null=0.0, band=0.05, kind="effect"):
@@ -225,7 +225,7 @@ def test_two_groups_with_ties_take_the_permutation_p_and_count_their_undefined_r
 
 def test_a_label_confounded_with_the_generation_has_no_effect_but_undefined():
     from tt_jax.study import sums
-    from tt_jax.turn_taking.analysis import claims
+    from tt_jax.turn_taking.study import claims
 
     rows = [dict(generation=0, label_majority="regular", y=1.0), dict(generation=0, label_majority="regular", y=2.0),
             dict(generation=1000, label_majority="chaotic", y=3.0),

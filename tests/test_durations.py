@@ -191,7 +191,7 @@ def test_a_studys_predicted_evolve_time_is_for_its_own_group_size(monkeypatch):
 
     from tt_jax.cli import register
     from tt_jax.study import design
-    from tt_jax.turn_taking.analysis import study as tt_study
+    from tt_jax.turn_taking.study import rows as tt_study
 
     assert [durations.timed_group(n) for n in (1, 2, 3, 4, 8, 40, 100)] == [1, 1, 4, 4, 4, 64, 64]
     monkeypatch.chdir(Path(__file__).resolve().parents[1])  # the study names its folder as the workflow sees it

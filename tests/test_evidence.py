@@ -1,4 +1,4 @@
-"""The pooled section-4 evidence (`tt_jax.turn_taking.analysis.evidence`, scripts/evidence.py): its tests of order
+"""The pooled section-4 evidence (`tt_jax.turn_taking.study.evidence`, scripts/evidence.py): its tests of order
 and of
 association on cases with known answers, the pooling on made-up rows, and the command on a tiny archive."""
 
@@ -13,7 +13,7 @@ import pytest
 from conftest import assert_refused
 from tt_jax.cli import main
 from tt_jax.study import stats
-from tt_jax.turn_taking.analysis import evidence
+from tt_jax.turn_taking.study import evidence
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
 

@@ -21,7 +21,7 @@ def test_help_names_outputs_and_duration(name, capsys):
 
 
 def test_confirm_help_names_the_seeds_of_each_set_as_the_plan_does(capsys):
-    from tt_jax.turn_taking.analysis import confirmatory
+    from tt_jax.turn_taking.study import confirmatory
 
     seeds = confirmatory.load_plan()["seeds"]
     with pytest.raises(SystemExit):

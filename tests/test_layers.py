@@ -12,14 +12,16 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "tt_jax"
 
 # lowest first. A model's folder spans four of them (ROLES); everything else is model-free (SHARED)
-ORDER = ("base", "model", "batch", "task", "registry", "GA", "run", "study", "analysis", "front")
+ORDER = ("base", "model", "batch", "task", "registry", "GA", "run", "study", "analysis", "model study", "front")
 ROLES = {  # the parts of a model's folder, the same for every model
     "config": "model",  # every number of the model
     "model": "model",  # the equations
     "batch": "batch",  # its games in compiled batches
     "task": "task",  # its face to the engine (tt_jax.protocol)
     "analysis": "analysis",  # its re-analyses of archived runs
+    "study": "model study",  # its study plug (study/plug.py: measures, claims, tables; tt_jax.tasks.study_plug)
 }
+OPTIONAL = {"study"}  # a model without one cannot be a study, and registration says so
 SHARED = {  # the longest matching prefix decides
     "tt_jax": "base",  # the package root: reproducible(), the instruction set and the CPU devices
     "tt_jax.data": "base",  # the files the package reads at run time, the one copy of each
@@ -127,7 +129,7 @@ def test_every_model_has_the_same_shape():
         folder = PACKAGE / name
         have = {p.stem for p in folder.glob("*.py") if p.stem != "__init__"} | {
             p.name for p in folder.iterdir() if p.is_dir() and (p / "__init__.py").is_file()}
-        assert have == set(ROLES), f"tt_jax/{name}: {sorted(have)}, expected {sorted(ROLES)}"
+        assert set(ROLES) - OPTIONAL <= have <= set(ROLES), f"tt_jax/{name}: {sorted(have)}, expected {sorted(ROLES)}"
 
 
 def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -164,8 +166,11 @@ def test_the_checks_catch_what_they_are_for():
     assert [ORDER[layer(m)] for m in ("tt_jax.turn_taking.model.game", "tt_jax.pce.model.dynamics",
                                        "tt_jax.turn_taking.config", "tt_jax.pce.batch.evaluate", "tt_jax.pce.task",
                                        "tt_jax.run.evaluator", "tt_jax.study.plan",
-                                       "tt_jax.turn_taking.analysis.evidence", "tt_jax.cli.confirm")] == [
-        "model", "model", "model", "batch", "task", "run", "study", "analysis", "front"]
+                                       "tt_jax.turn_taking.analysis.virtual", "tt_jax.turn_taking.study.evidence",
+                                       "tt_jax.cli.confirm")] == [
+        "model", "model", "model", "batch", "task", "run", "study", "analysis", "model study", "front"]
+    # a model's study plug is above its analyses, and no analysis imports it
+    assert upward({"tt_jax.turn_taking.analysis.attractors": {"tt_jax.turn_taking.study.rows"}})
     # what the two rules refuse
     assert upward({"tt_jax.turn_taking.model.game": {"tt_jax.turn_taking.batch.replay"}})
     assert upward({"tt_jax.turn_taking.task": {"tt_jax.protocol"}, "tt_jax.protocol": {"tt_jax.tasks"}})

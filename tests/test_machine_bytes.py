@@ -204,7 +204,7 @@ def test_a_seeds_measurement_does_not_depend_on_the_order_of_its_generations():
     """evidence.measure_seed numbers each pair's noise by its place in the batch: asked for the generations in
     another order, it measures them in increasing order and gives the same rows."""
     from tt_jax.run.archive import open_run
-    from tt_jax.turn_taking.analysis import evidence
+    from tt_jax.turn_taking.study import evidence
 
     run = open_run(ROOT / "docs" / "runs" / "seed0")
     measure = lambda gens: evidence.measure_seed(run, gens, steps=300, transient=100, window=(150, 300),

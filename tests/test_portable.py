@@ -17,7 +17,7 @@ import pytest
 from tt_jax import data
 from tt_jax.config import ConfigError
 from tt_jax.study import plan as registry
-from tt_jax.turn_taking.analysis import confirmatory
+from tt_jax.turn_taking.study import confirmatory
 
 from conftest import ROOT
 

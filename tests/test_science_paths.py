@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from tt_jax.run import archive
-from tt_jax.turn_taking.analysis import evidence, lyapunov, targets, virtual
+from tt_jax.turn_taking.analysis import lyapunov, targets, virtual
+from tt_jax.turn_taking.study import evidence
 from tt_jax.turn_taking.config import Config
 
 HERE = Path(__file__).parent

@@ -1,4 +1,4 @@
-"""The seed-level statistics of the claims table (tt_jax.turn_taking.analysis.claims, tt_jax.study.stats), and the
+"""The seed-level statistics of the claims table (tt_jax.turn_taking.study.claims, tt_jax.study.stats), and the
 statistics helpers of tt_jax.study.stats and evidence checked against independent oracles: values computed by
 hand from the textbook formulas, and exact p-values enumerated here relabelling by relabelling (the helpers call
 scipy, so a test against the same scipy call could not catch a wrong call). The verdict words are
@@ -13,7 +13,7 @@ import pytest
 from scipy import stats as sps
 
 from tt_jax.study import decision, stats
-from tt_jax.turn_taking.analysis import claims, evidence
+from tt_jax.turn_taking.study import claims, evidence
 
 
 def test_the_label_effect_holds_the_generation_fixed():

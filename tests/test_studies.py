@@ -353,7 +353,7 @@ def test_the_next_look_is_built_only_while_a_row_is_undecided(smoke):
 def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_table():
     """One arm (the default config, seeds 8-31) and a paper-claim row per measured claim of the registered plan,
     in the plan's own families: the study machinery gives every committed verdict, k of n and p."""
-    from tt_jax.turn_taking.analysis import confirmatory, study as tt_study
+    from tt_jax.turn_taking.study import confirmatory, rows as tt_study
 
     results = ROOT / "docs" / "results" / "confirmatory"
     plan = confirmatory.load_plan(ROOT / confirmatory.PLAN)
@@ -485,7 +485,7 @@ def test_a_registered_plans_table_is_printed_and_written_and_the_plan_left_alone
 
 
 def test_registration_refuses_the_generators_placeholder_hypothesis(smoke, capsys):
-    from tt_jax.turn_taking.analysis import study_template
+    from tt_jax.turn_taking.study import template as study_template
 
     plan = json.loads((smoke / "plan.json").read_text())
     plan["claims"][0]["hypothesis"] = study_template.HYPOTHESIS_PLACEHOLDER
@@ -500,7 +500,7 @@ def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp
     """A study whose deviations.json corrects the rule: every row carries the registered rule's word beside the
     corrected one, and a word only the corrected rule gives is inconclusive where the deviation keeps both."""
     from tt_jax.study import design
-    from tt_jax.turn_taking.analysis import study as tt_study
+    from tt_jax.turn_taking.study import rows as tt_study
 
     folder = Path("studies/noise_followup")
     shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("exports"))
@@ -557,6 +557,25 @@ def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_lef
     assert not Path("studies/left/plan.sha256").exists()
 
 
+def test_a_study_of_a_model_without_a_study_plug_is_refused_in_one_line(tmp_path, monkeypatch, capsys):
+    """A model is a study's only through its plug (tt_jax.tasks.study_plug): perceptual crossing has none yet, so its
+    arms are refused when the study is written, in one line naming the plug, not later in a workflow's job; and a
+    study's arms are of one model."""
+    from tt_jax import tasks
+    from tt_jax.cli.new_study import main as new_study
+
+    monkeypatch.chdir(tmp_path)
+    pce = '{"task": "perceptual_crossing"}'
+    arms = ["--generations", "20", "--arm", "a", "0-3", pce, "--arm", "b", "4-7", pce,
+            "--compare", "final_best_fitness", "b", "above", "a", "0.05"]
+    assert_refused(new_study, ["studies/pce", *arms], "has no study plug (tt_jax.pce.study.plug)", capsys, tmp_path)
+    mixed = ["--generations", "20", "--arm", "a", "0-3", pce, "--arm", "b", "4-7",
+             "--compare", "final_best_fitness", "b", "above", "a", "0.05"]
+    assert_refused(new_study, ["studies/mixed", *mixed],
+                   "arms of different models (a: perceptual_crossing, b: turn_taking)", capsys, tmp_path)
+    assert tasks.study_plug("turn_taking").__name__ == "tt_jax.turn_taking.study.plug"
+
+
 def written_study(name: str, seeds=("300-303", "304-307"), *extra) -> list[str]:
     """A short two-arm study written by new_study.py in the working folder (its hypothesis given)."""
     from tt_jax.cli.new_study import main as new_study
@@ -606,7 +625,7 @@ def test_registration_refuses_what_cannot_answer_each_with_its_flag(tmp_path, mo
 def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are_named(monkeypatch):
     from dataclasses import replace
 
-    from tt_jax.turn_taking.analysis import study_power
+    from tt_jax.turn_taking.study import power_table as study_power
 
     monkeypatch.chdir(ROOT)  # the pilot is the committed noise study, named as the workflow names it
     pilot = Path("studies/noise")

@@ -101,3 +101,22 @@ def __getattr__(attribute: str) -> Task:
     if attribute in built_in:
         return get(built_in[attribute])
     raise AttributeError(f"module {__name__!r} has no attribute {attribute!r}")
+
+
+def study_plug(name: str):
+    """The study plug of the task called `name`: the module `<the task's package>.study.plug` (a model's folder,
+    tt_jax/turn_taking/study/plug.py; the same for a model of another package), imported by name, so that the
+    registry imports no model. One line, ConfigError, where the model has none: its runs evolve, but a study of
+    them cannot be registered or decided."""
+    found = declared().get(name)
+    if found is None and name not in _loaded:
+        get(name)  # the unknown task's own message
+    package = (found[0] if found else type(_loaded[name]).__module__).partition(":")[0].rpartition(".")[0]
+    target = f"{package}.study.plug"
+    try:
+        return importlib.import_module(target)
+    except ModuleNotFoundError as err:
+        if err.name not in (target, f"{package}.study"):
+            raise
+        raise ConfigError(f"the model {name!r} has no study plug ({target}): its runs cannot be a study yet (a "
+                          f"model becomes studyable by that module, docs/extending.md)") from None

@@ -11,7 +11,8 @@ from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser
 from tt_jax.run.archive import open_run
 from tt_jax.study import common
-from tt_jax.turn_taking.analysis import attractors, confirmatory
+from tt_jax.turn_taking.analysis import attractors
+from tt_jax.turn_taking.study import confirmatory
 
 
 def parser() -> Parser:

@@ -1,5 +1,5 @@
 """`tt-jax confirm RUN... --set confirmatory --out DIR`: the confirmatory study of docs/preregistration.md
-on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking.analysis.confirmatory`).
+on the exports of one seed set, by the registered plan only (`tt_jax.turn_taking.study.confirmatory`).
 
 Writes DIR/seed<N>.json (the seed's measured numbers; kept and reused by a later call under the same plan, so a
 long measurement resumes seed by seed), DIR/attractors/seed<N>.json (the addendum's measure of the seed, reused
@@ -18,8 +18,9 @@ from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.study import common, forest
 from tt_jax.study.words import Word
-from tt_jax.turn_taking.analysis import attractors, confirmatory
-from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed, STAGES
+from tt_jax.turn_taking.analysis import attractors
+from tt_jax.turn_taking.study import confirmatory
+from tt_jax.turn_taking.study.confirmatory_measure import measure_seed, STAGES
 
 
 def parser() -> Parser:

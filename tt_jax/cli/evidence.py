@@ -1,5 +1,5 @@
 """`tt-jax evidence RUN... --out DIR`: the section-4 claims measured on every sampled generation's best pair of
-each run (or export) and pooled over the runs with statistics (`tt_jax.turn_taking.analysis.evidence`).
+each run (or export) and pooled over the runs with statistics (`tt_jax.turn_taking.study.evidence`).
 
 Writes DIR/seed<N>.json (one row of numbers per pair; kept and reused by a later call with the same options,
 so a long measurement resumes seed by seed), DIR/evidence.json (every pooled number, with n, intervals and
@@ -27,7 +27,7 @@ from tt_jax.config import ConfigError
 from tt_jax.run.archive import open_run, write_atomic
 from tt_jax.run import select
 from tt_jax.study import common
-from tt_jax.turn_taking.analysis import claims, evidence
+from tt_jax.turn_taking.study import claims, evidence
 
 
 # what the page says in place of verdict words

@@ -14,11 +14,10 @@ from pathlib import Path
 
 from tt_jax.cli import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
+from tt_jax import tasks
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 from tt_jax.study import design, sequential
-from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_template
 
 SIDES = {"above": 1, "below": -1}
 
@@ -70,6 +69,8 @@ def command(args) -> int:
         if len(spec) not in (2, 3):
             raise ConfigError(f"--arm {' '.join(spec)}: give NAME SEEDS [CONFIG]")
         arms[spec[0]] = dict(seeds=spec[1], **({"config": config_of(spec[2], spec[0])} if len(spec) == 3 else {}))
+    # the model's plug (its catalogs and plan template), by the task the arms' configs name
+    plug = tasks.study_plug(design.task_of({a: spec.get("config", {}) for a, spec in arms.items()}, folder))
     rows, families = [], {}
     for measure, x, side, y, band in args.compare:
         if side not in SIDES:
@@ -81,7 +82,7 @@ def command(args) -> int:
         families["comparisons"] = "primary"
         rows.append(dict(name=f"{measure.replace('claim:', '')}_{x}_vs_{y}", kind="comparison",
                          family="comparisons", measure=measure, arms=[x, y], direction=SIDES[side], band=band,
-                         hypothesis=study_template.HYPOTHESIS_PLACEHOLDER))
+                         hypothesis=plug.HYPOTHESIS_PLACEHOLDER))
     why = dict(args.hypothesis)
     unknown = sorted(set(why) - {r["name"] for r in rows})
     if unknown:
@@ -101,21 +102,22 @@ def command(args) -> int:
         except ValueError:
             raise ConfigError(f"--looks: seeds an arm, like 16,32,48, got {args.looks!r}") from None
         seq = dict(looks=looks, spending=args.spending)
-    study_yaml = study_text(folder, args.generations, args.group_size, arms, args.runs)
-    plan = study_template.plan(args.title or f"The study {folder.name}", args.generations, families, rows, seq,
-                               document=str(folder / "preregistration.md"))
+    study_yaml = study_text(folder, args.generations, args.group_size, arms, args.runs,
+                            export_options=plug.export_options(args.generations))
+    plan = plug.plan_template(args.title or f"The study {folder.name}", args.generations, families, rows, seq,
+                              document=str(folder / "preregistration.md"))
     # checked as register.py checks it, before anything is written
     folder.mkdir(parents=True, exist_ok=True)
     try:
         write_atomic(folder / design.STUDY_FILE, study_yaml)
         write_atomic(folder / design.PLAN_FILE, json.dumps(plan, indent=1) + "\n")
         study = design.load(folder)
-        tt_study.check(study, tt_study.with_design(study, plan))
+        plug.check(study, plug.with_design(study, plan))
     except ConfigError:
         for f in written[:2]:
             f.unlink(missing_ok=True)
         raise
-    write_atomic(folder / "preregistration.md", preregistration(study, plan))
+    write_atomic(folder / "preregistration.md", preregistration(study, plan, placeholder=plug.HYPOTHESIS_PLACEHOLDER))
     print(f"wrote {', '.join(str(f) for f in written)}. Fill in preregistration.md, then: "
           f"tt-jax register {folder} --pilot PILOT (or --assume ...)")
     return 0
@@ -132,11 +134,12 @@ def config_of(text: str, arm: str):
     return text
 
 
-def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs: str | None = None) -> str:
+def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs: str | None = None, *,
+               export_options: str) -> str:
     lines = ["# written by tt-jax new-study; the plan (plan.json) takes the arms, seeds and generations from "
              "here,", "# and its registered hash covers both files (docs/studies.md)",
              f"study: {folder}", f"generations: {generations}", f"group_size: {group_size}",
-             f"export_options: \"{study_template.export_options(generations)}\"   # keeps every generation the "
+             f"export_options: \"{export_options}\"   # keeps every generation the "
              f"plan samples"] + ([f"runs: {runs}"] if runs else []) + ["arms:"]
     for name, spec in arms.items():
         lines.append(f"  {name}:")
@@ -146,21 +149,20 @@ def study_text(folder: Path, generations: int, group_size: int, arms: dict, runs
     return "\n".join(lines) + "\n"
 
 
-def why(row: dict) -> str:
+def why(row: dict, placeholder: str) -> str:
     """A comparison's reason as the preregistration states it: its hypothesis, or where to write it."""
-    if row["hypothesis"] == study_template.HYPOTHESIS_PLACEHOLDER:
+    if row["hypothesis"] == placeholder:
         return "(fill in, here and in plan.json's 'hypothesis')"
     return row["hypothesis"]
 
 
-def preregistration(study: design.Study, plan: dict) -> str:
+def preregistration(study: design.Study, plan: dict, *, placeholder: str) -> str:
     arms = "\n".join(f"- **{a.name}**: seeds {design.span(a.seeds)}, config "
                      f"{json.dumps(a.config) if a.config else 'the default'}" for a in study.arms)
-    rows = "\n".join(f"- `{r['name']}`: " + (f"`{r['measure']}` of {r['arms'][0]} "
-                                             f"{'above' if r['direction'] > 0 else 'below'} {r['arms'][1]}, band "
-                                             f"±{r['band']:g}. Why: {why(r)}" if r["kind"] == "comparison" else
-                                             f"paper claim `{r['claim']}` on arm {r['arm']}")
-                     for r in plan["claims"])
+    said = lambda r: (f"`{r['measure']}` of {r['arms'][0]} {'above' if r['direction'] > 0 else 'below'} "
+                      f"{r['arms'][1]}, band ±{r['band']:g}. Why: {why(r, placeholder)}" if r["kind"] == "comparison"
+                      else f"paper claim `{r['claim']}` on arm {r['arm']}")
+    rows = "\n".join(f"- `{r['name']}`: " + said(r) for r in plan["claims"])
     looks = plan.get("sequential")
     looks_text = (f"Sequential: looks at {', '.join(map(str, looks['looks']))} seeds an arm, alpha spent by "
                   f"{looks['spending']} (docs/studies.md)." if looks else "One look, at every seed.")

@@ -22,8 +22,6 @@ from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design
 from tt_jax.study import plan as registry
-from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_power, study_template
 
 
 def parser() -> Parser:
@@ -76,13 +74,14 @@ def command(args) -> int:
     study = design.load(args.study)
     plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
                                              "tt-jax new-study writes one)")
-    full = tt_study.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
-    tt_study.check(study, full)
+    plug = design.plug(study)  # the model's catalogs, checks, power table and the seeds its studies used
+    full = plug.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
+    plug.check(study, full)
     want, have = registry.registration(study.plan)
-    unwritten = [c["name"] for c in plan["claims"] if c.get("hypothesis") == study_template.HYPOTHESIS_PLACEHOLDER]
+    unwritten = [c["name"] for c in plan["claims"] if c.get("hypothesis") == plug.HYPOTHESIS_PLACEHOLDER]
     if unwritten and want != have:
         raise ConfigError(f"{study.plan}: the hypothesis of {', '.join(unwritten)} is still new_study.py's "
-                          f"placeholder {study_template.HYPOTHESIS_PLACEHOLDER!r}; write why X should lie on that side "
+                          f"placeholder {plug.HYPOTHESIS_PLACEHOLDER!r}; write why X should lie on that side "
                           f"of Y in the plan's 'hypothesis', then register")
     if want == have:
         print(f"{study.plan} is registered already ({have[:12]}...)")
@@ -100,10 +99,10 @@ def command(args) -> int:
                           "machinery'")
     if args.pilot_arms is not None and args.pilot is None:
         raise ConfigError("--pilot-arms goes with --pilot")
-    t = study_power.table(study, full, tt_study.paper_claims(), per_seed(full, study), args.pilot,
+    t = plug.power(study, full, plug.paper_claims(), per_seed(full, study), args.pilot,
                           args.assume, args.studies, args.shrink, args.nodes, args.pilot_arms,
                           job_times=durations.study_jobs(full, study), cores=args.cores)
-    print(study_power.text(t, durations.figure, durations.machine()))
+    print(plug.power_text(t, durations.figure, durations.machine()))
     if args.power_json is not None:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
     if want == have:  # a registered plan's table, printed again: nothing to refuse
@@ -168,8 +167,6 @@ def undecidable_looks(t: dict) -> list[int]:
 def reused_seeds(study: design.Study) -> list[str]:
     """Where the study's seeds were used before, for the same model: by another study beside it (its folder's
     siblings' study.yaml) or by the confirmatory study's seed sets (the registered catalog's plan)."""
-    from tt_jax.turn_taking.analysis import confirmatory
-
     mine = set(study.seeds)
     out = []
     for other in sorted(Path(study.folder).parent.glob("*/" + design.STUDY_FILE)):
@@ -182,8 +179,8 @@ def reused_seeds(study: design.Study) -> list[str]:
         shared = sorted(mine & set(seeds))
         if shared:
             out.append(f"{design.span(shared)} by {other.parent}")
-    for name, seeds in confirmatory.load_plan(tt_study.CATALOG)["seeds"].items():
-        if isinstance(seeds, list) and mine & set(seeds):
+    for name, seeds in design.plug(study).used_seeds().items():
+        if mine & set(seeds):
             out.append(f"{design.span(sorted(mine & set(seeds)))} by the {name} study (docs/results.md)")
     return out
 

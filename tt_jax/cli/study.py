@@ -17,9 +17,6 @@ from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
 from tt_jax.study import common, design, forest, readings
-from tt_jax.turn_taking.analysis import study as tt_study
-from tt_jax.turn_taking.analysis import study_page, study_power
-from tt_jax.turn_taking.analysis.confirmatory_measure import LEVELS
 
 
 def parser() -> Parser:
@@ -63,7 +60,8 @@ def main(argv=None) -> int:
 @guarded("tt-jax study")
 def command(args) -> int:
     study = design.load(args.study)
-    plan = tt_study.load_plan(study)
+    plug = design.plug(study)  # the model's measures, claims, tables and page
+    plan = plug.load_plan(study)
     if args.readings:
         return write_readings(study, args)
     if args.above is not None or args.undefined_as is not None:
@@ -76,27 +74,27 @@ def command(args) -> int:
         raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
     out = Path(study.results)
     runs = {s: checked_run(study, plan, s) for s in seeds}
-    level = study_power.needs(plan)
+    level = plug.needs(plan)
     shown = not args.no_progress
     measured = {}
     for seed, (path, run) in progress(list(runs.items()), len(runs), "seeds", shown, "seed"):
-        stages = lambda: progress(None, len(LEVELS[level]), f"seed {seed}", shown, "stage")
+        stages = lambda: progress(None, len(plug.LEVELS[level]), f"seed {seed}", shown, "stage")
         measured[seed] = common.measured_file(
             out / f"seed{seed}.json", plan["sha256"], key="plan_sha256", path=path,
-            measure=lambda: tt_study.measure(run, plan, stages()), seed=seed, under="the plan",
+            measure=lambda: plug.measure(run, plan, stages()), seed=seed, under="the plan",
             what=lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
     if args.measure_only:
         return 0
     if args.look is not None:
-        return write_look(study, plan, measured, args.look, out)
-    result = tt_study.analyse(study, plan, measured)
+        return write_look(study, plan, measured, args.look, out, plug=plug)
+    result = plug.analyse(study, plan, measured)
     common.write_results(out, "results", result)
-    write_atomic(out / "table.md", tt_study.markdown_table(result) + "\n")
-    write_atomic(out / "per_seed.md", tt_study.per_seed_table(result) + "\n")
-    forest_png = common.write_figure(out, "forest", forest.draw(tt_study.forest_rows(result), f"study {study.name}",
+    write_atomic(out / "table.md", plug.markdown_table(result) + "\n")
+    write_atomic(out / "per_seed.md", plug.per_seed_table(result) + "\n")
+    forest_png = common.write_figure(out, "forest", forest.draw(plug.forest_rows(result), f"study {study.name}",
                                                                 groups=list(result["arms"])))
     histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
-    write_atomic(out / "index.html", study_page.page(study, plan, result, forest_png, histories, out))
+    write_atomic(out / "index.html", plug.page(study, plan, result, forest_png, histories, out))
     for r in result["claims"]:
         print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
               f"p = {r['p_corrected']:.2g})")
@@ -141,14 +139,14 @@ def measurable(study: design.Study, plan: dict) -> list[int]:
     return seeds
 
 
-def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: Path) -> int:
+def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: Path, *, plug) -> int:
     """RESULTS/looks/look<K>.json: the looks up to K decided, and whether the study stops at or before K."""
     seq = design.looks(study, plan)
     if look > len(seq["looks"]):
         raise ConfigError(f"--look {look}: the plan has {len(seq['looks'])} looks")
     n = seq["looks"][look - 1]
     upto = {s: v for s, v in measured.items() if any(s in a.seeds[:n] for a in study.arms)}
-    result = tt_study.analyse(study, plan, upto)
+    result = plug.analyse(study, plan, upto)
     reached = result["looks"][-1]["look"]
     if reached < look and not result["stop"]:
         raise ConfigError(f"look {look} needs {n} seeds an arm measured; only look {reached}'s are")

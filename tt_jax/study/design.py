@@ -5,8 +5,8 @@ run (`tt-jax register`).
 `load` reads and checks `study.yaml`; `check_plan` checks a plan against the study (the same arms with the same
 seeds and configs, the generations, families, bands) and against the catalogs of the study's model, which the
 caller passes in (the claims a paper-claim row may name, the per-seed measures a comparison may name). Every
-fault is a `ConfigError` of one line that names the field. Model-free: the turn-taking catalogs live in
-`tt_jax.turn_taking.analysis.study`.
+fault is a `ConfigError` of one line that names the field. Model-free: a model's catalogs live in its study
+plug (`plug`: `tt_jax.tasks.study_plug`, by the task the arms' configs name).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from functools import cache
 from pathlib import Path
 
 from tt_jax import tasks
-from tt_jax.config import ConfigError
+from tt_jax.config import ConfigError, parse_json, read_text
 from tt_jax.study import sequential
 
 STUDY_FILE = "study.yaml"
@@ -167,6 +167,25 @@ def load(folder, *, configs: bool = True) -> Study:
                  runs=text("runs", f"checkpoints/studies/{folder.name}"), exports=text("exports", f"{folder}/exports"),
                  results=text("results", f"{folder}/results"), export_options=text("export_options", ""),
                  arms=tuple(arms))
+
+
+def task_of(configs: dict, where) -> str:
+    """The model that arms evolve, from their configs ({arm: overrides or a config file's path}): each names its
+    task (`"task"`; none: the turn-taking model's). A study compares arms of one model: arms of two are refused
+    in one line."""
+    named = {}
+    for arm, config in configs.items():
+        data = config if isinstance(config, dict) else parse_json(read_text(config))
+        named[arm] = data.get("task", tasks.DEFAULT) if isinstance(data, dict) else tasks.DEFAULT
+    if len(set(named.values())) > 1:
+        raise ConfigError(f"{where}: arms of different models ({', '.join(f'{a}: {t}' for a, t in named.items())}); "
+                          f"a study compares arms of one model")
+    return next(iter(named.values()), tasks.DEFAULT)
+
+
+def plug(study: Study):
+    """The study plug of the study's model (`tt_jax.tasks.study_plug`): its measures, claims, tables and page."""
+    return tasks.study_plug(task_of({a.name: a.config for a in study.arms}, study.folder))
 
 
 def _text(data: dict, key: str, default: str, path: Path) -> str:

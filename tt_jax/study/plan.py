@@ -4,7 +4,7 @@ registered and what the file is now, `write_hash` registers it, `registered` ref
 each with one line saying what to do; `load_addendum` adds an addendum to a plan
 (docs/preregistration-addendum.md). What a plan must say is checked on top of these: a study's by
 `tt_jax.study.design.check_plan` (its schema and cross-references), a model's claims and labels against its own
-code (`tt_jax.turn_taking.analysis.confirmatory`)."""
+code (its study plug)."""
 
 from __future__ import annotations
 

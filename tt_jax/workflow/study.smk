@@ -10,11 +10,10 @@ import sys
 
 from tt_jax.config import ConfigError
 from tt_jax.study import design
-from tt_jax.turn_taking.analysis import study as tt_study
 
 try:
     STUDY = design.load(config["study"])
-    STUDY_PLAN = tt_study.load_plan(STUDY)
+    STUDY_PLAN = design.plug(STUDY).load_plan(STUDY)  # the model's plan reader
 except ConfigError as err:
     sys.exit(f"workflow: error: {err}")
 

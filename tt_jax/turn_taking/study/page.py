@@ -15,8 +15,8 @@ import numpy as np
 
 from tt_jax.study import design
 from tt_jax.study.common import figure
-from tt_jax.turn_taking.analysis import confirmatory
-from tt_jax.turn_taking.analysis import study as tt_study
+from tt_jax.turn_taking.study import confirmatory
+from tt_jax.turn_taking.study import rows as tt_study
 
 STYLE = """body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:12.5px}td,th{border:1px solid #ccc;padding:3px 6px;

@@ -28,8 +28,8 @@ from tt_jax.study import decision, design, sequential
 from tt_jax.study import plan as registry
 from tt_jax.study.common import cell
 from tt_jax.study.words import Word
-from tt_jax.turn_taking.analysis import confirmatory, study_power
-from tt_jax.turn_taking.analysis.confirmatory_measure import measure_seed
+from tt_jax.turn_taking.study import confirmatory, power_table as study_power
+from tt_jax.turn_taking.study.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
 # the registered catalog of paper claims: the confirmatory plan with its hash, shipped in the package

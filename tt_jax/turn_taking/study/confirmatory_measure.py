@@ -17,9 +17,10 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from tt_jax.turn_taking.analysis import windows
+from tt_jax.turn_taking.study import windows
 from tt_jax.run.select import best_pairs
-from tt_jax.turn_taking.analysis import claims, evidence, lyapunov, targets, trails
+from tt_jax.turn_taking.analysis import lyapunov, targets, trails
+from tt_jax.turn_taking.study import claims, evidence
 from tt_jax.turn_taking.batch import replay
 
 BATCH = 250  # dense pairs per compiled call: one shape for every seed

@@ -16,13 +16,13 @@ from scipy import stats as sps
 
 from tt_jax.config import ConfigError
 from tt_jax.study import decision
-from tt_jax.turn_taking.analysis import windows
+from tt_jax.turn_taking.study import windows
 from tt_jax.study.common import cell
 from tt_jax.study.words import Word
 from tt_jax.study import plan as registry
 from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
-from tt_jax.turn_taking.analysis.confirmatory_measure import labels_at
+from tt_jax.turn_taking.study.confirmatory_measure import labels_at
 
 PLAN = Path("tt_jax/data/confirmatory_plan.json")  # the checkout's copy, as the commands' defaults name it
 ADDENDUM = Path("docs/results/confirmatory/addendum.json")
@@ -37,7 +37,7 @@ def load_plan(path: Path = PLAN) -> dict:
     names = [c["name"] for c in plan["claims"] if c["kind"] != "not tested"]
     if sorted(names) != sorted(CLAIMS):
         raise ConfigError(
-            f"{path} and tt_jax.turn_taking.analysis.confirmatory name different claims: only in the "
+            f"{path} and tt_jax.turn_taking.study.confirmatory name different claims: only in the "
             f"plan {sorted(set(names) - set(CLAIMS))}, only in the code {sorted(set(CLAIMS) - set(names))}"
         )
     check_labels(plan["labels"], path)

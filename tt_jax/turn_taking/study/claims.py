@@ -21,7 +21,7 @@ import numpy as np
 from scipy import stats as sps
 
 from tt_jax.study import decision
-from tt_jax.turn_taking.analysis import windows
+from tt_jax.turn_taking.study import windows
 from tt_jax.study.common import cell
 from tt_jax.study.stats import block_bootstrap, fisher_exact, median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import targets
