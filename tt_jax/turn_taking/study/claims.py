@@ -18,9 +18,8 @@ import math
 
 import numpy as np
 
-from scipy import stats as sps
 
-from tt_jax.study import decision
+from tt_jax.study import decision, stats
 from tt_jax.turn_taking.study import windows
 from tt_jax.study.common import cell
 from tt_jax.study.stats import block_bootstrap, fisher_exact, median_or_nan, spearman_rho
@@ -47,8 +46,7 @@ def order_auc(rows, label_key: str = "label_majority") -> float:
     cha = [r["generation"] for r in rows if r[label_key] == "chaotic"]
     if not reg or not cha:
         return float("nan")
-    u = sps.mannwhitneyu(cha, reg, alternative="greater", method="asymptotic").statistic
-    return float(u / (len(reg) * len(cha)) - 0.5)
+    return stats.auc(cha, reg) - 0.5
 
 
 def claim(name: str, section: str, paper: str, measure: str, seeds: dict, statistic, direction: int = 1,

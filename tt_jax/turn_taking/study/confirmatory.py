@@ -12,10 +12,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as sps
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision
+from tt_jax.study import decision, stats
 from tt_jax.turn_taking.study import windows
 from tt_jax.study.common import cell
 from tt_jax.study.words import Word
@@ -148,8 +147,7 @@ def _(s: Seed) -> dict:
     pairs = dict(regular=len(reg), chaotic=len(cha))
     if why:
         return _result(None, pairs, why)
-    u = sps.mannwhitneyu(cha, reg, alternative="greater", method="asymptotic").statistic
-    return _result(u / (len(reg) * len(cha)) - 0.5, pairs)
+    return _result(stats.auc(cha, reg) - 0.5, pairs)
 
 
 @claim("chaotic_trails_move_with_noise")
