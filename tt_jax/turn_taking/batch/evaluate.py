@@ -38,41 +38,37 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
     state = jax.tree.map(lambda x: jnp.broadcast_to(x[..., None], (*jnp.shape(x), n_len * n)),
                          game.initial_game_state(config))
     amplitude = config.game.sensor_noise
+    persistence = fitness.reads_persistence(config.fitness)  # only the skill forms read sum Q
+    min_hold = config.game.min_turn_hold
 
     def draw(keys, t):
         return noise.at_step(keys, t, 2, network.N_INPUT, amplitude)
 
-    def play(weights, state, keys, start, end):
+    def play(weights, carry, keys, start, end):
         # Each step draws the next step's noise (tt_jax.turn_taking.model.noise) and carries it: XLA then writes it
         # once, where drawn inside the step it was fused into, and recomputed by, each of the network's uses of an
-        # input.
+        # input. The summaries are tallied in the same scan (fitness.tally): writing every step's record and
+        # summing it in a second scan of as many steps cost a tenth of the generation.
         def one_step(carry, t):
-            s, noise_t = carry
-            s, record = game.step(weights, s, noise_t, config)
-            return (s, draw(keys, t + 1)), record
-        (state, _), trace = jax.lax.scan(one_step, (state, draw(keys, start)),
-                                         jnp.arange(start, end, dtype=jnp.uint32))
-        return state, trace
+            s, total, noise_t = carry
+            s, r = game.step(weights, s, noise_t, config)
+            total = fitness.tally(total, r.turn_a, r.turn_b, r.prediction_error_a, r.prediction_error_b, min_hold,
+                                  *((r.persistence_error_a, r.persistence_error_b) if persistence else ()))
+            return (s, total, draw(keys, t + 1)), None
+        (state, total, _), _ = jax.lax.scan(one_step, (*carry, draw(keys, start)),
+                                            jnp.arange(start, end, dtype=jnp.uint32))
+        return state, total
 
-    ends = sorted(set(T))
-    segments, start = [], 0
-    for end in ends:
+    carry = (state, fitness.empty_tally((n_len * n,), persistence))
+    finished, start = {}, 0
+    for end in sorted(set(T)):
         active = n * sum(1 for t in T if t >= end)  # the games of length >= end: a prefix of the batch
         prefix = lambda tree: jax.tree.map(lambda x: x[..., :active], tree)
-        state, trace = play(prefix(weights), prefix(state), game_keys[:active], start, end)
-        segments.append(trace)
-        start = end
+        carry = play(prefix(weights), prefix(carry), game_keys[:active], start, end)
+        finished[end], start = carry[1], end  # the tallies of the games of length `end` are final here
 
-    summaries = []
-    for j, length in enumerate(T):
-        rows = slice(j * n, (j + 1) * n)
-        parts = [seg for seg, end in zip(segments, ends) if end <= length]
-        trace = jax.tree.map(lambda *xs: jnp.concatenate([x[:, rows] for x in xs]), *parts)  # [length, N]
-        persistence = fitness.reads_persistence(config.fitness)  # only the skill forms read sum Q
-        summaries.append(jax.vmap(lambda t: fitness.summarize(
-            t.turn_a, t.turn_b, t.prediction_error_a, t.prediction_error_b, length, config.game.min_turn_hold,
-            *((t.persistence_error_a, t.persistence_error_b) if persistence else ())),
-            in_axes=1)(trace))
+    summaries = [fitness.tallied_summary(jax.tree.map(lambda x: x[j * n:(j + 1) * n], finished[length]), length)
+                 for j, length in enumerate(T)]
     inverse = [order.index(i) for i in range(n_len)]
     return jax.tree.map(lambda *xs: jnp.stack([xs[i] for i in inverse]), *summaries)
 

@@ -80,19 +80,66 @@ def turn_holder(turn_a, turn_b, min_hold: int):
     two is never held.
     """
 
-    def step(carry, flags):
-        run_a, run_b, holder = carry
-        ga, gb = flags
-        started = (ga & (run_a == 0)).astype(jnp.int32) + (gb & (run_b == 0)).astype(jnp.int32)
-        run_a = jnp.where(ga, run_a + 1, 0)
-        run_b = jnp.where(gb, run_b + 1, 0)
-        new_holder = jnp.where(run_a >= min_hold, 0, jnp.where(run_b >= min_hold, 1, holder))
-        switched = (holder >= 0) & (new_holder != holder)
-        return (run_a, run_b, new_holder), (new_holder, switched, started)
-
     zero = jnp.int32(0)
-    _, per_step = jax.lax.scan(step, (zero, zero, jnp.int32(-1)), (turn_a, turn_b))
+    _, per_step = jax.lax.scan(lambda carry, flags: holder_step(carry, *flags, min_hold), (zero, zero, jnp.int32(-1)),
+                               (turn_a, turn_b))
     return per_step
+
+
+def holder_step(carry, ga, gb, min_hold: int):
+    """One step of `turn_holder`: carry (run_a, run_b, holder) and the step's flags to (the next carry,
+    (holder, switched, runs started))."""
+    run_a, run_b, holder = carry
+    started = (ga & (run_a == 0)).astype(jnp.int32) + (gb & (run_b == 0)).astype(jnp.int32)
+    run_a = jnp.where(ga, run_a + 1, 0)
+    run_b = jnp.where(gb, run_b + 1, 0)
+    new_holder = jnp.where(run_a >= min_hold, 0, jnp.where(run_b >= min_hold, 1, holder))
+    switched = (holder >= 0) & (new_holder != holder)
+    return (run_a, run_b, new_holder), (new_holder, switched, started)
+
+
+class Tally(NamedTuple):
+    """A game's summary as it accumulates inside the game's own scan, step by step (`tally`): the same sums
+    in the same order as `summarize` of the whole trace, without writing the trace and reading it back in
+    a second scan. Counts are int32 (exact), the errors float32 sums started from 0."""
+
+    turn_a: jax.Array
+    turn_b: jax.Array
+    prediction_error_a: jax.Array
+    prediction_error_b: jax.Array
+    switches: jax.Array
+    turn_runs: jax.Array
+    holder: tuple  # turn_holder's carry (run_a, run_b, holder)
+    persistence_error_a: Optional[jax.Array] = None
+    persistence_error_b: Optional[jax.Array] = None
+
+
+def empty_tally(shape, persistence: bool) -> Tally:
+    """The tally before a game's first step, for games of `shape`; the persistence sums kept if asked for."""
+    count, error = jnp.zeros(shape, jnp.int32), jnp.zeros(shape, jnp.float32)
+    return Tally(count, count, error, error, count, count, (count, count, jnp.full(shape, -1, jnp.int32)),
+                 *((error, error) if persistence else ()))
+
+
+def tally(t: Tally, turn_a, turn_b, prediction_error_a, prediction_error_b, min_hold: int,
+          persistence_error_a=None, persistence_error_b=None) -> Tally:
+    """`t` with one more step's flags and errors added (`summarize`'s sums, in step order)."""
+    holder, (_, switched, started) = holder_step(t.holder, turn_a, turn_b, min_hold)
+    persistence = () if t.persistence_error_a is None else (t.persistence_error_a + persistence_error_a,
+                                                             t.persistence_error_b + persistence_error_b)
+    return Tally(t.turn_a + turn_a, t.turn_b + turn_b, t.prediction_error_a + prediction_error_a,
+                 t.prediction_error_b + prediction_error_b, t.switches + switched, t.turn_runs + started, holder,
+                 *persistence)
+
+
+def tallied_summary(t: Tally, length) -> GameSummary:
+    """The GameSummary of a finished tally: `summarize`'s fields, bit for bit."""
+    as_float = lambda x: x.astype(jnp.float32)  # counts far below 2^24: exact in float32
+    return GameSummary(
+        turn_a=as_float(t.turn_a), turn_b=as_float(t.turn_b), prediction_error_a=t.prediction_error_a,
+        prediction_error_b=t.prediction_error_b, switches=as_float(t.switches), turn_runs=as_float(t.turn_runs),
+        length=jnp.full(t.turn_a.shape, length, jnp.float32), persistence_error_a=t.persistence_error_a,
+        persistence_error_b=t.persistence_error_b)
 
 
 def turn_fitness(summary: GameSummary):
