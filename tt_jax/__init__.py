@@ -9,6 +9,10 @@ import sys as _sys
 
 CPU_ISA = "AVX2"  # the instruction set every committed result was computed with (x86-64, with FMA)
 ISA_ORDER = ("SSE4_2", "AVX", "AVX2", "AVX512")  # XLA's --xla_cpu_max_isa values, narrowest first
+# XLA:CPU options that make the games faster without changing a bit of what they compute. Region analysis lets
+# copy insertion see that a scan's carried state can be updated in place: fewer copies of the state each step
+# (a generation about 7 % faster on the 2-core machine, every summary the same bytes).
+SPEED_FLAGS = ("--xla_cpu_copy_insertion_use_region_analysis=true",)
 
 _state: dict = {}  # what reproducible() found or set, once per process
 
@@ -71,6 +75,7 @@ def reproducible() -> dict:
       TT_JAX_CPU_ISA, or the user's own XLA_FLAGS) makes every x86-64 CPU that has it compile the same code.
       The flag is handed to XLA as its CPU backend starts here, and XLA_FLAGS is then put back as it was, so no
       subprocess inherits it. TT_JAX_CPU_ISA=native lets XLA use all the CPU has.
+    - **Speed.** SPEED_FLAGS, XLA options that change no result, unless the user's XLA_FLAGS set them.
     - **Devices.** On a CPU-only machine the engine splits each generation's games over one XLA host device a
       core: on the 2-core machine two devices ran a generation about 1.7x faster than one. The user's choice
       wins: TT_JAX_CPU_DEVICES=N, --xla_force_host_platform_device_count or jax_num_cpu_devices.
@@ -94,6 +99,7 @@ def reproducible() -> dict:
         jax.config.update("jax_num_cpu_devices", int(_os.environ.get("TT_JAX_CPU_DEVICES") or cores))
     isa = _wanted_isa(flags)
     pinned = flags if isa is None or "xla_cpu_max_isa" in flags else f"{flags} --xla_cpu_max_isa={isa}".strip()
+    pinned = " ".join([pinned, *(f for f in SPEED_FLAGS if f.split("=", 1)[0] not in flags)]).strip()  # user's wins
     _os.environ["XLA_FLAGS"] = pinned
     try:
         import jax.numpy as jnp
