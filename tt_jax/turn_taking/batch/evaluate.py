@@ -1,5 +1,5 @@
 """One generation's games in one compiled call: all P x P pairings x the episode lengths (x seeds), as one
-batch on the trailing axis of every array, split over `jax.devices()`.
+batch on the trailing axes of every array, split over `jax.devices()`.
 
 The games of the three lengths (500, 1000, 1500) are independent, each with its own noise. They run as one
 batch in stages, so that no step is computed past a game's end: all games play steps 0-499, the games of
@@ -26,16 +26,18 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
     """Every row pair of genomes_a [N, D] and genomes_b [N, D] at every episode length, with sensor noise;
     keys [lengths, N] give each game its noise. Returns summaries with fields [lengths, N], in config order.
 
-    Inside, the games are a batch on the trailing axis of every array (`game.step` broadcasts over it): that
+    Inside, the games are a batch on the trailing axes of every array (`game.step` broadcasts over it): that
     keeps each step's work elementwise over contiguous games, which XLA:CPU vectorises; a vmap would put the
     batch first and turn the networks into a batch of tiny matrix products (3x slower)."""
     lengths = config.game.episode_lengths
     n, n_len = genomes_a.shape[0], len(lengths)
     order = sorted(range(n_len), key=lambda i: -lengths[i])  # longest first: the games still running are a prefix
     T = [lengths[i] for i in order]
-    game_keys = jnp.concatenate([keys[i] for i in order])  # [n_len * N, 2], game j * N + pairing
-    weights = game.pair_weights(jnp.tile(genomes_a.T, (1, n_len)), jnp.tile(genomes_b.T, (1, n_len)), config)
-    state = jax.tree.map(lambda x: jnp.broadcast_to(x[..., None], (*jnp.shape(x), n_len * n)),
+    # The games are a batch [lengths, N]: the weights [*shape, 2, 1, N] are read by the games of every length
+    # through a broadcast, so a step streams one copy of each pairing's weights, not one per length (5 % faster)
+    game_keys = jnp.stack([keys[i] for i in order])  # [lengths, N, 2]
+    weights = game.pair_weights(genomes_a.T[:, None], genomes_b.T[:, None], config)
+    state = jax.tree.map(lambda x: jnp.broadcast_to(x[..., None, None], (*jnp.shape(x), n_len, n)),
                          game.initial_game_state(config))
     amplitude = config.game.sensor_noise
     persistence = fitness.reads_persistence(config.fitness)  # only the skill forms read sum Q
@@ -44,7 +46,7 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
     def draw(keys, t):
         return noise.at_step(keys, t, 2, network.N_INPUT, amplitude)
 
-    def play(weights, carry, keys, start, end):
+    def play(carry, keys, start, end):
         # Each step draws the next step's noise (tt_jax.turn_taking.model.noise) and carries it: XLA then writes it
         # once, where drawn inside the step it was fused into, and recomputed by, each of the network's uses of an
         # input. The summaries are tallied in the same scan (fitness.tally): writing every step's record and
@@ -59,15 +61,14 @@ def play_games(genomes_a, genomes_b, keys, config: Config) -> fitness.GameSummar
                                             jnp.arange(start, end, dtype=jnp.uint32))
         return state, total
 
-    carry = (state, fitness.empty_tally((n_len * n,), persistence))
+    carry = (state, fitness.empty_tally((n_len, n), persistence))
     finished, start = {}, 0
     for end in sorted(set(T)):
-        active = n * sum(1 for t in T if t >= end)  # the games of length >= end: a prefix of the batch
-        prefix = lambda tree: jax.tree.map(lambda x: x[..., :active], tree)
-        carry = play(prefix(weights), prefix(carry), game_keys[:active], start, end)
+        active = sum(1 for t in T if t >= end)  # the lengths >= end: a prefix of the length axis
+        carry = play(jax.tree.map(lambda x: x[..., :active, :], carry), game_keys[:active], start, end)
         finished[end], start = carry[1], end  # the tallies of the games of length `end` are final here
 
-    summaries = [fitness.tallied_summary(jax.tree.map(lambda x: x[j * n:(j + 1) * n], finished[length]), length)
+    summaries = [fitness.tallied_summary(jax.tree.map(lambda x: x[j], finished[length]), length)
                  for j, length in enumerate(T)]
     inverse = [order.index(i) for i in range(n_len)]
     return jax.tree.map(lambda *xs: jnp.stack([xs[i] for i in inverse]), *summaries)
