@@ -137,3 +137,22 @@ def test_bearing_wrap_moves_the_jump_of_y1_from_behind_to_the_right_side():
     assert abs(y1(behind_left, "right") - y1(behind_right, "right")) < 1e-3  # continuous behind
     assert abs(y1(at(1e-3, -10.0), "right") - y1(at(-1e-3, -10.0), "right")) > 0.99  # the jump on the right
     assert abs(y1(at(10.0, 0.0), "right") - 0.25) < 1e-6 and abs(y1(at(-10.0, 0.0), "right") - 0.75) < 1e-6
+
+
+@pytest.mark.parametrize("persistence", [False, True])
+def test_a_tally_kept_step_by_step_is_summarize_bit_for_bit(persistence):
+    """evaluate.play_games tallies each game inside its scan: the same sums, in the same order, as summarize."""
+    rng = np.random.default_rng(3)
+    steps, games, min_hold = 300, 16, 5
+    ga, gb = (jnp.asarray(rng.random((steps, games)) < p) for p in (0.4, 0.3))
+    errors = [jnp.asarray(rng.random((steps, games)) ** 3, jnp.float32) for _ in range(4 if persistence else 2)]
+    t = fitness.empty_tally((games,), persistence)
+    for s in range(steps):
+        t = fitness.tally(t, ga[s], gb[s], *(e[s] for e in errors[:2]), min_hold, *(e[s] for e in errors[2:]))
+    tallied = fitness.tallied_summary(t, steps)
+    for g in range(games):
+        whole = fitness.summarize(ga[:, g], gb[:, g], *(e[:, g] for e in errors[:2]), steps, min_hold,
+                                  *(e[:, g] for e in errors[2:]))
+        for name, value in whole._asdict().items():
+            if value is not None:
+                assert np.asarray(getattr(tallied, name))[g].tobytes() == np.asarray(value).tobytes(), name
