@@ -11,7 +11,7 @@ CPU_ISA = "AVX2"  # the instruction set every committed result was computed with
 ISA_ORDER = ("SSE4_2", "AVX", "AVX2", "AVX512")  # XLA's --xla_cpu_max_isa values, narrowest first
 # XLA:CPU options that make the games faster without changing a bit of what they compute. Region analysis lets
 # copy insertion see that a scan's carried state can be updated in place: fewer copies of the state each step
-# (a generation about 7 % faster on the 2-core machine, every summary the same bytes).
+# (a generation 3-7 % faster on the 2-core machine, in one process; every summary the same bytes).
 SPEED_FLAGS = ("--xla_cpu_copy_insertion_use_region_analysis=true",)
 
 _state: dict = {}  # what reproducible() found or set, once per process
