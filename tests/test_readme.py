@@ -62,6 +62,9 @@ def figures() -> list[str]:
         # holds the placeholder: python benchmarks/durations.py --only verify,suite)
         f"the verify command, every seed measured from nothing, takes {long_command('verify', 'VERIFY_MINUTES')}, "
         f"and the whole test suite {long_command('suite', 'SUITE_MINUTES')}",
+        # the README's own test command as a new user runs it (a fresh clone and venv, the install included)
+        f"took {long_command('suite_venv', 'SUITE_VENV_MINUTES')} under a load average of "
+        f"{venv_load()} ({venv_summary()})",
         # the confirmatory study, from its results and its plan
         f"{len(seeds['confirmatory'])} fresh seeds of the default config were evolved for "
         f"{seeds['generations']:,} generations each",
@@ -82,6 +85,17 @@ def figures() -> list[str]:
         f"holds seeds {seeds['confirmatory'][0]}-{seeds['confirmatory'][-1]} and",
         f"seeds {seeds['exploratory'][0]}-{seeds['exploratory'][-1]} (the plan's sets)",
     ]
+
+
+def venv_load() -> str:
+    found = durations.entry("suite_venv")
+    return "LOAD" if found is None else f"{found['load_average_1min']:.1f}"
+
+
+def venv_summary() -> str:
+    """pytest's counts of that run, as its last line gave them ("642 passed, 2 skipped")."""
+    found = durations.entry("suite_venv")
+    return "SUMMARY" if found is None else found["summary"].split(" in ")[0]
 
 
 def long_command(item: str, placeholder: str) -> str:
