@@ -492,7 +492,7 @@ def test_registration_refuses_the_generators_placeholder_hypothesis(smoke, capsy
     (smoke / "plan.json").write_text(json.dumps(plan, indent=1) + "\n")
     assert register(["studies/smoke", "--underpowered"]) == 2
     err = capsys.readouterr().err
-    assert "regular_fraction_loud_vs_quiet is still new_study.py's placeholder" in err and err.count("\n") == 1, err
+    assert "regular_fraction_loud_vs_quiet is still tt-jax new-study's placeholder" in err and err.count("\n") == 1, err
     assert not (smoke / "plan.sha256").exists()
 
 
@@ -553,7 +553,7 @@ def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_lef
     assert new_study(["studies/left", *arms]) == 0
     capsys.readouterr()
     assert register(["studies/left", "--underpowered", "--assume", "final_best_fitness_high_vs_low=0.1/0.1"]) == 2
-    assert "still new_study.py's placeholder" in capsys.readouterr().err
+    assert "still tt-jax new-study's placeholder" in capsys.readouterr().err
     assert not Path("studies/left/plan.sha256").exists()
 
 

@@ -62,7 +62,7 @@ def command(args) -> int:
     written = [folder / design.STUDY_FILE, folder / design.PLAN_FILE, folder / "preregistration.md"]
     there = [f for f in written if f.exists()]
     if there:
-        raise ConfigError(f"{there[0]} exists; new_study.py writes a new study and overwrites nothing: choose "
+        raise ConfigError(f"{there[0]} exists; tt-jax new-study writes a new study and overwrites nothing: choose "
                           f"another folder, or edit the files there")
     arms = {}
     for spec in args.arm:

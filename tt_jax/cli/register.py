@@ -80,7 +80,7 @@ def command(args) -> int:
     want, have = registry.registration(study.plan)
     unwritten = [c["name"] for c in plan["claims"] if c.get("hypothesis") == plug.HYPOTHESIS_PLACEHOLDER]
     if unwritten and want != have:
-        raise ConfigError(f"{study.plan}: the hypothesis of {', '.join(unwritten)} is still new_study.py's "
+        raise ConfigError(f"{study.plan}: the hypothesis of {', '.join(unwritten)} is still tt-jax new-study's "
                           f"placeholder {plug.HYPOTHESIS_PLACEHOLDER!r}; write why X should lie on that side "
                           f"of Y in the plan's 'hypothesis', then register")
     if want == have:
