@@ -113,7 +113,6 @@ def assert_refused(main, argv, words: str, capsys, *watched: Path) -> None:
 
 ROOT = Path(__file__).resolve().parent.parent
 SMOKE_STUDY = ROOT / "config" / "smoke_study"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile")]
 # what the smoke study writes: each file must be the same bytes however the study ran (locally, on SLURM)
 SMOKE_OUTPUTS = ("results/results.json", "results/table.md", "results/per_seed.md", "results/seed*.json",
                  "results/looks/look*.json", "results/index.html", "results/attractors/seed*.json",

@@ -141,6 +141,11 @@ def measure_text(seed: int = 9) -> str | None:
             f"(the {len(times)} seeds of the verify command{one})")
 
 
+def measure_seconds(level: str) -> float | None:
+    """A study's seed measured for `level` ("history", "dense" or "all": `study_time.needs`), as timed."""
+    return seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
+
+
 def study_seed(plan: dict, study) -> dict:
     """A study's seed's predicted seconds: evolving (the games of a generation of the study's group of seeds in
     one program, as generation_<S>seeds.json timed them for the nearest group size S that was timed, and its
@@ -153,7 +158,7 @@ def study_seed(plan: dict, study) -> dict:
     games, first = (None, None) if timed is None else (seed_generation(timed), first_call(timed))
     evolve = None if None in (games, first) else study.generations * games + first / timed
     level = needs(plan)
-    measure = seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[level])
+    measure = measure_seconds(level)
     total = None if None in (evolve, measure) else evolve + measure
     return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size, timed_as=timed)
 
@@ -168,7 +173,7 @@ def study_jobs(plan: dict, study):
     from tt_jax.turn_taking.analysis.study_time import needs
 
     timed = timed_group(study.group_size)
-    measure = seconds({"history": "study_history", "dense": "study_dense", "all": "study"}[needs(plan)])
+    measure = measure_seconds(needs(plan))
     found = dict(evolve_start=seconds("job_evolve"), seed_generation=None if timed is None else seed_generation(timed),
                  export=seconds("export"), measure=measure, look=seconds("job_look"), decide=seconds("job_decide"))
     if None in found.values():

@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 from tt_jax.config import ConfigError
-from tt_jax.study import design
+from tt_jax.study import design, schedule
 
 try:
     STUDY = design.load(config["study"])
@@ -111,10 +111,9 @@ for _arm in STUDY.arms:
                 "printf '%s\\n' {params.overrides:q} > {output}"
 
     _size = int(config["group_size"])  # study.yaml's, unless the command line (the SLURM profile: 1) sets it
-    _groups = []  # groups of at most _size seeds, none across a look's boundary (a look evolves its own seeds)
-    for _start, _end in zip([0] + LOOKS[:-1], LOOKS):
-        _groups += [_arm.seeds[i:min(i + _size, _end)] for i in range(_start, _end, _size)]
-    for _g, _seeds in enumerate(_groups):
+    # groups of at most _size seeds, none across a look's boundary (a look evolves its own seeds), as the
+    # registration's predicted time counts them
+    for _g, _seeds in enumerate(schedule.groups(list(_arm.seeds), LOOKS, _size)):
 
         rule:
             name:
