@@ -11,7 +11,7 @@ machine, and per item the command as a user types it (OUT: the temporary folder)
 load average before it (what else was running: the machine's speed follows it) and any figures its output
 gives (verify: each seed's time under the plan and under the addendum); the machine is the last call's, so time
 every item on one machine. The evolve figures are not timed here: they come from tt_jax/data/benchmarks/
-memory_exact.json and generation_*seeds.json (tt_jax/cli/durations.py).
+memory_exact.json and generation_*seeds.json (tt_jax/durations.py).
 """
 
 from __future__ import annotations

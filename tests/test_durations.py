@@ -1,6 +1,6 @@
 """Every duration that README.md, docs/workflow.md, config/config.yaml and each command's --help quote is rendered
 from its measurement (tt_jax/data/benchmarks/durations.json, written by benchmarks/durations.py, and the evolve
-benchmarks), by the one renderer `tt_jax.cli.durations.figure`: each page's figures are computed here from their
+benchmarks), by the one renderer `tt_jax.durations.figure`: each page's figures are computed here from their
 sources and must appear as written, and any other duration on a page fails with the page and its text, so that
 two pages cannot quote two times for one command. A figure whose source is not measured yet (the verify command,
 the suite) is a placeholder on the page until it is."""
@@ -17,7 +17,7 @@ import yaml
 
 from test_readme import figures as readme_figures
 from tt_jax import cli
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import Parser
 from tt_jax.study.design import parse_seeds
 
@@ -189,15 +189,13 @@ def test_a_studys_predicted_evolve_time_is_for_its_own_group_size(monkeypatch):
     (generation_<S>seeds.json: 1, 4 and 64 seeds); study.yaml's group_size is what changes it."""
     from dataclasses import replace
 
-    from tt_jax.cli import register
-    from tt_jax.study import design
-    from tt_jax.turn_taking.study import rows as tt_study
+    from tt_jax.study import design, flow, schedule
 
     assert [durations.timed_group(n) for n in (1, 2, 3, 4, 8, 40, 100)] == [1, 1, 4, 4, 4, 64, 64]
     monkeypatch.chdir(Path(__file__).resolve().parents[1])  # the study names its folder as the workflow sees it
     study = design.load(Path("studies/noise_followup"))
-    plan = tt_study.load_plan(study)
-    one, four = (register.per_seed(plan, replace(study, group_size=g)) for g in (1, 4))
+    plan = flow.load_plan(study, design.plug(study))
+    one, four = (schedule.seed_times(plan, replace(study, group_size=g)) for g in (1, 4))
     assert (one["timed_as"], four["timed_as"]) == (1, 4) and four["group"] == 4
     per_generation = lambda s: durations.seed_generation(s) * study.generations + durations.first_call(s) / s
     assert one["evolve"] == pytest.approx(per_generation(1)) and four["evolve"] == pytest.approx(per_generation(4))

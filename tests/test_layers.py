@@ -28,6 +28,7 @@ SHARED = {  # the longest matching prefix decides
     "tt_jax.config": "base",  # what every task's config shares
     "tt_jax.protocol": "base",  # the Task protocol and the Evaluation record
     "tt_jax.placement": "base",  # arrays over devices and processes
+    "tt_jax.durations": "base",  # how long the commands take, read from the committed measurements
     "tt_jax.tasks": "registry",  # the models by name, from their entry points
     "tt_jax.ga": "GA",
     "tt_jax.run": "run",  # the run loop, the evaluator, the archive, export

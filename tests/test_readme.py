@@ -9,7 +9,8 @@ import re
 from collections import Counter
 from pathlib import Path
 
-from tt_jax.cli import args, durations
+from tt_jax import durations
+from tt_jax.cli import args
 from tt_jax.turn_taking.config import Config
 from tt_jax.turn_taking.model import network
 

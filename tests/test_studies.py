@@ -353,7 +353,8 @@ def test_the_next_look_is_built_only_while_a_row_is_undecided(smoke):
 def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_table():
     """One arm (the default config, seeds 8-31) and a paper-claim row per measured claim of the registered plan,
     in the plan's own families: the study machinery gives every committed verdict, k of n and p."""
-    from tt_jax.turn_taking.study import confirmatory, rows as tt_study
+    from tt_jax.study import flow
+    from tt_jax.turn_taking.study import confirmatory, plug
 
     results = ROOT / "docs" / "results" / "confirmatory"
     plan = confirmatory.load_plan(ROOT / confirmatory.PLAN)
@@ -365,9 +366,9 @@ def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_tab
     rows = [dict(name=c["name"], kind="paper", family=c["family"], claim=c["name"], arm="default")
             for c in plan["claims"] if c["family"] is not None]
     as_study = dict(plan, arms={"default": {"seeds": seeds, "config": ""}}, generations=10000, claims=rows)
-    design.check_plan(study, as_study, tt_study.paper_claims(), tt_study.MEASURES)
+    flow.check(study, as_study, plug)
     measured = {s: json.loads((results / f"seed{s}.json").read_text())["numbers"] for s in seeds}
-    decided = {r["name"]: r for r in tt_study.analyse(study, as_study, measured)["claims"]}
+    decided = {r["name"]: r for r in flow.analyse(study, as_study, measured, plug=plug)["claims"]}
     for want in committed["claims"]:
         if want["family"] is None or want.get("registered") == "addendum":
             continue
@@ -499,14 +500,13 @@ def test_registration_refuses_the_generators_placeholder_hypothesis(smoke, capsy
 def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp_path, monkeypatch):
     """A study whose deviations.json corrects the rule: every row carries the registered rule's word beside the
     corrected one, and a word only the corrected rule gives is inconclusive where the deviation keeps both."""
-    from tt_jax.study import design
-    from tt_jax.turn_taking.study import rows as tt_study
+    from tt_jax.study import design, flow
 
     folder = Path("studies/noise_followup")
     shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("exports"))
     monkeypatch.chdir(tmp_path)
     study = design.load(folder)
-    plan = tt_study.load_plan(study)
+    plan = flow.load_plan(study, design.plug(study))
     assert plan["rule"]["no_effect_level"] == "look" and plan["registered_rule"].get("no_effect_level") is None
     assert plan["rule"]["comparison"]["interval_method"] == "moses"
     assert plan["rule"]["comparison"]["test"] == plan["registered_rule"]["comparison"]["test"]  # merged, not replaced
@@ -515,7 +515,7 @@ def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp
     looks = design.looks(study, plan)["looks"]
     measured = {s: json.loads((folder / "results" / f"seed{s}.json").read_text())["numbers"]
                 for a in study.arms for s in a.seeds[:looks[1]]}
-    result = tt_study.analyse(study, plan, measured)
+    result = flow.analyse(study, plan, measured, plug=design.plug(study))
     row = result["claims"][0]
     assert [x["registered_words"][row["name"]] for x in result["looks"]] == ["inconclusive", "no effect"]
     assert [x["words"][row["name"]] for x in result["looks"]] == ["inconclusive", "inconclusive"]
@@ -525,15 +525,15 @@ def test_a_recorded_deviation_is_decided_by_both_rules_and_can_only_undecide(tmp
     assert low < -row["band"] < high < row["band"]  # the look's exact interval crosses the band's lower edge
     assert -row["band"] <= row["registered_interval"][0] and row["registered_interval"][1] <= row["band"]
     # a word only the corrected rule gives is undecided where the deviation keeps the registered rule
-    assert tt_study.kept_word("no effect", "inconclusive", keeps=True) == "inconclusive"
-    assert tt_study.kept_word("no effect", "inconclusive", keeps=False) == "no effect"
-    assert tt_study.kept_word("inconclusive", "no effect", keeps=True) == "inconclusive"
-    assert tt_study.kept_word("reproduced", "reproduced", keeps=True) == "reproduced"
+    assert flow.kept_word("no effect", "inconclusive", keeps=True) == "inconclusive"
+    assert flow.kept_word("no effect", "inconclusive", keeps=False) == "no effect"
+    assert flow.kept_word("inconclusive", "no effect", keeps=True) == "inconclusive"
+    assert flow.kept_word("reproduced", "reproduced", keeps=True) == "reproduced"
     (folder / "deviations.json").write_text("{\"deviations\": 3}")
     with pytest.raises(ConfigError, match="not a deviations record"):
-        tt_study.load_plan(design.load(folder))
+        flow.load_plan(design.load(folder), design.plug(study))
     (folder / "deviations.json").unlink()
-    assert "registered_rule" not in tt_study.load_plan(design.load(folder))
+    assert "registered_rule" not in flow.load_plan(design.load(folder), design.plug(study))
 
 
 def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_left_out(tmp_path, monkeypatch, capsys):
@@ -555,25 +555,6 @@ def test_new_study_writes_the_hypotheses_given_and_register_refuses_the_ones_lef
     assert register(["studies/left", "--underpowered", "--assume", "final_best_fitness_high_vs_low=0.1/0.1"]) == 2
     assert "still tt-jax new-study's placeholder" in capsys.readouterr().err
     assert not Path("studies/left/plan.sha256").exists()
-
-
-def test_a_study_of_a_model_without_a_study_plug_is_refused_in_one_line(tmp_path, monkeypatch, capsys):
-    """A model is a study's only through its plug (tt_jax.tasks.study_plug): perceptual crossing has none yet, so its
-    arms are refused when the study is written, in one line naming the plug, not later in a workflow's job; and a
-    study's arms are of one model."""
-    from tt_jax import tasks
-    from tt_jax.cli.new_study import main as new_study
-
-    monkeypatch.chdir(tmp_path)
-    pce = '{"task": "perceptual_crossing"}'
-    arms = ["--generations", "20", "--arm", "a", "0-3", pce, "--arm", "b", "4-7", pce,
-            "--compare", "final_best_fitness", "b", "above", "a", "0.05"]
-    assert_refused(new_study, ["studies/pce", *arms], "has no study plug (tt_jax.pce.study.plug)", capsys, tmp_path)
-    mixed = ["--generations", "20", "--arm", "a", "0-3", pce, "--arm", "b", "4-7",
-             "--compare", "final_best_fitness", "b", "above", "a", "0.05"]
-    assert_refused(new_study, ["studies/mixed", *mixed],
-                   "arms of different models (a: perceptual_crossing, b: turn_taking)", capsys, tmp_path)
-    assert tasks.study_plug("turn_taking").__name__ == "tt_jax.turn_taking.study.plug"
 
 
 def written_study(name: str, seeds=("300-303", "304-307"), *extra) -> list[str]:
@@ -625,7 +606,7 @@ def test_registration_refuses_what_cannot_answer_each_with_its_flag(tmp_path, mo
 def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are_named(monkeypatch):
     from dataclasses import replace
 
-    from tt_jax.turn_taking.study import power_table as study_power
+    from tt_jax.study import power_table as study_power
 
     monkeypatch.chdir(ROOT)  # the pilot is the committed noise study, named as the workflow names it
     pilot = Path("studies/noise")

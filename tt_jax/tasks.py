@@ -103,20 +103,26 @@ def __getattr__(attribute: str) -> Task:
     raise AttributeError(f"module {__name__!r} has no attribute {attribute!r}")
 
 
-def study_plug(name: str):
+def study_plug(name: str, part: str = "plug"):
     """The study plug of the task called `name`: the module `<the task's package>.study.plug` (a model's folder,
     tt_jax/turn_taking/study/plug.py; the same for a model of another package), imported by name, so that the
-    registry imports no model. One line, ConfigError, where the model has none: its runs evolve, but a study of
-    them cannot be registered or decided."""
+    registry imports no model; `part="timing"`: its light sibling `study.timing` (what a seed's time is read
+    from, without JAX). A model that is one module, not a package (the toy plugin), names its plug's module as its
+    task's `study_plug` attribute, one module holding both parts. One line, ConfigError, where the model has none:
+    its runs evolve, but a study of them cannot be registered or decided."""
     found = declared().get(name)
     if found is None and name not in _loaded:
         get(name)  # the unknown task's own message
-    package = (found[0] if found else type(_loaded[name]).__module__).partition(":")[0].rpartition(".")[0]
-    target = f"{package}.study.plug"
+    module = (found[0] if found else type(_loaded[name]).__module__).partition(":")[0]
+    package = module.rpartition(".")[0]
+    target = f"{package}.study.{part}" if package else getattr(get(name), "study_plug", None)
+    if target is None:
+        raise ConfigError(f"the model {name!r} has no study plug (its module {module} names none in its task's "
+                          f"study_plug): its runs cannot be a study yet (docs/extending.md)")
     try:
         return importlib.import_module(target)
     except ModuleNotFoundError as err:
-        if err.name not in (target, f"{package}.study"):
+        if err.name not in (target, f"{package}.study", target.partition(".")[0]):
             raise
         raise ConfigError(f"the model {name!r} has no study plug ({target}): its runs cannot be a study yet (a "
                           f"model becomes studyable by that module, docs/extending.md)") from None

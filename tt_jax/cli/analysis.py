@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import (add_progress, floats, guarded, ints, non_negative_float, non_negative_int, options_record,
                              Parser, positive_int, progress)
 from tt_jax.config import ConfigError

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser
 from tt_jax.run.archive import open_run
 from tt_jax.study import common

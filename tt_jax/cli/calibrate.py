@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser, positive_int, ProgressBar, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.turn_taking.analysis.calibration import load_sweep, markdown_table, run_variant

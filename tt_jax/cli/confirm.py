@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import add_progress, by_seed, guarded, Parser, progress
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic

@@ -12,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import (
     add_progress,
     by_seed,

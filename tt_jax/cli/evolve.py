@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from tt_jax import tasks
-from tt_jax.cli import durations, supervise
+from tt_jax import durations
+from tt_jax.cli import supervise
 from tt_jax.cli.args import guarded, INTERRUPTED, non_negative_int, Parser, positive_int, ProgressBar, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.run import distributed

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.run.archive import ArchiveError, open_run
 from tt_jax.run.export import is_export, write_export

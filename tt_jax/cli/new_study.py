@@ -12,12 +12,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax import tasks
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
-from tt_jax.study import design, sequential
+from tt_jax.study import design, flow, plugs, sequential
 
 SIDES = {"above": 1, "below": -1}
 
@@ -70,7 +70,8 @@ def command(args) -> int:
             raise ConfigError(f"--arm {' '.join(spec)}: give NAME SEEDS [CONFIG]")
         arms[spec[0]] = dict(seeds=spec[1], **({"config": config_of(spec[2], spec[0])} if len(spec) == 3 else {}))
     # the model's plug (its catalogs and plan template), by the task the arms' configs name
-    plug = tasks.study_plug(design.task_of({a: spec.get("config", {}) for a, spec in arms.items()}, folder))
+    plug = plugs.of(tasks.study_plug(design.task_of({a: spec.get("config", {}) for a, spec in arms.items()},
+                                                   folder)))
     rows, families = [], {}
     for measure, x, side, y, band in args.compare:
         if side not in SIDES:
@@ -112,7 +113,7 @@ def command(args) -> int:
         write_atomic(folder / design.STUDY_FILE, study_yaml)
         write_atomic(folder / design.PLAN_FILE, json.dumps(plan, indent=1) + "\n")
         study = design.load(folder)
-        plug.check(study, plug.with_design(study, plan))
+        flow.check(study, flow.with_design(study, plan), plug)
     except ConfigError:
         for f in written[:2]:
             f.unlink(missing_ok=True)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, progress
 from tt_jax.config import ConfigError
 
@@ -28,33 +28,6 @@ def shift_list(text: str) -> list[float]:
     if not values or any(not np.isfinite(v) or v < 0 for v in values):
         raise argparse.ArgumentTypeError(f"shifts must be finite and >= 0, got {text!r}")
     return values
-
-
-def summarize(study, name: str, recorded) -> dict:
-    """Per shift: the pairs' means over trials, live against ghost, and how many pairs lose the ghost; the same
-    for the run's best pair (the highest performance the toolkit recorded), the evolved solution itself (the
-    final population also holds its untested mutants)."""
-    from scipy import stats
-
-    rows = []
-    for k, shift in enumerate(study.shifts):
-        live, ghost = study.overlap_live[:, k].mean(-1), study.overlap_ghost[:, k].mean(-1)  # [pairs]
-        d_live, d_ghost = study.distance_live[:, k].mean(-1), study.distance_ghost[:, k].mean(-1)
-        diff = live - ghost
-        test = stats.wilcoxon(live, ghost, alternative="greater") if np.any(diff != 0) else None
-        best = int(np.argmax(recorded))
-        rows.append(dict(shift=float(shift), overlap_live=float(live.mean()), overlap_ghost=float(ghost.mean()),
-                         best_pair=best, best_pair_overlap_live=float(live[best]),
-                         best_pair_overlap_ghost=float(ghost[best]),
-                         best_pair_distance_live=float(d_live[best]), best_pair_distance_ghost=float(d_ghost[best]),
-                         median_overlap_difference=float(np.median(diff)),
-                         pairs_live_above_ghost=int((diff > 0).sum()), pairs_equal=int((diff == 0).sum()),
-                         wilcoxon_p_within_run=None if test is None else float(test.pvalue),
-                         distance_live=float(d_live.mean()), distance_ghost=float(d_ghost.mean()),
-                         per_pair_overlap_live=[round(float(x), 6) for x in live],
-                         per_pair_overlap_ghost=[round(float(x), 6) for x in ghost]))
-    return dict(run=name, pairs=int(study.overlap_live.shape[0]), trials=int(study.overlap_live.shape[-1]),
-                best_pair_recorded_performance=float(np.max(recorded)), shifts=rows)
 
 
 def parser() -> Parser:
@@ -117,12 +90,12 @@ def command(args) -> int:
     results = []
     for run in progress(runs, len(runs), "runs", not args.no_progress, "run"):
         study = ghost.ghost_study(run.params, run.genotypes_a, run.genotypes_b, args.shifts, args.ghost)
-        results.append(summarize(study, run.name, run.recorded))
+        results.append(ghost.summarize(study, run.name, run.recorded))
         for row in results[-1]["shifts"]:
             print(f"{run.name} shift {row['shift']:g}: overlap {row['overlap_live']:.3f} live, "
                   f"{row['overlap_ghost']:.3f} ghost; {row['pairs_live_above_ghost']}/{len(run.genotypes_a)} "
                   "pairs above with the live partner")
-    floors = [crossing_floor(run.params) for run in runs]
+    floors = [ghost.crossing_floor(run.params) for run in runs]
     runs_losing = {str(s): sum(r["shifts"][k]["median_overlap_difference"] > 0 for r in results)
                    for k, s in enumerate(args.shifts)}
     best_losing = {str(s): sum(r["shifts"][k]["best_pair_overlap_live"] > r["shifts"][k]["best_pair_overlap_ghost"]
@@ -138,7 +111,7 @@ def command(args) -> int:
                 "ghost_agent": args.ghost,
                 "runs": results,
                 "crossing_floor": floors,
-                "seed_level": seed_level(results, args.shifts, floors),
+                "seed_level": ghost.seed_level(results, args.shifts, floors),
                 "runs_with_median_pair_above_with_live_partner": runs_losing,
                 "runs_whose_best_pair_overlaps_more_with_the_live_partner": best_losing,
                 "n_runs": len(results),
@@ -172,38 +145,6 @@ def engine_runs(paths):
     return out
 
 
-def crossing_floor(params) -> float:
-    """Twice the overlap of two bodies placed independently at random on the ring (they overlap when less than
-    `width` apart: a fraction 2 width / length of the time, 8/300 = 0.027 in the toolkit's settings). A best pair
-    that overlaps its live partner no more than this has not evolved crossing: there is no interaction for the
-    ghost to disturb, and the effect is undefined for its run (as the rule's "seeds where the effect is defined")."""
-    return 2 * (2 * params.env.width / params.env.length)
-
-
-BAND = 0.05  # a negligible difference of two overlap fractions: the plan's band for fractions
-
-
-def seed_level(results, shifts, floors) -> dict:
-    """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost, defined
-    where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); then
-    the confirmatory study's one rule (docs/preregistration.md, tt_jax.study.decision): k of n runs above 0
-    (ties dropped), the median with its bootstrap interval, the two-sided sign test, Holm over the shifts and
-    the verdict word."""
-    from tt_jax.study import decision
-
-    rows = []
-    for k, shift in enumerate(shifts):
-        if shift == 0:
-            continue
-        effects = {r["run"]: (row["best_pair_overlap_live"] - row["best_pair_overlap_ghost"]
-                              if row["best_pair_overlap_live"] > floor else None)
-                   for r, row, floor in zip(results, [r["shifts"][k] for r in results], floors)}
-        rows.append(dict(name=f"{shift:g}", family="ghost shifts", null=0.0, band=BAND, effects=effects,
-                         runs_without_crossing=[name for name, e in effects.items() if e is None],
-                         **decision.summarise(effects, 1, null=0.0)))
-    return {r["name"]: r for r in decision.decide(rows)}
-
-
 def rescore(path: Path) -> dict:
     """An earlier ghost study's JSON with its seed-level block decided again by the current rule, from the
     per-run numbers it holds (no game is replayed)."""
@@ -213,4 +154,6 @@ def rescore(path: Path) -> dict:
         shifts = [row["shift"] for row in results[0]["shifts"]]
     except (OSError, ValueError, KeyError, IndexError, TypeError) as err:
         raise ConfigError(f"--rescore {path}: not a ghost study's JSON ({type(err).__name__}: {err})") from None
-    return dict(study, seed_level=seed_level(results, shifts, floors))  # the rest as the study wrote it
+    from tt_jax.pce.analysis import ghost
+
+    return dict(study, seed_level=ghost.seed_level(results, shifts, floors))  # the rest as the study wrote it

@@ -16,11 +16,11 @@ import json
 import os
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
-from tt_jax.study import common, design
+from tt_jax.study import common, design, flow, power_table, schedule
 from tt_jax.study import plan as registry
 
 
@@ -75,8 +75,8 @@ def command(args) -> int:
     plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
                                              "tt-jax new-study writes one)")
     plug = design.plug(study)  # the model's catalogs, checks, power table and the seeds its studies used
-    full = plug.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
-    plug.check(study, full)
+    full = flow.with_design(study, plan)  # the plan with study.yaml's arms, seeds and generations
+    flow.check(study, full, plug)
     want, have = registry.registration(study.plan)
     unwritten = [c["name"] for c in plan["claims"] if c.get("hypothesis") == plug.HYPOTHESIS_PLACEHOLDER]
     if unwritten and want != have:
@@ -99,10 +99,10 @@ def command(args) -> int:
                           "machinery'")
     if args.pilot_arms is not None and args.pilot is None:
         raise ConfigError("--pilot-arms goes with --pilot")
-    t = plug.power(study, full, plug.paper_claims(), per_seed(full, study), args.pilot,
-                          args.assume, args.studies, args.shrink, args.nodes, args.pilot_arms,
-                          job_times=durations.study_jobs(full, study), cores=args.cores)
-    print(plug.power_text(t, durations.figure, durations.machine()))
+    t = power_table.table(study, full, plug=plug, per_seed=schedule.seed_times(full, study), pilot_folder=args.pilot,
+                          assume=args.assume, studies=args.studies, shrink=args.shrink, nodes=args.nodes,
+                          pilot_arm_map=args.pilot_arms, job_times=schedule.job_times(full, study), cores=args.cores)
+    print(power_table.text(t, durations.figure, durations.machine()))
     if args.power_json is not None:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
     if want == have:  # a registered plan's table, printed again: nothing to refuse
@@ -194,7 +194,3 @@ def existing_data(study: design.Study) -> str | None:
                     return f"seed {seed} of arm {arm.name!r} already has a {what} ({folder})"
     return None
 
-
-def per_seed(plan: dict, study: design.Study) -> dict:
-    """A seed's predicted seconds (`durations.study_seed`)."""
-    return durations.study_seed(plan, study)

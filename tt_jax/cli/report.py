@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tt_jax import tasks
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import guarded, non_negative_int, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.pce.batch import trace

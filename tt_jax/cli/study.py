@@ -11,12 +11,12 @@ import json
 import sys
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run.files import read_manifest
-from tt_jax.study import common, design, forest, readings
+from tt_jax.study import common, design, flow, forest, page, readings
 
 
 def parser() -> Parser:
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
 def command(args) -> int:
     study = design.load(args.study)
     plug = design.plug(study)  # the model's measures, claims, tables and page
-    plan = plug.load_plan(study)
+    plan = flow.load_plan(study, plug)
     if args.readings:
         return write_readings(study, args)
     if args.above is not None or args.undefined_as is not None:
@@ -82,19 +82,20 @@ def command(args) -> int:
         measured[seed] = common.measured_file(
             out / f"seed{seed}.json", plan["sha256"], key="plan_sha256", path=path,
             measure=lambda: plug.measure(run, plan, stages()), seed=seed, under="the plan",
-            what=lambda n: f"{len(n['dense'])} dense and {len(n['base'])} base pairs")
+            what=plug.describe)
     if args.measure_only:
         return 0
     if args.look is not None:
         return write_look(study, plan, measured, args.look, out, plug=plug)
-    result = plug.analyse(study, plan, measured)
+    result = flow.analyse(study, plan, measured, plug=plug)
     common.write_results(out, "results", result)
-    write_atomic(out / "table.md", plug.markdown_table(result) + "\n")
-    write_atomic(out / "per_seed.md", plug.per_seed_table(result) + "\n")
-    forest_png = common.write_figure(out, "forest", forest.draw(plug.forest_rows(result), f"study {study.name}",
+    write_atomic(out / "table.md", flow.markdown_table(result) + "\n")
+    write_atomic(out / "per_seed.md", flow.per_seed_table(result) + "\n")
+    forest_png = common.write_figure(out, "forest", forest.draw(flow.forest_rows(result), f"study {study.name}",
                                                                 groups=list(result["arms"])))
     histories = {s: runs[s][1].history() for seeds in result["arms"].values() for s in seeds}
-    write_atomic(out / "index.html", plug.page(study, plan, result, forest_png, histories, out))
+    write_atomic(out / "index.html", page.page(study, plan, result, forest_png, histories, out,
+                                                     plug=plug))
     for r in result["claims"]:
         print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
               f"p = {r['p_corrected']:.2g})")
@@ -146,7 +147,7 @@ def write_look(study: design.Study, plan: dict, measured: dict, look: int, out: 
         raise ConfigError(f"--look {look}: the plan has {len(seq['looks'])} looks")
     n = seq["looks"][look - 1]
     upto = {s: v for s, v in measured.items() if any(s in a.seeds[:n] for a in study.arms)}
-    result = plug.analyse(study, plan, upto)
+    result = flow.analyse(study, plan, upto, plug=plug)
     reached = result["looks"][-1]["look"]
     if reached < look and not result["stop"]:
         raise ConfigError(f"look {look} needs {n} seeds an arm measured; only look {reached}'s are")

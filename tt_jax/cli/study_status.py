@@ -8,9 +8,9 @@ import os
 import sys
 from pathlib import Path
 
-from tt_jax.cli import durations
+from tt_jax import durations
 from tt_jax.config import ConfigError
-from tt_jax.study import design, progress
+from tt_jax.study import design, progress, schedule
 from tt_jax.study import plan as registry
 
 
@@ -29,7 +29,7 @@ def main(argv: list[str]) -> int:
         study = design.load(Path(folders[0]), configs=False)
         plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
         plan = dict(plan, generations=study.generations)
-        times = durations.study_jobs(plan, study)
+        times = schedule.job_times(plan, study)
         state = progress.status(study, design.looks(study, plan)["looks"], times, cores=os.cpu_count() or 1)
         print(progress.text(state, durations.figure))
     except ConfigError as err:

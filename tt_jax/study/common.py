@@ -17,6 +17,11 @@ def cell(text) -> str:
     return str(text).replace("|", "\\|")
 
 
+def fmt(x, digits: int = 3) -> str:
+    """A number as the tables print it; None or nan (undefined) as —."""
+    return "—" if x is None or (isinstance(x, float) and np.isnan(x)) else f"{x:.{digits}g}"
+
+
 def to_jsonable(value):
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}

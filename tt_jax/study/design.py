@@ -184,8 +184,11 @@ def task_of(configs: dict, where) -> str:
 
 
 def plug(study: Study):
-    """The study plug of the study's model (`tt_jax.tasks.study_plug`): its measures, claims, tables and page."""
-    return tasks.study_plug(task_of({a.name: a.config for a in study.arms}, study.folder))
+    """The study plug of the study's model (`tt_jax.tasks.study_plug`), checked and with its defaults
+    (`tt_jax.study.plugs`): its catalogs, its measurement, its plan template."""
+    from tt_jax.study import plugs
+
+    return plugs.of(tasks.study_plug(task_of({a.name: a.config for a in study.arms}, study.folder)))
 
 
 def _text(data: dict, key: str, default: str, path: Path) -> str:

@@ -20,7 +20,7 @@ class Job:
 
 @dataclass(frozen=True)
 class Times:
-    """Predicted seconds of each job of a study (`tt_jax.cli.durations.study_jobs`), and the threads each takes
+    """Predicted seconds of each job of a study (`job_times`), and the threads each takes
     (the workflow's resources: cpus_per_task)."""
     evolve_start: float  # an evolve job's start-up: the process, its imports, the first call's compilation
     seed_generation: float  # a seed-generation of the games, in a program of the study's group of seeds
@@ -112,3 +112,59 @@ def left(arms: list[list[dict]], *, generations: int, group_size: int, times: Ti
     if last:
         out.append(Job("decide", times.decide, times.threads["decide"], (len(out) - 1,)))
     return wall(out, cores)
+
+
+# --- the times: the model's (its plug's light part, `timing`) and the jobs' start-ups ------------------------
+
+def timing(study):
+    """The light timing part of the study's model (`<its package>.study.timing`), found without importing the
+    model: needs(plan), MEASURE_ITEMS, generation(group_size); None where the model has none."""
+    from tt_jax import tasks
+    from tt_jax.config import ConfigError
+    from tt_jax.study import design
+
+    try:
+        return tasks.study_plug(design.task_of({a.name: a.config for a in study.arms}, study.folder), "timing")
+    except ConfigError:
+        return None  # a model without one: its studies' times are not measured
+
+
+def seed_times(plan: dict, study) -> dict:
+    """A study's seed's predicted seconds: evolving (the games of a generation of a seed in a program of the study's
+    group of seeds, as the model's evolve benchmark timed them for the nearest group size timed, and its first
+    call's compilation shared by the group) and measuring for what the plan's rows need (the durations.json item
+    of the model's `MEASURE_ITEMS`). The archive's share is left out: 23 minutes for 10,000 generations of 4 seeds
+    (the noise study's jobs) is the games' time alone, to a few per cent."""
+    from tt_jax import durations
+
+    model = timing(study)
+    if model is None or not all(hasattr(model, n) for n in ("needs", "MEASURE_ITEMS", "generation")):
+        return dict(evolve=None, measure=None, total=None, needs=None, group=study.group_size, timed_as=None)
+    timed = model.generation(study.group_size)
+    games, first = (None, None) if timed is None else (timed["seed_generation"], timed["first_call"])
+    evolve = None if None in (games, first) else study.generations * games + first / timed["timed_as"]
+    level = model.needs(plan)
+    measure = durations.seconds(model.MEASURE_ITEMS[level])
+    total = None if None in (evolve, measure) else evolve + measure
+    return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size,
+                timed_as=None if timed is None else timed["timed_as"])
+
+
+def job_times(plan: dict, study) -> Times | None:
+    """Each job of a study's workflow, predicted: an evolve job's start-up (a one-generation run, `job_evolve`) and
+    the games of its seeds (as `seed_times`), a seed's export (`export`) and measure (for what the rows need), a
+    look's decision (`job_look`) and the study's (`job_decide`); None where one of them is not measured."""
+    import tt_jax.workflow
+    from tt_jax import durations
+
+    seed = seed_times(plan, study)
+    if seed["needs"] is None:
+        return None
+    timed = timing(study).generation(study.group_size)
+    found = dict(evolve_start=durations.seconds("job_evolve"),
+                 seed_generation=None if timed is None else timed["seed_generation"],
+                 export=durations.seconds("export"), measure=seed["measure"], look=durations.seconds("job_look"),
+                 decide=durations.seconds("job_decide"))
+    if None in found.values():
+        return None
+    return Times(**found, threads=tt_jax.workflow.threads(study.folder))

@@ -9,11 +9,11 @@ import subprocess
 import sys
 
 from tt_jax.config import ConfigError
-from tt_jax.study import design, schedule
+from tt_jax.study import design, flow, schedule
 
 try:
     STUDY = design.load(config["study"])
-    STUDY_PLAN = design.plug(STUDY).load_plan(STUDY)  # the model's plan reader
+    STUDY_PLAN = flow.load_plan(STUDY, design.plug(STUDY))
 except ConfigError as err:
     sys.exit(f"workflow: error: {err}")
 

@@ -23,6 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from tt_jax.pce.config import PCEParams
+from tt_jax.study import decision
 from tt_jax.pce.model import dynamics, trials
 
 
@@ -100,3 +101,62 @@ def ghost_study(params: PCEParams, genotypes_a, genotypes_b, shifts, ghost: int 
                      jnp.asarray(start.agents), jnp.asarray(start.objects), jnp.asarray(start.reverse),
                      jnp.asarray(shifts, jnp.float64), params, ghost)
         return GhostStudy(np.asarray(shifts, float), *(np.asarray(x) for x in out))
+
+
+# --- the study's numbers: per run, and across runs by the one decision rule -------------------------------------
+
+def summarize(study, name: str, recorded) -> dict:
+    """Per shift: the pairs' means over trials, live against ghost, and how many pairs lose the ghost; the same
+    for the run's best pair (the highest performance the toolkit recorded), the evolved solution itself (the
+    final population also holds its untested mutants)."""
+    from scipy import stats
+
+    rows = []
+    for k, shift in enumerate(study.shifts):
+        live, ghost = study.overlap_live[:, k].mean(-1), study.overlap_ghost[:, k].mean(-1)  # [pairs]
+        d_live, d_ghost = study.distance_live[:, k].mean(-1), study.distance_ghost[:, k].mean(-1)
+        diff = live - ghost
+        test = stats.wilcoxon(live, ghost, alternative="greater") if np.any(diff != 0) else None
+        best = int(np.argmax(recorded))
+        rows.append(dict(shift=float(shift), overlap_live=float(live.mean()), overlap_ghost=float(ghost.mean()),
+                         best_pair=best, best_pair_overlap_live=float(live[best]),
+                         best_pair_overlap_ghost=float(ghost[best]),
+                         best_pair_distance_live=float(d_live[best]), best_pair_distance_ghost=float(d_ghost[best]),
+                         median_overlap_difference=float(np.median(diff)),
+                         pairs_live_above_ghost=int((diff > 0).sum()), pairs_equal=int((diff == 0).sum()),
+                         wilcoxon_p_within_run=None if test is None else float(test.pvalue),
+                         distance_live=float(d_live.mean()), distance_ghost=float(d_ghost.mean()),
+                         per_pair_overlap_live=[round(float(x), 6) for x in live],
+                         per_pair_overlap_ghost=[round(float(x), 6) for x in ghost]))
+    return dict(run=name, pairs=int(study.overlap_live.shape[0]), trials=int(study.overlap_live.shape[-1]),
+                best_pair_recorded_performance=float(np.max(recorded)), shifts=rows)
+
+
+def crossing_floor(params) -> float:
+    """Twice the overlap of two bodies placed independently at random on the ring (they overlap when less than
+    `width` apart: a fraction 2 width / length of the time, 8/300 = 0.027 in the toolkit's settings). A best pair
+    that overlaps its live partner no more than this has not evolved crossing: there is no interaction for the
+    ghost to disturb, and the effect is undefined for its run (as the rule's "seeds where the effect is defined")."""
+    return 2 * (2 * params.env.width / params.env.length)
+
+
+BAND = 0.05  # a negligible difference of two overlap fractions: the plan's band for fractions
+
+
+def seed_level(results, shifts, floors) -> dict:
+    """Per shift > 0: each run's best pair, overlap with the live partner minus overlap with the ghost, defined
+    where that pair overlaps its live partner more than its run's `crossing_floor` (floors, one per run); then
+    the confirmatory study's one rule (docs/preregistration.md, tt_jax.study.decision): k of n runs above 0
+    (ties dropped), the median with its bootstrap interval, the two-sided sign test, Holm over the shifts and
+    the verdict word."""
+    rows = []
+    for k, shift in enumerate(shifts):
+        if shift == 0:
+            continue
+        effects = {r["run"]: (row["best_pair_overlap_live"] - row["best_pair_overlap_ghost"]
+                              if row["best_pair_overlap_live"] > floor else None)
+                   for r, row, floor in zip(results, [r["shifts"][k] for r in results], floors)}
+        rows.append(dict(name=f"{shift:g}", family="ghost shifts", null=0.0, band=BAND, effects=effects,
+                         runs_without_crossing=[name for name, e in effects.items() if e is None],
+                         **decision.summarise(effects, 1, null=0.0)))
+    return {r["name"]: r for r in decision.decide(rows)}

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, stats
+from tt_jax.study import common, decision, stats
 from tt_jax.turn_taking.study import windows
 from tt_jax.study.common import cell
 from tt_jax.study.words import Word
@@ -389,9 +389,7 @@ def _added_row(addendum: dict, added: dict, seeds: set, rule: dict) -> dict:
 
 # --- the page -------------------------------------------------------------------------------------------------
 
-def fmt(x, digits: int = 3) -> str:
-    """A number as the tables print it; None or nan (undefined) as —."""
-    return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
+fmt = common.fmt  # a number as the tables print it
 
 
 def _pairs_text(per_seed: dict) -> str:

@@ -167,7 +167,7 @@ def matched_outcomes(run, generations, base_generations, plan: dict) -> dict:
 
 
 STAGES = ("dense replays", "base pairs", "supplement", "section 4.3", "unselected pairings", "matched pairs")
-# what a study's rows may need of a seed (study_power.needs): the stages each level runs
+# what a study's rows may need of a seed (timing.needs): the stages each level runs
 LEVELS = {"history": (), "dense": STAGES[:1], "all": STAGES}
 
 

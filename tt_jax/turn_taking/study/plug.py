@@ -1,35 +1,41 @@
-"""The turn-taking model's study plug: everything model-specific that the study flow (`tt-jax new-study`,
-`register`, `study`, `study run`'s workflow) asks of a model, found through `tt_jax.tasks.study_plug` by the task
-of the study's arms. A model becomes studyable by a module `<its package>.study.plug` with these names
-(docs/extending.md)."""
+"""The turn-taking model's study plug: everything model-specific that the model-free study flow (`tt_jax.study.flow`,
+`power_table`, `page`; the commands `tt-jax new-study`, `register`, `study` and `study run`'s workflow) asks of a
+model, found through `tt_jax.tasks.study_plug` by the task of the study's arms. A model becomes studyable by a
+module `<its package>.study.plug` with these names (docs/extending.md; `tests/test_study_plugs.py` checks every
+plug against the same contract)."""
 
 from __future__ import annotations
 
-from tt_jax.turn_taking.study import confirmatory, confirmatory_measure, page as _page, power_table, rows, template
+from tt_jax.turn_taking.study.timing import needs  # noqa: F401 (light: the status reads it too)
+from tt_jax.turn_taking.study import confirmatory, confirmatory_measure, rows, template
 
-# the catalogs: the registered paper claims (their plan file) and the per-seed measures a comparison can name
+# the catalogs: the registered paper claims and the per-seed measures a comparison can name
 CATALOG = rows.CATALOG
 MEASURES = rows.MEASURES
 paper_claims = rows.paper_claims
 
-# a plan: loaded against its hash (with the study's design and deviations), checked before it is registered
-load_plan = rows.load_plan
-with_design = rows.with_design
+# a plan: what the model checks beyond design.check_plan
 check = rows.check
 
-# a seed measured for what the rows need (needs -> one of LEVELS), the rows decided, the tables and the page
-needs = power_table.needs
+# a seed: measured for what the rows need (needs -> one of LEVELS, the stages each runs), described, viewed
 LEVELS = confirmatory_measure.LEVELS
 measure = rows.measure
-analyse = rows.analyse
-markdown_table = rows.markdown_table
-per_seed_table = rows.per_seed_table
-forest_rows = rows.forest_rows
-page = _page.page
+describe = rows.describe
+view = rows.view
+claim = rows.claim
+claim_text = rows.claim_text
+measure_text = rows.measure_text
 
-# registration: the power table and its text; new-study: the plan template
-power = power_table.table
-power_text = power_table.text
+# registration: when a measure can be defined, a pilot's value read at our generations
+defined_notes = rows.defined_notes
+pilot_value = rows.pilot_value
+
+# the page: each arm's curves, (metrics.jsonl key, y label) a panel
+CURVES = (("best_fitness", "best fitness (mean of A and B)"),
+          ("pair_turn_performance", "best pair's turn performance"))
+CURVES_ALT = "fitness and turn performance by arm"
+
+# new-study: the plan template
 plan_template = template.plan
 export_options = template.export_options
 HYPOTHESIS_PLACEHOLDER = template.HYPOTHESIS_PLACEHOLDER

@@ -1,34 +1,16 @@
-"""A researcher's own study of the turn-taking model (docs/studies.md): the catalogs a study's plan may name, a
-seed's measurement, and the decision of every claim by the one rule of `tt_jax.study.decision`.
+"""What a study of the turn-taking model decides (docs/studies.md): the catalogs a study's plan may name, a seed's
+measurement, its view and the texts of its rows, as the model-free flow (`tt_jax.study.flow`) asks for them.
 
-- A **paper claim** row decides one claim of the registered catalog (the confirmatory plan's claims, measured by
-  `confirmatory.CLAIMS`) on the seeds of one arm, exactly as the confirmatory study decides it: the sign test
-  across seeds at the primary label threshold, the claim's registered direction, null and band.
-- A **comparison** row compares one per-seed measure of `MEASURES` between the seeds of arm X and arm Y
-  (independent samples): the two-sided rank test and the Hodges-Lehmann shift X - Y with a bootstrap interval,
-  read against the row's registered band.
-Holm corrects within each of the plan's families; n_min follows from the family's registered size.
-
-A study may record deviations from its registered plan (`deviations.json` beside it, each one also written under
-"Deviations from the plan" in its preregistration.md): a change of the rule's fields, read over the registered
-rule after the plan's hash is checked. Every row is then decided under both rules; a deviation that
-`keeps_registered` lets a word stand only where the registered rule gives the same word, so it can only undecide.
+A paper claim row reads the registered catalog (the confirmatory plan's claims, measured by `confirmatory.CLAIMS`)
+at the primary label threshold, exactly as the confirmatory study does.
 """
 
 from __future__ import annotations
 
-import json
-import math
-
-import numpy as np
-
 from tt_jax import data
 from tt_jax.config import ConfigError
-from tt_jax.study import decision, design, sequential
-from tt_jax.study import plan as registry
-from tt_jax.study.common import cell
-from tt_jax.study.words import Word
-from tt_jax.turn_taking.study import confirmatory, power_table as study_power
+from tt_jax.study import design
+from tt_jax.turn_taking.study import confirmatory, timing
 from tt_jax.turn_taking.study.confirmatory_measure import measure_seed
 
 TT = confirmatory.TT
@@ -85,66 +67,13 @@ MEASURES = {
 
 # --- the plan -------------------------------------------------------------------------------------------------
 
-def load_plan(study: design.Study) -> dict:
-    """The study's plan, after checking it is the registered one (plan.sha256) and that it fits the study and
-    the catalogs; with the study's arms and generations in it where the plan takes them from study.yaml."""
-    plan, have = registry.registered(study.plan, "plan", study.plan)
-    plan = with_design(study, plan)
-    check(study, plan)
-    plan["sha256"] = have
-    return with_deviations(study, plan)
-
-
-DEVIATIONS_FILE = "deviations.json"
-
-
-def with_deviations(study: design.Study, plan: dict) -> dict:
-    """`plan` with the deviations the study records (module docstring) applied: `rule` the rule decided by, and,
-    where any deviation changes it, `registered_rule` the registered one and `deviations` the records."""
-    where = study.folder / DEVIATIONS_FILE
-    if not where.is_file():
-        return plan
-    try:
-        records = json.loads(where.read_text())["deviations"]
-        if not isinstance(records, list) or not all(isinstance(d, dict) and isinstance(d.get("rule", {}), dict)
-                                                    for d in records):
-            raise TypeError("not a list of records")
-    except (ValueError, KeyError, TypeError) as err:
-        raise ConfigError(f"{where}: not a deviations record ({err}); it is {{\"deviations\": [{{\"number\": 1, "
-                          f"\"date\": ..., \"text\": ..., \"rule\": {{...}}, \"keeps_registered\": true}}]}}: "
-                          f"restore it with git") from None
-    rule = plan["rule"]
-    for d in records:
-        rule = _merged(rule, d.get("rule", {}))
-    try:
-        decision.NoEffect.of(rule)
-    except ValueError as err:
-        raise ConfigError(f"{where}: {err}") from None
-    if rule == plan["rule"]:
-        return dict(plan, deviations=records)
-    return dict(plan, rule=rule, registered_rule=plan["rule"], deviations=records)
-
-
-def _merged(base: dict, change: dict) -> dict:
-    out = dict(base)
-    for key, value in change.items():
-        out[key] = _merged(base.get(key, {}), value) if isinstance(value, dict) else value
-    return out
-
-
-def with_design(study: design.Study, plan: dict) -> dict:
-    """`plan` with the study's arms, seeds and generations, where it takes them from study.yaml (a plan written
-    by new_study.py); a self-contained plan as it is (check_plan compares its copy with the study)."""
-    if "arms" in plan or "generations" in plan:
-        return plan
-    return dict(plan, arms={a.name: dict(seeds=list(a.seeds), config=a.config) for a in study.arms},
-                generations=study.generations)
-
-
 def check(study: design.Study, plan: dict) -> None:
-    """Everything register.py checks of a plan before it hashes it: its schema and cross-references
-    (design.check_plan) and its labels against this model's code (confirmatory.check_labels)."""
-    design.check_plan(study, plan, paper_claims(), MEASURES)  # the schema requires every labels field
+    """What this model checks of a plan beyond `design.check_plan`: the sampling and labels its measurement reads,
+    against this model's code (confirmatory.check_labels)."""
+    for key, held in (("sampling", plan), ("labels", plan), ("min_pairs", plan["rule"])):
+        if key not in held:
+            raise ConfigError(f"{study.plan}: a turn-taking plan holds {'' if held is plan else 'rule.'}{key} "
+                              f"(docs/studies.md, plan.json field by field)")
     confirmatory.check_labels(plan["labels"], study.plan)
 
 
@@ -152,163 +81,27 @@ def check(study: design.Study, plan: dict) -> None:
 
 def measure(run, plan: dict, bar=None) -> dict:
     """A seed's numbers: the confirmatory measurement under the study's plan, for only what its rows need
-    (study_power.needs: a study of history measures replays no game), and its last generation's fitness."""
-    numbers = measure_seed(run, plan, bar, study_power.needs(plan))
+    (timing.needs: a study of history measures replays no game), and its last generation's fitness."""
+    numbers = measure_seed(run, plan, bar, timing.needs(plan))
     h = run.history()
     numbers["final"] = dict(generation=int(h["generation"][-1]), best_fitness_a=float(h["best_fitness_a"][-1]),
                             best_fitness_b=float(h["best_fitness_b"][-1]))
     return numbers
 
 
-def _value(x) -> float | None:
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+def describe(numbers: dict) -> str:
+    """What a measured seed rests on, as the reuse cache reports it."""
+    return f"{len(numbers['dense'])} dense and {len(numbers['base'])} base pairs"
 
 
-# --- across seeds ---------------------------------------------------------------------------------------------
-
-def analyse(study: design.Study, plan: dict, measured: dict) -> dict:
-    """Every claim of the plan over `measured` ({seed: measure's numbers}), look by look (tt_jax.study.sequential;
-    a plan without looks has one, at every seed): each look's rows on the first n_k seeds of each arm at the look's
-    alpha, until every row is decided, the last look is reached, or the next look's seeds are not all measured
-    (then the study waits for them). A row decided at a look keeps that look's numbers and word."""
-    seq = design.looks(study, plan)
-    available = min(_leading(a.seeds, measured) for a in study.arms)
-    if available < seq["looks"][0]:
-        first = sorted(s for a in study.arms for s in a.seeds[:seq["looks"][0]] if s not in measured)
-        raise ConfigError(f"seeds {design.span(first)} of {study.folder} are not measured; measure the first look's "
-                          f"seeds first")
-    primary = plan["labels"]["primary_threshold"]
-    views = {s: confirmatory.Seed(d, plan, primary) for s, d in sorted(measured.items())}
-    by_look = {}
-
-    def decide_at(k: int, n: int) -> dict:
-        by_look[k] = with_registered(study, plan, views, n, seq["alphas"][k - 1])
-        return {r["name"]: r["verdict"] for r in by_look[k]}
-
-    reached = sequential.walk(seq["looks"], available, decide_at)
-    last = reached[-1]
-    rows = []
-    for i, r in enumerate(by_look[last["look"]]):
-        k = last["decided"].get(r["name"])
-        rows.append(dict(by_look[k][i] if k else r, decided_at_look=k))
-    complete = len(last["decided"]) == len(rows) or last["look"] == len(seq["looks"])
-    undecided = len(rows) - len(last["decided"])
-    status = ("decided" if not undecided else
-              f"final: the last look is reached, {undecided} of {len(rows)} rows undecided" if complete else
-              f"waiting for look {last['look'] + 1} ({seq['looks'][last['look']]} seeds an arm): undecided rows "
-              f"remain")
-    looks = [dict(look=x["look"], seeds=x["seeds"], alpha=seq["alphas"][x["look"] - 1], words=x["words"])
-             for x in reached]
-    deviated = {}
-    if "registered_rule" in plan:
-        no_effect = decision.NoEffect.of(plan["rule"])
-        for x in looks:
-            x.update(registered_words={r["name"]: r["registered_verdict"] for r in by_look[x["look"]]},
-                     interval_confidence=no_effect.confidence(x["alpha"]))
-        deviated = dict(deviations=plan["deviations"], rule_decided_by=plan["rule"])
-    return dict(study=str(study.folder), plan_sha256=plan["sha256"],
-                arms={a.name: list(a.seeds[:last["seeds"]]) for a in study.arms},
-                looks=looks, planned_looks=seq["looks"], spending=seq["spending"], status=status,
-                stop=complete, claims=rows, **deviated)
+def view(numbers: dict, plan: dict) -> confirmatory.Seed:
+    """A measured seed as the claims and measures read it: at the plan's primary label threshold."""
+    return confirmatory.Seed(numbers, plan, plan["labels"]["primary_threshold"])
 
 
-def _leading(seeds, measured) -> int:
-    """How many of `seeds`, in the order the arm lists them, are measured before the first that is not."""
-    n = 0
-    for s in seeds:
-        if s not in measured:
-            break
-        n += 1
-    return n
-
-
-def with_registered(study: design.Study, plan: dict, views: dict, n: int, alpha: float) -> list[dict]:
-    """`look_rows` under the rule decided by, and, where a deviation changed the rule, under the registered one
-    too: each row with `registered_verdict` and `registered_interval`, and, where a deviation keeps the registered
-    rule, a decided word that the registered rule does not give turned "inconclusive" (module docstring)."""
-    rows = look_rows(study, plan, views, n, alpha, plan["rule"])
-    if "registered_rule" not in plan:
-        return rows
-    keeps = any(d.get("keeps_registered") for d in plan["deviations"])
-    out = []
-    for r, g in zip(rows, look_rows(study, plan, views, n, alpha, plan["registered_rule"])):
-        r = dict(r, registered_verdict=g["verdict"], registered_interval=g["interval"],
-                 registered_interval_confidence=g.get("interval_confidence", decision.REGISTERED_CONFIDENCE),
-                 registered_interval_method=g.get("interval_method", "bootstrap"))
-        word = kept_word(r["verdict"], g["verdict"], keeps=keeps)
-        if word != r["verdict"]:
-            r.update(verdict=word, reason=f"the corrected rule says {r['verdict']}, the registered rule "
-                                          f"{g['verdict']}; the deviation keeps both")
-        out.append(r)
-    return out
-
-
-def kept_word(corrected: str, registered: str, *, keeps: bool) -> str:
-    """A row's word under a deviation: the corrected rule's, except that a deviation that keeps the registered
-    rule lets a decided word stand only where the registered rule gives it too (else "inconclusive")."""
-    if keeps and corrected in sequential.DECIDED and registered != corrected:
-        return Word.INCONCLUSIVE
-    return corrected
-
-
-def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float,
-              rule: dict | None = None) -> list[dict]:
-    """Every row of the plan on the first n seeds of each arm, decided at `alpha` by `rule` (the plan's)."""
-    rule = plan["rule"] if rule is None else rule
-    no_effect = decision.NoEffect.of(rule)
-    confidence = no_effect.confidence(alpha)
-    catalog = paper_claims()
-    rows = []
-    for spec in plan["claims"]:
-        if spec["kind"] == "paper":
-            registered = catalog[spec["claim"]]
-            arm = study.arm(spec["arm"])
-            per_seed = {s: confirmatory.CLAIMS[spec["claim"]](views[s]) for s in arm.seeds[:n]}
-            effects = {s: v["effect"] for s, v in per_seed.items()}
-            row = dict(name=spec["name"], kind="paper", claim=spec["claim"], arm=arm.name, family=spec["family"],
-                       paper=registered["paper"], measure=registered["measure"], claim_kind=registered["kind"],
-                       direction=registered["direction"], null=registered["null"], band=registered["band"],
-                       measure_text=claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
-                       measured=len(effects),
-                       **decision.summarise(effects, registered["direction"], null=registered["null"],
-                                            kind=registered["kind"],
-                                            seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
-                                            confidence=confidence))
-        else:
-            x, y = (study.arm(a) for a in spec["arms"])
-            value = MEASURES[spec["measure"]][1]
-            per_arm = {a.name: {s: _value(value(views[s])) for s in a.seeds[:n]} for a in (x, y)}
-            row = dict(name=spec["name"], kind="comparison", measure=spec["measure"],
-                       measure_text=measure_text(spec["measure"], plan), arms=[x.name, y.name], family=spec["family"],
-                       hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
-                       band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
-                       **decision.summarise_shift(per_arm[x.name], per_arm[y.name], direction=spec["direction"],
-                                                  seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
-                                                  interval_method=no_effect.interval_method, confidence=confidence))
-        rows.append(row)
-    undefined_word = Word.UNDEFINED in rule.get("words", {})
-    decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word,
-                                                                          edges=no_effect.edges_inside)]
-    if no_effect != decision.NoEffect(alpha=rule["alpha"]):  # the registered plans' rows keep their fields
-        decided = [dict(r, interval_confidence=confidence, interval_method=no_effect.interval_method
-                        if r["kind"] == "comparison" else "bootstrap") for r in decided]
-    return [dict(r, reason=reason(r)) for r in decided]
-
-
-def reason(row: dict) -> str:
-    """Why an inconclusive row is so, in words with its numbers ("undefined on 4 of 8 seeds of noise_0.05"); ""
-    for a decided row."""
-    if row["verdict"] not in (Word.INCONCLUSIVE, Word.TOO_FEW, Word.UNDEFINED):
-        return ""
-    if row["kind"] == "comparison":
-        counts = [(arm, sum(v is None for v in values.values()), len(values)) for arm, values in row["per_arm"].items()]
-    else:
-        counts = [(row["arm"], row["measured"] - row["defined"], row["measured"])]
-    parts = [f"undefined on {k} of {n} seeds of {arm}" if k else f"defined on all {n} seeds of {arm}"
-             for arm, k, n in counts]
-    if row["verdict"] == Word.INCONCLUSIVE:
-        return f"the seeds point both ways, or the interval is wider than the band ({'; '.join(parts)})"
-    return f"n_min {row['n_min']} at alpha {row['alpha']:.3g}; " + "; ".join(parts)
+def claim(name: str, seed_view) -> dict:
+    """A paper claim's per-seed record ({"effect": ..., and the pairs it rests on})."""
+    return confirmatory.CLAIMS[name](seed_view)
 
 
 def measure_text(name: str, plan: dict) -> str:
@@ -336,103 +129,27 @@ def claim_text(name: str, plan: dict, registered: str) -> str:
     return registered
 
 
-# --- the page -------------------------------------------------------------------------------------------------
+# --- registration ---------------------------------------------------------------------------------------------
 
-LEVEL_HEADER = "interval at the look's level"
-
-
-def interval_words(row: dict) -> tuple[str, str]:
-    """What the tables say of a row's intervals beyond the registered plans' 95 % one: the level and method of
-    the interval it was decided by ("96.86 %, moses"), and under a deviation the registered rule's word with its
-    own interval; each "" where the row has none."""
-    fmt = confirmatory.fmt
-    level = (f"{100 * row['interval_confidence']:.4g} %, {row['interval_method']}" if "interval_confidence" in row
-             else "")
-    registered = ""
-    if "registered_verdict" in row:
-        low, high = row["registered_interval"]
-        registered = (f"the registered rule: {row['registered_verdict']} ({row['registered_interval_method']} "
-                      f"[{fmt(low)}, {fmt(high)}] at {100 * row['registered_interval_confidence']:.4g} %)")
-    return level, registered
+def defined_notes(spec: dict, plan: dict, *, pilot: bool) -> list[str]:
+    """Whether the row's measure can be defined at the plan's generations, as far as the plan tells: the running
+    mean of turn performance needs its window of generations (`pilot`: whether a pilot's seeds are read too)."""
+    measure = spec.get("measure") or spec.get("claim")
+    m = plan["measures"]
+    if measure not in ("established_generation", "turn_taking_established_late"):
+        return []
+    if plan["generations"] < m["established_window"]:
+        return [f"never defined: {plan['generations']} generations are fewer than the running mean's window "
+                f"({m['established_window']})"]
+    if pilot:
+        return [f"the pilot's seeds that established turn-taking within {plan['generations']} generations are "
+                f"defined, the others not"]
+    return []
 
 
-def markdown_table(result: dict) -> str:
-    """One row a claim: what it says, the effect with its interval, the seeds (n and n_min), the corrected p, the
-    look that decided it and the word, with the reason where it is inconclusive."""
-    fmt = confirmatory.fmt
-    levels = any("interval_confidence" in r for r in result["claims"])
-    lines = [
-        f"| family | claim | what | effect [{LEVEL_HEADER if levels else '95 % interval'}] | seeds (n; n_min) | "
-        f"p (Holm, family) | look | verdict |",
-        "|" + "---|" * 8,
-    ]
-    for r in result["claims"]:
-        low, high = r["interval"]
-        level, registered = interval_words(r)
-        level = f" ({level})" if level else ""
-        registered = f"; {registered}" if registered else ""
-        if r["kind"] == "paper":
-            what = f"paper claim `{r['claim']}` on arm {r['arm']}: {r['paper']} ({r.get('measure_text', r['measure'])})"
-            seeds = (f"{r['k']} of {r['n']} ({r['ties']} ties; {len(r['undefined'])} undefined); n = "
-                     f"{r['defined']}; n_min {r['n_min']}")
-        else:
-            side = "above" if r["direction"] > 0 else "below"
-            what = (
-                f"`{r['measure']}` of {r['arms'][0]} {side} {r['arms'][1]} (band ±{r['band']:g}): {r['measure_text']}"
-            )
-            seeds = f"{r['defined_x']} and {r['defined_y']} defined ({r['method']}); n_min {r['n_min']}"
-        look = r.get("decided_at_look")
-        look_text = (f"{look} ({r['look_seeds']} an arm)" if look else
-                     f"not decided, final ({r['look_seeds']} an arm)" if result["stop"] else
-                     f"none yet ({r['look_seeds']} an arm)")
-        verdict = f"**{r['verdict']}**" + (f": {r['reason']}" if r.get("reason") else "") + registered
-        lines.append(f"| {r['family']} | `{r['name']}` | {cell(what)} | {r['summary_of']} {fmt(r['summary'])} "
-                     f"[{fmt(low)}, {fmt(high)}]{level} | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
-                     f"{look_text} | {cell(verdict)} |")
-    return "\n".join(lines)
-
-
-def per_seed_table(result: dict) -> str:
-    """Each seed's value per claim (a paper claim's effect, a comparison's measure), by arm."""
-    fmt = confirmatory.fmt
-    lines = ["| claim | arm | " + "seed values |", "|---|---|---|"]
-    for r in result["claims"]:
-        if r["kind"] == "paper":
-            groups = {r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}}
-        else:
-            groups = r["per_arm"]
-        for arm, values in groups.items():
-            text = ", ".join(f"{s}: {fmt(v)}" for s, v in sorted(values.items(), key=lambda kv: int(kv[0])))
-            lines.append(f"| `{r['name']}` | {arm} | {text} |")
-    return "\n".join(lines)
-
-
-def forest_rows(result: dict) -> list[dict]:
-    """The rows as the forest plot draws them: per-seed points, the summary with its interval, band, word."""
-    out = []
-    for r in result["claims"]:
-        if r["kind"] == "paper":
-            points = {r["arm"]: [v["effect"] for v in r["per_seed"].values()]}
-            label = f"{r['claim']} on {r['arm']}"
-        else:
-            x, y = r["arms"]
-            centre = np.median([v for v in r["per_arm"][y].values() if v is not None]) \
-                if any(v is not None for v in r["per_arm"][y].values()) else float("nan")
-            points = {f"{a} - median({y})": [None if v is None else v - centre for v in r["per_arm"][a].values()]
-                      for a in (x, y)}
-            label = f"{r['measure']}: {x} - {y}"
-        unit = ("effect" if r["kind"] == "paper" else f"shift of {r['measure']}") + f" ({r['summary_of']})"
-        if "interval_confidence" in r:  # say which interval decided, where it is not the registered 95 % one
-            unit += f"; bar: its {100 * r['interval_confidence']:.4g} % {r['interval_method']} interval"
-        if r["kind"] == "comparison":
-            unit += f"\na dot: one seed's {r['measure']} minus the median of {r['arms'][1]}"
-        n = (f"n = {r['defined']}, n_min {r['n_min']}" if r["kind"] == "paper" else
-             f"n = {r['defined_x']} and {r['defined_y']}, n_min {r['n_min']}")
-        empty = None
-        if not any(v is not None and not (isinstance(v, float) and math.isnan(v))
-                   for values in points.values() for v in values):
-            empty = r.get("reason") or "no seed defined"
-        out.append(dict(family=r["family"], label=label, points=points, summary=r["summary"],
-                        interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
-                        summary_of=r["summary_of"], unit=unit, n=n, empty=empty))
-    return out
+def pilot_value(spec: dict, plan: dict, values: dict) -> dict:
+    """A pilot's per-seed values ({seed: value}) as this plan would read them: a run of G generations establishes
+    turn-taking before G or never, so a later pilot value is undefined here."""
+    if spec.get("measure") != "established_generation":
+        return values
+    return {s: (v if v is not None and v < plan["generations"] else None) for s, v in values.items()}

@@ -1,6 +1,7 @@
 """A decided study's page, RESULTS/index.html (docs/studies.md, "The study's page"): one self-contained file, like
 the run report, holding the plan in words, each look, the forest plot and the table, the per-seed values, each
-arm's fitness and turn-performance curves across its seeds, and a link to each seed's export and run report."""
+arm's curves across its seeds (the model's: its plug's `CURVES`, e.g. fitness and turn performance), and a link to
+each seed's export and run report. Model-free."""
 
 from __future__ import annotations
 
@@ -14,9 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.study import design
-from tt_jax.study.common import figure
-from tt_jax.turn_taking.study import confirmatory
-from tt_jax.turn_taking.study import rows as tt_study
+from tt_jax.study.common import figure, fmt
+from tt_jax.study.flow import interval_words
 
 STYLE = """body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:12.5px}td,th{border:1px solid #ccc;padding:3px 6px;
@@ -29,13 +29,14 @@ def png(fig) -> str:
     return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode()
 
 
-def curves(study: design.Study, arms: dict, histories: dict):
-    """Each arm's best fitness and the best pair's turn performance over generations: every seed a thin line, the
-    arm's median over its seeds thick."""
-    fig, axes = figure(1, 2, figsize=(10, 3.4))
+def curves(arms: dict, histories: dict, panels):
+    """Each arm's curves over generations, one panel for each (metrics key, y label) of `panels` ("best_fitness":
+    the mean of A's and B's): every seed a thin line, the arm's median over its seeds thick."""
+    fig, axes = figure(1, len(panels), figsize=(10, 3.4))
+    axes = np.atleast_1d(axes)
     colours = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd")
     for i, (arm, seeds) in enumerate(arms.items()):
-        for ax, key in zip(axes, ("best_fitness", "pair_turn_performance")):
+        for ax, (key, _) in zip(axes, panels):
             series = []
             for s in seeds:
                 h = histories[s]
@@ -46,11 +47,10 @@ def curves(study: design.Study, arms: dict, histories: dict):
             length = min(len(y) for y in series)
             ax.plot(histories[seeds[0]]["generation"][:length], np.median([y[:length] for y in series], axis=0),
                     color=colours[i % 4], lw=1.8, label=f"{arm} (median of {len(seeds)} seeds)")
-    axes[0].set_ylabel("best fitness (mean of A and B)")
-    axes[1].set_ylabel("best pair's turn performance")
-    for ax in axes:
+    for ax, (_, label) in zip(axes, panels):
+        ax.set_ylabel(label)
         ax.set_xlabel("generation")
-    axes[1].legend(fontsize=8, frameon=False)
+    axes[-1].legend(fontsize=8, frameon=False)
     return fig
 
 
@@ -87,14 +87,13 @@ def plan_words(study: design.Study, plan: dict, result: dict) -> str:
 
 
 def table_html(result: dict) -> str:
-    fmt = confirmatory.fmt
     levels = any("interval_confidence" in r for r in result["claims"])
     head = (f"<tr><th>row</th><th>effect [{'interval at the look&#39;s level' if levels else '95 % interval'}]</th>"
             "<th>seeds</th><th>n_min</th><th>p (Holm)</th><th>decided at look</th><th>verdict</th></tr>")
     body = []
     for r in result["claims"]:
         low, high = r["interval"]
-        level, registered = tt_study.interval_words(r)
+        level, registered = interval_words(r)
         level = f" ({html.escape(level)})" if level else ""
         seeds = (f"{r['defined_x']} and {r['defined_y']} defined" if r["kind"] == "comparison" else
                  f"{r['k']} of {r['n']} ({r['defined']} defined)")
@@ -110,7 +109,6 @@ def table_html(result: dict) -> str:
 
 
 def per_seed_html(result: dict) -> str:
-    fmt = confirmatory.fmt
     body = []
     for r in result["claims"]:
         groups = ({r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}} if r["kind"] == "paper"
@@ -137,13 +135,14 @@ def links(study: design.Study, result: dict, out: Path) -> str:
     return f"<h2>The seeds</h2><ul>{''.join(items)}</ul>"
 
 
-def page(study: design.Study, plan: dict, result: dict, forest_png: Path, histories: dict, out: Path) -> str:
+def page(study: design.Study, plan: dict, result: dict, forest_png: Path, histories: dict, out: Path, *,
+         plug) -> str:
     """The whole page as text. `histories`: {seed: run.history()} of the seeds the result decided on."""
     forest = "data:image/png;base64," + base64.b64encode(Path(forest_png).read_bytes()).decode()
-    curve = png(curves(study, result["arms"], histories))
+    curve = png(curves(result["arms"], histories, plug.CURVES))
     return (f"<!doctype html><html><head><meta charset=utf-8><title>study {html.escape(study.name)}</title>"
             f"<style>{STYLE}</style></head><body><h1>Study {html.escape(study.name)}</h1>"
             f"{plan_words(study, plan, result)}<h2>What it decided</h2>{table_html(result)}"
             f"<img alt='forest plot' src='{forest}'><h2>Per-seed values</h2>{per_seed_html(result)}"
-            f"<h2>Evolution, by arm</h2><img alt='fitness and turn performance by arm' src='{curve}'>"
+            f"<h2>Evolution, by arm</h2><img alt='{html.escape(plug.CURVES_ALT)}' src='{curve}'>"
             f"{links(study, result, out)}</body></html>\n")

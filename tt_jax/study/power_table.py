@@ -1,7 +1,8 @@
-"""Can a turn-taking study decide, and how long will it take? The table register.py prints before a study is
-registered (docs/studies.md, "Can it decide?"): per row n_min at each look, the seeds an arm for 80 % power from
-a pilot or an assumed effect, whether the measure can be defined at the plan's generations, the power and
-expected seeds of the plan's own looks; and the predicted wall time, from the measured durations."""
+"""Can a study decide, and how long will it take? The table `tt-jax register` prints before a study is registered
+(docs/studies.md, "Can it decide?"): per row n_min at each look, the seeds an arm for 80 % power from a pilot or
+an assumed effect, whether the measure can be defined at the plan's generations, the power and expected seeds of
+the plan's own looks; and the predicted wall time, from the measured durations. Model-free: what the model knows
+(when a measure can be defined, what a pilot's value means at our generations) comes from its study plug."""
 
 from __future__ import annotations
 
@@ -12,8 +13,6 @@ from pathlib import Path
 from tt_jax.config import ConfigError
 from tt_jax.study import decision, design, power, schedule
 from tt_jax.study import plan as registry
-
-from tt_jax.turn_taking.analysis.study_time import needs  # noqa: F401 (what callers read as study_power.needs)
 
 
 def rows_of(plan: dict, catalog: dict) -> list[power.Row]:
@@ -115,7 +114,8 @@ def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms:
     return out
 
 
-def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None, *, result: dict | None = None) -> dict:
+def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None, *, result: dict | None = None,
+                 plug) -> dict:
     """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
     measures the same thing (a comparison: the same measure on the pilot's arms that `arms` maps ours to, by
     default those of the same names; a paper claim: the same claim on its arm's), keyed by our arms' names.
@@ -136,10 +136,7 @@ def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None, *, re
             raise ConfigError(f"--pilot {pilot_folder}: no row measures what {spec['name']!r} does (the same measure "
                               f"or claim on the pilot's arms {', '.join(theirs)}); map our arms to the pilot's with "
                               f"--pilot-arms OURS=PILOTS,..., or plan it with --assume instead")
-        if spec.get("measure") == "established_generation":  # a run of G generations establishes before G or never
-            match = [{a: {s: (v if v is not None and v < plan["generations"] else None) for s, v in seeds.items()}
-                      for a, seeds in match[0].items()}]
-        out[spec["name"]] = match[0]
+        out[spec["name"]] = {a: plug.pilot_value(spec, plan, seeds) for a, seeds in match[0].items()}
     return out
 
 
@@ -159,18 +156,10 @@ def assumed(text: str, rows: list[power.Row]) -> dict:
     return out
 
 
-def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
-    """Whether the row's measure can be defined at the plan's generations, where the plan or the pilot tells."""
-    notes = []
-    measure = spec.get("measure") or spec.get("claim")
-    m = plan["measures"]
-    if measure in ("established_generation", "turn_taking_established_late"):
-        if plan["generations"] < m["established_window"]:
-            notes.append(f"never defined: {plan['generations']} generations are fewer than the running mean's "
-                         f"window ({m['established_window']})")
-        elif pilot is not None:
-            notes.append(f"the pilot's seeds that established turn-taking within {plan['generations']} generations "
-                         f"are defined, the others not")
+def defined_note(spec: dict, plan: dict, pilot: dict | None, *, plug) -> str:
+    """Whether the row's measure can be defined at the plan's generations, where the model (`plug.defined_notes`)
+    or the pilot tells."""
+    notes = list(plug.defined_notes(spec, plan, pilot=pilot is not None))
     if pilot is not None:
         for arm, values in pilot.items():
             rate = power.undefined_rate(list(values.values()))
@@ -179,15 +168,15 @@ def defined_note(spec: dict, plan: dict, pilot: dict | None) -> str:
     return "; ".join(notes) if notes else "defined on every pilot seed" if pilot is not None else "-"
 
 
-def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_folder=None,
-          assume: str | None = None, studies: int = 1000, shrink: float = 1.0, nodes: int = 16,
-          pilot_arm_map: str | None = None, job_times=None, cores: int = 2) -> dict:
+def table(study: design.Study, plan: dict, *, plug, per_seed: dict, pilot_folder=None, assume: str | None = None,
+          studies: int = 1000, shrink: float = 1.0, nodes: int = 16, pilot_arm_map: str | None = None,
+          job_times=None, cores: int = 2) -> dict:
     """Everything register.py prints: per row n_min (first and last look), the simulated seeds for 80 % power,
     the plan's own power; the predicted time from `per_seed` ({evolve, measure, total}: a seed's predicted
     seconds, None where not measured) and `job_times` (`tt_jax.study.schedule.Times`, or None where not
     measured: the workflow's jobs on `cores` cores here, and on `nodes` cluster nodes one seed a job). Returns
     a dict (the text is `text(...)`)."""
-    rows = rows_of(plan, catalog)
+    rows = rows_of(plan, plug.paper_claims())
     sizes = family_sizes(plan)
     seq = design.looks(study, plan)
     alpha = plan["rule"]["alpha"]
@@ -196,7 +185,7 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
     if pilot_folder is not None:
         result, made = pilot_result(pilot_folder), pilot_study(pilot_folder)  # read once, for the three below
         mapped = pilot_arms(study, pilot_folder, pilot_arm_map, result=result, pilot=made)
-        pilot = pilot_values(plan, pilot_folder, mapped, result=result)
+        pilot = pilot_values(plan, pilot_folder, mapped, result=result, plug=plug)
         differences = pilot_differences(study, plan, pilot_folder, mapped, pilot=made)
         draw = power.from_pilot(rows, pilot, shrink)
     elif assume is not None:
@@ -224,7 +213,8 @@ def table(study: design.Study, plan: dict, catalog: dict, per_seed: dict, pilot_
                              seeds_for_80=None if found is None else found["seeds"][row.name],
                              power=None if plan_power is None else plan_power["reproduced"][row.name],
                              no_effect_at_zero=None if at_zero is None else at_zero["no_effect"][row.name],
-                             defined=defined_note(spec, plan, None if pilot is None else pilot[row.name])))
+                             defined=defined_note(spec, plan, None if pilot is None else pilot[row.name],
+                                                  plug=plug)))
     seeds = sum(len(a.seeds) for a in study.arms)
     first = seq["looks"][0] * len(study.arms)
     expected = None if plan_power is None else plan_power["expected_seeds"] * len(study.arms)
