@@ -81,7 +81,7 @@ def test_the_command_takes_engine_runs_with_the_seed_as_the_unit(tmp_path, capsy
 
 
 def test_the_seed_level_leaves_out_runs_whose_best_pair_never_crossed():
-    from tt_jax.cli.pce_ghost import crossing_floor, seed_level
+    from tt_jax.pce.analysis.ghost import crossing_floor, seed_level
     from tt_jax.pce.config import PCEParams
 
     floor = crossing_floor(PCEParams())

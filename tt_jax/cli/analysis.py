@@ -17,7 +17,7 @@ from tt_jax.config import ConfigError
 from tt_jax.run.archive import ArchiveError, open_run, write_atomic
 from tt_jax.run import select
 from tt_jax.study import common
-from tt_jax.turn_taking.analysis import targets as targets_
+from tt_jax.turn_taking.analysis import reports, targets as targets_
 
 
 def _parser(name: str, description: str, generations_default: str) -> argparse.ArgumentParser:
@@ -36,68 +36,22 @@ def _parser(name: str, description: str, generations_default: str) -> argparse.A
 
 # --- the analyses: each takes (run, options) and returns (numbers, figure, summary line) ---------------------
 
-def trails(run, args):
-    from tt_jax.turn_taking.analysis import trails as t
+def picked(args, *names) -> dict:
+    """The command's options that an analysis takes, by name."""
+    return {name: getattr(args, name) for name in names}
 
-    gens = select.parse_generations(args.generations, run)
-    noise = run.config.game.sensor_noise if args.noise is None else args.noise
-    a, b = select.best_pairs(run, gens)
-    result = t.trails(a, b, run.config, args.steps, noise, args.seed)
-    numbers = dict(
-        generations=gens,
-        noise=noise,
-        **{
-            k: {
-                s: result[k][s]
-                for s in ("turn_performance", "switches", "turn_share_a", "mean_hold", "switch_steps", "a", "b")
-            }
-            for k in ("noise_free", "noisy")
-        },
-    )
-    line = "; ".join(f"gen {g}: tp {result['noise_free']['turn_performance'][i]:.3f} noise-free "
-                     f"({result['noise_free']['switches'][i]:.0f} switches), "
-                     f"{result['noisy']['turn_performance'][i]:.3f} with noise {noise:g}" for i, g in enumerate(gens))
-    return numbers, t.plot(result, gens), line
+
+def trails(run, args):
+    return reports.trails(run, **picked(args, "generations", "noise", "steps", "seed"))
 
 
 def noise(run, args):
-    from tt_jax.turn_taking.analysis import noise as n
-
-    gens = select.parse_generations(args.generations, run)
-    levels = sorted(set([0.0] + list(args.levels)))
-    a, b = select.best_pairs(run, gens)
-    sweep = n.noise_sweep(a, b, run.config, levels, args.repeats, args.steps, args.seed)
-    verdicts = n.noise_induced(sweep, levels, args.tp_threshold, args.min_switches)
-    numbers = dict(generations=gens, levels=levels, repeats=args.repeats, tp_threshold=args.tp_threshold,
-                   min_switches=args.min_switches, verdicts=verdicts,
-                   mean_turn_performance=sweep["turn_performance"].mean(-1), mean_switches=sweep["switches"].mean(-1),
-                   sd_turn_performance=sweep["turn_performance"].std(-1), games=int(sweep["switches"].size))
-    induced = [g for g, v in zip(gens, verdicts) if v["noise_induced"]]
-    line = (f"{sweep['switches'].size} games; noise-induced turn-taking at generations {induced} (critical noise "
-            f"{[v['critical_noise'] for v in verdicts if v['noise_induced']]})" if induced
-            else f"{sweep['switches'].size} games; no noise-induced turn-taking among generations {gens}")
-    return numbers, n.plot(sweep, levels, gens, verdicts, run.config.game.sensor_noise), line
+    return reports.noise(run, **picked(args, "generations", "levels", "repeats", "steps", "seed", "tp_threshold",
+                                             "min_switches"))
 
 
 def prediction(run, args):
-    from tt_jax.turn_taking.analysis import prediction as p
-
-    gens = select.parse_generations(args.generations, run)
-    a, b = select.best_pairs(run, gens)
-    result = p.prediction_at_switches(a, b, run.config, args.steps, args.window, args.permutations, args.seed)
-    numbers = dict(generations=gens, window=args.window, permutations=args.permutations, per_pair=result["per_pair"],
-                   switch_steps=[s.tolist() for s in result["switch_steps"]])
-    pairs = result["per_pair"]
-    skill = lambda who: np.median([r[f"skill_{who}"]["persistence"]["all"] for r in pairs])
-    rows = [r for r in pairs if r["ratio"] is not None and r["predicts"]]
-    own = [np.nan if r["persistence"]["ratio"] is None else r["persistence"]["ratio"] for r in rows]  # nan: 0 / 0
-    line = (f"skill against persistence (median over {len(pairs)} pairs): A {skill('a'):.2f}, B {skill('b'):.2f}; "
-            f"{sum(r['predicts'] for r in pairs)} pairs where both agents beat it; ")
-    line += (f"on those with switches, error near switches / elsewhere: median ratio "
-             f"{np.median([r['ratio'] for r in rows]):.2f} (persistence's own {np.median(own):.2f}), "
-             f"{sum(r['p_value'] < 0.05 for r in rows)} of {len(rows)} significant at p < 0.05"
-             if rows else "no switch ratio reported (it needs both agents to beat persistence, and switches)")
-    return numbers, p.plot(result, gens[:6], args.window), line
+    return reports.prediction(run, **picked(args, "generations", "steps", "window", "permutations", "seed"))
 
 
 VIRTUAL_TARGETS = ("trail", "blip", "noise", "heading", "open_loop", "senses")  # = analysis.virtual.TARGETS
@@ -114,112 +68,25 @@ def _virtual_targets(text: str) -> str:
 
 
 def virtual(run, args):
-    """The live/virtual study of the best pair of one generation (virtual.perturbation_study, i.e.
-    perturbation_batch of that pair): every chosen target, strengths in distance units, but kick sizes on A's
-    inputs with --target senses alone."""
-    from tt_jax.turn_taking.analysis import virtual as v
-
-    gens = select.parse_generations(args.generations, run)
-    if len(gens) != 1:
-        raise ArchiveError("--generations: the live/virtual study takes one generation")
-    bad = [t for t in args.times if t >= args.steps]
-    if bad:
-        raise ConfigError(f"--times: step {bad[0]} is not before the game's end (--steps {args.steps})")
-    a, b = select.best_pairs(run, gens)
-    targets = list(v.TARGETS) if args.target == "all" else args.target.split(",")
-    if args.strengths is None:  # per lone target, as the command always read them; distances of 0.1 to 10 for several
-        args.strengths = {"trail": [0.1, 1.0, 5.0], "senses": [0.01, 0.03, 0.1]}.get(args.target, [0.1, 1.0, 10.0])
-    result = v.perturbation_study(a[0], b[0], run.config, args.steps, args.times, args.strengths, args.repeats,
-                                  args.seed, targets, threshold=args.threshold, settle=args.settle)
-    rows = v.pair_summary(result)
-    rate = lambda partner: [r["recovered"] for r in rows if r["partner"] == partner and r["recovered"] is not None]
-    live, virtual_ = rate("live"), rate("virtual")
-    share = lambda rates: float(np.mean(rates)) if rates else None  # every row has --repeats cases
-    replay = float(result["replay_max_deviation"][0])
-    cases = len(targets) * len(args.times) * len(args.strengths) * args.repeats
-    numbers = dict(generation=gens[0], times=args.times, strengths=args.strengths,
-                   strength_unit=result["strength_unit"], repeats=args.repeats, targets=targets,
-                   threshold=args.threshold, settle=args.settle,
-                   summary=dict(cases=cases, assessable_cases=len(live) * args.repeats,
-                                live_recovery_rate=share(live), virtual_recovery_rate=share(virtual_)),
-                   unperturbed_switches=result["unperturbed_switches"][0], assessable=result["assessable"][0],
-                   required_switches=result["required_switches"][0], virtual_replay_max_deviation=replay, cases=rows)
-    what = (f"{cases} perturbations of the {targets[0]}" if len(targets) == 1 else
-            f"{len(targets)} targets x {len(args.times)} times x {len(args.strengths)} strengths x "
-            f"{args.repeats} repeats")
-    line = (f"{what}: " + (f"turn-taking recovers in {100 * share(live):.0f}% with the live partner, "
-                           f"{100 * share(virtual_):.0f}% with the recorded one"
-                           if live else "no case to assess (too few role switches after t0 + settle)")
-            + f" (replay matches live to {replay:.1e})")
-    return numbers, v.plot_batch(result, 0, f"gen {gens[0]}"), line
+    if args.strengths is None:  # recorded in the options as the analysis read them
+        args.strengths = reports.default_strengths(args.target)
+    return reports.virtual(run, **picked(args, "generations", "times", "steps", "target", "strengths", "repeats",
+                                               "seed", "threshold", "settle"))
 
 
 def coupling(run, args):
-    from tt_jax.turn_taking.analysis import coupling as c
-
-    ga = select.parse_generations(args.generations, run)
-    gb = select.parse_generations(args.generations_b or args.generations, run)
-    focus_a = ga[-1] if args.focus_a is None else args.focus_a
-    focus_b = gb[-1] if args.focus_b is None else args.focus_b
-    if focus_a not in ga or focus_b not in gb:
-        raise ArchiveError(f"--focus-a/--focus-b must be among the chosen generations (A: {ga[0]}..{ga[-1]}, "
-                           f"B: {gb[0]}..{gb[-1]})")
-    best_a, _ = select.best_pairs(run, ga)
-    _, best_b = select.best_pairs(run, gb)
-    result = c.coupling_matrix(best_a, best_b, run.config, args.steps, args.noise, args.repeats, args.seed,
-                               progress=lambda it, total, desc: progress(it, total, desc, not args.no_progress))
-    numbers = dict(generations_a=ga, generations_b=gb, noise=args.noise, repeats=args.repeats, **result)
-    diag = np.diag(result["turn_performance"]) if ga == gb else None
-    line = (
-        f"{result['games']} games ({len(ga)} x {len(gb)} generations); mean tp {result['turn_performance'].mean():.3f}"
-        + (f", own pairs {diag.mean():.3f}" if diag is not None else "")
-    )
-    return numbers, c.plot(result, ga, gb, focus_a, focus_b), line
+    return reports.coupling(run, **picked(args, "generations", "generations_b", "focus_a", "focus_b", "steps",
+                                                "noise", "repeats", "seed"),
+                          progress=lambda it, total, desc: progress(it, total, desc, not args.no_progress))
 
 
 def classify(run, args):
-    from tt_jax.turn_taking.analysis import lyapunov as ly
-
-    # --finite-time A-B: steps [A, B) of the game; the default 340-1000 only where the game is that long
-    text = args.finite_time or "340-1000"
-    start, _, end = text.partition("-")
-    if not (start.isdigit() and end.isdigit() and int(start) < int(end)):
-        raise ConfigError(f"--finite-time: expected steps A-B with A < B, like 340-1000, got {text!r}")
-    window = (int(start), int(end))
-    if window[1] > args.steps:
-        if args.finite_time is not None:
-            raise ConfigError(f"--finite-time: the window {text} does not fit inside the game (--steps {args.steps})")
-        window = None
-    gens = select.parse_generations(args.generations, run)
-    a, b = select.best_pairs(run, gens)
-    rows = ly.classify_pairs(a, b, run.config, args.steps, args.transient, args.min_switches, args.lambda_threshold,
-                             args.seed, window)
-    for g, r in zip(gens, rows):
-        r["generation"] = g
-    counts = {k: sum(r["label"] == k for r in rows) for k in ("regular", "chaotic", "no turn-taking")}
-    numbers = dict(generations=gens, transient=args.transient, min_switches=args.min_switches,
-                   lambda_threshold=args.lambda_threshold, finite_time=window, counts=counts, pairs=rows)
-    median = lambda suffix: ", ".join(f"{name} {np.median([r[key + suffix] for r in rows]):.2g}" for key, name in (
-        ("lyapunov", "coupled"), ("lambda_a_given_b", "A|B"), ("lambda_b_given_a", "B|A")))
-    line = (f"{len(rows)} generations: " + ", ".join(f"{v} {k}" for k, v in counts.items())
-            + f"; median exponent per step: {median('')}"
-            + (f" (steps {window[0]}-{window[1]}: {median('_ft')})" if window else
-               f" (no finite-time window: the default 340-1000 is longer than --steps {args.steps})"))
-    return numbers, ly.plot(gens, rows, args.lambda_threshold), line
+    return reports.classify(run, **picked(args, "finite_time", "steps", "generations", "transient", "min_switches",
+                                                "lambda_threshold", "seed"))
 
 
 def evolution(run, args):
-    from tt_jax.turn_taking.analysis import evolution as e
-    from tt_jax.turn_taking.analysis import trails as t
-
-    gens = select.parse_generations(args.generations, run)
-    a, b = select.best_pairs(run, gens)
-    result = t.trails(a, b, run.config, args.steps, 0.0)
-    numbers = dict(generations=gens, turn_performance=result["noise_free"]["turn_performance"],
-                   switches=result["noise_free"]["switches"])
-    history = run.history()
-    return numbers, (e.plot_fitness(history), e.plot_trail_grid(result, gens)), \
-        f"fitness of {len(history['generation'])} generations; trails of generations {gens}"
+    return reports.evolution(run, **picked(args, "generations", "steps"))
 
 
 def _add_noise_options(p):
