@@ -67,7 +67,9 @@ def main() -> None:
                       toolkit_settings="the published CS1 run (3 neurons, 48 self-paired pairs x 30 trials x 2,000 "
                                        "steps): the same number of pair-trial-steps as CS2, with 3 neurons for 1",
                       ratio_toolkit_over_engine=t / (median / args.seeds))
-    out = result_path("pce_evolution", "json")
+    # one seed: pce_evolution.json (the pages' rate); S seeds in one program: pce_evolution_<S>seeds.json (a study's
+    # evolve jobs, tt_jax/pce/study/timing.py)
+    out = result_path("pce_evolution" if args.seeds == 1 else f"pce_evolution_{args.seeds}seeds", "json")
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"{median:.3f} s per generation of {result['pairs_per_generation']} pairs "
           f"(first {result['first_generation_s']:.1f} s with compiling); 2,000 generations: "

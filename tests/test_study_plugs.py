@@ -73,7 +73,7 @@ def test_a_plug_without_a_required_name_and_a_model_without_a_plug_are_one_line(
     class Plugless(LineMeeting):
         name, study_plug = "line_without_a_plug", None
 
-    tasks.register(Plugless())
+    monkeypatch.setitem(tasks._loaded, Plugless.name, Plugless())  # registered for this test alone
     monkeypatch.chdir(tmp_path)
     plugless = '{"task": "line_without_a_plug"}'
     arms = ["--generations", "20", "--arm", "a", "0-3", plugless, "--arm", "b", "4-7", plugless,
