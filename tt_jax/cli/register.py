@@ -20,7 +20,7 @@ from tt_jax import durations
 from tt_jax.cli.args import guarded, Parser, positive_int
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
-from tt_jax.study import common, design, flow, power_table, schedule
+from tt_jax.study import common, design, flow, power_table, registration, schedule
 from tt_jax.study import plan as registry
 
 
@@ -87,7 +87,7 @@ def command(args) -> int:
         print(f"{study.plan} is registered already ({have[:12]}...)")
         if not args.check_only:  # --check-only still prints, and writes, the table of a registered plan
             return 0
-    data = None if want == have else existing_data(study)
+    data = None if want == have else registration.existing_data(study)
     if want not in (None, have) and not args.amend:
         when = " (its seeds have data)" if data else " (none of its seeds has run yet: re-register it with --amend)"
         raise ConfigError(registry.mismatch(study.plan, "plan", have, want) + "; " + registry.AFTER_A_CHANGE + when)
@@ -107,43 +107,12 @@ def command(args) -> int:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
     if want == have:  # a registered plan's table, printed again: nothing to refuse
         return 0
-    looks = t["looks"]["looks"]
-    short = [r["name"] for r in t["rows"] if looks[-1] < r["n_min_last"]]
-    if short and not args.underpowered and not set(short) <= set(plan.get("underpowered", [])):
-        raise ConfigError(f"rows {', '.join(short)} have fewer seeds an arm ({looks[-1]}) than "
-                          f"their n_min ({', '.join(str(r['n_min_last']) for r in t['rows'] if r['name'] in short)}"
-                          f"): they cannot be decided. Add seeds, or register with --underpowered to say so")
-    weak = [r["name"] for r in t["rows"] if r["power"] is not None and r["power"] < POWER and r["name"] not in short]
-    if weak and not args.underpowered and not set(weak) <= set(plan.get("underpowered", [])):
-        powers = ", ".join(f"{r['power']:.2f}" for r in t["rows"] if r["name"] in weak)
-        raise ConfigError(f"rows {', '.join(weak)} have a simulated power below {POWER:g} ({powers}): add seeds, or "
-                          f"register with --underpowered to say so")
-    idle = undecidable_looks(t)
-    if idle and not args.underpowered and not set(idle) <= set(plan.get("undecidable_looks", [])):
-        raise ConfigError(f"looks {', '.join(map(str, idle))} ({', '.join(str(looks[k - 1]) for k in idle)} seeds an "
-                          f"arm) can decide no row: every row's n_min at the look's alpha is more. Move the looks, or "
-                          f"register with --underpowered to say so")
-    if t["source"] is None and args.no_power is None and "no_power" not in plan:
-        raise ConfigError("no power source: give --pilot STUDY (a decided study) or --assume ROW=EFFECT/SD, or "
-                          "register with --no-power REASON to say why there is none")
-    reused = reused_seeds(study)
-    if reused and not args.reuse_seeds and "reuses_seeds" not in plan:
-        raise ConfigError(f"seeds already used: {'; '.join(reused)}; seeds of one study must be fresh (the same seed "
-                          f"starts from the same populations): choose others, or register with --reuse-seeds to say so")
+    found = registration.refusals(study, plan, t, underpowered=args.underpowered, no_power=args.no_power,
+                                  reuse_seeds=args.reuse_seeds)
     if args.check_only:
         return 0
     before = dict(plan)
-    if short or weak:
-        named = set(short + weak) | set(plan.get("underpowered", []))
-        plan["underpowered"] = [r["name"] for r in t["rows"] if r["name"] in named]  # in the plan's order
-    if idle:
-        plan["undecidable_looks"] = idle
-    if t["source"] is None and "no_power" not in plan:
-        plan["no_power"] = args.no_power
-    if reused and "reuses_seeds" not in plan:
-        plan["reuses_seeds"] = reused
-    if want is not None:  # --amend, before any data
-        plan["amends"] = list(plan.get("amends", [])) + [want]
+    plan = registration.with_records(plan, t, found, no_power=args.no_power, amends=want)
     if plan != before or want is not None:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
     have = registry.write_hash(study.plan)
@@ -153,44 +122,3 @@ def command(args) -> int:
           + (f"; amends {want[:12]}..." if want else "") + f". Commit {study.folder} now, before the first run: "
           f"tt-jax study run {study.folder} -c 2")
     return 0
-
-
-POWER = 0.8  # the power below which a row is refused unless --underpowered (OSF and AsPredicted ask for 80 %)
-
-
-def undecidable_looks(t: dict) -> list[int]:
-    """The looks (1-based) at which no row has as many seeds an arm as its n_min at the look's alpha."""
-    looks = t["looks"]["looks"]
-    return [k for k, n in enumerate(looks, start=1) if all(n < r["n_min_looks"][k - 1] for r in t["rows"])]
-
-
-def reused_seeds(study: design.Study) -> list[str]:
-    """Where the study's seeds were used before, for the same model: by another study beside it (its folder's
-    siblings' study.yaml) or by the confirmatory study's seed sets (the registered catalog's plan)."""
-    mine = set(study.seeds)
-    out = []
-    for other in sorted(Path(study.folder).parent.glob("*/" + design.STUDY_FILE)):
-        if other.parent.resolve() == Path(study.folder).resolve():
-            continue
-        try:
-            seeds = design.load(other.parent).seeds
-        except ConfigError:
-            continue  # a study that does not load is not one whose seeds ran under this code
-        shared = sorted(mine & set(seeds))
-        if shared:
-            out.append(f"{design.span(shared)} by {other.parent}")
-    for name, seeds in design.plug(study).used_seeds().items():
-        if mine & set(seeds):
-            out.append(f"{design.span(sorted(mine & set(seeds)))} by the {name} study (docs/results.md)")
-    return out
-
-
-def existing_data(study: design.Study) -> str | None:
-    """The first run or export of the study's seeds that exists, said in words; None where none does."""
-    for arm in study.arms:
-        for seed in arm.seeds:
-            for what, folder in (("run", study.run_dir(arm.name, seed)), ("export", study.export_dir(arm.name, seed))):
-                if Path(folder).exists():
-                    return f"seed {seed} of arm {arm.name!r} already has a {what} ({folder})"
-    return None
-

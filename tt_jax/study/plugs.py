@@ -32,7 +32,7 @@ DEFAULTS = {
     "CURVES_ALT": "best fitness by arm",
     "export_options": lambda generations: "",  # tt-jax export's options that keep what the measure reads
     "HYPOTHESIS_PLACEHOLDER": HYPOTHESIS_PLACEHOLDER,
-    "used_seeds": lambda: {},  # {set name: seeds} the model's committed studies used
+    "used_seeds": lambda: {},  # {what used them, in words: seeds} of the model's committed studies
 }
 
 

@@ -42,7 +42,7 @@ HYPOTHESIS_PLACEHOLDER = template.HYPOTHESIS_PLACEHOLDER
 
 
 def used_seeds() -> dict:
-    """{set name: seeds} that the model's committed studies used (the confirmatory catalog's sets), which a new
-    study of this model may not reuse unseen."""
-    return {name: seeds for name, seeds in confirmatory.load_plan(CATALOG)["seeds"].items()
-            if isinstance(seeds, list)}
+    """{what used them: seeds} that the model's committed studies used (the confirmatory catalog's sets), which a
+    new study of this model may not reuse unseen."""
+    return {f"the {name} study (docs/results.md)": seeds
+            for name, seeds in confirmatory.load_plan(CATALOG)["seeds"].items() if isinstance(seeds, list)}
