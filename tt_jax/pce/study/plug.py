@@ -115,6 +115,6 @@ def export_options(generations: int) -> str:
 
 
 def used_seeds() -> dict:
-    """{what used them: seeds} the model's committed runs used (docs/runs/pce: seeds 0-7), which a new study of this model
-    may not reuse unseen."""
+    """{what used them: seeds} the model's committed runs used (docs/runs/pce: seeds 0-7), which a new study of
+    this model may not reuse unseen."""
     return {"the committed PCE runs (docs/runs/pce, docs/pce.md)": list(range(8))}
