@@ -10,8 +10,6 @@ agent started `ghost_shift` ring units further on, against the live partner and 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from tt_jax.config import ConfigError
@@ -135,7 +133,3 @@ def measure(run, plan: dict, *, level: str, bar=None) -> dict:
     if bar is not None:
         bar.close()
     return numbers
-
-
-def value(x) -> float | None:
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
