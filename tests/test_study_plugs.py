@@ -159,3 +159,35 @@ def test_a_pce_study_runs_at_smoke_scale_through_study_run(tmp_path):
     assert all(v["effect"] == float(v["overlap_live"] > v["floor"]) for v in crossing.values())
     assert (results / "index.html").is_file() and (results / "forest.png").is_file()
     assert np.isfinite(result["claims"][1]["summary"])
+
+
+def test_a_pce_plan_with_impossible_measures_is_refused_in_one_line(tmp_path):
+    """The PCE plug checks what its measure reads: a shift > 0 (at 0 a ghost game is the live game), agent 0 or
+    1 as the ghost, a number for the crossing performance."""
+    plug = plugs.of(tasks.study_plug("perceptual_crossing"))
+    study = one_arm_study(tmp_path / "s", CONFIGS["perceptual_crossing"])
+    rows = [dict(name="p", kind="paper", family="g", claim="live_above_ghost", arm="x")]
+    plan = flow.with_design(study, plug.plan_template("t", 20, {"g": "primary"}, rows, None))
+    for change, words in (({"ghost_shift": 0.0}, "ghost_shift must be > 0"),
+                          ({"ghost_agent": 2}, "ghost_agent is agent 0 or 1"),
+                          ({"crossing_performance": "high"}, "crossing_performance is missing or not a number")):
+        bad = dict(plan, measures=dict(plan["measures"], **change))
+        with pytest.raises(ConfigError, match=words):
+            flow.check(study, bad, plug)
+
+
+def test_the_pce_claims_read_a_seed_as_registered():
+    """A seed that crossed (its best pair overlaps the live partner above the floor) counts for crossing_evolves
+    and gives live minus ghost; one that did not counts against crossing and leaves live_above_ghost undefined;
+    a seed measured for its history alone holds no ghost trials and is refused, not read as 0."""
+    from tt_jax.pce.study import claims
+
+    plan = {"measures": {"ghost_shift": 20.0, "ghost_agent": 1, "crossing_performance": 0.8}}
+    crossed = claims.Seed(dict(ghost=dict(overlap_live=0.3, overlap_ghost=0.1, floor=0.05)), plan)
+    apart = claims.Seed(dict(ghost=dict(overlap_live=0.03, overlap_ghost=0.03, floor=0.05)), plan)
+    assert claims.crossing_evolves(crossed)["effect"] == 1.0 and claims.crossing_evolves(apart)["effect"] == 0.0
+    assert claims.live_above_ghost(crossed)["effect"] == pytest.approx(0.2)
+    assert np.isnan(claims.live_above_ghost(apart)["effect"])
+    assert claims.MEASURES["live_minus_ghost"][1](apart) != claims.MEASURES["live_minus_ghost"][1](apart)  # nan
+    with pytest.raises(ConfigError, match="holds no ghost trials"):
+        claims.live_above_ghost(claims.Seed(dict(ghost=None), plan))
