@@ -7,6 +7,7 @@ study's `results` folder (study.yaml)."""
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from tt_jax import durations
 from tt_jax.cli.args import add_progress, guarded, Parser, positive_int, progress, seed_list
 from tt_jax.config import ConfigError
 from tt_jax.study import decided, design, flow, seeds
+from tt_jax.study.progress import report as status_report
 
 
 def parser() -> Parser:
@@ -46,16 +48,18 @@ def parser() -> Parser:
 
 
 def main(argv=None) -> int:
-    from tt_jax.cli import study_status
-
-    argv = sys.argv[1:] if argv is None else argv
-    if study_status.wanted(argv):  # read from files alone (tt_jax.cli.main gets here without setting up JAX)
-        return study_status.main(argv)
-    return command(parser().parse_args(argv))
+    return command(parser().parse_args(sys.argv[1:] if argv is None else argv))
 
 
 @guarded("tt-jax study")
 def command(args) -> int:
+    if args.status:  # tt_jax.cli.main answers it without setting up JAX (tt_jax.cli.study_status); here as well
+        others = [o for o in ("seeds", "look", "above", "undefined_as") if getattr(args, o) is not None]
+        if others or args.readings or args.measure_only:
+            raise ConfigError(f"--status takes the study's folder alone (tt-jax study studies/NAME --status), got "
+                              f"--{others[0].replace('_', '-') if others else 'readings or --measure-only'}")
+        print(status_report(args.study, cores=os.cpu_count() or 1))
+        return 0
     study = design.load(args.study)
     plug = design.plug(study)  # the model's catalogs and measurement
     plan = flow.load_plan(study, plug)

@@ -6,12 +6,9 @@ from __future__ import annotations
 
 import os
 import sys
-from pathlib import Path
 
-from tt_jax import durations
 from tt_jax.config import ConfigError
-from tt_jax.study import design, progress, schedule
-from tt_jax.study import plan as registry
+from tt_jax.study import progress
 
 
 def wanted(argv: list[str]) -> bool:
@@ -26,12 +23,7 @@ def main(argv: list[str]) -> int:
         if len(folders) != 1 or others:
             raise ConfigError(f"--status takes the study's folder alone (tt-jax study studies/NAME --status), got "
                               f"{' '.join(argv)}")
-        study = design.load(Path(folders[0]), configs=False)
-        plan, _ = registry.registered(study.plan, "plan", study.plan)  # the registered plan's looks and rows
-        plan = dict(plan, generations=study.generations)
-        times = schedule.job_times(plan, study)
-        state = progress.status(study, design.looks(study, plan)["looks"], times, cores=os.cpu_count() or 1)
-        print(progress.text(state, durations.figure))
+        print(progress.report(folders[0], cores=os.cpu_count() or 1))
     except ConfigError as err:
         print(f"tt-jax study: error: {err}", file=sys.stderr)
         return 2

@@ -93,3 +93,16 @@ def text(state: dict, figure) -> str:
         lines.append(f"next: look {k} ({state['looks'][k - 1]} seeds an arm); time left for it "
                      + ("not measured" if left is None else f"about {figure(left)}") + " on this machine")
     return "\n".join(lines)
+
+
+def report(folder, *, cores: int) -> str:
+    """Where the study in `folder` stands, in words (`status`, `text`), from its files alone: its registered
+    plan's looks and rows, its runs' progress, and the time left on `cores` cores (light: no JAX)."""
+    from tt_jax import durations
+    from tt_jax.study import plan as registry
+
+    study = design.load(Path(folder), configs=False)
+    plan, _ = registry.registered(study.plan, "plan", study.plan)
+    plan = dict(plan, generations=study.generations)
+    state = status(study, design.looks(study, plan)["looks"], schedule.job_times(plan, study), cores=cores)
+    return text(state, durations.figure)
