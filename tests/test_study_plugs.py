@@ -88,6 +88,7 @@ def test_a_plug_without_a_required_name_and_a_model_without_a_plug_are_one_line(
     assert tasks.study_plug("perceptual_crossing").__name__ == "tt_jax.pce.study.plug"
 
 
+@pytest.mark.slow
 def test_the_toy_model_is_studied_by_the_same_flow(tmp_path, monkeypatch, capsys):
     """The toy plugin, a model of another package with a plug of a few names: a study of it is written by
     new-study, registered, its seeds evolved under the registered plan and exported, then measured and decided by
