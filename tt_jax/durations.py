@@ -104,12 +104,26 @@ def seed_generation(seeds: int) -> float | None:
     return None if found is None else found["results"]["exact"]["this tree"]["seconds_per_seed_generation"]
 
 
+def nearest_timed(pattern: str, seeds: int) -> tuple[int, str] | None:
+    """(S, the file's name without .json) of the file of tt_jax/data/benchmarks whose name matches `pattern` (a
+    regex whose one group is the number of seeds in one program; a file it leaves unmatched timed one) and whose
+    S is nearest to `seeds` (the smaller on a tie), or None where no file matches."""
+    timed = {}
+    for f in data.files(RESULTS).iterdir():
+        m = re.fullmatch(pattern, f.name)
+        if m:
+            timed[int(m[1] or 1)] = f.name.removesuffix(".json")
+    if not timed:
+        return None
+    size = min(timed, key=lambda s: (abs(s - seeds), s))
+    return size, timed[size]
+
+
 def timed_group(seeds: int) -> int | None:
     """The number of seeds in one program nearest to `seeds` whose generation was timed
     (tt_jax/data/benchmarks/generation_<S>seeds.json; the smaller on a tie), or None where none was."""
-    named = (re.fullmatch(r"generation_(\d+)seeds\.json", f.name) for f in data.files(RESULTS).iterdir())
-    sizes = [int(m[1]) for m in named if m]
-    return min(sizes, key=lambda s: (abs(s - seeds), s)) if sizes else None
+    found = nearest_timed(r"generation_(\d+)seeds\.json", seeds)
+    return None if found is None else found[0]
 
 
 def first_call(seeds: int) -> float | None:

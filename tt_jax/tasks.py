@@ -122,7 +122,7 @@ def study_plug(name: str, part: str = "plug"):
     try:
         return importlib.import_module(target)
     except ModuleNotFoundError as err:
-        if err.name not in (target, f"{package}.study", target.partition(".")[0]):
+        if err.name not in (target, f"{package}.study"):
             raise
         raise ConfigError(f"the model {name!r} has no study plug ({target}): its runs cannot be a study yet (a "
                           f"model becomes studyable by that module, docs/extending.md)") from None

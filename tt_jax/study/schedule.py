@@ -135,11 +135,17 @@ def seed_times(plan: dict, study) -> dict:
     call's compilation shared by the group) and measuring for what the plan's rows need (the durations.json item
     of the model's `MEASURE_ITEMS`). The archive's share is left out: 23 minutes for 10,000 generations of 4 seeds
     (the noise study's jobs) is the games' time alone, to a few per cent."""
+    return _model_times(plan, study)[0]
+
+
+def _model_times(plan: dict, study) -> tuple[dict, dict | None]:
+    """`seed_times`, and the model's timed generation it rests on (its `generation(group_size)`; None where the
+    model's timing is missing or untimed)."""
     from tt_jax import durations
 
     model = timing(study)
     if model is None or not all(hasattr(model, n) for n in ("needs", "MEASURE_ITEMS", "generation")):
-        return dict(evolve=None, measure=None, total=None, needs=None, group=study.group_size, timed_as=None)
+        return dict(evolve=None, measure=None, total=None, needs=None, group=study.group_size, timed_as=None), None
     timed = model.generation(study.group_size)
     games, first = (None, None) if timed is None else (timed["seed_generation"], timed["first_call"])
     evolve = None if None in (games, first) else study.generations * games + first / timed["timed_as"]
@@ -147,7 +153,7 @@ def seed_times(plan: dict, study) -> dict:
     measure = durations.seconds(model.MEASURE_ITEMS[level])
     total = None if None in (evolve, measure) else evolve + measure
     return dict(evolve=evolve, measure=measure, total=total, needs=level, group=study.group_size,
-                timed_as=None if timed is None else timed["timed_as"])
+                timed_as=None if timed is None else timed["timed_as"]), timed
 
 
 def job_times(plan: dict, study) -> Times | None:
@@ -157,10 +163,7 @@ def job_times(plan: dict, study) -> Times | None:
     import tt_jax.workflow
     from tt_jax import durations
 
-    seed = seed_times(plan, study)
-    if seed["needs"] is None:
-        return None
-    timed = timing(study).generation(study.group_size)
+    seed, timed = _model_times(plan, study)
     found = dict(evolve_start=durations.seconds("job_evolve"),
                  seed_generation=None if timed is None else timed["seed_generation"],
                  export=durations.seconds("export"), measure=seed["measure"], look=durations.seconds("job_look"),

@@ -51,8 +51,7 @@ def measure(study: design.Study, plan: dict, runs: dict, *, plug, progress=None)
     """{seed: numbers} of `runs` ({seed: (path, run)}, from `checked_run`): each seed's RESULTS/seed<N>.json where
     it was measured under this plan, else measured now by the plug and written there. `progress(items, total,
     what, unit)`: a progress bar (None: silent)."""
-    quiet = lambda items, total, what, unit: items if items is not None else None
-    bar = progress or quiet
+    bar = progress or (lambda items, total, what, unit: items)  # silent: the items as they are, no stage bar
     level = plug.needs(plan)
     out = Path(study.results)
     measured = {}

@@ -3,9 +3,7 @@ must be measured for, the durations item that timed that measure, and its genera
 
 from __future__ import annotations
 
-import re
-
-from tt_jax import data, durations
+from tt_jax import durations
 
 # per-seed measures read from metrics.jsonl alone: a seed measured for them plays no trial
 HISTORY = ("final_best_fitness", "crossing_generation")
@@ -27,14 +25,9 @@ def generation(group_size: int) -> dict | None:
     """A seed's generation in a program of `group_size` seeds, as benchmarks/pce_evolution.py timed it for the
     nearest number of seeds timed (pce_evolution.json: one; pce_evolution_<S>seeds.json: S; the smaller on a
     tie), the published CS2 settings: {seed_generation, first_call, timed_as}; None where none was timed."""
-    timed = {}
-    for f in data.files(durations.RESULTS).iterdir():
-        m = re.fullmatch(r"pce_evolution(?:_(\d+)seeds)?\.json", f.name)
-        if m:
-            timed[int(m[1] or 1)] = f.stem
-    if not timed:
+    nearest = durations.nearest_timed(r"pce_evolution(?:_(\d+)seeds)?\.json", group_size)
+    if nearest is None:
         return None
-    size = min(timed, key=lambda s: (abs(s - group_size), s))
-    found = durations.load(timed[size])
+    found = durations.load(nearest[1])
     return dict(seed_generation=found["median_s_per_generation"] / found["seeds"],
                 first_call=found["first_generation_s"], timed_as=found["seeds"])
