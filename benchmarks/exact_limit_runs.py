@@ -2,7 +2,7 @@
 on a revision before (--before REV, checked out in a temporary worktree) and on HEAD, --runs times each, parsed
 into tt_jax/data/benchmarks/exact_limit.json (each run's figures and load, and the medians of both).
 
-    python benchmarks/exact_limit_runs.py --before 53c8398 --runs 3
+    python benchmarks/exact_limit_runs.py --before 53c8398 --runs 3 [--name exact_limit]
 
 The script reads the engine's figure where the benchmarks write it now (tt_jax/data/benchmarks/); the shared
 script still names the folder they wrote to before (benchmarks/results/), so a copy of it with that one path
@@ -43,6 +43,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--before", required=True, help="the revision before the change (a commit)")
     p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--name", default="exact_limit", help="the record's name: tt_jax/data/benchmarks/NAME.json")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -65,7 +66,7 @@ def main() -> None:
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout
     medians = {k: statistics.median(r["bound_faster_2_threads"] for r in v) for k, v in runs.items()}
     print(f"median over {args.runs} runs: before {medians['before']:.2f}x, after {medians['after']:.2f}x")
-    write("exact_limit", dict(benchmark="exact_limit", machine=machine(), before=args.before, after=head.strip(),
+    write(args.name, dict(benchmark="exact_limit", machine=machine(), before=args.before, after=head.strip(),
                               runs=runs, median_bound_faster_2_threads=medians))
 
 

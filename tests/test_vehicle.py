@@ -6,7 +6,7 @@ import pytest
 from tt_jax.turn_taking.config import VehicleParams
 from tt_jax.turn_taking.model import vehicle
 
-P = VehicleParams()
+P = VehicleParams(integrator="rk4")  # the paper's method; the engine's default is the closed form
 
 
 def run(state, f1, f2, steps, params=P):
@@ -57,7 +57,7 @@ def test_rk4_error_falls_sixteen_fold_when_dt_halves():
 
 
 def test_advance_is_substeps_of_rk4():
-    params = VehicleParams(substeps=7, dt=0.02)
+    params = VehicleParams(substeps=7, dt=0.02, integrator="rk4")
     state = vehicle.VehicleState(*(jnp.float32(v) for v in (1.0, 2.0, 0.5, 1.0, -0.3)))
     stepped = state
     for _ in range(7):
