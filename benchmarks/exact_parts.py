@@ -76,11 +76,30 @@ def compiled(config: Config, swap=None, devices=None):
     return program, inputs, time.perf_counter() - start
 
 
+DTYPE_BYTES = {"f32": 4, "s32": 4, "u32": 4, "pred": 1, "f64": 8, "s64": 8, "u64": 8}
+DEFINITION = re.compile(r"^\s*(?:ROOT )?%([\w.\-]+) = (\w+)\[([\d,]*)\]")
+
+
+def _bytes(dtype: str, dims: str) -> int:
+    return DTYPE_BYTES.get(dtype, 4) * int(np.prod([int(d) for d in dims.split(",") if d] or [1]))
+
+
 def step_kernels(program) -> dict:
-    """Fusions and copies in the body of the compiled scan's first stage (its widest)."""
+    """Fusions and copies in the body of the compiled scan's first stage (its widest), and for each kernel the
+    bytes it writes (its output) and reads (its operands, each counted once: a broadcast operand is read once
+    per use in the kernel's loop, but from cache)."""
     bodies = re.findall(r"\n%wide[\w.\-]+ \(.*?\) -> .*? \{\n(.*?)\n\}", program.as_text(), re.S)
     lines = bodies[0].splitlines() if bodies else []
-    return dict(fusions=sum(" fusion(" in line for line in lines), copies=sum(" copy(" in line for line in lines))
+    shapes = {m.group(1): _bytes(m.group(2), m.group(3)) for m in map(DEFINITION.match, lines) if m}
+    kernels = []
+    for line in lines:
+        m, call = DEFINITION.match(line), re.search(r" (fusion|copy)\((.*?)\)", line)
+        if m and call:
+            operands = re.findall(r"%([\w.\-]+)", call.group(2))
+            kernels.append(dict(name=m.group(1), writes=shapes[m.group(1)],
+                                reads=sum(shapes.get(o, 0) for o in dict.fromkeys(operands))))
+    return dict(fusions=sum(" fusion(" in line for line in lines), copies=sum(" copy(" in line for line in lines),
+                kernels=kernels, reads=sum(k["reads"] for k in kernels), writes=sum(k["writes"] for k in kernels))
 
 
 def main() -> None:
@@ -118,6 +137,10 @@ def main() -> None:
     weight_bytes = network.genome_size(base.network) * 2 * 4 * -(-n // devices)  # both agents, float32
     print(f"each step: {kernels['fusions']} fusions, {kernels['copies']} copies; one device's weights: "
           f"{weight_bytes / 1024:.0f} KiB read each step")
+    print(f"one device's step, kernel by kernel: {kernels['reads'] / 1024:.0f} KiB read, "
+          f"{kernels['writes'] / 1024:.0f} KiB written")
+    for k in sorted(kernels["kernels"], key=lambda k: -k["reads"] - k["writes"])[:8]:
+        print(f"  {k['name']:>32}: reads {k['reads'] / 1024:6.1f} KiB, writes {k['writes'] / 1024:6.1f} KiB")
     write("exact_parts", dict(benchmark="exact_parts", machine=machine(), population=base.ga.population,
                               rounds=args.rounds, calls=args.calls, variants=result, step=kernels,
                               weight_bytes_per_device_step=weight_bytes))
