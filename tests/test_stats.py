@@ -334,3 +334,22 @@ def test_the_sign_test_and_the_error_rates_bound_are_scipys():
     assert sign_p(9, 10) == pytest.approx(sps.binomtest(9, 10, 0.5).pvalue, abs=0) and math.isnan(sign_p(0, 0))
     assert sign_p(0, 6) == sign_p(6, 6) == pytest.approx(2 / 64)
     assert proportion_upper(0, 100) == pytest.approx(1 - 0.025 ** (1 / 100))  # Clopper-Pearson at 0 of n
+
+
+def test_the_two_sample_bootstrap_resamples_each_group_within_itself():
+    """Against resampling by hand: x's draws then y's, from one generator, for a difference of medians all at once
+    and for a joint statistic (the Hodges-Lehmann shift) resample by resample; the shift's interval is the one
+    the decision's comparison rows carry."""
+    x, y = np.array([1.0, 4.0, 2.5, 8.0, 3.0]), np.array([0.5, 1.5, 2.0, 0.0])
+    rng = np.random.default_rng(3)
+    by_hand = (np.median(x[rng.integers(0, 5, (500, 5))], axis=1) - np.median(y[rng.integers(0, 4, (500, 4))], axis=1))
+    assert stats.two_sample_bootstrap(x, y, resamples=500, seed=3) == [float(np.quantile(by_hand, q))
+                                                                      for q in (0.025, 0.975)]
+    rng = np.random.default_rng(4)
+    shifts = [decision.hodges_lehmann(x[rng.integers(0, 5, 5)], y[rng.integers(0, 4, 4)]) for _ in range(300)]
+    interval = stats.two_sample_bootstrap(x, y, joint=decision.hodges_lehmann, resamples=300, seed=4,
+                                          confidence=0.9)
+    assert interval == [float(np.quantile(shifts, q)) for q in (0.05, 0.95)]
+    row = decision.summarise_shift(dict(enumerate(x)), dict(enumerate(y, start=10)), seed=4, resamples=300,
+                                   confidence=0.9)
+    assert row["interval"] == interval and interval[0] < row["summary"] < interval[1]

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats as sps
 
-from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, percentile_interval, sign_p,
+from tt_jax.study.stats import (bootstrap_interval, midrank_sum_p, moses_interval, sign_p,
                                 two_sample_bootstrap)
 from tt_jax.study.words import Word
 
@@ -271,9 +271,7 @@ def summarise_shift(x: dict, y: dict, *, direction: int = 1, seed: int = 0, resa
     if min(len(vx), len(vy)) >= 2 and interval_method == "moses":
         interval = moses_interval(vx, vy, confidence)
     elif min(len(vx), len(vy)) >= 2 and resamples:
-        rng = np.random.default_rng(seed)
-        interval = percentile_interval([hodges_lehmann(vx[rng.integers(0, len(vx), len(vx))],
-                                                       vy[rng.integers(0, len(vy), len(vy))])
-                                        for _ in range(resamples)], confidence)
+        interval = two_sample_bootstrap(vx, vy, joint=hodges_lehmann, resamples=resamples, seed=seed,
+                                        confidence=confidence)
     return dict(base, k=int(shift * direction > 0), against=int(shift * direction < 0), **rank_test(vx, vy),
                 summary=shift, interval=interval)

@@ -202,14 +202,20 @@ def fisher_exact(k1: int, n1: int, *, k0: int, n0: int, alternative: str = "grea
     return dict(odds_ratio=float(result.statistic), p=float(result.pvalue))
 
 
-def two_sample_bootstrap(x, y, *, statistic=np.median, resamples: int = 10_000, seed: int = 0,
+def two_sample_bootstrap(x, y, *, statistic=np.median, joint=None, resamples: int = 10_000, seed: int = 0,
                          confidence: float = 0.95) -> list[float]:
     """Percentile interval of statistic(x) - statistic(y) over resamples of each sample within itself, with
-    replacement (x's resamples drawn first, then y's, from one generator): two independent groups' difference."""
+    replacement (x's resamples drawn first, then y's, from one generator): two independent groups' difference.
+    With `joint`, a statistic of both resamples that is no difference of one-sample ones (the Hodges-Lehmann
+    shift), its interval instead, each resample drawing x's values and then y's."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     rng = np.random.default_rng(seed)
-    draws = (statistic(x[rng.integers(0, len(x), (resamples, len(x)))], axis=1)
-             - statistic(y[rng.integers(0, len(y), (resamples, len(y)))], axis=1))
+    if joint is not None:
+        draws = [joint(x[rng.integers(0, len(x), len(x))], y[rng.integers(0, len(y), len(y))])
+                 for _ in range(resamples)]
+    else:
+        draws = (statistic(x[rng.integers(0, len(x), (resamples, len(x)))], axis=1)
+                 - statistic(y[rng.integers(0, len(y), (resamples, len(y)))], axis=1))
     return percentile_interval(draws, confidence)
 
 
