@@ -615,11 +615,11 @@ def test_a_pilot_is_matched_by_config_or_an_explicit_map_and_its_differences_are
                    arms=tuple(design.Arm(n, a.config, a.seeds) for n, a in zip(("quiet", "loud"), noise.arms)))
     mapped = study_power.pilot_arms(ours, pilot)
     assert mapped == {"quiet": noise.arms[0].name, "loud": noise.arms[1].name}  # by config
-    assert study_power.pilot_arms(ours, pilot, "quiet=noise_0.2")["quiet"] == "noise_0.2"
+    assert study_power.pilot_arms(ours, pilot, given="quiet=noise_0.2")["quiet"] == "noise_0.2"
     with pytest.raises(ConfigError, match="'nope' is no arm of the pilot"):
-        study_power.pilot_arms(ours, pilot, "quiet=nope")
+        study_power.pilot_arms(ours, pilot, given="quiet=nope")
     plan = json.loads((pilot / "plan.json").read_text())
-    assert study_power.pilot_differences(ours, plan, pilot, mapped) == [
+    assert study_power.pilot_differences(ours, plan, pilot_folder=pilot, arms=mapped) == [
         f"generations {noise.generations} in the pilot, 80 here"]
 
 

@@ -107,12 +107,12 @@ def command(args) -> int:
         common.write_results(args.power_json.parent, args.power_json.stem, t)
     if want == have:  # a registered plan's table, printed again: nothing to refuse
         return 0
-    found = registration.refusals(study, plan, t, underpowered=args.underpowered, no_power=args.no_power,
+    found = registration.refusals(study, plan, t=t, underpowered=args.underpowered, no_power=args.no_power,
                                   reuse_seeds=args.reuse_seeds)
     if args.check_only:
         return 0
     before = dict(plan)
-    plan = registration.with_records(plan, t, found, no_power=args.no_power, amends=want)
+    plan = registration.with_records(plan, t, found=found, no_power=args.no_power, amends=want)
     if plan != before or want is not None:
         write_atomic(study.plan, json.dumps(plan, indent=1) + "\n")
     have = registry.write_hash(study.plan)

@@ -76,16 +76,16 @@ def command(args) -> int:
         raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
     runs = {s: seeds.checked_run(study, plan, s) for s in chosen}
     shown = not args.no_progress
-    measured = seeds.measure(study, plan, runs, plug=plug,
+    measured = seeds.measure(study, plan, runs=runs, plug=plug,
                              progress=lambda items, total, what, unit: progress(items, total, what, shown, unit))
     if args.measure_only:
         return 0
     if args.look is not None:
-        record = decided.write_look(study, plan, measured, args.look, plug=plug)
+        record = decided.write_look(study, plan, measured=measured, look=args.look, plug=plug)
         print(f"look {args.look} ({record['seeds']} seeds an arm): " + (
             "the study stops" if record["stop"] else f"undecided rows remain: look {args.look + 1} is needed"))
         return 0
-    result = decided.write_decided(study, plan, measured, plug=plug,
+    result = decided.write_decided(study, plan, measured=measured, plug=plug,
                                    histories=lambda decided_on: {s: runs[s][1].history() for s in decided_on})
     out = Path(study.results)
     for r in result["claims"]:

@@ -14,7 +14,7 @@ from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design, flow, forest, page, readings
 
 
-def write_decided(study: design.Study, plan: dict, measured: dict, *, plug, histories) -> dict:
+def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, histories) -> dict:
     """Every row decided on the measured seeds (`flow.analyse`), written as results.json, the two tables, the
     forest plot and the page; `histories(seeds)`: {seed: its run's history} of the seeds decided on. Returns the
     result."""
@@ -27,11 +27,12 @@ def write_decided(study: design.Study, plan: dict, measured: dict, *, plug, hist
     for name, text in tables.items():
         write_atomic(out / name, text + "\n")
     forest_png = common.write_figure(out, "forest", figure)
-    write_atomic(out / "index.html", page.page(study, plan, result, forest_png, decided_on, out, plug=plug))
+    text = page.page(study, plan, result=result, forest_png=forest_png, histories=decided_on, out=out, plug=plug)
+    write_atomic(out / "index.html", text)
     return result
 
 
-def write_look(study: design.Study, plan: dict, measured: dict, look: int, *, plug) -> dict:
+def write_look(study: design.Study, plan: dict, *, measured: dict, look: int, plug) -> dict:
     """RESULTS/looks/look<K>.json: the looks up to K decided, and whether the study stops at or before K; returns
     the record written."""
     seq = design.looks(study, plan)

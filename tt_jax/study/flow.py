@@ -120,7 +120,7 @@ def analyse(study: design.Study, plan: dict, measured: dict, *, plug) -> dict:
     by_look = {}
 
     def decide_at(k: int, n: int) -> dict:
-        by_look[k] = with_registered(study, plan, views, n, seq["alphas"][k - 1], plug=plug)
+        by_look[k] = with_registered(study, plan, views=views, n=n, alpha=seq["alphas"][k - 1], plug=plug)
         return {r["name"]: r["verdict"] for r in by_look[k]}
 
     reached = sequential.walk(seq["looks"], available, decide_at)
@@ -160,18 +160,18 @@ def _leading(seeds, measured) -> int:
     return n
 
 
-def with_registered(study: design.Study, plan: dict, views: dict, n: int, alpha: float, *,
+def with_registered(study: design.Study, plan: dict, *, views: dict, n: int, alpha: float,
                     plug) -> list[dict]:
     """`look_rows` under the rule decided by, and, where a deviation changed the rule, under the registered one
     too: each row with `registered_verdict` and `registered_interval`, and, where a deviation keeps the registered
     rule, a decided word that the registered rule does not give turned "inconclusive" (module docstring)."""
-    rows = look_rows(study, plan, views, n, alpha, rule=plan["rule"], plug=plug)
+    rows = look_rows(study, plan, views=views, n=n, alpha=alpha, rule=plan["rule"], plug=plug)
     if "registered_rule" not in plan:
         return rows
     keeps = any(d.get("keeps_registered") for d in plan["deviations"])
     out = []
-    for r, g in zip(rows, look_rows(study, plan, views, n, alpha, rule=plan["registered_rule"],
-                                             plug=plug)):
+    for r, g in zip(rows, look_rows(study, plan, views=views, n=n, alpha=alpha,
+                                     rule=plan["registered_rule"], plug=plug)):
         r = dict(r, registered_verdict=g["verdict"], registered_interval=g["interval"],
                  registered_interval_confidence=g.get("interval_confidence", decision.REGISTERED_CONFIDENCE),
                  registered_interval_method=g.get("interval_method", "bootstrap"))
@@ -191,7 +191,7 @@ def kept_word(corrected: str, registered: str, *, keeps: bool) -> str:
     return corrected
 
 
-def look_rows(study: design.Study, plan: dict, views: dict, n: int, alpha: float, *, rule: dict | None = None,
+def look_rows(study: design.Study, plan: dict, *, views: dict, n: int, alpha: float, rule: dict | None = None,
               plug) -> list[dict]:
     """Every row of the plan on the first n seeds of each arm, decided at `alpha` by `rule` (the plan's)."""
     rule = plan["rule"] if rule is None else rule

@@ -135,7 +135,7 @@ def links(study: design.Study, result: dict, out: Path) -> str:
     return f"<h2>The seeds</h2><ul>{''.join(items)}</ul>"
 
 
-def page(study: design.Study, plan: dict, result: dict, forest_png: Path, histories: dict, out: Path, *,
+def page(study: design.Study, plan: dict, *, result: dict, forest_png: Path, histories: dict, out: Path,
          plug) -> str:
     """The whole page as text. `histories`: {seed: run.history()} of the seeds the result decided on."""
     forest = "data:image/png;base64," + base64.b64encode(Path(forest_png).read_bytes()).decode()

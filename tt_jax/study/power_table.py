@@ -58,7 +58,7 @@ def pilot_study(pilot_folder: Path) -> design.Study | None:
         return None
 
 
-def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None, *, result: dict | None = None,
+def pilot_arms(study: design.Study, pilot_folder: Path, *, given: str | None = None, result: dict | None = None,
                pilot: design.Study | None = None) -> dict:
     """{our arm: the pilot's arm} that --pilot-arms OURS=PILOTS,... gives, else the pilot's arm of the same name,
     else the one pilot arm whose config is ours (the same overrides or file); an arm matched by none is left out.
@@ -88,7 +88,7 @@ def pilot_arms(study: design.Study, pilot_folder: Path, given: str | None = None
     return out
 
 
-def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms: dict, *,
+def pilot_differences(study: design.Study, plan: dict, *, pilot_folder: Path, arms: dict,
                       pilot: design.Study | None = None) -> list[str]:
     """How the pilot's seeds were made differently from the study's: generations, sampling, arms' configs
     (`pilot`: the pilot's study, where the caller has read it already)."""
@@ -114,7 +114,7 @@ def pilot_differences(study: design.Study, plan: dict, pilot_folder: Path, arms:
     return out
 
 
-def pilot_values(plan: dict, pilot_folder: Path, arms: dict | None = None, *, result: dict | None = None,
+def pilot_values(plan: dict, pilot_folder: Path, *, arms: dict | None = None, result: dict | None = None,
                  plug) -> dict:
     """{row name: {arm: {seed: value}}} from a decided study's results.json: each row's pilot row is the one that
     measures the same thing (a comparison: the same measure on the pilot's arms that `arms` maps ours to, by
@@ -184,9 +184,9 @@ def table(study: design.Study, plan: dict, *, plug, per_seed: dict, pilot_folder
     mapped, differences = {}, []
     if pilot_folder is not None:
         result, made = pilot_result(pilot_folder), pilot_study(pilot_folder)  # read once, for the three below
-        mapped = pilot_arms(study, pilot_folder, pilot_arm_map, result=result, pilot=made)
-        pilot = pilot_values(plan, pilot_folder, mapped, result=result, plug=plug)
-        differences = pilot_differences(study, plan, pilot_folder, mapped, pilot=made)
+        mapped = pilot_arms(study, pilot_folder, given=pilot_arm_map, result=result, pilot=made)
+        pilot = pilot_values(plan, pilot_folder, arms=mapped, result=result, plug=plug)
+        differences = pilot_differences(study, plan, pilot_folder=pilot_folder, arms=mapped, pilot=made)
         draw = power.from_pilot(rows, pilot, shrink)
     elif assume is not None:
         draw = power.from_assumption(rows, assumed(assume, rows))
@@ -221,7 +221,7 @@ def table(study: design.Study, plan: dict, *, plug, per_seed: dict, pilot_folder
     unit = per_seed["total"]
     time = dict(per_seed=per_seed, seconds_per_seed=unit, seeds_max=seeds, seeds_first_look=first,
                 seeds_expected=expected, nodes=nodes, cores=cores, jobs=None if job_times is None else vars(job_times),
-                **wall_times(study, seq["looks"], job_times, cores=cores, nodes=nodes,
+                **wall_times(study, seq["looks"], times=job_times, cores=cores, nodes=nodes,
                              stopped_at=None if plan_power is None else plan_power["stopped_at"]))
     return dict(looks=seq, rows=out_rows, pilot_arms=mapped, pilot_differences=differences,
                 source=("pilot " + str(pilot_folder)) if pilot_folder is not None else
@@ -229,7 +229,7 @@ def table(study: design.Study, plan: dict, *, plug, per_seed: dict, pilot_folder
                 plan_power=plan_power, time=time)
 
 
-def wall_times(study: design.Study, looks: list[int], times, *, cores: int, nodes: int,
+def wall_times(study: design.Study, looks: list[int], *, times, cores: int, nodes: int,
                stopped_at: list[float] | None) -> dict:
     """The study's predicted wall time (`tt_jax.study.schedule`): stopping at the first look, at the last, as
     expected from the simulated stops, and on `nodes` cluster nodes (a job a seed, each on a node of its own)."""

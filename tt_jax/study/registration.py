@@ -11,7 +11,7 @@ from tt_jax.config import ConfigError
 from tt_jax.study import design
 
 
-def refusals(study: design.Study, plan: dict, t: dict, *, underpowered: bool, no_power: str | None,
+def refusals(study: design.Study, plan: dict, *, t: dict, underpowered: bool, no_power: str | None,
              reuse_seeds: bool) -> dict:
     """Refuse the plan (ConfigError, one line) where registration's table `t` says it cannot decide what it
     registers and the author has not said so; else what is to be recorded: {short, weak, idle, reused}."""
@@ -41,7 +41,7 @@ def refusals(study: design.Study, plan: dict, t: dict, *, underpowered: bool, no
     return dict(short=short, weak=weak, idle=idle, reused=reused)
 
 
-def with_records(plan: dict, t: dict, found: dict, *, no_power: str | None, amends: str | None) -> dict:
+def with_records(plan: dict, t: dict, *, found: dict, no_power: str | None, amends: str | None) -> dict:
     """The plan as it is registered: with the rows registered as underpowered, the looks that decide nothing, the
     reason there is no power source, the seeds it reuses, and the hash it amends (--amend), where any applies."""
     plan = dict(plan)

@@ -47,7 +47,7 @@ def checked_run(study: design.Study, plan: dict, seed: int):
     return path, run
 
 
-def measure(study: design.Study, plan: dict, runs: dict, *, plug, progress=None) -> dict:
+def measure(study: design.Study, plan: dict, *, runs: dict, plug, progress=None) -> dict:
     """{seed: numbers} of `runs` ({seed: (path, run)}, from `checked_run`): each seed's RESULTS/seed<N>.json where
     it was measured under this plan, else measured now by the plug and written there. `progress(items, total,
     what, unit)`: a progress bar (None: silent)."""
