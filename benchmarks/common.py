@@ -2,15 +2,33 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
 import statistics
+import subprocess
+import tempfile
 import time
 from pathlib import Path
 
 # in the package, the one copy of each figure: the commands' --help quote them from any install (tt_jax/data)
-RESULTS = Path(__file__).resolve().parents[1] / "tt_jax" / "data" / "benchmarks"
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "tt_jax" / "data" / "benchmarks"
+
+
+@contextlib.contextmanager
+def checked_out(rev: str):
+    """Revision `rev` of this repository in a temporary git worktree, removed afterwards: a tree to time beside
+    this one."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "worktree", "add", "--detach", str(tree), rev], cwd=ROOT, check=True,
+                       capture_output=True)
+        try:
+            yield tree
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, capture_output=True)
 
 
 def machine() -> dict:

@@ -20,9 +20,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from common import machine, write
+from common import ROOT, checked_out, machine, write
 
-ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "perf"
 FIGURES = re.compile(r"game_ref ([\d.]+) s/gen; game_vec_limit ([\d.]+) \(1 thread\), ([\d.]+) \(2 threads\); "
                      r"engine ([\d.]+) s/gen")
@@ -51,18 +50,13 @@ def main() -> None:
             shutil.copy(SHARED / name, tmp / name)
         script = tmp / "exact_limit.sh"
         script.write_text(script.read_text().replace("{T}/c/benchmarks/results/", "{T}/c/tt_jax/data/benchmarks/"))
-        before = tmp / "before"
-        subprocess.run(["git", "worktree", "add", "--detach", str(before), args.before], cwd=ROOT, check=True,
-                       capture_output=True)
-        try:
+        with checked_out(args.before) as before:
             runs = {"before": [], "after": []}
             for r in range(args.runs):
                 for which, tree in (("before", before), ("after", ROOT)):
                     runs[which].append(one_run(script, tree))
                     print(f"{which} run {r + 1}: the bound is {runs[which][-1]['bound_faster_2_threads']:.2f}x "
                           f"faster (load {runs[which][-1]['load_average_1min']:.2f})", flush=True)
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(before)], cwd=ROOT, capture_output=True)
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout
     medians = {k: statistics.median(r["bound_faster_2_threads"] for r in v) for k, v in runs.items()}
     print(f"median over {args.runs} runs: before {medians['before']:.2f}x, after {medians['after']:.2f}x")

@@ -17,15 +17,16 @@ Writes tt_jax/data/benchmarks/generation_<S>seeds.json (`_<platform>` added off 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from common import ROOT, checked_out
+
 TARGETS = {"exact": "0.05 s per generation, first call < 5 s", "rk4": ">= 2.5e8 agent-RK4-steps/s"}
 
 
@@ -101,21 +102,15 @@ def main() -> None:
         return
     integrators = ("exact", "rk4") if args.integrator == "both" else (args.integrator,)
     sources = {"this tree": ROOT}
-    worktree = None
-    if args.baseline:
-        commit = git("rev-parse", "--short", args.baseline)
-        worktree = Path(tempfile.mkdtemp()) / "baseline"
-        git("worktree", "add", "--detach", str(worktree), commit)
-        sources[f"{args.baseline} ({commit})"] = worktree
-    try:
+    with contextlib.ExitStack() as stack:
+        if args.baseline:
+            commit = git("rev-parse", "--short", args.baseline)
+            sources[f"{args.baseline} ({commit})"] = stack.enter_context(checked_out(commit))
         results = {i: {name: [] for name in sources} for i in integrators}
         for _ in range(args.rounds):
             for integrator in integrators:
                 for name, source in sources.items():
                     results[integrator][name].append(child(source, integrator, args))
-    finally:
-        if worktree is not None:
-            git("worktree", "remove", "--force", str(worktree))
 
     sys.path.insert(0, str(ROOT))
     import tt_jax

@@ -14,8 +14,7 @@ overheads dominate. Writes tt_jax/data/benchmarks/scaling.json and scaling.png.
 from __future__ import annotations
 
 import argparse
-import tempfile
-from pathlib import Path
+import contextlib
 
 import tt_jax
 
@@ -27,8 +26,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from common import machine, result_path, time_generations, write
-from generation import ROOT, child, combine, git
+from common import ROOT, checked_out, machine, result_path, time_generations, write
+from generation import child, combine, git
 from tt_jax.turn_taking.config import Config
 
 POPULATIONS = (6, 8, 11, 15, 21, 30, 60)
@@ -52,25 +51,18 @@ def main() -> None:
     p.add_argument("--baseline", default=None, metavar="REV", help="also time git revision REV at every point")
     p.add_argument("--rounds", type=int, default=1, help="alternating measurements of each tree at each point")
     args = p.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        trees = {"this tree": ROOT}
+    trees = {"this tree": ROOT}
+    with contextlib.ExitStack() as stack:
         if args.baseline:
-            trees["baseline"] = Path(tmp) / "baseline"
-            git("worktree", "add", "--detach", str(trees["baseline"]), args.baseline)
-        try:
-            by_p, by_seeds = {}, {}
-            for P in POPULATIONS:
-                by_p[P] = point(trees, P, 1, args)
-                print(f"P={P:3d}: " + ", ".join(f"{n} {r['median_s']:.4f} s" for n, r in by_p[P].items()),
-                      flush=True)
-            for S in SEEDS:
-                by_seeds[S] = by_p[15] if S == 1 else point(trees, 15, S, args)
-                print(f"{S:2d} seeds a program: " + ", ".join(
-                    f"{n} {r['seconds_per_seed_generation']:.4f} s a seed" for n, r in by_seeds[S].items()),
-                    flush=True)
-        finally:
-            if args.baseline:
-                git("worktree", "remove", "--force", str(trees["baseline"]))
+            trees["baseline"] = stack.enter_context(checked_out(args.baseline))
+        by_p, by_seeds = {}, {}
+        for P in POPULATIONS:
+            by_p[P] = point(trees, P, 1, args)
+            print(f"P={P:3d}: " + ", ".join(f"{n} {r['median_s']:.4f} s" for n, r in by_p[P].items()), flush=True)
+        for S in SEEDS:
+            by_seeds[S] = by_p[15] if S == 1 else point(trees, 15, S, args)
+            print(f"{S:2d} seeds a program: " + ", ".join(
+                f"{n} {r['seconds_per_seed_generation']:.4f} s a seed" for n, r in by_seeds[S].items()), flush=True)
     base = Config()
     by_t = {}
     for T in (100, 250, 500, 1000, 1500, 3000):
