@@ -43,7 +43,8 @@ def one_sided_mann_whitney(low, high) -> dict:
     if len(low) == 0 or len(high) == 0:
         return dict(n_low=len(low), n_high=len(high), auc=float("nan"), p=float("nan"))
     test = sps.mannwhitneyu(high, low, alternative="greater", method="asymptotic", use_continuity=True)
-    return dict(n_low=len(low), n_high=len(high), auc=stats.auc(high, low), p=float(test.pvalue))
+    return dict(n_low=len(low), n_high=len(high), auc=float(test.statistic) / (len(low) * len(high)),
+                p=float(test.pvalue))
 
 
 def stratified_mann_whitney(groups) -> dict:
