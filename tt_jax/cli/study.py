@@ -89,8 +89,9 @@ def command(args) -> int:
                                    histories=lambda decided_on: {s: runs[s][1].history() for s in decided_on})
     out = Path(study.results)
     for r in result["claims"]:
-        print(f"{r['family']} {r['name']}: {r['verdict']} ({r['summary_of']} {r['summary']:.3g}, "
-              f"p = {r['p_corrected']:.2g})")
+        print(f"{r['family']} {r['name']}: {r['verdict']}" + ("" if r["kind"] == flow.NOT_TESTED else
+                                                              f" ({r['summary_of']} {r['summary']:.3g}, "
+                                                              f"p = {r['p_corrected']:.2g})"))
     print(f"{result['status']}; results in {out / 'results.json'} and {out / 'index.html'} (plan "
           f"{plan['sha256'][:12]})")
     return 0

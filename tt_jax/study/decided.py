@@ -12,6 +12,8 @@ import numpy as np
 from tt_jax.config import ConfigError
 from tt_jax.run.files import write_atomic
 from tt_jax.study import common, design, flow, forest, page, readings
+from tt_jax.study.common import cell
+from tt_jax.study.words import Word
 
 
 def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, histories) -> dict:
@@ -29,7 +31,47 @@ def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, hist
     forest_png = common.write_figure(out, "forest", figure)
     text = page.page(study, plan, result=result, forest_png=forest_png, histories=decided_on, out=out, plug=plug)
     write_atomic(out / "index.html", text)
+    if study.compare:
+        write_atomic(out / "comparison.md", comparison_table(result, compared(study), label=study.name) + "\n")
     return result
+
+
+def compared(study: design.Study) -> list[tuple[str, dict]]:
+    """The results study.yaml's `compare` names, each (label, its JSON with a 'claims' list), read or refused."""
+    out = []
+    for label, file in study.compare:
+        try:
+            data = json.loads(Path(file).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise ConfigError(f"{study.folder / design.STUDY_FILE}: compare {label!r}: no such file {file}") from None
+        except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+            raise ConfigError(f"compare {label!r}: {file} is not a readable results JSON ({err})") from None
+        if not isinstance(data, dict) or not isinstance(data.get("claims"), list):
+            raise ConfigError(f"compare {label!r}: {file} has no 'claims' list (a results.json, or a frozen record of "
+                              f"another rule's words)")
+        out.append((label, data))
+    return out
+
+
+def comparison_table(result: dict, others: list[tuple[str, dict]], *, label: str) -> str:
+    """Per row, the word (and k of n) each of `others` ((label, results)) gave the claim of that name, beside this
+    study's (`label`); "same word" compares this study's with the first of them ("—" where that has no such
+    claim)."""
+    def said(claims: list[dict], name: str) -> str:
+        r = next((r for r in claims if r["name"] == name), None)
+        if r is None:
+            return "—"
+        return r["verdict"] + ("" if r["verdict"] == Word.NOT_TESTED else f" ({r['k']} of {r['n']})")
+
+    labels = [other for other, _ in others] + [label]
+    lines = [f"| § | claim | {' | '.join(labels)} | same word |", "|" + "---|" * (len(labels) + 3)]
+    for r in result["claims"]:
+        first = next((e for e in others[0][1]["claims"] if e["name"] == r["name"]), None)
+        same = "—" if first is None else ("yes" if first["verdict"] == r["verdict"] else "no")
+        words = " | ".join(said(data["claims"], r["name"]) for _, data in others + [("", result)])
+        claim = f"{r['paper']} (`{r['name']}`)" if r.get("paper") else f"`{r['name']}`"
+        lines.append(f"| {r.get('section', r['family'] or '—')} | {cell(claim)} | {words} | {same} |")
+    return "\n".join(lines)
 
 
 def write_look(study: design.Study, plan: dict, *, measured: dict, look: int, plug) -> dict:
@@ -45,7 +87,7 @@ def write_look(study: design.Study, plan: dict, *, measured: dict, look: int, pl
     if reached < look and not result["stop"]:
         raise ConfigError(f"look {look} needs {n} seeds an arm measured; only look {reached}'s are")
     record = dict(plan_sha256=plan["sha256"], look=look, seeds=n, stop=bool(result["stop"]), looks=result["looks"],
-                  status=result["status"], rows=[look_numbers(r) for r in result["claims"]])
+                  status=result["status"], rows=[look_numbers(r) for r in flow.decided_rows(result)])
     common.write_results(Path(study.results) / "looks", f"look{look}", record)
     return record
 

@@ -189,11 +189,13 @@ def decide(rows: list[dict], alpha: float = ALPHA, undefined_word: bool = False,
     return out
 
 
-def decide_in_place_of(reading: dict, family_rows: list[dict], replaces: str, alpha: float = ALPHA) -> dict:
+def decide_in_place_of(reading: dict, family_rows: list[dict], replaces: str, alpha: float = ALPHA,
+                       **options) -> dict:
     """A sensitivity reading (e.g. another lambda threshold) decided as if it stood in `replaces`'s place in its
-    family: Holm over the family's other rows' p and its own."""
+    family: Holm over the family's other rows' p and its own; `options` as for `decide`."""
     others = [x for x in family_rows if x["name"] != replaces]
-    rows = decide([{**x} for x in others] + [{**reading, "name": replaces, "family": family_rows[0]["family"]}], alpha)
+    rows = decide([{**x} for x in others] + [{**reading, "name": replaces, "family": family_rows[0]["family"]}], alpha,
+                  **options)
     return {**rows[-1], "name": reading["name"]}
 
 

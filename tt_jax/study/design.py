@@ -44,10 +44,18 @@ class Study:
     results: str  # the measured seeds and the decided tables
     export_options: str
     arms: tuple[Arm, ...]
+    # a study whose plan is a registered catalog (the confirmatory plan: its claims, families and seed sets), read
+    # from `plan_file` at its seed set `plan_set`, as the flow reads any plan (flow.catalog_design)
+    plan_file: Path | None = None
+    plan_set: str | None = None
+    addendum: Path | None = None  # a registered addendum to the plan: one untested claim measured and decided
+    compare: tuple[tuple[str, str], ...] = ()  # (label, results.json) whose words comparison.md sets beside
+    flat: bool = False  # one arm, without an arm folder: RUNS/seed<N> and EXPORTS/seed<N> (the committed docs/runs)
+    runs_record_plan: bool = True  # whether each run's manifest carries the plan's hash (seeds.checked_run)
 
     @property
     def plan(self) -> Path:
-        return self.folder / PLAN_FILE
+        return self.plan_file if self.plan_file is not None else self.folder / PLAN_FILE
 
     @property
     def seeds(self) -> list[int]:
@@ -60,10 +68,14 @@ class Study:
         return next(a for a in self.arms if seed in a.seeds)
 
     def run_dir(self, arm: str, seed: int) -> str:
-        return f"{self.runs}/{arm}/seed{seed}"
+        return f"{self.runs}/seed{seed}" if self.flat else f"{self.runs}/{arm}/seed{seed}"
 
     def export_dir(self, arm: str, seed: int) -> str:
-        return f"{self.exports}/{arm}/seed{seed}"
+        return f"{self.exports}/seed{seed}" if self.flat else f"{self.exports}/{arm}/seed{seed}"
+
+    def arm_runs(self, arm: str) -> str:
+        """The folder an arm's runs are evolved into (tt-jax evolve --out)."""
+        return self.runs if self.flat else f"{self.runs}/{arm}"
 
 
 @cache
@@ -163,10 +175,18 @@ def load(folder, *, configs: bool = True) -> Study:
             check_config(config, where)
         arms.append(Arm(name, config, seeds))
     text = lambda key, default: _text(data, key, default, path)
+    flat = data.get("layout", "arms") == "flat"
+    if flat and len(arms) != 1:
+        raise ConfigError(f"{path}: layout: flat keeps one arm's seeds without an arm folder; the study has "
+                          f"{len(arms)} arms (leave layout out)")
+    catalog = data.get("catalog") or {}
     return Study(folder=folder, name=folder.name, generations=generations, group_size=group,
                  runs=text("runs", f"checkpoints/studies/{folder.name}"), exports=text("exports", f"{folder}/exports"),
                  results=text("results", f"{folder}/results"), export_options=text("export_options", ""),
-                 arms=tuple(arms))
+                 arms=tuple(arms), plan_file=Path(catalog["plan"]) if catalog else None,
+                 plan_set=catalog.get("set"), addendum=Path(catalog["addendum"]) if catalog.get("addendum") else None,
+                 compare=tuple((c["label"], c["results"]) for c in data.get("compare", [])), flat=flat,
+                 runs_record_plan=catalog.get("runs_record_plan", True))
 
 
 def task_of(configs: dict, where) -> str:
@@ -240,6 +260,10 @@ def check_plan(study: Study, plan: dict, claims: dict, measures: dict) -> None:
         if row["name"] in names:
             raise ConfigError(f"{at} is named twice")
         names.add(row["name"])
+        if row["kind"] == "not tested":  # registered and left undecided: in no family, naming no measure
+            if row["family"] is not None:
+                raise ConfigError(f"{at}: a \"not tested\" row is in no family (family: null)")
+            continue
         if row["family"] not in families:
             raise ConfigError(f"{at}: family {row['family']!r} is not one of the plan's families {sorted(families)}")
         if row["kind"] == "paper":

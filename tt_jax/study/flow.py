@@ -37,12 +37,70 @@ from tt_jax.study.words import Word
 
 def load_plan(study: design.Study, plug) -> dict:
     """The study's plan, after checking it is the registered one (plan.sha256) and that it fits the study and
-    the catalogs; with the study's arms and generations in it where the plan takes them from study.yaml."""
+    the catalogs; with the study's arms and generations in it where the plan takes them from study.yaml. A
+    catalog plan (study.yaml's `catalog`) is read as rows of the study's one arm (`catalog_design`), with the
+    claim its registered addendum adds (`with_addendum`)."""
     plan, have = registry.registered(study.plan, "plan", study.plan)
-    plan = with_design(study, plan)
-    check(study, plan, plug)
+    plan = catalog_design(study, plan) if study.plan_set else with_design(study, plan)
     plan["sha256"] = have
+    if study.addendum is not None:
+        plan = with_addendum(study, plan)
+    check(study, plan, plug)
     return with_deviations(study, plan)
+
+
+NOT_TESTED = "not tested"  # a row's kind for a claim a plan registers and leaves undecided (no family)
+
+
+def catalog_design(study: design.Study, plan: dict) -> dict:
+    """A catalog plan (the confirmatory plan: each claim with its section, family, direction, null and band; its
+    seed sets by name) as the flow reads any plan: a paper-claim row on the study's one arm for each claim in a
+    family, read at every one of the model's readings where the claim reads labels, and a "not tested" row for
+    each claim in none; the seeds and generations those of the set study.yaml names (`catalog.set`)."""
+    where, name = study.plan, study.plan_set
+    sets = plan.get("seeds")
+    if not isinstance(sets, dict) or not isinstance(sets.get(name), list):
+        named = sorted(k for k, v in (sets or {}).items() if isinstance(v, list)) if isinstance(sets, dict) else []
+        raise ConfigError(f"{where}: no seed set {name!r} (the plan's sets: {', '.join(named) or 'none'}); "
+                          f"catalog.set in {study.folder / design.STUDY_FILE} names one")
+    if len(study.arms) != 1:
+        raise ConfigError(f"{study.folder / design.STUDY_FILE}: a catalog plan decides one seed set, one arm; the "
+                          f"study has {len(study.arms)}")
+    arm = study.arms[0]
+    if sorted(sets[name]) != sorted(arm.seeds):
+        raise ConfigError(f"{where}: the plan's {name} set is seeds {design.span(sets[name])}, the study runs "
+                          f"{design.span(arm.seeds)}; the study's seeds must be the plan's")
+    if sets.get("generations") != study.generations:
+        raise ConfigError(f"{where}: the plan registers {sets.get('generations')} generations, "
+                          f"{study.folder / design.STUDY_FILE} asks for {study.generations}")
+    rows = [dict(name=c["name"], kind="paper", family=c["family"], claim=c["name"], arm=arm.name,
+                 readings=bool(c.get("labels"))) if c["family"] is not None else
+            dict(name=c["name"], kind=NOT_TESTED, family=None) for c in plan["claims"]]
+    return dict(plan, claims=rows, registered_claims=plan["claims"],
+                arms={arm.name: dict(seeds=list(arm.seeds), config=arm.config)}, generations=study.generations)
+
+
+def with_addendum(study: design.Study, plan: dict) -> dict:
+    """`plan` with its registered addendum (tt_jax.study.plan.load_addendum: its hash, the plan it adds to): the
+    untested claim it measures becomes a paper-claim row in the addendum's own family, measured per seed by the
+    plug's `measure_addendum`."""
+    addendum = registry.load_addendum(study.addendum, plan, study.addendum)
+    spec = addendum["claim"]
+    rows = [dict(name=r["name"], kind="paper", family=spec["family"], claim=spec["name"], arm=study.arms[0].name,
+                 registered="addendum") if r["name"] == spec["name"] else r for r in plan["claims"]]
+    return dict(plan, claims=rows, addendum=addendum, families={**plan["families"], spec["family"]: "secondary"})
+
+
+def catalog_of(plan: dict, plug) -> dict:
+    """The paper claims a plan's rows may name, by name: a catalog plan's own registered claims that the model
+    measures, with its addendum's; any other plan, the model's registered catalog (`plug.paper_claims()`)."""
+    measured = plug.paper_claims()
+    if "registered_claims" not in plan:
+        return measured
+    own = {c["name"]: c for c in plan["registered_claims"] if c["name"] in measured}
+    if "addendum" in plan:
+        own[plan["addendum"]["claim"]["name"]] = plan["addendum"]["claim"]
+    return own
 
 
 DEVIATIONS_FILE = "deviations.json"
@@ -94,7 +152,7 @@ def with_design(study: design.Study, plan: dict) -> dict:
 def check(study: design.Study, plan: dict, plug) -> None:
     """Everything `tt-jax register` checks of a plan before it hashes it: its schema and cross-references against
     the model's catalogs (`design.check_plan`), then what the model checks itself (`plug.check`)."""
-    design.check_plan(study, plan, plug.paper_claims(), plug.MEASURES)
+    design.check_plan(study, plan, catalog_of(plan, plug), plug.MEASURES)
     plug.check(study, plan)
 
 
@@ -116,11 +174,21 @@ def analyse(study: design.Study, plan: dict, measured: dict, *, plug) -> dict:
         first = sorted(s for a in study.arms for s in a.seeds[:seq["looks"][0]] if s not in measured)
         raise ConfigError(f"seeds {design.span(first)} of {study.folder} are not measured; measure the first look's "
                           f"seeds first")
+    if "addendum" in plan:
+        lacking = sorted(s for s, d in measured.items() if "addendum" not in d)
+        if lacking:
+            raise ConfigError(f"seeds {design.span(lacking)} of {study.folder} lack the addendum's measure; measure "
+                              f"them under the addendum ({study.addendum})")
     views = {s: plug.view(d, plan) for s, d in sorted(measured.items())}
+    readings = None
+    if any(spec.get("readings") for spec in plan["claims"]):  # the model's other readings of each seed
+        readings = {label: {s: plug.view(d, other) for s, d in sorted(measured.items())}
+                    for label, other in plug.readings(plan).items()}
     by_look = {}
 
     def decide_at(k: int, n: int) -> dict:
-        by_look[k] = with_registered(study, plan, views=views, n=n, alpha=seq["alphas"][k - 1], plug=plug)
+        by_look[k] = with_registered(study, plan, views=views, n=n, alpha=seq["alphas"][k - 1], plug=plug,
+                                     readings=readings)
         return {r["name"]: r["verdict"] for r in by_look[k]}
 
     reached = sequential.walk(seq["looks"], available, decide_at)
@@ -144,6 +212,12 @@ def analyse(study: design.Study, plan: dict, measured: dict, *, plug) -> dict:
             x.update(registered_words={r["name"]: r["registered_verdict"] for r in by_look[x["look"]]},
                      interval_confidence=no_effect.confidence(x["alpha"]))
         deviated = dict(deviations=plan["deviations"], rule_decided_by=plan["rule"])
+    if "addendum" in plan:
+        deviated["addendum_sha256"] = plan["addendum"]["sha256"]
+    if readings:
+        deviated["readings"] = plug.READINGS
+    decided = iter(rows)  # the untested rows among them, in the plan's order
+    rows = [untested_row(spec, plan) if spec["kind"] == NOT_TESTED else next(decided) for spec in plan["claims"]]
     return dict(study=str(study.folder), plan_sha256=plan["sha256"],
                 arms={a.name: list(a.seeds[:last["seeds"]]) for a in study.arms},
                 looks=looks, planned_looks=seq["looks"], spending=seq["spending"], status=status,
@@ -161,17 +235,17 @@ def _leading(seeds, measured) -> int:
 
 
 def with_registered(study: design.Study, plan: dict, *, views: dict, n: int, alpha: float,
-                    plug) -> list[dict]:
+                    plug, readings: dict | None = None) -> list[dict]:
     """`look_rows` under the rule decided by, and, where a deviation changed the rule, under the registered one
     too: each row with `registered_verdict` and `registered_interval`, and, where a deviation keeps the registered
     rule, a decided word that the registered rule does not give turned "inconclusive" (module docstring)."""
-    rows = look_rows(study, plan, views=views, n=n, alpha=alpha, rule=plan["rule"], plug=plug)
+    rows = look_rows(study, plan, views=views, n=n, alpha=alpha, rule=plan["rule"], plug=plug, readings=readings)
     if "registered_rule" not in plan:
         return rows
     keeps = any(d.get("keeps_registered") for d in plan["deviations"])
     out = []
     for r, g in zip(rows, look_rows(study, plan, views=views, n=n, alpha=alpha,
-                                     rule=plan["registered_rule"], plug=plug)):
+                                     rule=plan["registered_rule"], plug=plug, readings=readings)):
         r = dict(r, registered_verdict=g["verdict"], registered_interval=g["interval"],
                  registered_interval_confidence=g.get("interval_confidence", decision.REGISTERED_CONFIDENCE),
                  registered_interval_method=g.get("interval_method", "bootstrap"))
@@ -192,48 +266,90 @@ def kept_word(corrected: str, registered: str, *, keeps: bool) -> str:
 
 
 def look_rows(study: design.Study, plan: dict, *, views: dict, n: int, alpha: float, rule: dict | None = None,
-              plug) -> list[dict]:
-    """Every row of the plan on the first n seeds of each arm, decided at `alpha` by `rule` (the plan's)."""
+              plug, readings: dict | None = None) -> list[dict]:
+    """Every decided row of the plan on the first n seeds of each arm, decided at `alpha` by `rule` (the plan's);
+    a row that asks for them (`readings`) read again at each of the model's readings ({label: views}, as
+    `plug.readings` names them), each decided in the row's place in its family (decision.decide_in_place_of)."""
     rule = plan["rule"] if rule is None else rule
     no_effect = decision.NoEffect.of(rule)
     confidence = no_effect.confidence(alpha)
-    catalog = plug.paper_claims()
-    rows = []
-    for spec in plan["claims"]:
+    catalog = catalog_of(plan, plug)
+    own = "registered_claims" in plan  # a catalog plan's rows keep their claims' sections
+
+    def build(spec, views):
         if spec["kind"] == "paper":
-            registered = catalog[spec["claim"]]
-            arm = study.arm(spec["arm"])
-            per_seed = {s: plug.claim(spec["claim"], views[s]) for s in arm.seeds[:n]}
-            effects = {s: v["effect"] for s, v in per_seed.items()}
-            row = dict(name=spec["name"], kind="paper", claim=spec["claim"], arm=arm.name, family=spec["family"],
-                       paper=registered["paper"], measure=registered["measure"], claim_kind=registered["kind"],
-                       direction=registered["direction"], null=registered["null"], band=registered["band"],
-                       measure_text=plug.claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
-                       measured=len(effects),
-                       **decision.summarise(effects, registered["direction"], null=registered["null"],
-                                            kind=registered["kind"],
-                                            seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
-                                            confidence=confidence))
-        else:
-            x, y = (study.arm(a) for a in spec["arms"])
-            of = plug.MEASURES[spec["measure"]][1]
-            per_arm = {a.name: {s: value(of(views[s])) for s in a.seeds[:n]} for a in (x, y)}
-            row = dict(name=spec["name"], kind="comparison", measure=spec["measure"],
-                       measure_text=plug.measure_text(spec["measure"], plan), arms=[x.name, y.name],
-                       family=spec["family"],
-                       hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
-                       band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
-                       **decision.summarise_shift(per_arm[x.name], per_arm[y.name], direction=spec["direction"],
-                                                  seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
-                                                  interval_method=no_effect.interval_method, confidence=confidence))
-        rows.append(row)
-    undefined_word = Word.UNDEFINED in rule.get("words", {})
-    decided = [dict(r, look_seeds=n, alpha=alpha) for r in decision.decide(rows, alpha, undefined_word=undefined_word,
-                                                                          edges=no_effect.edges_inside)]
+            return paper_row(spec, catalog[spec["claim"]], study.arm(spec["arm"]).seeds[:n], views=views, plan=plan,
+                             rule=rule, confidence=confidence, plug=plug, section=own)
+        return comparison_row(spec, study, views=views, n=n, plan=plan, rule=rule, no_effect=no_effect,
+                              confidence=confidence, plug=plug)
+
+    specs = [spec for spec in plan["claims"] if spec["kind"] != NOT_TESTED]
+    options = dict(undefined_word=Word.UNDEFINED in rule.get("words", {}), edges=no_effect.edges_inside)
+    decided = [dict(r, look_seeds=n, alpha=alpha)
+               for r in decision.decide([build(spec, views) for spec in specs], alpha, **options)]
+    for r, spec in zip(decided, specs):
+        if spec.get("readings") and readings:
+            family = [x for x in decided if x["family"] == r["family"]]
+            at = {label: decision.decide_in_place_of(build(spec, other), family, r["name"], alpha, **options)
+                  for label, other in readings.items()}
+            r["readings"] = {label: {k: x[k] for k in READING_KEYS} for label, x in at.items()}
+            r["reading_dependent"] = any(x["verdict"] != r["verdict"] for x in at.values())
     if no_effect != decision.NoEffect(alpha=rule["alpha"]):  # the registered plans' rows keep their fields
         decided = [dict(r, interval_confidence=confidence, interval_method=no_effect.interval_method
                         if r["kind"] == "comparison" else "bootstrap") for r in decided]
     return [dict(r, reason=reason(r)) for r in decided]
+
+
+# what a row keeps of each of its readings
+READING_KEYS = ("k", "against", "ties", "n", "defined", "summary", "interval", "p", "p_corrected", "verdict",
+                "per_seed")
+
+
+def paper_row(spec: dict, registered: dict, seeds, *, views: dict, plan: dict, rule: dict, confidence: float, plug,
+              section: bool) -> dict:
+    """A paper-claim row on `seeds`: each seed's record by the plug (`claim`, or `addendum_claim` for the claim a
+    registered addendum adds) and the sign test's numbers across them, by the claim's registered direction, null
+    and band."""
+    added = spec.get("registered") == "addendum"
+    per_seed = {s: plug.addendum_claim(views[s]) if added else plug.claim(spec["claim"], views[s]) for s in seeds}
+    effects = {s: v["effect"] for s, v in per_seed.items()}
+    row = dict(name=spec["name"], kind="paper", claim=spec["claim"], arm=spec["arm"], family=spec["family"],
+               paper=registered["paper"], measure=registered["measure"], claim_kind=registered["kind"],
+               direction=registered["direction"], null=registered["null"], band=registered["band"],
+               measure_text=plug.claim_text(spec["claim"], plan, registered["measure"]), per_seed=per_seed,
+               measured=len(effects),
+               **decision.summarise(effects, registered["direction"], null=registered["null"],
+                                    kind=registered["kind"], seed=rule["bootstrap_seed"],
+                                    resamples=rule["bootstrap_resamples"], confidence=confidence))
+    if section and "section" in registered:
+        row["section"] = registered["section"]
+    if added:
+        row.update(registered="addendum", **plug.addendum_fields(per_seed))
+    return row
+
+
+def comparison_row(spec: dict, study: design.Study, *, views: dict, n: int, plan: dict, rule: dict,
+                   no_effect, confidence: float, plug) -> dict:
+    """A comparison row: the per-seed measure of arm X against arm Y on the first n seeds of each, the rank
+    test and the Hodges-Lehmann shift X - Y with its interval."""
+    x, y = (study.arm(a) for a in spec["arms"])
+    of = plug.MEASURES[spec["measure"]][1]
+    per_arm = {a.name: {s: value(of(views[s])) for s in a.seeds[:n]} for a in (x, y)}
+    return dict(name=spec["name"], kind="comparison", measure=spec["measure"],
+                measure_text=plug.measure_text(spec["measure"], plan), arms=[x.name, y.name], family=spec["family"],
+                hypothesis=spec.get("hypothesis", ""), direction=spec["direction"], null=0.0,
+                band=spec["band"], per_arm=per_arm, measured=min(len(v) for v in per_arm.values()),
+                **decision.summarise_shift(per_arm[x.name], per_arm[y.name], direction=spec["direction"],
+                                           seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"],
+                                           interval_method=no_effect.interval_method, confidence=confidence))
+
+
+def untested_row(spec: dict, plan: dict) -> dict:
+    """A claim the plan registers and leaves undecided, as the tables list it."""
+    registered = next((c for c in plan.get("registered_claims", []) if c["name"] == spec["name"]), {})
+    return dict(name=spec["name"], kind=NOT_TESTED, family=None, paper=registered.get("paper", ""),
+                measure=registered.get("measure", ""), **({"section": registered["section"]} if "section" in
+                                                          registered else {}), per_seed={}, verdict=Word.NOT_TESTED)
 
 
 def reason(row: dict) -> str:
@@ -253,6 +369,11 @@ def reason(row: dict) -> str:
 
 
 # --- the tables ----------------------------------------------------------------------------------------------
+
+def decided_rows(result: dict) -> list[dict]:
+    """The rows the rule decided (every row but a plan's untested claims)."""
+    return [r for r in result["claims"] if r["kind"] != NOT_TESTED]
+
 
 LEVEL_HEADER = "interval at the look's level"
 
@@ -281,6 +402,10 @@ def markdown_table(result: dict) -> str:
         "|" + "---|" * 8,
     ]
     for r in result["claims"]:
+        if r["kind"] == NOT_TESTED:
+            what = cell(f"{r['paper']} ({r['measure']})")
+            lines.append(f"| — | `{r['name']}` | {what} | — | — | — | — | **{Word.NOT_TESTED}** |")
+            continue
         low, high = r["interval"]
         level, registered = interval_words(r)
         level = f" ({level})" if level else ""
@@ -300,6 +425,10 @@ def markdown_table(result: dict) -> str:
                      f"not decided, final ({r['look_seeds']} an arm)" if result["stop"] else
                      f"none yet ({r['look_seeds']} an arm)")
         verdict = f"**{r['verdict']}**" + (f": {r['reason']}" if r.get("reason") else "") + registered
+        if r.get("readings"):  # the word at the model's other readings, and whether one differs
+            named = result["readings"]
+            verdict += (f", {named['dependent']}" if r["reading_dependent"] else "") + (
+                f" ({named['label']} " + ", ".join(f"{t}: {v['verdict']}" for t, v in r["readings"].items()) + ")")
         lines.append(f"| {r['family']} | `{r['name']}` | {cell(what)} | {r['summary_of']} {fmt(r['summary'])} "
                      f"[{fmt(low)}, {fmt(high)}]{level} | {seeds} | {fmt(r['p_corrected'], 2)} (m = {r['m']}) | "
                      f"{look_text} | {cell(verdict)} |")
@@ -309,7 +438,7 @@ def markdown_table(result: dict) -> str:
 def per_seed_table(result: dict) -> str:
     """Each seed's value per claim (a paper claim's effect, a comparison's measure), by arm."""
     lines = ["| claim | arm | " + "seed values |", "|---|---|---|"]
-    for r in result["claims"]:
+    for r in decided_rows(result):
         if r["kind"] == "paper":
             groups = {r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}}
         else:
@@ -323,7 +452,7 @@ def per_seed_table(result: dict) -> str:
 def forest_rows(result: dict) -> list[dict]:
     """The rows as the forest plot draws them: per-seed points, the summary with its interval, band, word."""
     out = []
-    for r in result["claims"]:
+    for r in decided_rows(result):
         if r["kind"] == "paper":
             points = {r["arm"]: [v["effect"] for v in r["per_seed"].values()]}
             label = f"{r['claim']} on {r['arm']}"

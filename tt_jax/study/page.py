@@ -16,7 +16,7 @@ import numpy as np
 
 from tt_jax.study import design
 from tt_jax.study.common import figure, fmt
-from tt_jax.study.flow import interval_words
+from tt_jax.study.flow import decided_rows, interval_words
 
 STYLE = """body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:12.5px}td,th{border:1px solid #ccc;padding:3px 6px;
@@ -75,11 +75,12 @@ def plan_words(study: design.Study, plan: dict, result: dict) -> str:
                                                           for n, w in x["words"].items()) for x in result["looks"])
         looks += (f"<p><b>Deviations from the plan</b> (deviations.json, preregistration.md):</p><ul>{each}</ul>"
                   f"<p>The words by look, as decided and under the registered rule: {words}.</p>")
-    rows = "".join(f"<li><code>{html.escape(r['name'])}</code> (family {html.escape(r['family'])}): "
+    rows = "".join(f"<li><code>{html.escape(r['name'])}</code> (family {html.escape(str(r['family']))}): "
                    + (html.escape(f"{r['measure']} of {r['arms'][0]} {'above' if r['direction'] > 0 else 'below'} "
                                   f"{r['arms'][1]}, band ±{r['band']:g}: {r['measure_text']}")
                       if r["kind"] == "comparison" else
-                      html.escape(f"paper claim {r['claim']} on {r['arm']}: {r['paper']}")) + "</li>"
+                      html.escape(f"paper claim {r['claim']} on {r['arm']}: {r['paper']}") if r["kind"] == "paper" else
+                      html.escape(f"{r['paper']}: registered, not tested")) + "</li>"
                    for r in result["claims"])
     return (f"<h2>The plan</h2><p>{html.escape(plan.get('title', study.name))}. {study.generations} generations a "
             f"seed; plan SHA-256 <code>{result['plan_sha256'][:16]}…</code>; alpha {plan['rule']['alpha']}, Holm "
@@ -91,7 +92,7 @@ def table_html(result: dict) -> str:
     head = (f"<tr><th>row</th><th>effect [{'interval at the look&#39;s level' if levels else '95 % interval'}]</th>"
             "<th>seeds</th><th>n_min</th><th>p (Holm)</th><th>decided at look</th><th>verdict</th></tr>")
     body = []
-    for r in result["claims"]:
+    for r in decided_rows(result):
         low, high = r["interval"]
         level, registered = interval_words(r)
         level = f" ({html.escape(level)})" if level else ""
@@ -110,7 +111,7 @@ def table_html(result: dict) -> str:
 
 def per_seed_html(result: dict) -> str:
     body = []
-    for r in result["claims"]:
+    for r in decided_rows(result):
         groups = ({r["arm"]: {s: v["effect"] for s, v in r["per_seed"].items()}} if r["kind"] == "paper"
                   else r["per_arm"])
         for arm, values in groups.items():

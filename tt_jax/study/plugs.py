@@ -33,6 +33,8 @@ DEFAULTS = {
     "export_options": lambda generations: "",  # tt-jax export's options that keep what the measure reads
     "HYPOTHESIS_PLACEHOLDER": HYPOTHESIS_PLACEHOLDER,
     "used_seeds": lambda: {},  # {what used them, in words: seeds} of the model's committed studies
+    "readings": lambda plan: {},  # {label: the plan read another way} at which a row asking for it is read again
+    "READINGS": dict(label="reading", dependent="reading-dependent", what="the model's other readings"),
 }
 
 

@@ -37,7 +37,9 @@ def checked_run(study: design.Study, plan: dict, seed: int):
                            f"(tt-jax study run {study.folder})")
     run = open_run(path)
     manifest = read_manifest(path)
-    if manifest.get("plan_sha256") != plan["sha256"]:
+    # a catalog study's runs may predate manifests that carry the plan's hash: its registration is then the plan's
+    # commit before them in git history (study.yaml's catalog.runs_record_plan: false)
+    if study.runs_record_plan and manifest.get("plan_sha256") != plan["sha256"]:
         raise ConfigError(f"{path}: the run does not carry the registered plan's hash ({plan['sha256'][:12]}...; it "
                           f"records {str(manifest.get('plan_sha256'))[:12]}...): it was not evolved under the plan, "
                           f"so it cannot be decided by it")
@@ -55,9 +57,15 @@ def measure(study: design.Study, plan: dict, *, runs: dict, plug, progress=None)
     level = plug.needs(plan)
     out = Path(study.results)
     measured = {}
+    addendum = plan.get("addendum")
     for seed, (path, run) in bar(list(runs.items()), len(runs), "seeds", "seed"):
         stages = lambda: bar(None, len(plug.LEVELS[level]), f"seed {seed}", "stage")
         measured[seed] = common.measured_file(
             out / f"seed{seed}.json", plan["sha256"], key="plan_sha256", path=path,
             measure=lambda: plug.measure(run, plan, stages()), seed=seed, under="the plan", what=plug.describe)
+        if addendum is not None:  # the addendum's own measure, kept apart under the addendum's hash
+            measured[seed] = dict(measured[seed], addendum=common.measured_file(
+                out / plug.ADDENDUM_FOLDER / f"seed{seed}.json", addendum["sha256"], key="addendum_sha256", path=path,
+                measure=lambda: plug.measure_addendum(run, plan, addendum), seed=seed, under="the addendum",
+                what=plug.describe_addendum))
     return measured

@@ -125,7 +125,7 @@ for _arm in STUDY.arms:
                 [f"{MARKS}/seed{s}.evolved" for s in _seeds],
             params:
                 seeds=",".join(map(str, _seeds)),
-                out=f"{STUDY.runs}/{_arm.name}",
+                out=STUDY.arm_runs(_arm.name),
                 first=STUDY.run_dir(_arm.name, _seeds[0]),
                 generations=STUDY.generations,
             log:

@@ -26,6 +26,15 @@ claim = rows.claim
 claim_text = rows.claim_text
 measure_text = rows.measure_text
 
+# a row's other readings (the label thresholds), and the addendum's claim with its own measure
+READINGS = rows.READINGS
+readings = rows.readings
+ADDENDUM_FOLDER = rows.ADDENDUM_FOLDER
+measure_addendum = rows.measure_addendum
+describe_addendum = rows.describe_addendum
+addendum_claim = rows.addendum_claim
+addendum_fields = rows.addendum_fields
+
 # registration: when a measure can be defined, a pilot's value read at our generations
 defined_notes = rows.defined_notes
 pilot_value = rows.pilot_value

@@ -10,6 +10,7 @@ from __future__ import annotations
 from tt_jax import data
 from tt_jax.config import ConfigError
 from tt_jax.study import design
+from tt_jax.turn_taking.analysis import attractors
 from tt_jax.turn_taking.study import confirmatory, timing
 from tt_jax.turn_taking.study.confirmatory_measure import measure_seed
 
@@ -127,6 +128,46 @@ def claim_text(name: str, plan: dict, registered: str) -> str:
         return (f"log10 of the generation the {m['established_window']}-generation running mean of turn performance "
                 f"reaches 0.5, against {m['established_reference']}")
     return registered
+
+
+# --- the readings and the addendum ------------------------------------------------------------------------------
+
+# a row that reads labels is read again at each other label threshold (labels.thresholds), as the tables name it
+READINGS = dict(label="λ", dependent="threshold-dependent",
+                what="the label thresholds other than the primary one (labels.thresholds)")
+
+
+def readings(plan: dict) -> dict:
+    """{threshold (text): the plan read at it} for each of the plan's label thresholds but the primary one."""
+    lab = plan["labels"]
+    return {str(t): dict(plan, labels=dict(lab, primary_threshold=t)) for t in lab["thresholds"]
+            if t != lab["primary_threshold"]}
+
+
+ADDENDUM_FOLDER = "attractors"  # RESULTS/attractors/seed<N>.json: a seed measured under the addendum
+
+
+def measure_addendum(run, plan: dict, addendum: dict) -> dict:
+    """A seed's numbers under the addendum (docs/preregistration-addendum.md): its base pairs' attractors."""
+    return attractors.measure_seed(run, plan, addendum["measure"])
+
+
+def describe_addendum(numbers: dict) -> str:
+    return f"{len(numbers['pairs'])} base pairs' attractors"
+
+
+def addendum_claim(seed_view) -> dict:
+    """The addendum's claim on a seed: occurs (1) where a base pair has three attractors and noise-driven
+    transitions, with the seed's pair counts."""
+    return confirmatory.addendum_effect(seed_view.data["addendum"])
+
+
+def addendum_fields(per_seed: dict) -> dict:
+    """What the addendum's row says beside its verdict: how many pairs, and on how many seeds, have each
+    attractor structure (the existence reading)."""
+    totals = {k: sum(v["pairs"][k] for v in per_seed.values()) for k in next(iter(per_seed.values()))["pairs"]}
+    return dict(existence=dict(pairs=totals, seeds={k: sum(v["pairs"][k] > 0 for v in per_seed.values())
+                                                    for k in totals if k != "pairs"}))
 
 
 # --- registration ---------------------------------------------------------------------------------------------
