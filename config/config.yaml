@@ -1,6 +1,7 @@
 # The studies of docs/results.md, as data: the workflow (workflow/Snakefile) reads only this file.
-# A study is the runs of one config over some seeds: each seed is evolved (runs/), exported (exports/, committed),
-# and, where the study has a plan, measured and decided by tt-jax confirm.
+# A study is the runs of one config over some seeds: each seed is evolved (runs/) and exported (exports/,
+# committed); a study that names a study folder (`study:`) takes all of that from its study.yaml, and its seeds are
+# measured and decided by its registered plan (tt-jax study FOLDER, the one study flow).
 # Paths of outputs are relative to the folder snakemake runs in (the repository's root, by default).
 
 # Seeds evolved in one program, one job: several seeds cost less each here (the games: 0.034 s against 0.044 s
@@ -23,30 +24,9 @@ targets:
 
 studies:
   exploratory:
-    config: ""                 # "": the default config (tt_jax.config.Config())
-    seeds: "0-7"
-    generations: 10000
-    runs: checkpoints/exploratory
-    exports: docs/runs
-    export_options: ""         # tt-jax export's defaults: best pair of every 10th generation, elites of every 100th
-    plan:
-      set: exploratory
-      file: tt_jax/data/confirmatory_plan.json
-      addendum: docs/results/confirmatory/addendum.json
-      results: docs/results/confirmatory/exploratory
+    study: studies/exploratory    # seeds 0-7: seeds, generations, runs, exports and the plan from its study.yaml
   confirmatory:
-    config: ""
-    seeds: "8-31"
-    generations: 10000
-    runs: checkpoints/confirmatory
-    exports: docs/runs
-    plan:
-      set: confirmatory
-      file: tt_jax/data/confirmatory_plan.json
-      addendum: docs/results/confirmatory/addendum.json
-      results: docs/results/confirmatory
-      compare: docs/results/evidence/earlier_rule.json
-      compare_exploratory: exploratory   # the study whose results.json the comparison reads
+    study: studies/confirmatory   # seeds 8-31, likewise (measured and decided by tt-jax study)
   one_population:
     config: config/models/one_population.json
     seeds: "0-7"

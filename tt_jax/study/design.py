@@ -156,7 +156,8 @@ def load(folder, *, configs: bool = True) -> Study:
     data = _read_yaml(path)
     validate(data, "study", path)
     named = data["study"]
-    if Path(named) != folder:
+    root = _root(folder, Path(named))
+    if Path(named) != folder and root is None:
         raise ConfigError(f"{path}: 'study' must be the study's folder as the workflow sees it ({str(folder)!r}), "
                           f"got {named!r}")
     generations, group, arms_data = data["generations"], data.get("group_size", 4), data["arms"]
@@ -180,13 +181,25 @@ def load(folder, *, configs: bool = True) -> Study:
         raise ConfigError(f"{path}: layout: flat keeps one arm's seeds without an arm folder; the study has "
                           f"{len(arms)} arms (leave layout out)")
     catalog = data.get("catalog") or {}
+    found = lambda p: p if root is None or Path(p).exists() else str(root / p)
     return Study(folder=folder, name=folder.name, generations=generations, group_size=group,
                  runs=text("runs", f"checkpoints/studies/{folder.name}"), exports=text("exports", f"{folder}/exports"),
                  results=text("results", f"{folder}/results"), export_options=text("export_options", ""),
-                 arms=tuple(arms), plan_file=Path(catalog["plan"]) if catalog else None,
-                 plan_set=catalog.get("set"), addendum=Path(catalog["addendum"]) if catalog.get("addendum") else None,
-                 compare=tuple((c["label"], c["results"]) for c in data.get("compare", [])), flat=flat,
+                 arms=tuple(arms), plan_file=Path(found(catalog["plan"])) if catalog else None,
+                 plan_set=catalog.get("set"),
+                 addendum=Path(found(catalog["addendum"])) if catalog.get("addendum") else None,
+                 compare=tuple((c["label"], found(c["results"])) for c in data.get("compare", [])), flat=flat,
                  runs_record_plan=catalog.get("runs_record_plan", True))
+
+
+def _root(folder: Path, named: Path) -> Path | None:
+    """The repository a study is read from while the workflow runs in another folder (snakemake --directory): an
+    absolute `folder` that ends with the folder its study.yaml names; None otherwise. Its runs, exports and
+    results are then the working folder's, and the files it reads (a catalog plan, an addendum, compared
+    results) the working folder's where they exist there, else the repository's."""
+    if not folder.is_absolute() or named.is_absolute() or folder.parts[-len(named.parts):] != named.parts:
+        return None
+    return Path(*folder.parts[:-len(named.parts)])
 
 
 def task_of(configs: dict, where) -> str:

@@ -1,7 +1,6 @@
 # The config, checked before any job is built: the schema (workflow/schemas/config.schema.yaml, by Snakemake's
 # validate), then what a schema cannot say. Every fault is one line naming the field, a nonzero exit, and nothing
 # started.
-import json
 import os
 import sys
 
@@ -36,30 +35,46 @@ def checked_seeds(field, spec) -> list:
 
 
 def check_studies():
-    """config/config.yaml's studies: seeds, the files they name, each plan's seed set, and no two studies
-    writing one folder."""
+    """config/config.yaml's studies: seeds, the files they name, each study folder loaded with its registered
+    plan (and its seeds, generations, runs and exports filled in from it), and no two studies writing one folder."""
     studies = config["studies"]
     owner = {}
     for name in config["targets"]["studies"]:
         if name not in studies:
             refuse("targets.studies", f"{name!r} is no study of the config ({', '.join(studies)})")
     for name, study in studies.items():
+        if "study" in study:
+            study.update(from_folder(name, study["study"]))
         seeds = checked_seeds(f"studies.{name}.seeds", study["seeds"])
         if study["config"] and not os.path.exists(repo_file(study["config"])):
             refuse(f"studies.{name}.config", f"no config file {study['config']}")
-        folders = [f"{study['runs']}/seed{s}" for s in seeds] + [f"{study['exports']}/seed{s}" for s in seeds]
-        plan = study.get("plan")
-        if plan:
-            for key in ("file", "addendum"):
-                if not os.path.exists(repo_file(plan[key])):
-                    refuse(f"studies.{name}.plan.{key}", f"no such file {plan[key]}")
-            registered = json.loads(Path(repo_file(plan["file"])).read_text())["seeds"][plan["set"]]
-            if sorted(registered) != sorted(seeds):
-                refuse(f"studies.{name}.seeds", f"the plan's {plan['set']} set is seeds {registered[0]}-"
-                                                f"{registered[-1]} ({len(registered)}), the study's are "
-                                                f"{len(seeds)} others: a plan decides only the seeds it registered")
-            folders.append(plan["results"])
+        folders = [run_dir(name, s) for s in seeds] + [export_dir(name, s) for s in seeds]
+        if "study" in study:
+            folders.append(FOLDERS[name].results)
         for folder in folders:
             if folder in owner and owner[folder] != name:
                 refuse(f"studies.{name}", f"writes {folder}, as study {owner[folder]!r} does; give each its own folder")
             owner[folder] = name
+
+
+FOLDERS = {}  # {study name: its study folder (tt_jax.study.design.Study)}, for the studies that name one
+PLANS = {}  # {study name: its registered plan, loaded}
+
+
+def from_folder(name, folder) -> dict:
+    """A study named by its folder: the folder loaded and its registered plan checked (tt_jax.study.flow.load_plan,
+    as tt-jax study does), and the fields evolve and export read, from its study.yaml."""
+    from tt_jax.study import flow
+
+    try:
+        study = design.load(Path(repo_file(folder)))
+        if len(study.arms) != 1 or not study.flat or isinstance(study.arms[0].config, dict) and study.arms[0].config:
+            raise ConfigError(f"{folder}: the repository's workflow evolves a study of one arm, of the default config "
+                              f"or a config file, with layout: flat (RUNS/seed<N>); run any other with tt-jax study run")
+        PLANS[name] = flow.load_plan(study, design.plug(study))
+        FOLDERS[name] = study
+    except ConfigError as err:
+        refuse(f"studies.{name}.study", str(err))
+    arm = study.arms[0]
+    return dict(config=arm.config or "", seeds=list(arm.seeds), generations=study.generations, runs=study.runs,
+                exports=study.exports, export_options=study.export_options)

@@ -2,6 +2,8 @@
 # jobs' shells and helpers are the package's, tt_jax/workflow/jobs.smk).
 import os
 
+from tt_jax.study import design
+
 STUDIES = config["studies"]
 
 
@@ -25,12 +27,28 @@ def repo_file(path: str) -> str:
     return path if os.path.exists(path) else str(REPO / path)
 
 
+def layout(name):
+    """Where a study's runs and exports go: its study folder's layout (tt_jax.study.design.Study, the one place
+    it is written), or, for a study without one, the same flat layout of RUNS/seed<N> and EXPORTS/seed<N>."""
+    if name in FOLDERS:
+        return FOLDERS[name]
+    s = STUDIES[name]
+    return design.Study(folder=Path(name), name=name, generations=s["generations"], group_size=1, runs=s["runs"],
+                        exports=s["exports"], results="", export_options="", arms=(), flat=True)
+
+
 def run_dir(name, seed) -> str:
-    return f"{STUDIES[name]['runs']}/seed{seed}"
+    return layout(name).run_dir("", seed)
 
 
 def export_dir(name, seed) -> str:
-    return f"{STUDIES[name]['exports']}/seed{seed}"
+    return layout(name).export_dir("", seed)
+
+
+def study_folder(name) -> str:
+    """A study folder as a job's command names it: as config.yaml gives it where it exists from here, else the
+    repository's (snakemake --directory elsewhere)."""
+    return repo_file(STUDIES[name]["study"])
 
 
 def evolved(name, seed) -> str:
@@ -47,19 +65,20 @@ def export_input(name, seed) -> list:
     return starts_from_export(exported(name, seed), evolved(name, seed))
 
 
-def plan_of(name) -> dict:
-    return STUDIES[name]["plan"]
-
-
 def measured(name, seed) -> list:
-    out = plan_of(name)["results"]
-    return [f"{out}/seed{seed}.json", f"{out}/attractors/seed{seed}.json"]
+    """A seed's measured files under its study's plan (RESULTS/seed<N>.json) and under its addendum (the plug's
+    folder: RESULTS/attractors/seed<N>.json for the turn-taking model)."""
+    study = FOLDERS[name]
+    files = [f"{study.results}/seed{seed}.json"]
+    if study.addendum is not None:
+        files.append(f"{study.results}/{design.plug(study).ADDENDUM_FOLDER}/seed{seed}.json")
+    return files
 
 
 def decided(name) -> list:
-    out = plan_of(name)["results"]
-    files = [f"{out}/{f}" for f in ("results.json", "table.md", "per_seed.md", "forest.png")]
-    return files + ([f"{out}/comparison.md"] if plan_of(name).get("compare") else [])
+    study = FOLDERS[name]
+    files = ["results.json", "table.md", "per_seed.md", "forest.png", "index.html"]
+    return [f"{study.results}/{f}" for f in files + (["comparison.md"] if study.compare else [])]
 
 
 def targets() -> list:
@@ -67,7 +86,7 @@ def targets() -> list:
     files = []
     for name in want["studies"]:
         files += [exported(name, s) for s in seeds_of(name)]
-        if "plan" in STUDIES[name]:
+        if name in FOLDERS:
             files += decided(name)
     for name in want["analyses"]:
         files += ANALYSIS_OUTPUTS[name]()

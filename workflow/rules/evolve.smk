@@ -16,13 +16,15 @@ for _name, _study in STUDIES.items():
                 first=run_dir(_name, _seeds[0]),
                 generations=_study["generations"],
                 config=f"--config {repo_file(_study['config'])}" if _study["config"] else "",
+                # a study folder's runs carry its registered plan's hash (tt_jax.study.seeds.checked_run)
+                plan=f"--plan {FOLDERS[_name].plan}" if _name in FOLDERS else "",
             log:
                 f"logs/evolve/{_name}_group{_g}.log",
             threads: resources_of("evolve")["cpus_per_task"]
             resources:
                 **resources_of("evolve"),
             shell:
-                EVOLVE_SHELL + "{params.config} $resume > {log} 2>&1 && touch {output}"
+                EVOLVE_SHELL + "{params.config} {params.plan} $resume > {log} 2>&1 && touch {output}"
 
     rule:
         name:

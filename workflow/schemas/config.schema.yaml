@@ -40,18 +40,10 @@ properties:
         runs: {type: string, minLength: 1}
         exports: {type: string, minLength: 1}
         export_options: {type: string}
-        plan:
-          type: object
-          properties:
-            set: {enum: [confirmatory, exploratory]}
-            file: {type: string}
-            addendum: {type: string}
-            results: {type: string}
-            compare: {type: string}
-            compare_exploratory: {type: string}
-          required: [set, file, addendum, results]
-          additionalProperties: false
-      required: [config, seeds, generations, runs, exports]
+        study: {type: string, minLength: 1, description: "a study folder (study.yaml): the study's seeds, runs, exports and registered plan"}
+      oneOf:
+        - {required: [study], maxProperties: 1}
+        - {required: [config, seeds, generations, runs, exports], not: {required: [study]}}
       additionalProperties: false
   analyses:
     type: object

@@ -1,5 +1,7 @@
-"""The confirmatory study's analysis (docs/preregistration.md): the registered plan, one small function per claim
-(its per-seed effect and the pairs it rests on), and the decision rule (`tt_jax.study.decision`) over seeds.
+"""The confirmatory study's claims (docs/preregistration.md): the registered plan, and one small function per claim
+(its per-seed effect and the pairs it rests on). The claims are decided across seeds by the one study flow
+(`tt_jax.study.flow`, reading the plan as a catalog: studies/confirmatory and studies/exploratory), as any
+study's are.
 
 The plan (`tt_jax/data/confirmatory_plan.json`, shipped in the package) and `CLAIMS` name the same claims;
 `load_plan` refuses a plan whose SHA-256 differs from the one registered beside it (`.sha256`), a plan naming a
@@ -14,10 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from tt_jax.config import ConfigError
-from tt_jax.study import common, decision, stats
+from tt_jax.study import stats
 from tt_jax.turn_taking.study import windows
-from tt_jax.study.common import cell
-from tt_jax.study.words import Word
 from tt_jax.study import plan as registry
 from tt_jax.study.stats import median_or_nan, spearman_rho
 from tt_jax.turn_taking.analysis import attractors, targets
@@ -310,182 +310,3 @@ def _(s: Seed) -> dict:
         why = "no matched window has both regular x chaotic and chaotic x chaotic couplings"
     return _result(None if why else numerator / weights, dict(**pairs, mixed_couplings=mixed, chaotic_couplings=both),
                    why)
-
-
-# --- across seeds ---------------------------------------------------------------------------------------------
-
-def analyse(seeds: dict, plan: dict, addendum: dict | None = None, added: dict | None = None) -> dict:
-    """Every claim of the plan over `seeds` ({seed: measure_seed's dict}): per seed its effect and pairs, across
-    seeds the decision rule, and for label rows the readings at the other thresholds. With an `addendum` and its
-    measurements `added` ({seed: attractors.measure_seed's dict}), the claim it registers is decided in its own
-    family instead of standing "not tested"."""
-    rule, lab = plan["rule"], plan["labels"]
-    seeds = dict(sorted(seeds.items()))
-    added = dict(sorted(added.items())) if added else added
-    views = {t: {s: Seed(d, plan, t) for s, d in seeds.items()} for t in lab["thresholds"]}
-
-    def row(spec, threshold):
-        per_seed = {s: CLAIMS[spec["name"]](view) for s, view in views[threshold].items()}
-        effects = {s: v["effect"] for s, v in per_seed.items()}
-        base = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
-                    paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
-                    band=spec["band"], threshold=threshold if spec.get("labels") else None, per_seed=per_seed)
-        if spec["family"] is None:
-            return base
-        return {**base, **decision.summarise(effects, spec["direction"], null=spec["null"], kind=spec["kind"],
-                                             seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"])}
-
-    primary = lab["primary_threshold"]
-    tested = [c for c in plan["claims"] if c["family"] is not None]
-    rows = decision.decide([row(c, primary) for c in tested], rule["alpha"])
-    for c in plan["claims"]:
-        if c["family"] is not None:
-            continue
-        if addendum is not None and c["name"] == addendum["claim"]["name"]:
-            rows.append(_added_row(addendum, added, set(seeds), rule))
-            continue
-        rows.append(dict(name=c["name"], section=c["section"], family=None, kind=c["kind"], paper=c["paper"],
-                         measure=c["measure"], per_seed={}, verdict=Word.NOT_TESTED))
-    by_family: dict = {}
-    for r in rows:
-        by_family.setdefault(r["family"], []).append(r)
-    for r, spec in ((r, next(c for c in plan["claims"] if c["name"] == r["name"])) for r in rows):
-        if not spec.get("labels"):
-            continue
-        readings = {}
-        for t in lab["thresholds"]:
-            if t == primary:
-                continue
-            reading = decision.decide_in_place_of(row(spec, t), by_family[r["family"]], r["name"], rule["alpha"])
-            readings[str(t)] = {k: reading[k] for k in ("k", "against", "ties", "n", "defined", "summary", "interval",
-                                                         "p", "p_corrected", "verdict", "per_seed")}
-        r["thresholds"] = readings
-        r["threshold_dependent"] = any(v["verdict"] != r["verdict"] for v in readings.values())
-    order = [c["name"] for c in plan["claims"]]
-    rows.sort(key=lambda r: order.index(r["name"]))
-    out = dict(plan_sha256=plan["sha256"], seeds=sorted(int(s) for s in seeds), claims=rows)
-    if addendum is not None:
-        out["addendum_sha256"] = addendum["sha256"]
-    return out
-
-
-def _added_row(addendum: dict, added: dict, seeds: set, rule: dict) -> dict:
-    """The addendum's claim decided by the plan's rule in its own family, with the existence reading beside it."""
-    spec = addendum["claim"]
-    if added is None or set(added) != seeds:
-        raise ConfigError(f"the addendum's measure covers seeds {sorted(added or [])}, the plan's {sorted(seeds)}")
-    per_seed = {s: addendum_effect(added[s]) for s in sorted(seeds)}
-    effects = {s: v["effect"] for s, v in per_seed.items()}
-    row = dict(name=spec["name"], section=spec["section"], family=spec["family"], kind=spec["kind"],
-               paper=spec["paper"], measure=spec["measure"], direction=spec["direction"], null=spec["null"],
-               band=spec["band"], threshold=None, per_seed=per_seed, registered="addendum",
-               **decision.summarise(effects, spec["direction"], null=spec["null"], kind=spec["kind"],
-                                    seed=rule["bootstrap_seed"], resamples=rule["bootstrap_resamples"]))
-    totals = {k: sum(v["pairs"][k] for v in per_seed.values()) for k in next(iter(per_seed.values()))["pairs"]}
-    row["existence"] = dict(pairs=totals, seeds={k: sum(v["pairs"][k] > 0 for v in per_seed.values())
-                                                 for k in totals if k != "pairs"})
-    return decision.decide([row], rule["alpha"])[0]
-
-
-# --- the page -------------------------------------------------------------------------------------------------
-
-fmt = common.fmt  # a number as the tables print it
-
-
-def _pairs_text(per_seed: dict) -> str:
-    """The pairs each seed's effect rests on, compactly: the range over defined seeds of each count."""
-    counts: dict = {}
-    for v in per_seed.values():
-        if v.get("why"):
-            continue
-        for k, n in (v.get("pairs") or {}).items():
-            if isinstance(n, (int, float)) and not isinstance(n, bool) and k not in ("fraction", "generation"):
-                counts.setdefault(k, []).append(n)
-    return "; ".join(f"{k} {min(v):g}-{max(v):g}" if min(v) != max(v) else f"{k} {v[0]:g}"
-                     for k, v in counts.items()) or "—"
-
-
-def _claim_text(r: dict) -> str:
-    """The paper's claim with the plan's name of the row (the readings of 4.3 share one claim)."""
-    return f"{r['paper']} (`{r['name']}`)"
-
-
-def markdown_table(result: dict) -> str:
-    """The confirmatory table: per claim the across-seed effect with its interval, k of n (ties and undefined
-    seeds), the corrected p, the verdict and the pairs per seed."""
-    head = (
-        "| § | claim | measure (paper's direction) | effect across seeds [95 % interval] | k of n (ties; undefined) "
-        "| p (Holm, family) | verdict | pairs per seed (defined seeds) |"
-    )
-    lines = [head, "|" + "---|" * 8]
-    for r in result["claims"]:
-        if r["verdict"] == Word.NOT_TESTED:
-            lines.append(
-                f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} | — | — | — | **not tested** | — |"
-            )
-            continue
-        side = {1: "> ", -1: "< "}[r["direction"]]
-        what = "occurs on more than half the seeds" if r["kind"] == "occurs" else f"{side}{r['null']:g}"
-        low, high = r["interval"]
-        effect = f"{r['summary_of']} {fmt(r['summary'])} [{fmt(low)}, {fmt(high)}]"
-        kn = f"{r['k']} of {r['n']} ({r['ties']}; {len(r['undefined'])})"
-        p = f"{fmt(r['p_corrected'], 2)} ({r['family']}, m = {r['m']})"
-        verdict = f"**{r['verdict']}**"
-        if r.get("thresholds"):
-            # the plan: the verdict is the primary threshold's; where another threshold's word differs, say so
-            verdict += ", threshold-dependent" if r.get("threshold_dependent") else ""
-            verdict += " (λ " + ", ".join(f"{t}: {v['verdict']}" for t, v in r["thresholds"].items()) + ")"
-        lines.append(
-            f"| {r['section']} | {cell(_claim_text(r))} | {cell(r['measure'])} ({what}) | {effect} | {kn} | {p} | "
-            f"{verdict} | {cell(_pairs_text(r['per_seed']))} |"
-        )
-    return "\n".join(lines)
-
-
-def forest_rows(result: dict) -> list[dict]:
-    """The decided rows as `tt_jax.study.forest.draw` takes them (the untested claim left out): each seed's
-    effect, the summary with its interval, the null, the band and the word."""
-    def row(r):
-        effects = [v["effect"] for v in r["per_seed"].values()]
-        defined = [e for e in effects if e is not None and not math.isnan(e)]
-        return dict(family=r["family"], label=r["name"], points={"seeds": effects}, summary=r["summary"],
-                    interval=r["interval"], null=r["null"], band=r["band"], verdict=r["verdict"],
-                    summary_of=r["summary_of"], unit=f"per-seed effect ({r['summary_of']})",
-                    n=f"n = {len(defined)} of {len(effects)} seeds, n_min {r['n_min']}",
-                    empty=None if defined else f"undefined on {len(effects)} of {len(effects)} seeds")
-
-    return [row(r) for r in result["claims"] if r["verdict"] != Word.NOT_TESTED]
-
-
-def per_seed_table(result: dict) -> str:
-    """Each seed's effect per claim (— where undefined)."""
-    seeds = result["seeds"]
-    lines = ["| claim | " + " | ".join(f"seed {s}" for s in seeds) + " |", "|" + "---|" * (len(seeds) + 1)]
-    for r in result["claims"]:
-        if not r["per_seed"]:
-            continue
-        values = [r["per_seed"].get(s, r["per_seed"].get(str(s)))["effect"] for s in seeds]
-        lines.append(f"| {r['name']} | " + " | ".join(fmt(v) for v in values) + " |")
-    return "\n".join(lines)
-
-
-def comparison_table(confirmatory: dict, earlier: dict, exploratory: dict | None = None) -> str:
-    """Per claim, the word the earlier rule gave it on the exploratory seeds (`earlier`: the frozen
-    docs/results/evidence/earlier_rule.json, never recomputed), its verdict under
-    the plan's rule on the same seeds (`exploratory`: their results.json, where measured) and on the
-    confirmatory seeds; "same word" compares the confirmatory verdict with the earlier one."""
-    def said(result, name):
-        r = next((r for r in result["claims"] if r["name"] == name), None) if result else None
-        if r is None:
-            return "—"
-        counted = "" if r["verdict"] == Word.NOT_TESTED else f" ({r['k']} of {r['n']})"
-        return f"{r['verdict']}{counted}"
-
-    lines = ["| § | claim | exploratory, earlier rule | exploratory, plan's rule | confirmatory | same word |",
-             "|" + "---|" * 6]
-    for r in confirmatory["claims"]:
-        before = next((e for e in earlier["claims"] if e["name"] == r["name"]), None)
-        same = "—" if before is None else ("yes" if before["verdict"] == r["verdict"] else "no")
-        lines.append(f"| {r['section']} | {cell(_claim_text(r))} | {said(earlier, r['name'])} | "
-                     f"{said(exploratory, r['name'])} | {said(confirmatory, r['name'])} | {same} |")
-    return "\n".join(lines)
