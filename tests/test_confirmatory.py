@@ -1,7 +1,7 @@
 """The confirmatory study's plan and claims (tt_jax.turn_taking.study.confirmatory): the registered plan's hash
-check, the
-claims on constructed seeds (labels at every threshold, matched windows, ties), and the command on a tiny
-archive under a small registered plan."""
+check, the claims on constructed seeds (labels at every threshold, matched windows, ties) decided by the one study
+flow as it reads a catalog plan (tt_jax.study.flow), and the command on a tiny archive under a small registered
+plan."""
 
 import json
 import math
@@ -15,6 +15,24 @@ from tt_jax.study.plan import sha256
 from tt_jax.turn_taking.study import confirmatory
 
 FIXTURE = Path(__file__).parent / "fixtures" / "archive_two_populations"
+
+
+def decide(seeds: dict, plan: dict, addendum: dict | None = None, added: dict | None = None) -> dict:
+    """The flow's decision of a catalog plan on measured seeds ({seed: numbers}), as studies/confirmatory reads
+    the registered one: its seeds a set of the plan, and with an addendum each seed's addendum numbers beside."""
+    from tt_jax.study import design, flow, plugs
+    from tt_jax.turn_taking.study import plug
+
+    names = sorted(seeds)
+    study = design.Study(folder=Path("studies/test"), name="test", generations=plan["seeds"]["generations"],
+                         group_size=1, runs="runs", exports="exports", results="results", export_options="",
+                         arms=(design.Arm("default", {}, tuple(names)),), plan_file=Path("plan.json"),
+                         plan_set="test", flat=True)
+    read = dict(flow.catalog_design(study, dict(plan, seeds=dict(plan["seeds"], test=names))), sha256=plan["sha256"])
+    if addendum is not None:
+        read = flow.with_addendum(read, addendum, arm="default")
+    measured = {s: dict(v, addendum=added[s]) if added and s in added else v for s, v in seeds.items()}
+    return flow.analyse(study, read, measured, plug=plugs.of(plug))
 
 
 def register(plan: dict, folder: Path, name: str = "plan") -> Path:
@@ -83,8 +101,8 @@ def test_the_addendums_row_is_decided_in_its_own_family():
         return dict(pairs=[row(i < n_three) for i in range(5)])
 
     added = {s: pairs(2 if s == 0 else 0) for s in seeds}
-    with_row = confirmatory.analyse(seeds, plan, addendum, added)
-    without = confirmatory.analyse(seeds, plan)
+    with_row = decide(seeds, plan, addendum, added)
+    without = decide(seeds, plan)
     row = next(r for r in with_row["claims"] if r["name"] == "three_attractors")
     assert (row["family"], row["m"], row["n_min"], row["k"], row["n"]) == ("4.1 addendum", 1, 6, 1, 10)
     assert row["verdict"] == "contradicted"  # 1 of 10: p = 0.021, on the other side of one half
@@ -93,8 +111,8 @@ def test_the_addendums_row_is_decided_in_its_own_family():
     others = lambda result: [(r["name"], r.get("m"), str(r.get("p_corrected"))) for r in result["claims"]
                              if r["name"] != "three_attractors"]
     assert others(with_row) == others(without) and with_row["addendum_sha256"] == "y"
-    with pytest.raises(ConfigError, match="addendum's measure covers seeds"):
-        confirmatory.analyse(seeds, plan, addendum, {0: added[0]})
+    with pytest.raises(ConfigError, match="lack the addendum's measure"):
+        decide(seeds, plan, addendum, {0: added[0]})
 
 
 def test_a_plan_naming_other_claims_is_refused(tmp_path):
@@ -180,30 +198,32 @@ def test_the_majority_label_decides_over_the_rounding_replays():
     assert confirmatory.Seed(data, small_plan(), 0.01).labels[200] == "chaotic"
 
 
-def test_analyse_counts_ties_and_undefined_seeds_and_reads_every_threshold():
+def test_the_flow_counts_ties_and_undefined_seeds_and_reads_every_threshold():
+    from tt_jax.study import decided, flow
+
     plan = small_plan()
     seeds = {s: constructed_seed() for s in range(10)}
     seeds[0] = constructed_seed(chaotic_shift=1.0)  # no difference: a tie
     seeds[1] = constructed_seed(lam_chaotic=0.001)  # no chaotic pair: undefined
-    result = confirmatory.analyse(seeds, plan)
+    result = decide(seeds, plan)
     row = next(r for r in result["claims"] if r["name"] == "chaotic_trails_move_with_noise")
     assert (row["k"], row["against"], row["ties"], row["undefined"]) == (8, 0, 1, [1])
     assert row["verdict"] == "reproduced"  # 8 of 8: p = 0.0078, x 5 in family 4.1 = 0.039
-    assert set(row["thresholds"]) == {"0.005", "0.02"}
-    assert row["thresholds"]["0.02"]["verdict"] == "inconclusive (too few seeds)" and row["threshold_dependent"]
+    assert set(row["readings"]) == {"0.005", "0.02"}
+    assert row["readings"]["0.02"]["verdict"] == "inconclusive (too few seeds)" and row["reading_dependent"]
     assert next(r for r in result["claims"] if r["name"] == "three_attractors")["verdict"] == "not tested"
-    table = confirmatory.markdown_table(result)
+    table = flow.markdown_table(result)
     header_bars = table.splitlines()[0].count("|")
     assert all(line.replace("\\|", "").count("|") == header_bars for line in table.splitlines())
     earlier = dict(claims=[dict(name="chaotic_trails_move_with_noise", verdict="not reproduced", k=3, n=6),
                            dict(name="three_attractors", verdict="not tested", k=0, n=0)])
     assert "**reproduced**, threshold-dependent (λ 0.005: reproduced, 0.02: inconclusive (too few seeds))" in next(
         line for line in table.splitlines() if "`chaotic_trails_move_with_noise`" in line)
-    lines = {line.split(" | ")[1].rsplit(" (`", 1)[0]: line
-             for line in confirmatory.comparison_table(result, earlier).splitlines()[2:]}
-    assert lines[row["paper"]].endswith("| not reproduced (3 of 6) | — | reproduced (8 of 8) | no |")
+    compared = decided.comparison_table(result, [("earlier", earlier)], label="test")
+    lines = {line.split(" | ")[1].rsplit(" (`", 1)[0]: line for line in compared.splitlines()[2:]}
+    assert lines[row["paper"]].endswith("| not reproduced (3 of 6) | reproduced (8 of 8) | no |")
     assert lines[next(r["paper"] for r in result["claims"] if r["name"] == "three_attractors")].endswith(
-        "| not tested | — | not tested | yes |")
+        "| not tested | not tested | yes |")
 
 
 @pytest.mark.slow  # over 5 s on the 2-core machine (compiles the replay's games)
@@ -264,7 +284,7 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
             str(tiny_addendum(plan))]
     assert main("confirm", argv) == 0
     result = json.loads((out / "results.json").read_text())
-    assert result["plan_sha256"] == sha256(plan) and result["seeds"] == [3]
+    assert result["plan_sha256"] == sha256(plan) and result["arms"] == {"default": [3]}
     seed = json.loads((out / "seed3.json").read_text())["numbers"]
     assert sorted(map(int, seed["dense"])) == list(range(6)) and len(seed["base"]) == 6
     assert all(len(v["lam"]) == 5 for v in seed["dense"].values())
@@ -278,7 +298,7 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     earlier.write_text(json.dumps(dict(claims=[dict(name="turn_taking_evolves", verdict="reproduced", k=8, n=8)])))
     assert main("confirm", argv + ["--compare", str(earlier)]) == 0
     evolves = next(r for r in result["claims"] if r["name"] == "turn_taking_evolves")
-    assert (f"| reproduced (8 of 8) | — | {evolves['verdict']} ({evolves['k']} of {evolves['n']}) | no |"
+    assert (f"| reproduced (8 of 8) | {evolves['verdict']} ({evolves['k']} of {evolves['n']}) | no |"
             in (out / "comparison.md").read_text())
     capsys.readouterr()  # the progress bars of the calls before
     assert_refused(lambda a: main("confirm", a), argv + ["--compare", str(tmp_path / "none.json")],

@@ -41,7 +41,16 @@ def placeholder(name: str, seconds: float | None, render=durations.about) -> str
 
 
 def config() -> dict:
-    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    """config/config.yaml, each study that names a study folder with its seeds, generations and plan from there
+    (`plan`: whether it has one, as the workflow measures and decides such a study)."""
+    from tt_jax.study import design
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for study in cfg["studies"].values():
+        if "study" in study:
+            folder = design.load(ROOT / study["study"], configs=False)
+            study.update(seeds=list(folder.seeds), generations=folder.generations, plan=str(folder.plan))
+    return cfg
 
 
 def seeds(study: dict) -> int:

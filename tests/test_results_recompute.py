@@ -115,7 +115,8 @@ def test_every_row_recomputes_from_its_per_seed_effects(results):
             assert r["verdict"] == word(p_corrected, k, against, defined, spec[name]["band"], spec[name]["null"],
                                         low, high, m), name
             # a threshold reading stands in the row's place in its family
-            for t, reading in (r.get("thresholds") or {}).items():
+            assert bool(r.get("readings")) == bool(spec[name].get("labels")), name
+            for t, reading in (r.get("readings") or {}).items():
                 tk, tag, tdef, tp = sign(effects(reading["per_seed"]), spec[name]["direction"], spec[name]["null"])
                 tadj = holm({**{n: tests[n][3] for n in names if n != name}, name: tp}, m).get(name, float("nan"))
                 tv = [e for e in effects(reading["per_seed"]).values() if e is not None]

@@ -44,7 +44,9 @@ def test_the_dry_run_lists_the_whole_study():
         assert jobs[rule] == 8
     assert jobs["structures"] == jobs["ghost"] == jobs["evidence"] == jobs["reference_figures"] == 1
     assert "-m tt_jax evolve --seeds 8,9,10,11 --out checkpoints/confirmatory --generations 10000" in out
-    assert "-m tt_jax confirm docs/runs/seed8 --set confirmatory --out docs/results/confirmatory" in out
+    assert "-m tt_jax study studies/confirmatory --seeds 8 --measure-only" in out
+    assert "-m tt_jax study studies/confirmatory --no-progress" in out
+    assert "--plan tt_jax/data/confirmatory_plan.json" in out  # the runs carry the plan's hash
 
 
 def test_the_committed_exports_are_where_the_study_starts():
@@ -83,10 +85,11 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(tmp_path
     import json
 
     result = json.loads((smoke / "results" / "results.json").read_text())
-    assert result["seeds"] == [0, 1] and len(result["claims"]) == 24
+    assert result["arms"] == {"default": [0, 1]} and len(result["claims"]) == 24
     assert all(r["verdict"] == "inconclusive (too few seeds)" for r in result["claims"])  # 2 seeds decide nothing
     table = (smoke / "results" / "table.md").read_text()
     assert "`three_attractors`" in table and table.count("\n") == 26
+    assert (smoke / "results" / "index.html").is_file()  # the study's page, as any study's
     # the logs keep each long step's progress
     log = (tmp_path / "logs" / "measure" / "smoke_seed0.log").read_text()
     assert "seeds: 100%" in log and "6/6" in log
@@ -102,7 +105,8 @@ def test_a_forced_decide_rewrites_the_committed_results_byte_for_byte(tmp_path):
         shutil.copytree(ROOT / "docs" / "runs" / f"seed{seed}", tmp_path / "docs" / "runs" / f"seed{seed}")
     shutil.copytree(ROOT / results, tmp_path / results)
     for name in ("docs/results/confirmatory/addendum.json", "docs/results/confirmatory/addendum.sha256",
-                 "tt_jax/data/confirmatory_plan.json", "tt_jax/data/confirmatory_plan.sha256"):
+                 "tt_jax/data/confirmatory_plan.json", "tt_jax/data/confirmatory_plan.sha256",
+                 "studies/exploratory/study.yaml"):
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(ROOT / name, tmp_path / name)
     # the target first: --forcerun takes every value after it
@@ -110,7 +114,7 @@ def test_a_forced_decide_rewrites_the_committed_results_byte_for_byte(tmp_path):
                           "decide_exploratory", cwd=tmp_path)
     assert code == 0, out
     assert "rule decide_exploratory:" in out
-    for name in ("results.json", "table.md", "per_seed.md"):
+    for name in ("results.json", "table.md", "per_seed.md", "index.html"):
         assert (tmp_path / results / name).read_bytes() == (ROOT / results / name).read_bytes(), name
 
 
@@ -137,17 +141,20 @@ BAD_CONFIGS = {
         "studies.one_population.seeds: 5-2 ends before it starts",
     ),
     "an empty seed list": (lambda d: _study(d, "one_population").update(seeds=[]), "studies.one_population.seeds"),
-    "seeds not the plan's set": (
+    "seeds beside a study folder": (
         lambda d: _study(d, "confirmatory").update(seeds="32-271"),
-        "studies.confirmatory.seeds: the plan's confirmatory set is seeds 8-31",
+        "studies.confirmatory: a study that names its folder holds `study` alone, got seeds too",
+    ),
+    "a study without its runs": (
+        lambda d: _study(d, "pce").pop("runs"), "studies.pce: missing runs",
     ),
     "a missing config file": (
         lambda d: _study(d, "same_genome").update(config="config/models/nothing.json"),
         "studies.same_genome.config: no config file config/models/nothing.json",
     ),
-    "a missing plan": (
-        lambda d: _study(d, "exploratory")["plan"].update(file="docs/nothing.json"),
-        "studies.exploratory.plan.file: no such file docs/nothing.json",
+    "a missing study folder": (
+        lambda d: _study(d, "exploratory").update(study="studies/nothing"),
+        "studies.exploratory.study: no study.yaml in",
     ),
     "two studies in one folder": (
         lambda d: _study(d, "same_genome").update(runs="checkpoints/structures/one_population"),

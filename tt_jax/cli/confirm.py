@@ -17,7 +17,7 @@ from pathlib import Path
 from tt_jax import durations
 from tt_jax.cli.args import add_progress, by_seed, guarded, Parser, progress
 from tt_jax.config import ConfigError
-from tt_jax.run.archive import ArchiveError, open_run
+from tt_jax.run.archive import open_run
 from tt_jax.study import decided, design, flow, seeds
 from tt_jax.turn_taking.study import confirmatory
 
@@ -39,8 +39,7 @@ def parser() -> Parser:
         description="The confirmatory study (docs/preregistration.md): measure each seed's export by the "
         "registered plan and decide every claim by its one rule, as tt-jax study studies/SET does.",
     )
-    p.add_argument("runs", type=Path, nargs="+",
-                   help="exports, one per seed of the set, in one folder (EXPORTS/seed<N>)")
+    p.add_argument("runs", type=Path, nargs="+", help="exports (or run folders), one per seed of the set")
     p.add_argument("--set", choices=("confirmatory", "exploratory"), required=True,
                    help="which of the plan's seed sets the runs are (each set is analysed apart, never pooled)")
     p.add_argument("--out", type=Path, required=True, help="folder of the results")
@@ -100,24 +99,20 @@ def command(args) -> int:
 
 
 def as_study(args, plan: dict, listed: list[tuple]) -> design.Study:
-    """The set as the study studies/SET is (its study.yaml), with the runs' folder as its exports and --out as
-    its results; refused unless the runs are seeds of the set, in one folder, each named seed<N>."""
+    """The set as the study studies/SET is (its study.yaml), with the runs given as its exports and --out as its
+    results; refused unless the runs are seeds of the set."""
     wanted = plan["seeds"][args.set]
     stray = sorted({r.seed for _, r in listed} - set(wanted))
     if stray:
         raise ConfigError(f"seeds {stray} are not in the plan's {args.set} set ({wanted[0]}-{wanted[-1]}); the sets "
                           f"are analysed apart")
-    folders = {Path(p).parent for p, _ in listed}
-    named = [p for p, r in listed if Path(p).name != f"seed{r.seed}"]
-    if len(folders) != 1 or named:
-        raise ArchiveError(f"the runs of a set are one folder's seed<N> exports (docs/runs/seed8 ...), got "
-                           f"{', '.join(map(str, named or [p for p, _ in listed]))}")
     compare = ()
     if args.compare:
         compare = (("exploratory, earlier rule", str(args.compare)),)
         if args.compare_exploratory:
             compare += (("exploratory, plan's rule", str(args.compare_exploratory)),)
     return design.Study(folder=Path("studies") / args.set, name=args.set, generations=plan["seeds"]["generations"],
-                        group_size=4, runs=f"checkpoints/{args.set}", exports=str(folders.pop()), results=str(args.out),
+                        group_size=4, runs=f"checkpoints/{args.set}", exports="", results=str(args.out),
                         export_options="", arms=(design.Arm("default", {}, tuple(wanted)),), plan_file=args.plan,
-                        plan_set=args.set, addendum=args.addendum, compare=compare, flat=True, runs_record_plan=False)
+                        plan_set=args.set, addendum=args.addendum, compare=compare, flat=True, runs_record_plan=False,
+                        listed=tuple((r.seed, str(p)) for p, r in listed))

@@ -52,6 +52,7 @@ class Study:
     compare: tuple[tuple[str, str], ...] = ()  # (label, results.json) whose words comparison.md sets beside
     flat: bool = False  # one arm, without an arm folder: RUNS/seed<N> and EXPORTS/seed<N> (the committed docs/runs)
     runs_record_plan: bool = True  # whether each run's manifest carries the plan's hash (seeds.checked_run)
+    listed: tuple[tuple[int, str], ...] = ()  # exports named one by one, (seed, path): tt-jax confirm RUN...
 
     @property
     def plan(self) -> Path:
@@ -71,6 +72,8 @@ class Study:
         return f"{self.runs}/seed{seed}" if self.flat else f"{self.runs}/{arm}/seed{seed}"
 
     def export_dir(self, arm: str, seed: int) -> str:
+        if self.listed:
+            return dict(self.listed)[seed]
         return f"{self.exports}/seed{seed}" if self.flat else f"{self.exports}/{arm}/seed{seed}"
 
     def arm_runs(self, arm: str) -> str:

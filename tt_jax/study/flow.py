@@ -44,7 +44,8 @@ def load_plan(study: design.Study, plug) -> dict:
     plan = catalog_design(study, plan) if study.plan_set else with_design(study, plan)
     plan["sha256"] = have
     if study.addendum is not None:
-        plan = with_addendum(study, plan)
+        plan = with_addendum(plan, registry.load_addendum(study.addendum, plan, study.addendum),
+                             arm=study.arms[0].name)
     check(study, plan, plug)
     return with_deviations(study, plan)
 
@@ -80,14 +81,15 @@ def catalog_design(study: design.Study, plan: dict) -> dict:
                 arms={arm.name: dict(seeds=list(arm.seeds), config=arm.config)}, generations=study.generations)
 
 
-def with_addendum(study: design.Study, plan: dict) -> dict:
-    """`plan` with its registered addendum (tt_jax.study.plan.load_addendum: its hash, the plan it adds to): the
-    untested claim it measures becomes a paper-claim row in the addendum's own family, measured per seed by the
-    plug's `measure_addendum`."""
-    addendum = registry.load_addendum(study.addendum, plan, study.addendum)
+def with_addendum(plan: dict, addendum: dict, *, arm: str) -> dict:
+    """`plan` with a registered addendum (tt_jax.study.plan.load_addendum: its hash, the plan it adds to): the
+    untested claim it measures becomes a paper-claim row on `arm` in the addendum's own family, each seed
+    measured by the plug's `measure_addendum`."""
     spec = addendum["claim"]
-    rows = [dict(name=r["name"], kind="paper", family=spec["family"], claim=spec["name"], arm=study.arms[0].name,
+    rows = [dict(name=r["name"], kind="paper", family=spec["family"], claim=spec["name"], arm=arm,
                  registered="addendum") if r["name"] == spec["name"] else r for r in plan["claims"]]
+    # its family is listed so that the rows' check finds it; the addendum registers no role for it, and nothing
+    # the rule decides reads one (Holm and n_min read a family's size)
     return dict(plan, claims=rows, addendum=addendum, families={**plan["families"], spec["family"]: "secondary"})
 
 

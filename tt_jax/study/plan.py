@@ -30,8 +30,8 @@ STUDY_FILE = "study.yaml"
 
 
 def digest(path: Path) -> str:
-    """The SHA-256 a plan is registered by. A self-contained plan (one that lists its own `arms`, as the
-    confirmatory plan and the noise study's do) is hashed alone. A study's plan that takes its arms, seeds and
+    """The SHA-256 a plan is registered by. A self-contained plan (one that lists its own `arms`, as the noise
+    study's does, or its own seed sets, as the confirmatory plan, a catalog, does) is hashed alone. A study's plan that takes its arms, seeds and
     generations from the study.yaml beside it is hashed together with that file (the bytes of both, each after
     its name), so that the design is written once and still registered whole. Each file's text is hashed with LF
     line ends (`text_bytes`)."""
@@ -39,7 +39,8 @@ def digest(path: Path) -> str:
     data = text_bytes(path)
     design = path.parent / STUDY_FILE
     try:
-        own_arms = "arms" in json.loads(data.decode("utf-8"))
+        loaded = json.loads(data.decode("utf-8"))
+        own_arms = "arms" in loaded or isinstance(loaded.get("seeds"), dict)
     except (ValueError, UnicodeDecodeError, TypeError):
         own_arms = True  # not JSON: the reader says so; the hash is the file's
     if own_arms or not design.is_file():

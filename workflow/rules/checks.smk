@@ -44,7 +44,15 @@ def check_studies():
             refuse("targets.studies", f"{name!r} is no study of the config ({', '.join(studies)})")
     for name, study in studies.items():
         if "study" in study:
+            if len(study) > 1:
+                refuse(f"studies.{name}", f"a study that names its folder holds `study` alone, got "
+                                          f"{', '.join(sorted(set(study) - {'study'}))} too: its seeds, generations, "
+                                          f"runs and exports are those of {study['study']}/study.yaml")
             study.update(from_folder(name, study["study"]))
+        missing = [k for k in ("config", "seeds", "generations", "runs", "exports") if k not in study]
+        if missing:
+            refuse(f"studies.{name}", f"missing {', '.join(missing)} (a study holds config, seeds, generations, runs "
+                                      f"and exports, or `study: FOLDER` alone)")
         seeds = checked_seeds(f"studies.{name}.seeds", study["seeds"])
         if study["config"] and not os.path.exists(repo_file(study["config"])):
             refuse(f"studies.{name}.config", f"no config file {study['config']}")

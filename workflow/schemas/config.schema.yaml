@@ -41,9 +41,7 @@ properties:
         exports: {type: string, minLength: 1}
         export_options: {type: string}
         study: {type: string, minLength: 1, description: "a study folder (study.yaml): the study's seeds, runs, exports and registered plan"}
-      oneOf:
-        - {required: [study], maxProperties: 1}
-        - {required: [config, seeds, generations, runs, exports], not: {required: [study]}}
+      # either `study` alone, or config, seeds, generations, runs and exports (checks.smk says which is missing)
       additionalProperties: false
   analyses:
     type: object
