@@ -349,34 +349,34 @@ def test_the_next_look_is_built_only_while_a_row_is_undecided(smoke):
 
 # --- the confirmatory study in the study format ------------------------------------------------------------
 
-@pytest.mark.slow
-def test_the_confirmatory_study_as_paper_claim_rows_decides_as_the_committed_table():
-    """One arm (the default config, seeds 8-31) and a paper-claim row per measured claim of the registered plan,
-    in the plan's own families: the study machinery gives every committed verdict, k of n and p."""
-    from tt_jax.study import flow
-    from tt_jax.turn_taking.study import confirmatory, plug
 
-    results = ROOT / "docs" / "results" / "confirmatory"
-    plan = confirmatory.load_plan(ROOT / confirmatory.PLAN)
-    committed = json.loads((results / "results.json").read_text())
-    seeds = plan["seeds"]["confirmatory"]
-    study = design.Study(folder=Path("studies/confirmatory"), name="confirmatory", generations=10000, group_size=4,
-                         runs="checkpoints/confirmatory", exports="docs/runs", results=str(results), export_options="",
-                         arms=(design.Arm("default", "", tuple(seeds)),))
-    rows = [dict(name=c["name"], kind="paper", family=c["family"], claim=c["name"], arm="default")
-            for c in plan["claims"] if c["family"] is not None]
-    as_study = dict(plan, arms={"default": {"seeds": seeds, "config": ""}}, generations=10000, claims=rows)
-    flow.check(study, as_study, plug)
-    measured = {s: json.loads((results / f"seed{s}.json").read_text())["numbers"] for s in seeds}
-    decided = {r["name"]: r for r in flow.analyse(study, as_study, measured, plug=plug)["claims"]}
-    for want in committed["claims"]:
-        if want["family"] is None or want.get("registered") == "addendum":
-            continue
-        got = decided[want["name"]]
-        assert (got["verdict"], got["k"], got["n"]) == (want["verdict"], want["k"], want["n"]), want["name"]
-        for key in ("p_corrected", "summary"):  # the JSON writes an undefined number as null
-            want_value = float("nan") if want[key] is None else want[key]
-            assert got[key] == pytest.approx(want_value, nan_ok=True), (want["name"], key)
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["confirmatory", "exploratory"])
+def test_the_confirmatory_and_exploratory_study_folders_decide_the_committed_bytes(name, tmp_path, monkeypatch):
+    """studies/confirmatory and studies/exploratory (the registered catalog plan at one of its seed sets, with its
+    addendum) decided by the one flow from the committed per-seed files: results.json, both tables and
+    comparison.md are the committed bytes."""
+    import dataclasses
+    import shutil
+
+    from tt_jax.study import decided, flow, seeds
+
+    monkeypatch.chdir(ROOT)
+    study = design.load(Path("studies") / name)
+    committed = Path(study.results)
+    out = tmp_path / name
+    shutil.copytree(committed / "attractors", out / "attractors")
+    for seed in study.seeds:
+        shutil.copy(committed / f"seed{seed}.json", out / f"seed{seed}.json")
+    study = dataclasses.replace(study, results=str(out))
+    plug = design.plug(study)
+    plan = flow.load_plan(study, plug)
+    runs = {s: seeds.checked_run(study, plan, s) for s in study.seeds}
+    measured = seeds.measure(study, plan, runs=runs, plug=plug)
+    decided.write_decided(study, plan, measured=measured, plug=plug,
+                          histories=lambda on: {s: runs[s][1].history() for s in on})
+    for file in ("results.json", "table.md", "per_seed.md") + (("comparison.md",) if study.compare else ()):
+        assert (out / file).read_bytes() == (committed / file).read_bytes(), file
 
 
 # --- the study's page, in a browser ---------------------------------------------------------------------------
