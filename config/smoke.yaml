@@ -4,6 +4,8 @@
 group_size: 2
 rerun_evolution: false
 targets:
-  studies:
+  studies: [smoke]
+  analyses: []
+studies:
   smoke:
     study: config/smoke   # its seeds, generations, runs, exports and plan: config/smoke/study.yaml
