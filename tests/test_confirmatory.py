@@ -3,6 +3,7 @@ check, the claims on constructed seeds (labels at every threshold, matched windo
 flow as it reads a catalog plan (tt_jax.study.flow), and the command on a tiny archive under a small registered
 plan."""
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -324,3 +325,43 @@ def test_the_command_measures_decides_reuses_and_refuses(tmp_path, capsys):
     changed["rule"]["alpha"] = 0.5
     plan.write_text(json.dumps(changed))
     assert_refused(lambda a: main("confirm", a), argv, "not the registered plan", capsys, out)
+
+
+# --- the two seed sets as study folders -------------------------------------------------------------------------
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("name", ["confirmatory", "exploratory"])
+def test_each_seed_set_is_a_study_folder_of_the_registered_catalog(name, monkeypatch):
+    """studies/NAME reads the registered plan at its seed set (every claim a row, the addendum's in its own
+    family), and the status reads the committed decision as final."""
+    from tt_jax.study import design, flow, progress
+
+    monkeypatch.chdir(ROOT)
+    study = design.load(Path("studies") / name)
+    plan = flow.load_plan(study, design.plug(study))
+    registered = confirmatory.load_plan()
+    assert list(study.seeds) == registered["seeds"][name] and study.generations == registered["seeds"]["generations"]
+    assert [r["name"] for r in plan["claims"]] == [c["name"] for c in registered["claims"]]
+    assert {r["kind"] for r in plan["claims"]} == {"paper"}  # the addendum measures the one untested claim
+    assert next(r for r in plan["claims"] if r["name"] == "three_attractors")["family"] == "4.1 addendum"
+    assert [r["name"] for r in plan["claims"] if r.get("readings")] == [
+        c["name"] for c in registered["claims"] if c.get("labels")]
+    assert study.export_dir("default", study.seeds[0]) == f"docs/runs/seed{study.seeds[0]}"
+    report = progress.report(Path("studies") / name, cores=2)
+    assert f"{len(study.seeds)} exported, {len(study.seeds)} measured" in report
+    assert report.endswith("decided: nothing left to run")
+
+
+def test_a_catalog_study_of_a_set_the_plan_lacks_or_of_other_seeds_is_refused(tmp_path, monkeypatch):
+    from tt_jax.study import design, flow
+
+    monkeypatch.chdir(ROOT)
+    study = design.load(Path("studies/exploratory"))
+    plug = design.plug(study)
+    with pytest.raises(ConfigError, match="no seed set 'pilot'"):
+        flow.load_plan(dataclasses.replace(study, plan_set="pilot"), plug)
+    other = dataclasses.replace(study, arms=(design.Arm("default", {}, (0, 1, 2)),))
+    with pytest.raises(ConfigError, match="the plan's exploratory set is seeds 0-7, the study runs 0-2"):
+        flow.load_plan(other, plug)

@@ -35,9 +35,11 @@ def reached(run: Path) -> tuple[int, int, float | None]:
         return archived, archived, None
 
 
-def status(study: design.Study, looks: list[int], times, *, cores: int) -> dict:
+def status(study: design.Study, looks: list[int], times, *, cores: int, plan_sha256: str | None = None) -> dict:
     """The study's state (module docstring). `looks`: seeds an arm at each look; `times`: each job's predicted
-    seconds (`tt_jax.study.schedule.Times`, None where not measured), run on `cores` cores."""
+    seconds (`tt_jax.study.schedule.Times`, None where not measured), run on `cores` cores. A study decided
+    without look records (the repository's workflow decides a catalog study in one step) is read from its
+    results.json, where that was decided under the plan of hash `plan_sha256`."""
     results = Path(study.results)
     arms = {}
     for arm in study.arms:
@@ -57,6 +59,12 @@ def status(study: design.Study, looks: list[int], times, *, cores: int) -> dict:
         if not path.is_file():
             break
         decided.append(json.loads(path.read_text()))
+    final = results / "results.json"
+    if not decided and plan_sha256 is not None and final.is_file():
+        result = json.loads(final.read_text())
+        if result.get("plan_sha256") == plan_sha256 and result.get("stop"):
+            decided = [dict(look=x["look"], seeds=x["seeds"], stop=True, looks=result["looks"])
+                       for x in result["looks"][-1:]]
     stopped = bool(decided) and decided[-1]["stop"]
     # the seeds the rule may still need: up to the next look not yet decided, or every look if none stopped it
     upto = len(decided) if stopped else min(len(decided) + 1, len(looks))
@@ -102,7 +110,8 @@ def report(folder, *, cores: int) -> str:
     from tt_jax.study import plan as registry
 
     study = design.load(Path(folder), configs=False)
-    plan, _ = registry.registered(study.plan, "plan", study.plan)
+    plan, sha = registry.registered(study.plan, "plan", study.plan)
     plan = dict(plan, generations=study.generations)
-    state = status(study, design.looks(study, plan)["looks"], schedule.job_times(plan, study), cores=cores)
+    state = status(study, design.looks(study, plan)["looks"], schedule.job_times(plan, study), cores=cores,
+                   plan_sha256=sha)
     return text(state, durations.figure)
