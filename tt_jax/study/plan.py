@@ -31,10 +31,10 @@ STUDY_FILE = "study.yaml"
 
 def digest(path: Path) -> str:
     """The SHA-256 a plan is registered by. A self-contained plan (one that lists its own `arms`, as the noise
-    study's does, or its own seed sets, as the confirmatory plan, a catalog, does) is hashed alone. A study's plan that takes its arms, seeds and
-    generations from the study.yaml beside it is hashed together with that file (the bytes of both, each after
-    its name), so that the design is written once and still registered whole. Each file's text is hashed with LF
-    line ends (`text_bytes`)."""
+    study's does, or its own seed sets, as the confirmatory plan, a catalog, does) is hashed alone. A study's plan
+    that takes its arms, seeds and generations from the study.yaml beside it is hashed together with that file
+    (the bytes of both, each after its name), so that the design is written once and still registered whole.
+    Each file's text is hashed with LF line ends (`text_bytes`)."""
     path = Path(path)
     data = text_bytes(path)
     design = path.parent / STUDY_FILE
