@@ -365,3 +365,14 @@ def test_a_catalog_study_of_a_set_the_plan_lacks_or_of_other_seeds_is_refused(tm
     other = dataclasses.replace(study, arms=(design.Arm("default", {}, (0, 1, 2)),))
     with pytest.raises(ConfigError, match="the plan's exploratory set is seeds 0-7, the study runs 0-2"):
         flow.load_plan(other, plug)
+
+
+def test_register_refuses_a_catalog_study_in_one_line(monkeypatch, capsys):
+    from tt_jax.cli import main
+
+    monkeypatch.chdir(ROOT)
+    before = (ROOT / "tt_jax" / "data" / "confirmatory_plan.sha256").read_bytes()
+    assert main("register", ["studies/confirmatory", "--check-only"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "reads the registered catalog tt_jax/data/confirmatory_plan.json" in err
+    assert (ROOT / "tt_jax" / "data" / "confirmatory_plan.sha256").read_bytes() == before

@@ -99,14 +99,15 @@ def test_the_smoke_study_runs_end_to_end_and_a_second_call_does_nothing(tmp_path
 
 
 def test_a_forced_decide_rewrites_the_committed_results_byte_for_byte(tmp_path):
-    """decide_exploratory, forced, in a copy of the files it reads: results.json and its tables come back equal."""
+    """decide_exploratory, forced, in a copy of the files it reads (the study folder and the catalog plan read from
+    the repository, as from a folder snakemake runs elsewhere): results.json, its tables and page come back
+    equal."""
     results = Path("docs/results/confirmatory/exploratory")
     for seed in range(8):
         shutil.copytree(ROOT / "docs" / "runs" / f"seed{seed}", tmp_path / "docs" / "runs" / f"seed{seed}")
     shutil.copytree(ROOT / results, tmp_path / results)
     for name in ("docs/results/confirmatory/addendum.json", "docs/results/confirmatory/addendum.sha256",
-                 "tt_jax/data/confirmatory_plan.json", "tt_jax/data/confirmatory_plan.sha256",
-                 "studies/exploratory/study.yaml"):
+                 ):
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(ROOT / name, tmp_path / name)
     # the target first: --forcerun takes every value after it
@@ -146,7 +147,8 @@ BAD_CONFIGS = {
         "studies.confirmatory: a study that names its folder holds `study` alone, got seeds too",
     ),
     "a study without its runs": (
-        lambda d: _study(d, "pce").pop("runs"), "studies.pce: missing runs",
+        lambda d: d["studies"].update(extra=dict(config="", seeds="40-41", generations=10, exports="x")),
+        "studies.extra: missing runs",
     ),
     "a missing config file": (
         lambda d: _study(d, "same_genome").update(config="config/models/nothing.json"),

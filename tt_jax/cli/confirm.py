@@ -83,6 +83,8 @@ def command(args) -> int:
         missing = sorted(set(study.seeds) - {r.seed for _, r in listed})
         raise ConfigError(f"the {args.set} set is seeds {design.span(study.seeds)}; missing {missing} (measure what "
                           f"there is with --measure-only)")
+    if not args.measure_only:
+        decided.compared(study)  # the results it compares with, refused before any seed is measured
     runs = {r.seed: seeds.checked_run(study, plan, r.seed) for _, r in listed}
     shown = not args.no_progress
     measured = seeds.measure(study, plan, runs=runs, plug=design.plug(study),

@@ -72,6 +72,10 @@ def main(argv=None) -> int:
 @guarded("tt-jax register")
 def command(args) -> int:
     study = design.load(args.study)
+    if study.plan_set is not None:  # a catalog was registered by its own commit; nothing here may rewrite its hash
+        raise ConfigError(f"{study.folder} reads the registered catalog {study.plan} at its {study.plan_set!r} set: "
+                          f"registered already (its .sha256, committed before its runs); tt-jax register registers "
+                          f"a study's own plan.json, and tt-jax study {study.folder} decides this one")
     plan = registry.read(study.plan, "plan", "a study's hypotheses are its plan.json (docs/studies.md; "
                                              "tt-jax new-study writes one)")
     plug = design.plug(study)  # the model's catalogs, checks, power table and the seeds its studies used

@@ -74,6 +74,8 @@ def command(args) -> int:
         raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
     if args.seeds is not None and not args.measure_only:
         raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
+    if not args.measure_only:
+        decided.compared(study)  # the results it compares with, refused before any seed is measured
     runs = {s: seeds.checked_run(study, plan, s) for s in chosen}
     shown = not args.no_progress
     measured = seeds.measure(study, plan, runs=runs, plug=plug,

@@ -21,6 +21,7 @@ def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, hist
     forest plot and the page; `histories(seeds)`: {seed: its run's history} of the seeds decided on. Returns the
     result."""
     out = Path(study.results)
+    others = compared(study)  # read first: a refusal writes nothing
     result = flow.analyse(study, plan, measured, plug=plug)
     tables = {"table.md": flow.markdown_table(result), "per_seed.md": flow.per_seed_table(result)}
     figure = forest.draw(flow.forest_rows(result), f"study {study.name}", groups=list(result["arms"]))
@@ -32,7 +33,7 @@ def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, hist
     text = page.page(study, plan, result=result, forest_png=forest_png, histories=decided_on, out=out, plug=plug)
     write_atomic(out / "index.html", text)
     if study.compare:
-        write_atomic(out / "comparison.md", comparison_table(result, compared(study), label=study.name) + "\n")
+        write_atomic(out / "comparison.md", comparison_table(result, others, label=study.name) + "\n")
     return result
 
 
@@ -43,7 +44,7 @@ def compared(study: design.Study) -> list[tuple[str, dict]]:
         try:
             data = json.loads(Path(file).read_text(encoding="utf-8"))
         except FileNotFoundError:
-            raise ConfigError(f"{study.folder / design.STUDY_FILE}: compare {label!r}: no such file {file}") from None
+            raise ConfigError(f"compare {label!r}: no such file {file}") from None
         except (OSError, ValueError) as err:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
             raise ConfigError(f"compare {label!r}: {file} is not a readable results JSON ({err})") from None
         if not isinstance(data, dict) or not isinstance(data.get("claims"), list):

@@ -53,6 +53,12 @@ class Study:
     flat: bool = False  # one arm, without an arm folder: RUNS/seed<N> and EXPORTS/seed<N> (the committed docs/runs)
     runs_record_plan: bool = True  # whether each run's manifest carries the plan's hash (seeds.checked_run)
     listed: tuple[tuple[int, str], ...] = ()  # exports named one by one, (seed, path): tt-jax confirm RUN...
+    named: str | None = None  # the folder as its study.yaml names it, where it is read from elsewhere (`_root`)
+
+    @property
+    def recorded(self) -> str:
+        """The study's folder as its results record it: as its study.yaml names it."""
+        return self.named or str(self.folder)
 
     @property
     def plan(self) -> Path:
@@ -192,7 +198,7 @@ def load(folder, *, configs: bool = True) -> Study:
                  plan_set=catalog.get("set"),
                  addendum=Path(found(catalog["addendum"])) if catalog.get("addendum") else None,
                  compare=tuple((c["label"], found(c["results"])) for c in data.get("compare", [])), flat=flat,
-                 runs_record_plan=catalog.get("runs_record_plan", True))
+                 runs_record_plan=catalog.get("runs_record_plan", True), named=None if root is None else named)
 
 
 def _root(folder: Path, named: Path) -> Path | None:

@@ -220,7 +220,7 @@ def analyse(study: design.Study, plan: dict, measured: dict, *, plug) -> dict:
         deviated["readings"] = plug.READINGS
     decided = iter(rows)  # the untested rows among them, in the plan's order
     rows = [untested_row(spec, plan) if spec["kind"] == NOT_TESTED else next(decided) for spec in plan["claims"]]
-    return dict(study=str(study.folder), plan_sha256=plan["sha256"],
+    return dict(study=study.recorded, plan_sha256=plan["sha256"],
                 arms={a.name: list(a.seeds[:last["seeds"]]) for a in study.arms},
                 looks=looks, planned_looks=seq["looks"], spending=seq["spending"], status=status,
                 stop=complete, claims=rows, **deviated)
