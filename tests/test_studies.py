@@ -419,6 +419,24 @@ def test_the_noise_studys_page_shows_its_plan_table_plot_curves_and_seeds(browse
 
 
 @pytest.mark.slow
+def test_the_confirmatory_studys_page_shows_every_row_its_plots_and_seeds(browser):
+    results = ROOT / "docs" / "results" / "confirmatory"
+    decided = json.loads((results / "results.json").read_text())
+    tab, errors = open_page(browser, results / "index.html")
+    try:
+        assert tab.title() == "study confirmatory"
+        rows = tab.locator("table").first.locator("tr")
+        assert rows.count() == 1 + len(decided["claims"]) == 25  # a header and a row a claim
+        assert "One look, at every seed." in tab.inner_text("body")
+        widths = shown_images(tab)
+        assert len(widths) == 2 and min(widths) > 400, widths
+        assert tab.locator("a", has_text="export").count() == 24  # docs/runs/seed8-31
+        assert errors == []
+    finally:
+        tab.close()
+
+
+@pytest.mark.slow
 def test_the_smoke_studys_page_says_its_looks(browser, smoke_local):
     root, _, code, out = smoke_local
     assert code == 0, out

@@ -13,6 +13,12 @@ a model adds comes from its study plug (`design.plug`, docs/extending.md), passe
   the two-sided rank test and the Hodges-Lehmann shift X - Y with its interval, read against the row's band.
 Holm corrects within each of the plan's families; n_min follows from the family's registered size.
 
+A plan may be a registered **catalog** (the confirmatory plan: claims with sections, families and seed sets),
+read at one of its sets (`catalog_design`): a paper-claim row on the study's one arm for each claim in a family,
+a "not tested" row for each in none, and a registered addendum's claim in its own family, measured by the plug's
+`measure_addendum` (`with_addendum`). A row that asks for them is read again at each of the plug's `readings`
+(the turn-taking model's other label thresholds), each reading decided in the row's place in its family.
+
 A study may record deviations from its registered plan (`deviations.json` beside it, each one also written under
 "Deviations from the plan" in its preregistration.md): a change of the rule's fields, read over the registered
 rule after the plan's hash is checked. Every row is then decided under both rules; a deviation that
