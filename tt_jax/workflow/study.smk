@@ -143,7 +143,9 @@ for _arm in STUDY.arms:
         input:
             lambda w, arm=_arm.name: study_export_input(arm, w.seed),
         output:
-            f"{STUDY.exports}/{_arm.name}/seed{{seed,{one_of(_arm.seeds)}}}/export.json",
+            f"{STUDY.export_dir(_arm.name, '{seed}')}/export.json",
+        wildcard_constraints:
+            seed=one_of(_arm.seeds),
         params:
             run=lambda w, arm=_arm.name: STUDY.run_dir(arm, w.seed),
             out=lambda w, arm=_arm.name: STUDY.export_dir(arm, w.seed),
