@@ -44,6 +44,7 @@ def test_tt_jax_help_says_every_command_in_one_line(capsys, monkeypatch):
         assert any(line.split()[:1] == [name.replace("_", "-")] and cli.SUMMARY[name] in line for line in lines), name
 
 
+@pytest.mark.slow  # a subprocess
 def test_usage_names_the_command_as_it_was_started(tmp_path):
     import subprocess
     import sys

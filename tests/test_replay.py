@@ -2,12 +2,14 @@
 
 import jax
 import numpy as np
+import pytest
 
 from conftest import tiny_config
 from tt_jax.turn_taking.batch import replay
 from tt_jax.turn_taking.model import network
 
 
+@pytest.mark.slow  # over 5 s on the 2-core machine (6.4 s)
 def test_statistics_equal_play_pairs_game_for_game():
     """Noise-free and noisy, with a batch that does not divide the games (the last call wraps round)."""
     config = tiny_config()
