@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -373,7 +374,7 @@ def test_the_confirmatory_and_exploratory_study_folders_decide_the_committed_byt
     plan = flow.load_plan(study, plug)
     runs = {s: seeds.checked_run(study, plan, s) for s in study.seeds}
     measured = seeds.measure(study, plan, runs=runs, plug=plug)
-    decided.write_decided(study, plan, measured=measured, plug=plug,
+    decided.write_decided(study, plan, measured=measured, plug=plug, compared=decided.compared(study),
                           histories=lambda on: {s: runs[s][1].history() for s in on})
     for file in ("results.json", "table.md", "per_seed.md") + (("comparison.md",) if study.compare else ()):
         assert (out / file).read_bytes() == (committed / file).read_bytes(), file
@@ -396,44 +397,44 @@ def shown_images(tab) -> list[int]:
     return tab.evaluate("Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)")
 
 
-@pytest.mark.slow
-def test_the_noise_studys_page_shows_its_plan_table_plot_curves_and_seeds(browser):
-    results = ROOT / "studies" / "noise" / "results"
+@contextmanager
+def decided_page(browser, results: Path, *, title: str, exports: int):
+    """A decided study's page (RESULTS/index.html) open, checked for what every such page shows: its title, a
+    table row a claim under a header, the forest plot and the arms' curves decoded, and a link to each seed's
+    export; yields (tab, the decided results.json) for the caller's own checks, then no script error."""
     decided = json.loads((results / "results.json").read_text())
     tab, errors = open_page(browser, results / "index.html")
     try:
-        assert tab.title() == "study noise"
+        assert tab.title() == title
         rows = tab.locator("table").first.locator("tr")
         assert rows.count() == 1 + len(decided["claims"])  # a header and a row a claim
-        for claim in decided["claims"]:
-            assert claim["name"] in rows.all_inner_texts()[1 + decided["claims"].index(claim)]
-            assert claim["verdict"] in tab.inner_text("body")
         widths = shown_images(tab)
         assert len(widths) == 2 and min(widths) > 400, widths  # the forest plot and the arms' curves, decoded
-        assert tab.locator("h2", has_text="The seeds").count() == 1
-        assert tab.locator("a", has_text="export").count() == 24  # every seed of the three arms
-        assert "tt-jax report studies/noise/exports/noise_0.05/seed32" in tab.inner_text("body")
+        assert tab.locator("a", has_text="export").count() == exports
+        yield tab, decided
         assert errors == []
     finally:
         tab.close()
+
+
+@pytest.mark.slow
+def test_the_noise_studys_page_shows_its_plan_table_plot_curves_and_seeds(browser):
+    with decided_page(browser, ROOT / "studies" / "noise" / "results", title="study noise", exports=24) as (
+            tab, decided):  # every seed of the three arms
+        rows = tab.locator("table").first.locator("tr")
+        for claim in decided["claims"]:
+            assert claim["name"] in rows.all_inner_texts()[1 + decided["claims"].index(claim)]
+            assert claim["verdict"] in tab.inner_text("body")
+        assert tab.locator("h2", has_text="The seeds").count() == 1
+        assert "tt-jax report studies/noise/exports/noise_0.05/seed32" in tab.inner_text("body")
 
 
 @pytest.mark.slow
 def test_the_confirmatory_studys_page_shows_every_row_its_plots_and_seeds(browser):
-    results = ROOT / "docs" / "results" / "confirmatory"
-    decided = json.loads((results / "results.json").read_text())
-    tab, errors = open_page(browser, results / "index.html")
-    try:
-        assert tab.title() == "study confirmatory"
-        rows = tab.locator("table").first.locator("tr")
-        assert rows.count() == 1 + len(decided["claims"]) == 25  # a header and a row a claim
+    with decided_page(browser, ROOT / "docs" / "results" / "confirmatory", title="study confirmatory",
+                      exports=24) as (tab, decided):  # docs/runs/seed8-31
+        assert len(decided["claims"]) == 24
         assert "One look, at every seed." in tab.inner_text("body")
-        widths = shown_images(tab)
-        assert len(widths) == 2 and min(widths) > 400, widths
-        assert tab.locator("a", has_text="export").count() == 24  # docs/runs/seed8-31
-        assert errors == []
-    finally:
-        tab.close()
 
 
 @pytest.mark.slow

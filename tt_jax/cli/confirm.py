@@ -75,7 +75,8 @@ def command(args) -> int:
     registered = confirmatory.load_plan(args.plan)
     listed = by_seed(args.runs, [open_run(r) for r in args.runs])
     study = as_study(args, registered, listed)
-    plan = flow.load_plan(study, design.plug(study))
+    plug = design.plug(study)
+    plan = flow.load_plan(study, plug)
     previous = args.out / "results.json"
     if previous.exists() and json.loads(previous.read_text()).get("plan_sha256") != plan["sha256"]:
         raise ConfigError(f"{previous} was computed under another plan; write to a new --out")
@@ -83,15 +84,15 @@ def command(args) -> int:
         missing = sorted(set(study.seeds) - {r.seed for _, r in listed})
         raise ConfigError(f"the {args.set} set is seeds {design.span(study.seeds)}; missing {missing} (measure what "
                           f"there is with --measure-only)")
-    if not args.measure_only:
-        decided.compared(study)  # the results it compares with, refused before any seed is measured
+    # the results it compares with, read (or refused) before any seed is measured
+    compared = [] if args.measure_only else decided.compared(study)
     runs = {r.seed: seeds.checked_run(study, plan, r.seed) for _, r in listed}
     shown = not args.no_progress
-    measured = seeds.measure(study, plan, runs=runs, plug=design.plug(study),
+    measured = seeds.measure(study, plan, runs=runs, plug=plug,
                              progress=lambda items, total, what, unit: progress(items, total, what, shown, unit))
     if args.measure_only:
         return 0
-    result = decided.write_decided(study, plan, measured=measured, plug=design.plug(study),
+    result = decided.write_decided(study, plan, measured=measured, plug=plug, compared=compared,
                                    histories=lambda on: {s: runs[s][1].history() for s in on})
     for r in result["claims"]:
         tested = "" if r["kind"] == flow.NOT_TESTED else f" ({r['k']} of {r['n']}, p = {flow.fmt(r['p_corrected'])})"

@@ -74,8 +74,8 @@ def command(args) -> int:
         raise ConfigError(f"--seeds: {unknown} are no seeds of {study.folder} ({design.span(study.seeds)})")
     if args.seeds is not None and not args.measure_only:
         raise ConfigError("--seeds goes with --measure-only: the claims are decided on every seed of the study")
-    if not args.measure_only:
-        decided.compared(study)  # the results it compares with, refused before any seed is measured
+    # the results it compares with, read (or refused) before any seed is measured
+    compared = [] if args.measure_only else decided.compared(study)
     runs = {s: seeds.checked_run(study, plan, s) for s in chosen}
     shown = not args.no_progress
     measured = seeds.measure(study, plan, runs=runs, plug=plug,
@@ -87,7 +87,7 @@ def command(args) -> int:
         print(f"look {args.look} ({record['seeds']} seeds an arm): " + (
             "the study stops" if record["stop"] else f"undecided rows remain: look {args.look + 1} is needed"))
         return 0
-    result = decided.write_decided(study, plan, measured=measured, plug=plug,
+    result = decided.write_decided(study, plan, measured=measured, plug=plug, compared=compared,
                                    histories=lambda decided_on: {s: runs[s][1].history() for s in decided_on})
     out = Path(study.results)
     for r in result["claims"]:

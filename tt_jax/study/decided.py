@@ -16,12 +16,12 @@ from tt_jax.study.common import cell
 from tt_jax.study.words import Word
 
 
-def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, histories) -> dict:
+def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, histories, compared: list) -> dict:
     """Every row decided on the measured seeds (`flow.analyse`), written as results.json, the two tables, the
-    forest plot and the page; `histories(seeds)`: {seed: its run's history} of the seeds decided on. Returns the
-    result."""
+    forest plot and the page, and, where the study compares, comparison.md beside `compared` (`compared(study)`,
+    read before anything is measured); `histories(seeds)`: {seed: its run's history} of the seeds decided on.
+    Returns the result."""
     out = Path(study.results)
-    others = compared(study)  # read first: a refusal writes nothing
     result = flow.analyse(study, plan, measured, plug=plug)
     tables = {"table.md": flow.markdown_table(result), "per_seed.md": flow.per_seed_table(result)}
     figure = forest.draw(flow.forest_rows(result), f"study {study.name}", groups=list(result["arms"]))
@@ -33,7 +33,7 @@ def write_decided(study: design.Study, plan: dict, *, measured: dict, plug, hist
     text = page.page(study, plan, result=result, forest_png=forest_png, histories=decided_on, out=out, plug=plug)
     write_atomic(out / "index.html", text)
     if study.compare:
-        write_atomic(out / "comparison.md", comparison_table(result, others, label=study.name) + "\n")
+        write_atomic(out / "comparison.md", comparison_table(result, compared, label=study.name) + "\n")
     return result
 
 

@@ -63,8 +63,8 @@ def status(study: design.Study, looks: list[int], times, *, cores: int, plan_sha
     if not decided and plan_sha256 is not None and final.is_file():
         result = json.loads(final.read_text())
         if result.get("plan_sha256") == plan_sha256 and result.get("stop"):
-            decided = [dict(look=x["look"], seeds=x["seeds"], stop=True, looks=result["looks"])
-                       for x in result["looks"][-1:]]
+            last = result["looks"][-1]
+            decided = [dict(look=last["look"], seeds=last["seeds"], stop=True, looks=result["looks"])]
     stopped = bool(decided) and decided[-1]["stop"]
     # the seeds the rule may still need: up to the next look not yet decided, or every look if none stopped it
     upto = len(decided) if stopped else min(len(decided) + 1, len(looks))

@@ -66,7 +66,6 @@ def check_studies():
 
 
 FOLDERS = {}  # {study name: its study folder (tt_jax.study.design.Study)}, for the studies that name one
-PLANS = {}  # {study name: its registered plan, loaded}
 
 
 def from_folder(name, folder) -> dict:
@@ -79,7 +78,7 @@ def from_folder(name, folder) -> dict:
         if len(study.arms) != 1 or not study.flat or isinstance(study.arms[0].config, dict) and study.arms[0].config:
             raise ConfigError(f"{folder}: the repository's workflow evolves a study of one arm, of the default config "
                               f"or a config file, with layout: flat (RUNS/seed<N>); run any other with tt-jax study run")
-        PLANS[name] = flow.load_plan(study, design.plug(study))
+        flow.load_plan(study, design.plug(study))  # refused here, before any job, if it is not the registered one
         FOLDERS[name] = study
     except ConfigError as err:
         refuse(f"studies.{name}.study", str(err))

@@ -4,11 +4,12 @@
 # plot, the page, and comparison.md where the study compares its words with others').
 # Inputs are `ancient`: a fresh clone's file times say nothing about which file was made from which.
 
+# a compared results.json that another decide rule makes is not ancient, so that forcing that rule also decides
+# the study that compares with it again; a frozen record (the earlier rule's words) is
+_made = {f for other in FOLDERS for f in decided(other)}
+
 for _name, _study in FOLDERS.items():
     _registered = [ancient(str(_study.plan))] + ([ancient(str(_study.addendum))] if _study.addendum else [])
-    # a compared results.json that another decide rule makes is not ancient, so that forcing that rule also
-    # decides this study again; a frozen record (the earlier rule's words) is
-    _made = {f for other in FOLDERS for f in decided(other)}
     _compared = [f if f in _made else ancient(f) for _, f in _study.compare]
 
     rule:
